@@ -1,0 +1,377 @@
+r"""Fillet-foundation compliance: the elastic-ring series and Sainsot's polynomial.
+
+Elastic-ring model (Zheng et al. 2022, Eqs. 2.6-2.14; Sainsot et al. 2004; Xie et al. 2018)
+------------------------------------------------------------------------------------------
+The gear body below the root circle is an elastic ring R_int <= r <= R_f, held fixed at the bore
+(u = 0 at r = R_int) and loaded on its outer boundary by the tractions a tooth passes into it over
+its root arc |theta - theta_c| <= theta_f. The paper's extracted text scrambles Eqs. 2.7-2.8, 2.14
+and Appendices A-B, so the pieces are derived here from the mechanics they state:
+
+1. *Tooth load.* A mesh force F on the line of action acts on the rigid tooth where the line crosses
+   the centre line, u_F above the root circle. In the tooth frame (x radial outward along the
+   centre line, y along +theta) its statically equivalent load at the junction centre J is
+   q = F (-sin a_F, cos a_F, u_F cos a_F) = (F_x, F_y, M_J).
+2. *Junction tractions* (cubic normal, parabolic shear, as the paper states):
+   sigma_rr = eta_2 + eta_1 theta^3 and sigma_rtheta = tau_0 (1 - theta^2/theta_f^2), the shear
+   vanishing at the free fillet ends. Equilibrium with q fixes the three coefficients:
+   F_x = R L eta_2 2 sin(theta_f);  R F_y + M_J = R^2 L tau_0 (4 theta_f / 3);
+   F_y = R L [eta_1 I_3 + tau_0 I_c], with I_3 = int theta^3 sin(theta), I_c = int (1 - theta^2/theta_f^2) cos(theta).
+3. *Ring response per harmonic.* For each Fourier order n the traction pair
+   (sigma_rr = P cos n theta, sigma_rtheta = Q sin n theta) is mapped to the boundary displacement
+   2 mu u_r / R = (T11 P + T12 Q) cos n theta, 2 mu u_theta / R = (T21 P + T22 Q) sin n theta by the
+   Michell solution of the ring (Barber, *Elasticity*, Table 9.1): four power (n >= 2) or power,
+   logarithmic and rigid terms (n = 1), with u = 0 at r = R_int and the traction at r = R_f. The
+   4 x 4 system is solved per harmonic; the powers are scaled to 1 at the boundary they grow
+   towards, so large n and large h = R_f/R_int stay finite (the paper's "inf * 0 = nan" remark).
+   The sine family is the same response rotated by pi/(2n). kappa = 3 - 4 nu (plane strain) or
+   (3 - nu)/(1 + nu) (plane stress); 2 mu = E / (1 + nu), the paper's factor R_f (1 + nu)/E.
+4. *Projection by virtual work.* The rigid-tooth motion (u_x, u_y, omega) conjugate to q is the
+   work of the unit junction tractions on the boundary displacement. For tooth a loaded through
+   tooth b, delta_a = q_a^T G(Delta_ab) q_b / F_a with
+   G_ij(Delta) = int t_i(theta) . u[t_j centred at Delta](theta) R L d theta,
+   summed over harmonics by Parseval. Delta = 0 gives the local compliance 1/K_f, Delta = +-2 pi/z
+   the adjacent-tooth couplings 1/K_f12 and 1/K_f21 of Eq. 2.15.
+
+The paper evaluates the displacement at the junction centre (Eq. 2.12) instead of averaging it
+with the traction shape. The two agree for a rigid junction; the work form is chosen because
+(a) it makes the adjacent-tooth terms exactly reciprocal (Maxwell-Betti: G(-Delta) = G(Delta)^T),
+and (b) its terms decay like n^-3, while the centre-point slope d u_r / d theta converges only
+conditionally (terms ~ cos(n theta_f) / n), which would need ~1e6 terms for a 1e-6 tolerance.
+
+Series convergence follows Section 4: harmonics are added in doubling blocks until the largest
+change of any dimensionless coefficient (G scaled by 2 mu L) is below ``tolerance`` (1e-6).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import BodyGeometry
+
+__all__ = [
+    "kolosov_constant",
+    "cornell_plane",
+    "ring_transfer",
+    "RingCompliance",
+    "ring_compliance",
+    "sainsot_compliance",
+    "SAINSOT_BOUNDS",
+    "SainsotRangeWarning",
+]
+
+SAINSOT_BOUNDS = {"h": (1.4, 7.0), "theta_f": (0.01, 0.12)}
+
+
+class SainsotRangeWarning(UserWarning):
+    """Sainsot's polynomial is used outside the range it was fitted on."""
+
+
+def kolosov_constant(poisson_ratio: float, plane: str) -> float:
+    """Kolosov's constant kappa: 3 - 4 nu in plane strain, (3 - nu)/(1 + nu) in plane stress."""
+    if plane == "strain":
+        return 3.0 - 4.0 * poisson_ratio
+    if plane == "stress":
+        return (3.0 - poisson_ratio) / (1.0 + poisson_ratio)
+    raise ValueError(f"plane must be 'strain' or 'stress' (got {plane!r})")
+
+
+def cornell_plane(face_width: float, module: float) -> str:
+    """Cornell's rule (1981): plane strain when 2 L / (pi m) > 5, plane stress otherwise."""
+    return "strain" if 2.0 * face_width / (math.pi * module) > 5.0 else "stress"
+
+
+def _hooke_tractions(n, q, c, d, kappa):
+    """Boundary tractions (sigma_rr, sigma_rtheta) of the displacement 2 mu (u_r, u_theta) = (c, d) r^q.
+
+    Hooke's law in terms of kappa: sigma = mu [(3 - kappa)/(kappa - 1) tr(eps) I + 2 eps], the same
+    expression in plane strain and plane stress. Returned per unit r^(q - 1).
+    """
+    lam = (3.0 - kappa) / (kappa - 1.0)
+    srr = 0.5 * (lam * (q * c + c + n * d) + 2 * q * c)
+    srt = 0.5 * (q * d - d - n * c)
+    return srr, srt
+
+
+def _transfer_high(n: np.ndarray, kappa: float, h: float):
+    """2 x 2 ring transfer for orders n >= 2 (arrays of shape (len(n), 2, 2))."""
+    n = n.astype(float)[:, None]
+    rho = 1.0 / h
+    # Michell terms r^n, r^(n+2), r^-n, r^(-n+2) (times cos n theta) of the stress function; their
+    # displacements are 2 mu (u_r, u_theta) = (c, d) r^q (cos, sin)(n theta) with q = p - 1.
+    q = np.concatenate([n - 1, n + 1, -n - 1, -n + 1], axis=-1)
+    nn = np.broadcast_to(n, q.shape)
+    c = np.concatenate([-n, kappa - n - 1, n, kappa + n - 1], axis=-1)
+    d = np.concatenate([n, kappa + n + 1, n, -(kappa - n + 1)], axis=-1)
+    # The decaying terms are scaled to 1 at the bore, the growing ones to 1 at R_f, so that no
+    # power of h overflows (values at the other boundary underflow harmlessly to 0).
+    val_in = np.where(q < 0, 1.0, rho**np.abs(q))
+    val_out = np.where(q < 0, rho**np.abs(q), 1.0)
+    srr, srt = _hooke_tractions(nn, q, c, d, kappa)
+    m = np.stack([c * val_in, d * val_in, srr * val_out, srt * val_out], axis=1)
+    rhs = np.zeros((len(n), 4, 2))
+    rhs[:, 2, 0] = 1.0
+    rhs[:, 3, 1] = 1.0
+    coef = np.linalg.solve(m, rhs)
+    ur = np.einsum("ni,nij->nj", c * val_out, coef)
+    ut = np.einsum("ni,nij->nj", d * val_out, coef)
+    return np.stack([ur, ut], axis=1)
+
+
+def _transfer_one(kappa: float, h: float) -> np.ndarray:
+    """2 x 2 ring transfer for n = 1, the order that carries the net force.
+
+    Terms (Barber, Table 9.1): r^3 cos, r^-1 cos (scaled by rho^2), the single-valued pair
+    (kappa + 1) r theta sin(theta) - (kappa - 1) r ln(r) cos(theta), whose displacement is
+    2 mu (u_r, u_theta) = (2 kappa ln r - 1, -1 - 2 kappa ln r)(cos, sin), and a rigid translation.
+    """
+    rho = 1.0 / h
+
+    def disp(r):
+        ln = math.log(r)
+        return (np.array([(kappa - 2) * r**2, (rho / r) ** 2, 2 * kappa * ln - 1.0, 1.0]),
+                np.array([(kappa + 2) * r**2, (rho / r) ** 2, -1.0 - 2 * kappa * ln, -1.0]))
+
+    # Tractions at r = 1 from Hooke's law (see _hooke_tractions), term by term.
+    srr = np.array([2.0, -2.0 * rho**2, kappa + 3.0, 0.0])
+    srt = np.array([2.0, -2.0 * rho**2, -(kappa - 1.0), 0.0])
+    u_in, v_in = disp(rho)
+    m = np.array([u_in, v_in, srr, srt])
+    coef = np.linalg.solve(m, np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))
+    u_out, v_out = disp(1.0)
+    return np.array([u_out @ coef, v_out @ coef])
+
+
+def _transfer_zero(kappa: float, h: float) -> tuple[float, float]:
+    """Axisymmetric response: uniform pressure -> 2 mu u_r / R, uniform shear -> 2 mu u_theta / R."""
+    rho = 1.0 / h
+    # 2 mu u_r = a r + b / r, sigma_rr = 2 a / (kappa - 1) - b / r^2; u_r(rho) = 0, sigma_rr(1) = 1.
+    a, b = np.linalg.solve(np.array([[rho, 1.0 / rho], [2.0 / (kappa - 1.0), -1.0]]), [0.0, 1.0])
+    # 2 mu u_theta = c r + d / r, sigma_rtheta = -d / r^2; u_theta(rho) = 0, sigma_rtheta(1) = 1.
+    torsion = h**2 - 1.0
+    return float(a + b), torsion
+
+
+def ring_transfer(orders, kappa: float, h: float) -> np.ndarray:
+    """Dimensionless boundary response of the ring fixed at the bore, per Fourier order.
+
+    Parameters
+    ----------
+    orders : array_like of int
+        Fourier orders n >= 0.
+    kappa : float
+        Kolosov's constant.
+    h : float
+        R_f / R_int > 1.
+
+    Returns
+    -------
+    ndarray, shape (len(orders), 2, 2)
+        T such that (2 mu u_r / R_f, 2 mu u_theta / R_f) = T @ (P, Q) for boundary tractions
+        sigma_rr = P cos(n theta), sigma_rtheta = Q sin(n theta). For n = 0 the entries are the
+        uniform-pressure and uniform-shear responses on the diagonal.
+    """
+    orders = np.asarray(orders, dtype=int)
+    out = np.zeros((len(orders), 2, 2))
+    high = orders >= 2
+    if high.any():
+        out[high] = _transfer_high(orders[high], kappa, h)
+    if (orders == 1).any():
+        out[orders == 1] = _transfer_one(kappa, h)
+    if (orders == 0).any():
+        radial, torsion = _transfer_zero(kappa, h)
+        out[orders == 0] = np.array([[radial, 0.0], [0.0, torsion]])
+    return out
+
+
+def _shape_coefficients(n: np.ndarray, theta_f: float):
+    """Fourier coefficients of the junction tractions for the unit loads q = (F_x, F_y, M_J / R).
+
+    Per unit R L (i.e. tractions times R L). Returns A, B, C (cos of sigma_rr, sin of sigma_rr, cos
+    of sigma_rtheta), each of shape (len(n), 3); the sine of sigma_rtheta is zero for a centred tooth.
+    Order 0 holds the mean values.
+    """
+    a = theta_f
+    i3 = 2 * (-(a**3) * math.cos(a) + 3 * a**2 * math.sin(a) + 6 * a * math.cos(a) - 6 * math.sin(a))
+    ic = 2 * math.sin(a) - 2 * (a**2 * math.sin(a) + 2 * a * math.cos(a) - 2 * math.sin(a)) / a**2
+    # eta coefficients (times R L) for unit F_x, F_y, M_J/R.
+    eta2 = np.array([1.0 / (2 * math.sin(a)), 0.0, 0.0])
+    tau0 = np.array([0.0, 3.0 / (4 * a), 3.0 / (4 * a)])
+    eta1 = (np.array([0.0, 1.0, 0.0]) - tau0 * ic) / i3
+    nf = n.astype(float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s, co = np.sin(nf * a), np.cos(nf * a)
+        int_cos = np.where(n > 0, 2 * s / nf, 2 * a)
+        int_t2cos = np.where(n > 0, 2 * (a**2 * s / nf + 2 * a * co / nf**2 - 2 * s / nf**3), 2 * a**3 / 3)
+        int_t3sin = np.where(
+            n > 0, 2 * (-(a**3) * co / nf + 3 * a**2 * s / nf**2 + 6 * a * co / nf**3 - 6 * s / nf**4), 0.0
+        )
+    norm = np.where(n > 0, 1.0 / math.pi, 1.0 / (2 * math.pi))
+    A = (norm * int_cos)[:, None] * eta2[None, :]
+    B = (norm * int_t3sin)[:, None] * eta1[None, :]
+    C = (norm * (int_cos - int_t2cos / a**2))[:, None] * tau0[None, :]
+    return A, B, C
+
+
+def _work_matrix(n: np.ndarray, transfer: np.ndarray, shapes, shift: float) -> np.ndarray:
+    """Sum over the orders n of the work of shape i (at 0) on the field of shape j (at ``shift``)."""
+    A, B, C = shapes
+    cs, sn = np.cos(n * shift)[:, None], np.sin(n * shift)[:, None]
+    # shifted load j: cos/sin coefficients of sigma_rr and sigma_rtheta
+    Aj, Bj = A * cs - B * sn, A * sn + B * cs
+    Cj, Dj = C * cs, C * sn
+    t11, t12 = transfer[:, 0, 0, None], transfer[:, 0, 1, None]
+    t21, t22 = transfer[:, 1, 0, None], transfer[:, 1, 1, None]
+    ur_c = t11 * Aj + t12 * Dj
+    ut_s = t21 * Aj + t22 * Dj
+    ur_s = t11 * Bj - t12 * Cj
+    ut_c = -(t21 * Bj - t22 * Cj)
+    weight = np.where(n > 0, math.pi, 2 * math.pi)[:, None, None]
+    # i indexes the measuring shape at 0 (its D is zero), j the shifted load.
+    terms = weight * (A[:, :, None] * ur_c[:, None, :] + B[:, :, None] * ur_s[:, None, :] + C[:, :, None] * ut_c[:, None, :])
+    return terms.sum(axis=0)
+
+
+@dataclass(frozen=True)
+class RingCompliance:
+    """Work matrices of one gear body's fillet foundation.
+
+    ``local`` is G(0), ``ahead`` G(+2 pi/z) and ``behind`` G(-2 pi/z), dimensionless: the compliance
+    of tooth a loaded through tooth b is qhat_a^T G qhat_b / (2 mu L F_a F_b), with
+    qhat = (F_x, F_y, M_J / R_f).
+    """
+
+    local: np.ndarray
+    ahead: np.ndarray
+    behind: np.ndarray
+    shear_modulus: float
+    face_width: float
+    root_radius: float
+    kappa: float
+    terms: int
+    change: float
+
+    def matrix(self, shift_teeth: int) -> np.ndarray:
+        """G for a load ``shift_teeth`` pitches away (0 or +-1) in the tooth frame."""
+        return {0: self.local, 1: self.ahead, -1: self.behind}[shift_teeth]
+
+    def compliance(self, alpha_a, arm_a, alpha_b, arm_b, shift_teeth: int):
+        """Foundation compliance [m/N] of tooth a (load F_a) due to a unit load on tooth b.
+
+        Parameters
+        ----------
+        alpha_a, arm_a : array_like
+            Action angle [rad] and moment arm u_F [m] of the measured tooth.
+        alpha_b, arm_b : array_like
+            The same for the loaded tooth, ``shift_teeth`` pitches away in +theta.
+        """
+        qa = _unit_load(alpha_a, arm_a, self.root_radius)
+        qb = _unit_load(alpha_b, arm_b, self.root_radius)
+        g = self.matrix(shift_teeth)
+        return np.einsum("...i,ij,...j->...", qa, g, qb) / (2.0 * self.shear_modulus * self.face_width)
+
+
+def _unit_load(alpha_f, arm, radius: float) -> np.ndarray:
+    alpha_f = np.asarray(alpha_f, dtype=float)
+    arm = np.asarray(arm, dtype=float)
+    return np.stack([-np.sin(alpha_f), np.cos(alpha_f), arm * np.cos(alpha_f) / radius], axis=-1)
+
+
+def ring_compliance(
+    body: BodyGeometry,
+    youngs_modulus: float,
+    poisson_ratio: float,
+    face_width: float,
+    plane: str,
+    tolerance: float = 1e-6,
+    max_terms: int = 1 << 16,
+) -> RingCompliance:
+    """Fillet-foundation work matrices of one body by the elastic-ring series (Eqs. 2.9-2.14).
+
+    Parameters
+    ----------
+    body : BodyGeometry
+        Supplies R_f, h = R_f/R_int, theta_f and z.
+    youngs_modulus, poisson_ratio : float
+        E [Pa], nu [-].
+    face_width : float
+        L [m].
+    plane : {"strain", "stress"}
+        Selects Kolosov's constant.
+    tolerance : float
+        Stop when the largest change of a dimensionless coefficient over the last block of
+        harmonics is below this (Section 4, Eq. 4.3: 1e-6).
+
+    Returns
+    -------
+    RingCompliance
+    """
+    kappa = kolosov_constant(poisson_ratio, plane)
+    h = body.root_to_bore_ratio
+    pitch = 2.0 * math.pi / body.teeth
+    start, total = 0, None
+    block = 64
+    change = math.inf
+    while True:
+        n = np.arange(start, start + block)
+        transfer = ring_transfer(n, kappa, h)
+        shapes = _shape_coefficients(n, body.fillet_half_angle)
+        part = np.stack([_work_matrix(n, transfer, shapes, s) for s in (0.0, pitch, -pitch)])
+        if total is None:
+            total = part
+        else:
+            total = total + part
+            scale = np.max(np.abs(total[0]))
+            change = float(np.max(np.abs(part)) / scale)
+        start += block
+        if (change < tolerance and start >= 256) or start >= max_terms:
+            break
+        block = start  # doubling
+    if change >= tolerance:
+        warnings.warn(f"fillet-foundation series not converged: change {change:.2e} after {start} terms", RuntimeWarning)
+    shear = youngs_modulus / (2.0 * (1.0 + poisson_ratio))
+    return RingCompliance(
+        local=total[0],
+        ahead=total[1],
+        behind=total[2],
+        shear_modulus=shear,
+        face_width=face_width,
+        root_radius=body.root_radius,
+        kappa=kappa,
+        terms=start,
+        change=change,
+    )
+
+
+_SAINSOT = {
+    "L": (-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045),
+    "M": (60.111e-5, 28.100e-3, -83.431e-4, -9.9256e-3, 0.1624, 0.9086),
+    "P": (-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236),
+    "Q": (-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904),
+}
+
+
+def sainsot_compliance(body: BodyGeometry, alpha_f, arm, youngs_modulus: float, face_width: float, warn: bool = True):
+    """Local fillet-foundation compliance delta_f / F [m/N] of Sainsot, Velex and Duverger (2004).
+
+    delta_f = F cos^2(a_F) / (E L) [L* (u_F/S_f)^2 + M* (u_F/S_f) + P* (1 + Q* tan^2 a_F)], with
+    X* = A/theta_f^2 + B h^2 + C h/theta_f + D/theta_f + E h + F (coefficients in MODEL.md
+    section 3). Fitted in plane strain for h in [1.4, 7] and theta_f in [0.01, 0.12]; outside
+    those bounds a :class:`SainsotRangeWarning` is issued.
+    """
+    h, tf = body.root_to_bore_ratio, body.fillet_half_angle
+    if warn and not (SAINSOT_BOUNDS["h"][0] <= h <= SAINSOT_BOUNDS["h"][1] and SAINSOT_BOUNDS["theta_f"][0] <= tf <= SAINSOT_BOUNDS["theta_f"][1]):
+        warnings.warn(
+            f"Sainsot's polynomial is fitted for h in [1.4, 7] and theta_f in [0.01, 0.12] rad; "
+            f"got h = {h:.3f}, theta_f = {tf:.4f}",
+            SainsotRangeWarning,
+            stacklevel=2,
+        )
+    coef = {k: a / tf**2 + b * h**2 + c * h / tf + d / tf + e * h + f for k, (a, b, c, d, e, f) in _SAINSOT.items()}
+    alpha_f = np.asarray(alpha_f, dtype=float)
+    ratio = np.asarray(arm, dtype=float) / body.junction_arc
+    bracket = coef["L"] * ratio**2 + coef["M"] * ratio + coef["P"] * (1.0 + coef["Q"] * np.tan(alpha_f) ** 2)
+    return np.cos(alpha_f) ** 2 / (youngs_modulus * face_width) * bracket

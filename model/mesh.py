@@ -1,0 +1,309 @@
+"""Mesh-stiffness waveform, its Fourier content, torque tables and the equivalent mass.
+
+Zheng et al. (2022), Eqs. 3.1-3.3, 3.7 and 4.1.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .geometry import BodyGeometry
+from .loadshare import ModelOptions, PairModel, build_model
+from .pair import GearPair
+
+__all__ = [
+    "MeshStiffness",
+    "StiffnessTable",
+    "mesh_stiffness",
+    "stiffness_table",
+    "fourier_content",
+    "body_inertia",
+    "equivalent_mass",
+    "natural_frequency",
+    "mesh_positions",
+]
+
+
+def mesh_positions(model: PairModel, points: int) -> np.ndarray:
+    """Uniform mesh positions alpha_s = beta1 + s (beta4 - beta1) / P, s = 1..P [rad] (Eq. 4.1)."""
+    if points < 8:
+        raise ValueError(f"points P must be >= 8 (got {points})")
+    s = np.arange(1, points + 1)
+    return model.mesh.beta1 + s * model.pitch / points
+
+
+def fourier_content(stiffness: np.ndarray, harmonics: int):
+    """Mean K0 and harmonics (K_n, psi_n) of one mesh cycle sampled at Eq. 4.1's points (Eq. 3.3).
+
+    With x_s = 2 pi s / P the phase within the cycle, K(x) = K0 + sum K_n cos(n x - psi_n); the DFT
+    over the P uniform samples is exact for every harmonic n < P / 2.
+
+    Returns
+    -------
+    k0 : float
+        Mean stiffness [N/m].
+    amplitude, phase : ndarray
+        K_n [N/m] and psi_n [rad] for n = 1..harmonics.
+    """
+    points = len(stiffness)
+    if not 1 <= harmonics < points / 2:
+        raise ValueError(f"harmonics N must be in [1, P/2) = [1, {points / 2:g}) (got {harmonics})")
+    x = 2 * math.pi * np.arange(1, points + 1) / points
+    n = np.arange(1, harmonics + 1)
+    c = (np.exp(-1j * np.outer(n, x)) @ stiffness) / points
+    return float(np.mean(stiffness)), 2 * np.abs(c), -np.angle(c)
+
+
+def body_inertia(body: BodyGeometry, density: float, face_width: float) -> float:
+    """Polar moment of inertia J [kg m^2] of a gear body about its axis.
+
+    Solid annulus from the bore R_int to the root circle R_f, plus the toothed ring R_f..R_a counted
+    as half filled (teeth and spaces are about equally wide): J = pi rho L / 2 [(R_f^4 - R_int^4) +
+    (R_a^4 - R_f^4) / 2]. The paper gives only the density (Table E.1), not its inertia model.
+    """
+    rf, ra, ri = body.root_radius, body.tip_radius, body.bore_radius
+    return math.pi * density * face_width / 2 * ((rf**4 - ri**4) + 0.5 * (ra**4 - rf**4))
+
+
+def equivalent_mass(model: PairModel) -> float:
+    """m_e = J_p J_g / (J_g R_bp^2 + J_p R_bg^2) [kg] (Eq. 3.7)."""
+    p, mg = model.pair, model.mesh
+    jp = body_inertia(mg.pinion, p.density, p.face_width)
+    jg = body_inertia(mg.gear, p.density, p.face_width)
+    return jp * jg / (jg * mg.pinion.base_radius**2 + jp * mg.gear.base_radius**2)
+
+
+def natural_frequency(mean_stiffness: float, mass: float) -> float:
+    """f_n = sqrt(K0 / m_e) / (2 pi) [Hz]."""
+    return math.sqrt(max(mean_stiffness, 0.0) / mass) / (2 * math.pi)
+
+
+@dataclass(frozen=True)
+class MeshStiffness:
+    """Mesh stiffness of one pair at one torque over one mesh cycle (SI units)."""
+
+    pair: str
+    torque: float
+    etc: bool
+    foundation: str
+    plane: str
+    involute_contact_ratio: float
+    extended_contact_ratio: float
+    contact_bounds: tuple[float, float]  # phi_1, phi_2 [rad]
+    mesh_position: np.ndarray  # alpha [rad]
+    mesh_stiffness: np.ndarray  # K_m0(alpha, T) [N/m]
+    load_share: tuple[np.ndarray, np.ndarray]  # rho_1, rho_2
+    approach: np.ndarray  # loaded mesh approach (static transmission error) [m]
+    mean_stiffness: float
+    harmonic_amplitude: np.ndarray
+    harmonic_phase: np.ndarray
+    equivalent_mass: float
+    natural_frequency: float
+    elapsed_seconds: float = 0.0
+    beta: tuple[float, float, float, float] = field(default=(0.0, 0.0, 0.0, 0.0))
+
+    def to_dict(self) -> dict:
+        """JSON-ready mapping (the CLI contract of ``gear-fmu stiffness --json``)."""
+        return {
+            "pair": self.pair,
+            "torque": self.torque,
+            "etc": self.etc,
+            "foundation": self.foundation,
+            "plane": self.plane,
+            "involute_contact_ratio": self.involute_contact_ratio,
+            "extended_contact_ratio": self.extended_contact_ratio,
+            "contact_bounds": list(self.contact_bounds),
+            "beta": list(self.beta),
+            "mean_stiffness": self.mean_stiffness,
+            "harmonics": [
+                {"order": i + 1, "amplitude": float(a), "phase": float(ph)}
+                for i, (a, ph) in enumerate(zip(self.harmonic_amplitude, self.harmonic_phase))
+            ],
+            "equivalent_mass": self.equivalent_mass,
+            "natural_frequency": self.natural_frequency,
+            "mesh_position": self.mesh_position.tolist(),
+            "mesh_stiffness": self.mesh_stiffness.tolist(),
+            "load_share": [self.load_share[0].tolist(), self.load_share[1].tolist()],
+            "static_transmission_error": self.approach.tolist(),
+            "elapsed_seconds": self.elapsed_seconds,
+        }
+
+
+def _as_model(pair_or_model: GearPair | PairModel, options: ModelOptions | None) -> PairModel:
+    if isinstance(pair_or_model, PairModel):
+        if options is not None and options != pair_or_model.options:
+            raise ValueError("options were given together with a prebuilt PairModel that has other options")
+        return pair_or_model
+    return build_model(pair_or_model, options)
+
+
+def _evaluate(model: PairModel, alpha: np.ndarray, torque: float):
+    """Stiffness, load shares and approach at mesh positions alpha for a torque T >= 0 [N m]."""
+    mg = model.mesh
+    pitch = model.pitch
+    load = torque / mg.pinion.base_radius
+    phi1, phi2 = model.contact_bounds(load)
+    # Represent each position by the pair of adjacent teeth that carries it: the two-tooth model is
+    # valid for a in (phi2 - pitch, phi1 + pitch), at least one pitch long while ECR < 2.
+    shift = np.zeros(alpha.shape, dtype=int)
+    shift[alpha >= phi1 + pitch] = 1
+    shift[alpha <= phi2 - pitch] = -1
+    a = alpha - shift * pitch
+    if load > 0.0:
+        sol = model.share(a, load)
+        f1, f2 = sol.force
+        d1, d2 = sol.deflection
+        if model.options.stiffness_definition == "paper":
+            with np.errstate(invalid="ignore", divide="ignore"):
+                k = np.where(f1 > 0, f1 / d1, 0.0) + np.where(f2 > 0, f2 / d2, 0.0)
+        else:
+            k = load / sol.approach
+        rho_a, rho_b = f1 / load, f2 / load
+        approach = sol.approach
+    else:
+        # T = 0: the exact limit T -> 0+. Contact intervals are the theoretical ones. With the
+        # load-dependent Hertz law (delta_h ~ F^0.9 dominates as F -> 0) the pairs in double
+        # contact share equally and the secant stiffness tends to zero; with the constant law the
+        # problem is linear and is solved at any load (1 N).
+        if model.options.hertz == "constant":
+            sol = model.share(a, 1.0)
+            f1, f2 = sol.force
+            d1, d2 = sol.deflection
+            with np.errstate(invalid="ignore", divide="ignore"):
+                if model.options.stiffness_definition == "paper":
+                    k = np.where(f1 > 0, f1 / d1, 0.0) + np.where(f2 > 0, f2 / d2, 0.0)
+                else:
+                    k = 1.0 / sol.approach
+            rho_a, rho_b = f1, f2
+        else:
+            double = (a >= mg.beta2) & (a <= mg.beta3)
+            rho_a = np.where(double, 0.5, np.where(a < mg.beta2, 1.0, 0.0))
+            rho_b = 1.0 - rho_a
+            k = np.zeros_like(a)
+        approach = np.zeros_like(a)
+    # Map the shares back to the labels of the cycle: pair 1 has action angle alpha, pair 2 alpha - pitch.
+    rho1 = np.where(shift == 0, rho_a, np.where(shift == -1, rho_b, 0.0))
+    rho2 = np.where(shift == 0, rho_b, np.where(shift == 1, rho_a, 0.0))
+    return k, (rho1, rho2), approach, (phi1, phi2)
+
+
+def mesh_stiffness(
+    pair_or_model: GearPair | PairModel,
+    torque: float = 170.0,
+    points: int = 100,
+    harmonics: int = 4,
+    options: ModelOptions | None = None,
+) -> MeshStiffness:
+    """Mesh stiffness over one cycle, its Fourier content and the pair's natural frequency.
+
+    Parameters
+    ----------
+    pair_or_model : GearPair or PairModel
+        The pair, or a prebuilt model (reuse it across torques: the ring series is then summed once).
+    torque : float
+        Pinion torque T >= 0 [N m]. T = 0 gives the limit T -> 0+ (see ``_evaluate``).
+    points : int
+        Mesh positions P per cycle (Eq. 4.1, default 100).
+    harmonics : int
+        Number N of harmonics K_n, psi_n (default 4, < P/2).
+    options : ModelOptions, optional
+        Model switches (ETC, foundation, Hertz law, plane, stiffness definition).
+
+    Returns
+    -------
+    MeshStiffness
+    """
+    if not (isinstance(torque, (int, float)) and math.isfinite(torque) and torque >= 0.0):
+        raise ValueError(f"torque must be a finite number >= 0 N.m (got {torque!r})")
+    model = _as_model(pair_or_model, options)
+    started = time.perf_counter()
+    alpha = mesh_positions(model, points)
+    k, rho, approach, bounds = _evaluate(model, alpha, float(torque))
+    k0, amp, phase = fourier_content(k, harmonics)
+    me = equivalent_mass(model)
+    mg = model.mesh
+    ecr = 1.0 + (bounds[1] - bounds[0]) / model.pitch
+    elapsed = time.perf_counter() - started
+    return MeshStiffness(
+        pair=model.pair.name,
+        torque=float(torque),
+        etc=model.options.etc,
+        foundation=model.options.foundation,
+        plane=model.plane,
+        involute_contact_ratio=mg.contact_ratio,
+        extended_contact_ratio=ecr,
+        contact_bounds=bounds,
+        mesh_position=alpha,
+        mesh_stiffness=k,
+        load_share=rho,
+        approach=approach,
+        mean_stiffness=k0,
+        harmonic_amplitude=amp,
+        harmonic_phase=phase,
+        equivalent_mass=me,
+        natural_frequency=natural_frequency(k0, me),
+        elapsed_seconds=elapsed,
+        beta=(mg.beta1, mg.beta2, mg.beta3, mg.beta4),
+    )
+
+
+@dataclass(frozen=True)
+class StiffnessTable:
+    """Fourier content of the mesh stiffness over a grid of torques (for the FMU to interpolate)."""
+
+    pair: str
+    etc: bool
+    torque: np.ndarray  # [N m], strictly increasing
+    mean_stiffness: np.ndarray  # K0(T) [N/m]
+    amplitude: np.ndarray  # K_n(T), shape (len(torque), N) [N/m]
+    phase: np.ndarray  # psi_n(T) [rad], unwrapped along T
+    extended_contact_ratio: np.ndarray
+    equivalent_mass: float
+    base_radius_pinion: float
+    base_radius_gear: float
+    teeth_pinion: int
+    teeth_gear: int
+
+    @property
+    def cosine(self) -> np.ndarray:
+        """K_n cos(psi_n): interpolating these (not amplitude and phase) is smooth through K_n = 0."""
+        return self.amplitude * np.cos(self.phase)
+
+    @property
+    def sine(self) -> np.ndarray:
+        """K_n sin(psi_n)."""
+        return self.amplitude * np.sin(self.phase)
+
+
+def stiffness_table(
+    pair_or_model: GearPair | PairModel,
+    torques,
+    points: int = 100,
+    harmonics: int = 4,
+    options: ModelOptions | None = None,
+) -> StiffnessTable:
+    """Fourier content of the mesh stiffness at each torque of a strictly increasing grid [N m]."""
+    torques = np.asarray(torques, dtype=float)
+    if torques.ndim != 1 or len(torques) < 2 or not np.all(np.diff(torques) > 0) or torques[0] < 0:
+        raise ValueError("torques must be a strictly increasing grid of at least 2 values >= 0 N.m")
+    model = _as_model(pair_or_model, options)
+    results = [mesh_stiffness(model, float(t), points, harmonics) for t in torques]
+    phase = np.unwrap(np.array([r.harmonic_phase for r in results]), axis=0)
+    return StiffnessTable(
+        pair=model.pair.name,
+        etc=model.options.etc,
+        torque=torques,
+        mean_stiffness=np.array([r.mean_stiffness for r in results]),
+        amplitude=np.array([r.harmonic_amplitude for r in results]),
+        phase=phase,
+        extended_contact_ratio=np.array([r.extended_contact_ratio for r in results]),
+        equivalent_mass=results[0].equivalent_mass,
+        base_radius_pinion=model.mesh.pinion.base_radius,
+        base_radius_gear=model.mesh.gear.base_radius,
+        teeth_pinion=model.pair.pinion.teeth,
+        teeth_gear=model.pair.gear.teeth,
+    )
