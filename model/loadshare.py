@@ -19,7 +19,7 @@ bisection (vectorised over all mesh positions, to machine precision).
 
 Extended-contact bounds (Eq. 2.21): the approach start phi_1 is where the incoming pair touches
 with zero force, r(F_2 = 0) = 0 before beta2; the recess end phi_2 is where the outgoing pair lets
-go, r(F_2 = W) = 0 after beta3. Both are found by bracketed root finding (Brent) with the exact gap.
+go, r(F_2 = W) = 0 after beta3. Both are found by bracketed root finding (vectorised bracket refinement) with the exact gap.
 (The extracted Eq. 2.21 labels these with the force of the other pair; the mechanics above
 decides.) The explicit Eq. 2.22 is linear in T and would give extensions about a hundred times
 too small (MODEL.md section 4); it is not used.
@@ -35,7 +35,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .foundation import RingCompliance, cornell_plane, ring_compliance, sainsot_compliance
 from .geometry import MeshGeometry, mesh_geometry, moment_arm, rolls_at
@@ -223,20 +222,19 @@ class PairModel:
         def start_residual(a):  # r(F2 = 0): positive where pair 2 is pressed into contact
             c11, _, _, c21 = self.compliances(a)
             _, g2 = self.gaps(a)
-            return float(load * (c11 - c21) + self._hertz(load) - g2)
+            return load * (c11 - c21) + self._hertz(load) - g2
 
         def end_residual(a):  # -r(F2 = W): positive where pair 1 is still pressed into contact
             _, c22, c12, _ = self.compliances(a)
             g1, _ = self.gaps(a)
-            return float(load * (c22 - c12) + self._hertz(load) - g1)
+            return load * (c22 - c12) + self._hertz(load) - g1
 
         lo1 = mg.beta3 - self.pitch  # before this, the previous tooth is still on its theoretical path
         hi2 = mg.beta2 + self.pitch
         if start_residual(lo1) > 0.0 or end_residual(hi2) > 0.0:
             raise self._triple(load)
-        xtol = 1e-13
-        phi1 = brentq(start_residual, lo1, mg.beta2, xtol=xtol, rtol=4 * np.finfo(float).eps)
-        phi2 = brentq(end_residual, mg.beta3, hi2, xtol=xtol, rtol=4 * np.finfo(float).eps)
+        phi1 = _bracketed_root(start_residual, lo1, mg.beta2)
+        phi2 = _bracketed_root(end_residual, mg.beta3, hi2)
         if phi2 - phi1 >= self.pitch:
             raise self._triple(load)
         return phi1, phi2
@@ -248,6 +246,25 @@ class PairModel:
             f"tooth pair would come into contact (triple contact is not modelled, as in the paper); "
             f"lower the torque or run with ETC off"
         )
+
+
+def _bracketed_root(fn, lo: float, hi: float, samples: int = 33, levels: int = 4) -> float:
+    """Root of a smooth vectorised scalar function with one sign change in [lo, hi].
+
+    Each level evaluates ``samples`` points at once and keeps the sub-interval holding the sign
+    change, shrinking the bracket 32-fold; after four levels (about 1e-7 of the start width) linear
+    interpolation leaves an error of order (width)^2, far below 1e-12 rad.
+    """
+    f_lo = f_hi = None
+    for _ in range(levels):
+        x = np.linspace(lo, hi, samples)
+        f = fn(x)
+        change = np.nonzero(np.sign(f[:-1]) != np.sign(f[1:]))[0]
+        if len(change) == 0:
+            raise RuntimeError("no sign change in the extended-contact bracket")
+        i = change[0]
+        lo, hi, f_lo, f_hi = float(x[i]), float(x[i + 1]), float(f[i]), float(f[i + 1])
+    return lo - f_lo * (hi - lo) / (f_hi - f_lo)
 
 
 def build_model(pair: GearPair, options: ModelOptions | None = None) -> PairModel:

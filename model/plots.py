@@ -1,0 +1,48 @@
+"""Figures of the static model (matplotlib, non-interactive backend)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from .mesh import MeshStiffness  # noqa: E402
+
+__all__ = ["plot_stiffness", "save"]
+
+
+def save(fig, path: str | Path) -> Path:
+    """Write a figure to ``path`` (PNG), creating the folder, and close it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: str | Path) -> Path:
+    """Mesh-stiffness waveform with and without ETC (top) and the load-sharing ratios (bottom)."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
+    deg = 180.0 / math.pi
+    for res, style, label in ((without_etc, "--", "ETC off (theoretical intervals)"), (with_etc, "-", "ETC on")):
+        ax1.plot(res.mesh_position * deg, res.mesh_stiffness / 1e8, style, label=f"{label}, K0 = {res.mean_stiffness / 1e8:.3f}e8 N/m")
+        ax2.plot(res.mesh_position * deg, res.load_share[0], style, color="C0", label=f"rho1, {label}")
+        ax2.plot(res.mesh_position * deg, res.load_share[1], style, color="C3", label=f"rho2, {label}")
+    for b in with_etc.beta[1:3]:
+        for ax in (ax1, ax2):
+            ax.axvline(b * deg, color="0.6", lw=0.8)
+    ax1.set_ylabel("mesh stiffness K_m [1e8 N/m]")
+    ax1.set_title(
+        f"{with_etc.pair} at T = {with_etc.torque:g} N.m: ICR {with_etc.involute_contact_ratio:.3f}, "
+        f"ECR {with_etc.extended_contact_ratio:.3f} ({with_etc.plane}, {with_etc.foundation} foundation)"
+    )
+    ax1.legend(fontsize=8)
+    ax2.set_ylabel("load share rho = R_bp F / T")
+    ax2.set_xlabel("mesh position alpha (action angle of pinion tooth 1) [deg]")
+    ax2.legend(fontsize=7, ncol=2)
+    ax2.set_ylim(-0.05, 1.05)
+    return save(fig, path)
