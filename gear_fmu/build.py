@@ -1,0 +1,167 @@
+"""The exporter: a gear pair -> coefficient tables -> a PythonFMU co-simulation FMU.
+
+    python build_fmu.py PAIR [-o FILE.fmu] [--torque-range MIN MAX] [--torques N]
+    gear-fmu build PAIR ...
+
+The mesh-stiffness Fourier content is computed at build time over a torque grid, with and without
+extended tooth contact, and embedded as ``resources/<module>_tables.json``. The FMU carries only its
+run-time code: the slave, the kernel and pythonfmu's own loader. Module and model names derive from
+the pair and a hash of the tables, so FMUs of different pairs load side by side in one process, and
+the same input gives the same model description and tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import re
+import shutil
+import sys
+import tempfile
+import uuid
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from model import GearPair, ModelOptions, build_model, load_pair, stiffness_table
+from model.pair import parse_overrides
+
+__all__ = ["FmuSpec", "fmu_tables", "build_fmu", "main", "DEFAULT_TORQUE_RANGE", "DEFAULT_TORQUES"]
+
+DEFAULT_TORQUE_RANGE = (10.0, 200.0)
+DEFAULT_TORQUES = 20
+TABLE_HARMONICS = 8
+FORMAT = 1
+
+
+@dataclass(frozen=True)
+class FmuSpec:
+    """What an FMU build produced."""
+
+    path: Path
+    model_name: str
+    module_name: str
+    tables: dict
+
+
+def _slug(name: str) -> str:
+    slug = re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_")
+    if not slug or slug[0].isdigit():
+        slug = "P_" + slug
+    return slug
+
+
+def fmu_tables(pair: GearPair, torque_range=DEFAULT_TORQUE_RANGE, torques: int = DEFAULT_TORQUES, points: int = 100) -> dict:
+    """Coefficient tables of a pair, ready to embed (JSON-serialisable, deterministic).
+
+    Mean stiffness K0 and the harmonics as K_n cos(psi_n), K_n sin(psi_n), for n = 1..8, on a
+    uniform grid of ``torques`` values over ``torque_range`` [N.m], with and without ETC.
+    """
+    lo, hi = (float(v) for v in torque_range)
+    if not (0.0 < lo < hi):
+        raise ValueError(f"--torque-range MIN MAX needs 0 < MIN < MAX N.m (got {lo}, {hi})")
+    if not 2 <= torques <= 200:
+        raise ValueError(f"--torques must be in [2, 200] (got {torques})")
+    grid = np.linspace(lo, hi, torques)
+    out = {"format": FORMAT, "pair": pair.name, "torque": grid.tolist(), "harmonics": TABLE_HARMONICS}
+    for key, etc in (("etc", True), ("no_etc", False)):
+        model = build_model(pair, ModelOptions(etc=etc))
+        table = stiffness_table(model, grid, points=points, harmonics=TABLE_HARMONICS)
+        out[key] = {
+            "mean": table.mean_stiffness.tolist(),
+            "cos": table.cosine.tolist(),
+            "sin": table.sine.tolist(),
+            "extended_contact_ratio": table.extended_contact_ratio.tolist(),
+        }
+    mesh = model.mesh
+    out.update(
+        equivalent_mass=table.equivalent_mass,
+        base_radius_pinion=mesh.pinion.base_radius,
+        base_radius_gear=mesh.gear.base_radius,
+        teeth_pinion=pair.pinion.teeth,
+        teeth_gear=pair.gear.teeth,
+        module=pair.module,
+        damping_ratio=pair.damping_ratio,
+        half_backlash=pair.half_backlash,
+        nominal_torque=float(min(max(170.0, lo), hi)),
+        involute_contact_ratio=mesh.contact_ratio,
+    )
+    return out
+
+
+def build_fmu(
+    pair: GearPair,
+    output: str | Path | None = None,
+    torque_range=DEFAULT_TORQUE_RANGE,
+    torques: int = DEFAULT_TORQUES,
+) -> FmuSpec:
+    """Build the FMU of a pair; returns where it went and its names."""
+    from pythonfmu.builder import FmuBuilder
+
+    tables = fmu_tables(pair, torque_range, torques)
+    digest = hashlib.sha256(json.dumps(tables, sort_keys=True).encode()).hexdigest()
+    slug = _slug(pair.name)
+    model_name = f"GearMesh_{slug}"
+    module_name = f"gearmesh_{slug.lower()}_{digest[:10]}"
+    tables["model_name"] = model_name
+    tables["guid"] = str(uuid.uuid5(uuid.NAMESPACE_URL, f"gear-fmu:{digest}"))
+    output = Path(output) if output else Path(f"{model_name}.fmu")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    runtime = resources.files("gear_fmu.runtime")
+    with tempfile.TemporaryDirectory(prefix="gear_fmu_build_") as tmp:
+        tmp = Path(tmp)
+        kernel_module = f"{module_name}_kernel"
+        tables_file = f"{module_name}_tables.json"
+        source = runtime.joinpath("slave.py").read_text(encoding="utf-8")
+        source = source.replace("from gear_fmu.runtime import kernel  # @kernel-import", f"import {kernel_module} as kernel")
+        source = source.replace('TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
+        source = source.replace("class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
+        script = tmp / f"{module_name}.py"
+        script.write_text(source, encoding="utf-8")
+        (tmp / f"{kernel_module}.py").write_text(runtime.joinpath("kernel.py").read_text(encoding="utf-8"), encoding="utf-8")
+        (tmp / tables_file).write_text(json.dumps(tables, sort_keys=True, indent=1), encoding="utf-8")
+        built = FmuBuilder.build_FMU(
+            script,
+            dest=tmp / "out",
+            project_files=[tmp / f"{kernel_module}.py", tmp / tables_file],
+            canGetAndSetFMUstate=True,
+            canSerializeFMUstate=True,
+        )
+        sys.modules.pop(module_name, None)
+        sys.modules.pop(kernel_module, None)
+        shutil.copyfile(built, output)
+    return FmuSpec(path=output, model_name=model_name, module_name=module_name, tables=tables)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("pair", help="built-in pair name (see 'gear-fmu pairs') or path to a TOML file")
+    p.add_argument("-o", "--output", metavar="FILE.fmu", help="where to write the FMU (default GearMesh_<pair>.fmu)")
+    p.add_argument(
+        "--torque-range", nargs=2, type=float, metavar=("MIN", "MAX"), default=list(DEFAULT_TORQUE_RANGE),
+        help=f"pinion-torque range of the stiffness table [N.m] (default {DEFAULT_TORQUE_RANGE[0]:g} {DEFAULT_TORQUE_RANGE[1]:g})",
+    )
+    p.add_argument("--torques", type=int, default=DEFAULT_TORQUES, help=f"torque grid points (default {DEFAULT_TORQUES})")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[], help="override a field of the pair")
+
+
+def run(args) -> int:
+    pair = load_pair(args.pair, parse_overrides(args.set))
+    spec = build_fmu(pair, args.output, tuple(args.torque_range), args.torques)
+    print(f"built {spec.path} (model {spec.model_name}, module {spec.module_name})")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    from model import PairError, TripleContactError
+
+    parser = argparse.ArgumentParser(prog="build_fmu.py", description="Build the gear-mesh FMU of a spur pair.")
+    add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except (PairError, TripleContactError, ValueError, FileNotFoundError) as exc:
+        print(f"build_fmu: error: {exc}", file=sys.stderr)
+        return 2

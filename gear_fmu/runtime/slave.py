@@ -1,0 +1,337 @@
+"""PythonFMU co-simulation slave of a spur-gear mesh with backlash (Zheng et al. 2022, Eq. 3.7).
+
+This file is a template: ``gear_fmu.build`` copies it into each FMU under a module and class name
+derived from the pair, next to a copy of the kernel and the pair's coefficient tables. Only numpy
+(and, if present, numba) is needed at run time.
+
+Port semantics (SI units):
+
+* inputs ``pinion_torque`` T [N.m] (drives the pinion; negative loads the back flank) and
+  ``gear_speed`` omega_g [rad/s] (the gear shaft, positive in the driven direction). The mesh phase
+  advances as x' = z_g omega_g, so fm = z_g omega_g / (2 pi) and a changing speed never makes the
+  phase jump.
+* outputs: ``dte`` q = R_bp theta_p - R_bg theta_g [m], ``dte_rate`` [m/s], ``mesh_force``
+  K_m N(q) + c q' [N], ``gear_torque`` R_bg times the mesh force [N.m] (the torque the mesh puts on
+  the gear shaft), ``pinion_speed`` (R_bg omega_g + q') / R_bp [rad/s], ``mesh_stiffness`` K_m(t)
+  [N/m], ``contact_state`` (1 drive flank, 0 apart, -1 back flank) and ``mesh_frequency`` [Hz].
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import uuid
+
+import numpy as np
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Status
+from pythonfmu.default_experiment import DefaultExperiment
+
+from gear_fmu.runtime import kernel  # @kernel-import
+
+TABLES_FILE = "tables.json"  # @tables-file
+
+UNITS = {
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "rad/s": {"s": -1, "rad": 1},
+    "rad": {"rad": 1},
+    "m": {"m": 1},
+    "m/s": {"m": 1, "s": -1},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N/m": {"kg": 1, "s": -2},
+    "Hz": {"s": -1},
+    "kg": {"kg": 1},
+    "s": {"s": 1},
+}
+
+MAX_SUBSTEPS_PER_CALL = 2_000_000
+
+
+class UnitReal(Real):
+    """A Real variable that also declares its unit (PythonFMU 0.7 has no unit attribute)."""
+
+    def __init__(self, name, unit=None, **kwargs):
+        super().__init__(name, **kwargs)
+        self.unit = unit
+
+    def to_xml(self):
+        node = super().to_xml()
+        if self.unit:
+            node.find("Real").set("unit", self.unit)
+        return node
+
+
+class GearMeshSlave(Fmi2Slave):
+    """Spur-gear mesh: backlash gear equation with the pair's precomputed mesh-stiffness harmonics."""
+
+    author = "gear-fmu"
+    license = "MIT"
+    version = "0.1.0"
+    description = "Spur-gear mesh with load-dependent extended tooth contact (Zheng et al. 2022), backlash, damping"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        with open(os.path.join(self.resources, TABLES_FILE), encoding="utf-8") as fh:
+            data = json.load(fh)
+        self._data = data
+        self.guid = uuid.UUID(data["guid"])
+        self.modelName = data["model_name"]
+        self.description = f"{self.description}; pair {data['pair']}"
+        self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=0.1, step_size=1e-4)
+        self._base_p = float(data["base_radius_pinion"])
+        self._base_g = float(data["base_radius_gear"])
+        self._teeth_g = int(data["teeth_gear"])
+        self._mass = float(data["equivalent_mass"])
+        self._grid = np.asarray(data["torque"], dtype=float)
+        self._tables = {}
+        for key in ("etc", "no_etc"):
+            t = data[key]
+            self._tables[key] = np.column_stack([t["mean"], np.asarray(t["cos"]), np.asarray(t["sin"])])
+        self._hmax = int(data["harmonics"])
+
+        # Parameters (fixed), inputs, and their defaults.
+        self.damping_ratio = float(data["damping_ratio"])
+        self.half_backlash = float(data["half_backlash"])
+        self.etc_enabled = True
+        self.damping_when_apart = True
+        self.harmonics = min(4, self._hmax)
+        self.steps_per_cycle = 64
+        self.static_start = True
+        self.initial_dte = 0.0
+        self.initial_dte_rate = 0.0
+        self.initial_mesh_phase = 0.0
+        self.pinion_torque = float(data["nominal_torque"])
+        self.gear_speed = 100.0
+        self.equivalent_mass = self._mass
+        self.torque_table_min = float(self._grid[0])
+        self.torque_table_max = float(self._grid[-1])
+
+        self._state = kernel.new_state()
+        self._params = kernel.new_params()
+        self._initialized = False
+        self._clamp = 0
+        self._warned_reverse = False
+        self._last_torque = math.nan
+        self._coef_buffer = np.zeros(2 * self._hmax + 1)
+        self._coef = np.zeros(2 * self.harmonics + 1)
+        self._outputs = {}
+        self._initialize_state()
+
+        P, I, O = Fmi2Causality.parameter, Fmi2Causality.input, Fmi2Causality.output
+        fixed, cont, const, disc = Fmi2Variability.fixed, Fmi2Variability.continuous, Fmi2Variability.constant, Fmi2Variability.discrete
+        exact = Fmi2Initial.exact
+        reg = self.register_variable
+        reg(UnitReal("pinion_torque", unit="N.m", causality=I, variability=cont,
+                     description="Torque applied to the pinion shaft, driving (negative: back flank loaded)"))
+        reg(UnitReal("gear_speed", unit="rad/s", causality=I, variability=cont,
+                     description="Angular speed of the gear shaft, positive in the driven direction; sets fm = z_g w_g / 2pi"))
+        out = self._outputs
+        reg(UnitReal("pinion_speed", unit="rad/s", causality=O, variability=cont, initial=exact,
+                     description="Pinion shaft speed (R_bg w_g + dq/dt) / R_bp", getter=lambda: (self._base_g * self.gear_speed + self._state[2]) / self._base_p))
+        reg(UnitReal("gear_torque", unit="N.m", causality=O, variability=cont, initial=exact,
+                     description="Torque the mesh puts on the gear shaft, R_bg x mesh force", getter=lambda: self._base_g * out["force"]))
+        reg(UnitReal("dte", unit="m", causality=O, variability=cont, initial=exact,
+                     description="Dynamic transmission error q along the line of action", getter=lambda: self._state[1]))
+        reg(UnitReal("dte_rate", unit="m/s", causality=O, variability=cont, initial=exact,
+                     description="Rate dq/dt of the dynamic transmission error", getter=lambda: self._state[2]))
+        reg(UnitReal("mesh_force", unit="N", causality=O, variability=cont, initial=exact,
+                     description="Mesh force along the line of action, K_m N(q) + c dq/dt", getter=lambda: out["force"]))
+        reg(UnitReal("mesh_stiffness", unit="N/m", causality=O, variability=cont, initial=exact,
+                     description="Instantaneous mesh stiffness K_m(t) from the Fourier table", getter=lambda: out["stiffness"]))
+        reg(Integer("contact_state", causality=O, variability=disc, initial=exact,
+                    description="1 drive-flank contact, 0 teeth apart, -1 back-flank contact", getter=lambda: int(self._state[4])))
+        reg(UnitReal("mesh_frequency", unit="Hz", causality=O, variability=cont, initial=exact,
+                     description="Mesh frequency z_g w_g / (2 pi)", getter=lambda: self._teeth_g * self.gear_speed / (2 * math.pi)))
+        reg(UnitReal("damping_ratio", causality=P, variability=fixed, description="Mesh damping ratio zeta, c = 2 zeta sqrt(m_e K0), in [0, 1)"))
+        reg(UnitReal("half_backlash", unit="m", causality=P, variability=fixed, description="Half backlash b along the line of action, >= 0 (2b total)"))
+        reg(Boolean("etc_enabled", causality=P, variability=fixed, description="Use the stiffness with extended tooth contact (else theoretical intervals)"))
+        reg(Boolean("damping_when_apart", causality=P, variability=fixed, description="Keep the mesh damping while the teeth are apart (the paper's choice)"))
+        reg(Integer("harmonics", causality=P, variability=fixed, description=f"Mesh-stiffness harmonics N used, 1..{self._hmax}"))
+        reg(Integer("steps_per_cycle", causality=P, variability=fixed, description="Integrator sub-steps per mesh cycle and per natural period, 8..4096"))
+        reg(Boolean("static_start", causality=P, variability=fixed, description="Start from the static deflection (else from initial_dte, initial_dte_rate)"))
+        reg(UnitReal("initial_dte", unit="m", causality=P, variability=fixed, description="Initial DTE q(0) when static_start is false"))
+        reg(UnitReal("initial_dte_rate", unit="m/s", causality=P, variability=fixed, description="Initial dq/dt(0) when static_start is false"))
+        reg(UnitReal("initial_mesh_phase", unit="rad", causality=P, variability=fixed, description="Mesh phase at t = 0 (2 pi per mesh cycle; 0: pair 1 at the pitch point)"))
+        reg(UnitReal("equivalent_mass", unit="kg", causality=Fmi2Causality.local, variability=const, description="Equivalent mass m_e of the pair"))
+        reg(UnitReal("torque_table_min", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Lowest |T| of the stiffness table"))
+        reg(UnitReal("torque_table_max", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Highest |T| of the stiffness table"))
+
+    # ---------------------------------------------------------------- model description
+    def to_xml(self, model_options=dict()):
+        from xml.etree.ElementTree import Element, SubElement
+
+        root = super().to_xml(model_options)
+        root.attrib.pop("generationDateAndTime", None)  # keeps the build deterministic
+        units = Element("UnitDefinitions")
+        for name, base in UNITS.items():
+            unit = SubElement(units, "Unit", name=name)
+            SubElement(unit, "BaseUnit", {k: str(v) for k, v in base.items()})
+        children = list(root)
+        position = next(i for i, c in enumerate(children) if c.tag == "CoSimulation") + 1
+        root.insert(position, units)
+        index = {v.name: i + 1 for i, v in enumerate(self.vars.values())}
+        for unknown in root.find("ModelStructure").find("Outputs"):
+            name = list(self.vars.values())[int(unknown.get("index")) - 1].name
+            unknown.set("dependencies", str(index["gear_speed"]) if name in ("pinion_speed", "mesh_frequency") else "")
+        return root
+
+    # ---------------------------------------------------------------- helpers
+    def _error(self, message):
+        self.log(message, Fmi2Status.error)
+        return False
+
+    def _check_parameters(self):
+        problems = []
+        if not (math.isfinite(self.damping_ratio) and 0.0 <= self.damping_ratio < 1.0):
+            problems.append(f"damping_ratio must be in [0, 1) (got {self.damping_ratio})")
+        if not (math.isfinite(self.half_backlash) and 0.0 <= self.half_backlash <= 0.1 * self._data["module"]):
+            problems.append(f"half_backlash must be in [0, {0.1 * self._data['module']:g}] m (got {self.half_backlash})")
+        if not (1 <= int(self.harmonics) <= self._hmax):
+            problems.append(f"harmonics must be in [1, {self._hmax}] (got {self.harmonics})")
+        if not (8 <= int(self.steps_per_cycle) <= 4096):
+            problems.append(f"steps_per_cycle must be in [8, 4096] (got {self.steps_per_cycle})")
+        for name in ("initial_dte", "initial_dte_rate", "initial_mesh_phase", "pinion_torque", "gear_speed"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                problems.append(f"{name} must be finite (got {value})")
+        return problems
+
+    def _load_coefficients(self, torque):
+        """Interpolate K0, a_n, b_n at |T|; update damping and load. Returns the clamp flag."""
+        table = self._tables["etc" if self.etc_enabled else "no_etc"]
+        flag = kernel.interpolate(self._grid, table, abs(torque), self._coef_buffer)
+        n, hmax = int(self.harmonics), self._hmax
+        coef = self._coef
+        coef[0] = self._coef_buffer[0]
+        coef[1 : n + 1] = self._coef_buffer[1 : n + 1]
+        coef[n + 1 :] = self._coef_buffer[hmax + 1 : hmax + 1 + n]
+        p = self._params
+        p[kernel.MASS] = self._mass
+        p[kernel.DAMPING] = 2.0 * self.damping_ratio * math.sqrt(self._mass * max(coef[0], 0.0))
+        p[kernel.LOAD] = torque / self._base_p
+        p[kernel.HALF_BACKLASH] = self.half_backlash
+        p[kernel.DAMP_APART] = 1.0 if self.damping_when_apart else 0.0
+        self._last_torque = torque
+        return flag
+
+    def _update_outputs(self):
+        s, p = self._state, self._params
+        k = kernel.stiffness(self._coef, int(self.harmonics), s[3])
+        q, v, mode, b = s[1], s[2], int(s[4]), p[kernel.HALF_BACKLASH]
+        if mode == 1:
+            force = k * (q - b) + p[kernel.DAMPING] * v
+        elif mode == -1:
+            force = k * (q + b) + p[kernel.DAMPING] * v
+        else:
+            force = p[kernel.DAMPING] * v if p[kernel.DAMP_APART] > 0.0 else 0.0
+        self._outputs["force"] = force
+        self._outputs["stiffness"] = k
+
+    def _initialize_state(self):
+        n = int(self.harmonics)
+        self._coef = np.zeros(2 * n + 1)
+        self._clamp = self._load_coefficients(self.pinion_torque)
+        s = self._state
+        s[:] = 0.0
+        s[3] = self.initial_mesh_phase % (2 * math.pi)
+        b = self.half_backlash
+        if self.static_start:
+            k = kernel.stiffness(self._coef, n, s[3])
+            load = self._params[kernel.LOAD]
+            s[1] = math.copysign(b, load) + load / k if load != 0.0 else 0.0
+            s[2] = 0.0
+        else:
+            s[1], s[2] = self.initial_dte, self.initial_dte_rate
+        s[4] = float(kernel.contact_state(s[1], b))
+        self._update_outputs()
+
+    # ---------------------------------------------------------------- FMI calls
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._start_time = float(start_time)
+
+    def exit_initialization_mode(self):
+        problems = self._check_parameters()
+        if problems:
+            for problem in problems:
+                self.log(f"invalid parameter: {problem}", Fmi2Status.error)
+            raise ValueError("; ".join(problems))
+        self._initialize_state()
+        self._state[0] = getattr(self, "_start_time", 0.0)
+        self._initialized = True
+        if self._clamp:
+            self._warn_clamp(self.pinion_torque)
+
+    def _warn_clamp(self, torque):
+        self.log(
+            f"pinion_torque |T| = {abs(torque):g} N.m is outside the stiffness table "
+            f"[{self._grid[0]:g}, {self._grid[-1]:g}] N.m: the stiffness harmonics are clamped to the nearest end "
+            f"(the load itself is applied in full); rebuild with a wider --torque-range",
+            Fmi2Status.warning,
+        )
+
+    def do_step(self, current_time, step_size):
+        if not self._initialized:
+            return self._error("doStep called before the FMU was initialized (exitInitializationMode)")
+        if not (math.isfinite(step_size) and step_size > 0.0):
+            return self._error(f"communication step size must be finite and > 0 s (got {step_size})")
+        torque, speed = self.pinion_torque, self.gear_speed
+        if not math.isfinite(torque):
+            return self._error(f"input pinion_torque must be finite (got {torque}); step refused, state kept")
+        if not math.isfinite(speed):
+            return self._error(f"input gear_speed must be finite (got {speed}); step refused, state kept")
+        if torque != self._last_torque:
+            flag = self._load_coefficients(torque)
+            if flag and not self._clamp:
+                self._warn_clamp(torque)
+            self._clamp = flag
+        if speed < 0.0 and not self._warned_reverse:
+            self._warned_reverse = True
+            self.log("gear_speed is negative: the mesh phase runs backwards (reversed rotation)", Fmi2Status.warning)
+        p = self._params
+        rate = self._teeth_g * speed
+        p[kernel.PHASE_RATE] = rate
+        spc = int(self.steps_per_cycle)
+        k0 = max(self._coef[0], 1.0)
+        fn = math.sqrt(k0 / self._mass) / (2 * math.pi)
+        fm = abs(rate) / (2 * math.pi)
+        p[kernel.MAX_STEP] = 1.0 / (spc * max(fm, fn))
+        if step_size / p[kernel.MAX_STEP] > MAX_SUBSTEPS_PER_CALL:
+            return self._error(
+                f"communication step {step_size:g} s needs more than {MAX_SUBSTEPS_PER_CALL} sub-steps "
+                f"(sub-step {p[kernel.MAX_STEP]:.3g} s); use a step below {MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:.3g} s"
+            )
+        saved = self._state.copy()
+        self._state[0] = current_time
+        if kernel.advance(self._state, self._coef, int(self.harmonics), p, step_size) < 0:
+            self._state[:] = saved
+            return self._error(f"the integration diverged in the step at t = {current_time:g} s; state restored")
+        self._update_outputs()
+        return True
+
+    # ---------------------------------------------------------------- state
+    def _get_fmu_state(self):
+        return {
+            "inputs": [self.pinion_torque, self.gear_speed],
+            "parameters": [
+                self.damping_ratio, self.half_backlash, bool(self.etc_enabled), bool(self.damping_when_apart),
+                int(self.harmonics), int(self.steps_per_cycle), bool(self.static_start), self.initial_dte,
+                self.initial_dte_rate, self.initial_mesh_phase,
+            ],
+            "state": self._state.tolist(),
+            "params": self._params.tolist(),
+            "coef": self._coef.tolist(),
+            "flags": [self._initialized, self._clamp, self._warned_reverse, self._last_torque],
+            "outputs": [self._outputs["force"], self._outputs["stiffness"]],
+        }
+
+    def _set_fmu_state(self, state):
+        self.pinion_torque, self.gear_speed = state["inputs"]
+        (self.damping_ratio, self.half_backlash, self.etc_enabled, self.damping_when_apart, self.harmonics,
+         self.steps_per_cycle, self.static_start, self.initial_dte, self.initial_dte_rate,
+         self.initial_mesh_phase) = state["parameters"]
+        self._state[:] = state["state"]
+        self._params[:] = state["params"]
+        self._coef = np.array(state["coef"], dtype=float)
+        self._initialized, self._clamp, self._warned_reverse, self._last_torque = state["flags"]
+        self._outputs["force"], self._outputs["stiffness"] = state["outputs"]
