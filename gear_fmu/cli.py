@@ -128,6 +128,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png", help="draw the waveform with and without ETC and the load shares")
     p.set_defaults(func=cmd_stiffness)
 
+    from . import build
+
+    p = sub.add_parser("build", help="build the gear-mesh FMU of a pair (same as build_fmu.py)")
+    build.add_arguments(p)
+    p.set_defaults(func=build.run)
     return parser
 
 

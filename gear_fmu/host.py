@@ -1,0 +1,190 @@
+"""Drive a gear-mesh FMU from Python through fmpy's low-level FMI 2.0 co-simulation API.
+
+A small, explicit wrapper in fmpy's style: it extracts the FMU once, resolves value references by
+name, and exposes ``step``, ``get``, ``set`` and the FMU state calls. Used by the tests, the sweeps
+and the benchmarks.
+"""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable
+
+from ctypes import byref
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.fmi2 import calloc, free
+
+__all__ = ["MeshFMU", "OUTPUTS", "FMUInitializationError"]
+
+
+class FMUInitializationError(RuntimeError):
+    """The FMU refused its parameters; the message carries the FMU's own log."""
+
+OUTPUTS = (
+    "pinion_speed",
+    "gear_torque",
+    "dte",
+    "dte_rate",
+    "mesh_force",
+    "mesh_stiffness",
+    "contact_state",
+    "mesh_frequency",
+)
+
+
+@dataclass
+class MeshFMU:
+    """One instance of a gear-mesh FMU (or any FMI 2.0 CS FMU) under fmpy.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.fmu`` file.
+    instance_name : str
+        FMI instance name.
+    parameters : mapping, optional
+        Start values of parameters and inputs, set before initialization (by variable name).
+    start_time : float
+        Simulation start [s].
+    """
+
+    path: str | Path
+    instance_name: str = "mesh"
+    parameters: dict = field(default_factory=dict)
+    start_time: float = 0.0
+
+    def __post_init__(self):
+        self.path = Path(self.path)
+        if not self.path.is_file():
+            raise FileNotFoundError(f"FMU not found: {self.path}")
+        self.description = read_model_description(str(self.path))
+        self._vars = {v.name: v for v in self.description.modelVariables}
+        self._dir = extract(str(self.path))
+        self._fmu = FMU2Slave(
+            guid=self.description.guid,
+            unzipDirectory=self._dir,
+            modelIdentifier=self.description.coSimulation.modelIdentifier,
+            instanceName=self.instance_name,
+        )
+        self.messages: list[tuple[int, str]] = []
+        self._callbacks = self._make_callbacks()
+        self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self._fmu.setupExperiment(startTime=self.start_time)
+        try:
+            self._fmu.enterInitializationMode()
+            for name, value in self.parameters.items():
+                self.set(name, value)
+            self._fmu.exitInitializationMode()
+        except Exception as exc:
+            log = "; ".join(m for _, m in self.messages) or "no log message"
+            self._fmu.freeInstance()
+            self._fmu = None
+            shutil.rmtree(self._dir, ignore_errors=True)
+            raise FMUInitializationError(f"{self.path.name}: initialization failed ({exc}): {log}") from exc
+        self.time = self.start_time
+        self._real_out = [self.vr(n) for n in OUTPUTS if n in self._vars and self._vars[n].type == "Real"]
+
+    def _make_callbacks(self):
+        """FMI callbacks whose logger keeps (status, message) pairs in ``self.messages``."""
+
+        def logger(env, instance, status, category, message):
+            self.messages.append((int(status), message.decode("utf-8", "replace")))
+
+        callbacks = fmi2CallbackFunctions()
+        self._logger = fmi2CallbackLoggerTYPE(logger)  # keep a reference for the FMU's lifetime
+        callbacks.logger = self._logger
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(byref(callbacks))  # formats the variadic message in C
+        except (ImportError, OSError, AttributeError):  # pragma: no cover - platform without the proxy
+            pass
+        return callbacks
+
+    def vr(self, name: str) -> int:
+        """Value reference of a variable, with a clear error for a wrong name."""
+        try:
+            return self._vars[name].valueReference
+        except KeyError:
+            raise KeyError(f"the FMU has no variable {name!r}; it has {sorted(self._vars)}") from None
+
+    def set(self, name: str, value) -> None:
+        """Set a Real, Integer or Boolean variable by name."""
+        var = self._vars.get(name)
+        if var is None:
+            self.vr(name)
+        if var.type == "Real":
+            self._fmu.setReal([var.valueReference], [float(value)])
+        elif var.type == "Integer":
+            self._fmu.setInteger([var.valueReference], [int(value)])
+        elif var.type == "Boolean":
+            self._fmu.setBoolean([var.valueReference], [bool(value)])
+        else:
+            raise TypeError(f"variable {name!r} has unsupported type {var.type}")
+
+    def get(self, name: str):
+        var = self._vars.get(name)
+        if var is None:
+            self.vr(name)
+        if var.type == "Real":
+            return self._fmu.getReal([var.valueReference])[0]
+        if var.type == "Integer":
+            return self._fmu.getInteger([var.valueReference])[0]
+        return self._fmu.getBoolean([var.valueReference])[0]
+
+    def get_reals(self, names: Iterable[str]) -> list[float]:
+        return self._fmu.getReal([self.vr(n) for n in names])
+
+    def step(self, step_size: float) -> None:
+        """One doStep of ``step_size`` seconds from the current time."""
+        self._fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=step_size)
+        self.time += step_size
+
+    @property
+    def raw(self) -> FMU2Slave:
+        """The underlying fmpy ``FMU2Slave``, for FMI calls this wrapper does not cover."""
+        return self._fmu
+
+    def get_state(self):
+        """A copy of the complete FMU state, with the current time."""
+        return self._fmu.getFMUstate(), self.time
+
+    def set_state(self, saved) -> None:
+        state, self.time = saved
+        self._fmu.setFMUstate(state)
+
+    def serialize(self, saved) -> tuple[bytes, float]:
+        state, time = saved
+        return bytes(self._fmu.serializeFMUstate(state)), time
+
+    def deserialize(self, blob) -> tuple:
+        data, time = blob
+        return self._fmu.deSerializeFMUstate(data), time
+
+    def close(self) -> None:
+        """Terminate and free the instance and remove the extracted files."""
+        if self._fmu is not None:
+            try:
+                self._fmu.terminate()
+            finally:
+                self._fmu.freeInstance()
+                self._fmu = None
+                shutil.rmtree(self._dir, ignore_errors=True)
+
+    def __enter__(self) -> "MeshFMU":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,249 @@
+"""The FMU's dynamics: kernel accuracy against an independent solver, limits, and the slave's FMI behaviour."""
+
+import json
+import math
+import uuid
+
+import numpy as np
+import pytest
+
+from gear_fmu.build import fmu_tables
+from gear_fmu.runtime import kernel
+from gear_fmu.runtime.slave import GearMeshSlave
+from model import load_pair
+from reference import reference_dte
+
+
+@pytest.fixture(scope="session")
+def tables_b137():
+    tables = fmu_tables(load_pair("B-1.37"))
+    tables["model_name"] = "GearMeshSlave"
+    tables["guid"] = str(uuid.uuid4())
+    return tables
+
+
+def make_slave(tmp_path, tables, **params):
+    (tmp_path / "tables.json").write_text(json.dumps(tables))
+    slave = GearMeshSlave(instance_name="test", resources=str(tmp_path))
+    slave.setup_experiment(0.0)
+    slave.enter_initialization_mode()
+    for key, value in params.items():
+        setattr(slave, key, value)
+    slave.exit_initialization_mode()
+    return slave
+
+
+def get(slave, name):
+    return next(v for v in slave.vars.values() if v.name == name).getter()
+
+
+def run(slave, duration, step, record=None):
+    t, rows = 0.0, []
+    n = int(round(duration / step))
+    for i in range(n):
+        assert slave.do_step(t, step)
+        t = (i + 1) * step
+        rows.append([t] + [get(slave, v) for v in record or []])
+    return np.array(rows)
+
+
+def coefficients(tables, torque, harmonics=4, etc=True):
+    key = "etc" if etc else "no_etc"
+    grid = np.array(tables["torque"])
+    mean = np.interp(torque, grid, tables[key]["mean"])
+    cos = [np.interp(torque, grid, np.array(tables[key]["cos"])[:, n]) for n in range(harmonics)]
+    sin = [np.interp(torque, grid, np.array(tables[key]["sin"])[:, n]) for n in range(harmonics)]
+    return np.array([mean, *cos, *sin])
+
+
+def test_kernel_matches_dop853_reference_with_separation(tables_b137):
+    """200 mesh cycles near resonance with tooth separation: DTE error < 0.5 % of the static deflection."""
+    torque, b, zeta, n = 170.0, 1e-5, 0.04, 4
+    coef = coefficients(tables_b137, torque, n)
+    mass, rbp = tables_b137["equivalent_mass"], tables_b137["base_radius_pinion"]
+    fn = math.sqrt(coef[0] / mass) / (2 * math.pi)
+    fm = 0.98 * fn
+    load = torque / rbp
+    static = load / coef[0]
+    p = kernel.new_params()
+    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 1.0, 1.0 / (64 * fm)]
+    state = kernel.new_state()
+    q0 = b + load / kernel.stiffness(coef, n, 0.0)
+    state[:] = [0.0, q0, 0.0, 0.0, 1.0]
+    step = 1e-4
+    times = np.arange(0.0, 200 / fm, step)
+    q = [q0]
+    modes = [1]
+    for _ in times[1:]:
+        assert kernel.advance(state, coef, n, p, step) >= 0
+        q.append(state[1])
+        modes.append(state[4])
+    ref_q, _ = reference_dte(coef, n, mass, p[1], load, p[3], b, q0, 0.0, 0.0, times)
+    assert 0 in modes, "the case must separate the teeth"
+    error = np.max(np.abs(np.array(q) - ref_q)) / static
+    print(f"DTE error vs DOP853: {100 * error:.4f} % of the static deflection, {modes.count(0)} samples apart")
+    assert error < 0.005, error
+
+
+def test_compiled_and_python_kernels_agree(tables_b137):
+    coef = coefficients(tables_b137, 120.0, 4)
+    p = kernel.new_params()
+    mass = tables_b137["equivalent_mass"]
+    p[:] = [mass, 2 * 0.04 * math.sqrt(mass * coef[0]), 1700.0, 2 * math.pi * 2500.0, 1e-5, 1.0, 1 / (64 * 2500.0)]
+    a, b = kernel.new_state(), kernel.new_state()
+    a[:] = b[:] = [0.0, 1.5e-5, 0.0, 0.3, 1.0]
+    for _ in range(300):
+        kernel.advance(a, coef, 4, p, 1e-4)
+        kernel.advance_python(b, coef, 4, p, 1e-4)
+    assert np.allclose(a, b, rtol=1e-10, atol=1e-18)
+    assert kernel.stiffness(coef, 4, 1.234) == pytest.approx(kernel.stiffness_python(coef, 4, 1.234), rel=1e-15)
+
+
+def test_static_limit_follows_stiffness(tmp_path, tables_b137):
+    """At low speed the DTE is b + T / (R_bp K_m(t)) at every instant."""
+    slave = make_slave(tmp_path, tables_b137, gear_speed=2 * math.pi * 20.0 / 50, pinion_torque=150.0)
+    rows = run(slave, 0.1, 1e-3, ["dte", "mesh_stiffness"])
+    rows = rows[20:]
+    expected = slave.half_backlash + 150.0 / (tables_b137["base_radius_pinion"] * rows[:, 2])
+    assert np.max(np.abs(rows[:, 1] / expected - 1)) < 2e-3
+
+
+def test_linear_limit_matches_closed_form(tmp_path, tables_b137):
+    """Constant stiffness, no separation, harmonic load: steady amplitude and phase of the closed form."""
+    tables = json.loads(json.dumps(tables_b137))
+    for key in ("etc", "no_etc"):
+        tables[key]["cos"] = np.zeros_like(tables[key]["cos"]).tolist()
+        tables[key]["sin"] = np.zeros_like(tables[key]["sin"]).tolist()
+        tables[key]["mean"] = [3.0e8] * len(tables["torque"])
+    slave = make_slave(tmp_path, tables, half_backlash=0.0, pinion_torque=150.0, damping_ratio=0.05)
+    rbp, mass, k = tables["base_radius_pinion"], tables["equivalent_mass"], 3.0e8
+    wn = math.sqrt(k / mass)
+    omega = 0.8 * wn
+    t0, t1, w0 = 0.0, 0.0, 150.0
+    step = 2e-6
+    times, q = [], []
+    for i in range(int(0.03 / step)):
+        t0 = i * step
+        slave.pinion_torque = w0 + 20.0 * math.sin(omega * (t0 + step / 2))  # midpoint hold: O(h^2)
+        assert slave.do_step(t0, step)
+        times.append(t0 + step)
+        q.append(get(slave, "dte"))
+    times, q = np.array(times), np.array(q)
+    zeta = 0.05
+    amp = (20.0 / rbp) / (mass * math.hypot(wn**2 - omega**2, 2 * zeta * wn * omega))
+    lag = math.atan2(2 * zeta * wn * omega, wn**2 - omega**2)
+    late = times > 0.02
+    fit = np.column_stack([np.sin(omega * times[late]), np.cos(omega * times[late]), np.ones(late.sum())])
+    (s, c, mean), *_ = np.linalg.lstsq(fit, q[late], rcond=None)
+    assert math.hypot(s, c) == pytest.approx(amp, rel=5e-3)
+    assert math.atan2(-c, s) == pytest.approx(lag, abs=5e-3)
+    assert mean == pytest.approx(w0 / rbp / k, rel=1e-3)
+
+
+def test_result_independent_of_communication_step(tmp_path, tables_b137):
+    speed = 2 * math.pi * 2600.0 / 50
+    results = {}
+    for step in (1e-5, 1e-4, 1e-3):
+        slave = make_slave(tmp_path, tables_b137, gear_speed=speed)
+        rows = run(slave, 0.02, step, ["dte"])
+        results[step] = rows[-1, 1]
+    static = 170.0 / tables_b137["base_radius_pinion"] / tables_b137["etc"]["mean"][15]
+    values = np.array(list(results.values()))
+    assert np.ptp(values) / static < 1e-3, results
+
+
+def test_state_round_trip_is_bit_exact(tmp_path, tables_b137):
+    slave = make_slave(tmp_path, tables_b137, gear_speed=2 * math.pi * 2700.0 / 50)
+    run(slave, 0.005, 1e-4)
+    saved = slave._get_fmu_state()
+    blob = slave._fmu_state_to_bytes(saved)
+    first = run(slave, 0.003, 1e-4, ["dte", "dte_rate", "mesh_force", "contact_state"])
+    slave.pinion_torque = 90.0  # disturb, then restore both ways
+    run(slave, 0.001, 1e-4)
+    slave._set_fmu_state(saved)
+    again = run(slave, 0.003, 1e-4, ["dte", "dte_rate", "mesh_force", "contact_state"])
+    slave._set_fmu_state(slave._fmu_state_from_bytes(blob))
+    third = run(slave, 0.003, 1e-4, ["dte", "dte_rate", "mesh_force", "contact_state"])
+    assert np.array_equal(first[:, 1:], again[:, 1:]) and np.array_equal(first[:, 1:], third[:, 1:])
+
+
+def _logged(slave, status_name):
+    return [m.msg for m in slave.log_queue if m.status.name == status_name]
+
+
+@pytest.mark.parametrize("port, value", [("pinion_torque", float("nan")), ("gear_speed", float("inf")), ("pinion_torque", -float("inf"))])
+def test_non_finite_input_refused_and_instance_usable(tmp_path, tables_b137, port, value):
+    slave = make_slave(tmp_path, tables_b137)
+    run(slave, 0.001, 1e-4)
+    before = slave._state.copy()
+    good = getattr(slave, port)
+    setattr(slave, port, value)
+    assert slave.do_step(0.001, 1e-4) is False
+    assert any(port in m and "finite" in m for m in _logged(slave, "error"))
+    assert np.array_equal(slave._state, before)
+    setattr(slave, port, good)
+    assert slave.do_step(0.001, 1e-4)
+
+
+def test_torque_outside_table_is_clamped_with_warning(tmp_path, tables_b137):
+    slave = make_slave(tmp_path, tables_b137)
+    slave.pinion_torque = 500.0
+    assert slave.do_step(0.0, 1e-4)
+    assert any("outside the stiffness table" in m for m in _logged(slave, "warning"))
+    assert slave._params[kernel.LOAD] == pytest.approx(500.0 / tables_b137["base_radius_pinion"])
+    assert slave._coef[0] == pytest.approx(tables_b137["etc"]["mean"][-1])
+
+
+def test_negative_torque_loads_back_flank(tmp_path, tables_b137):
+    slave = make_slave(tmp_path, tables_b137, pinion_torque=-100.0, gear_speed=5.0)
+    assert get(slave, "contact_state") == -1  # contact_state at the start
+    rows = run(slave, 0.01, 1e-4, ["dte", "contact_state", "gear_torque"])
+    assert np.all(rows[:, 2] == -1) and np.all(rows[:, 1] < -slave.half_backlash)
+    assert rows[-1, 3] == pytest.approx(-100.0 * tables_b137["base_radius_gear"] / tables_b137["base_radius_pinion"], rel=0.02)
+
+
+def test_zero_and_negative_gear_speed_are_documented_behaviour(tmp_path, tables_b137):
+    slave = make_slave(tmp_path, tables_b137, gear_speed=0.0)
+    phase = slave._state[3]
+    rows = run(slave, 0.005, 1e-4, ["mesh_frequency"])
+    assert slave._state[3] == phase and np.all(rows[:, 1] == 0.0)  # static mesh: phase frozen
+    slave.gear_speed = -50.0
+    assert slave.do_step(0.005, 1e-4)
+    assert any("negative" in m for m in _logged(slave, "warning"))
+
+
+def test_do_step_before_initialization(tmp_path, tables_b137):
+    (tmp_path / "tables.json").write_text(json.dumps(tables_b137))
+    slave = GearMeshSlave(instance_name="t", resources=str(tmp_path))
+    assert slave.do_step(0.0, 1e-4) is False
+    assert any("before the FMU was initialized" in m for m in _logged(slave, "error"))
+
+
+@pytest.mark.parametrize("step", [0.0, -1e-4, float("nan"), 1e4])
+def test_bad_communication_steps(tmp_path, tables_b137, step):
+    slave = make_slave(tmp_path, tables_b137)
+    assert slave.do_step(0.0, step) is False
+    assert _logged(slave, "error")
+    assert slave.do_step(0.0, 1e-4)
+
+
+@pytest.mark.parametrize(
+    "param, value, message",
+    [
+        ("damping_ratio", -0.1, "damping_ratio"),
+        ("half_backlash", -1e-6, "half_backlash"),
+        ("harmonics", 0, "harmonics"),
+        ("harmonics", 99, "harmonics"),
+        ("steps_per_cycle", 2, "steps_per_cycle"),
+        ("initial_dte", float("nan"), "initial_dte"),
+    ],
+)
+def test_invalid_parameters_fail_initialization(tmp_path, tables_b137, param, value, message):
+    (tmp_path / "tables.json").write_text(json.dumps(tables_b137))
+    slave = GearMeshSlave(instance_name="t", resources=str(tmp_path))
+    slave.enter_initialization_mode()
+    setattr(slave, param, value)
+    with pytest.raises(ValueError, match=message):
+        slave.exit_initialization_mode()
+    assert any(message in m for m in _logged(slave, "error"))
+    assert slave.do_step(0.0, 1e-4) is False  # not initialized: refused, not crashed
