@@ -69,7 +69,7 @@ def test_kernel_matches_dop853_reference_with_separation(tables_b137):
     p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 1.0, 1.0 / (64 * fm)]
     state = kernel.new_state()
     q0 = b + load / kernel.stiffness(coef, n, 0.0)
-    state[:] = [0.0, q0, 0.0, 0.0, 1.0]
+    state[:5] = [0.0, q0, 0.0, 0.0, 1.0]
     step = 1e-4
     times = np.arange(0.0, 200 / fm, step)
     q = [q0]
@@ -91,7 +91,7 @@ def test_compiled_and_python_kernels_agree(tables_b137):
     mass = tables_b137["equivalent_mass"]
     p[:] = [mass, 2 * 0.04 * math.sqrt(mass * coef[0]), 1700.0, 2 * math.pi * 2500.0, 1e-5, 1.0, 1 / (64 * 2500.0)]
     a, b = kernel.new_state(), kernel.new_state()
-    a[:] = b[:] = [0.0, 1.5e-5, 0.0, 0.3, 1.0]
+    a[:5] = b[:5] = [0.0, 1.5e-5, 0.0, 0.3, 1.0]
     for _ in range(300):
         kernel.advance(a, coef, 4, p, 1e-4)
         kernel.advance_python(b, coef, 4, p, 1e-4)

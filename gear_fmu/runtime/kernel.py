@@ -40,9 +40,9 @@ except ImportError:  # pragma: no cover
         return fn
 
 
-# Layout of the state vector.
-TIME, DTE, DTE_RATE, PHASE, CONTACT = 0, 1, 2, 3, 4
-STATE_SIZE = 5
+# Layout of the state vector; the last two entries are the outputs K_m and the mesh force at its time.
+TIME, DTE, DTE_RATE, PHASE, CONTACT, STIFFNESS, FORCE = 0, 1, 2, 3, 4, 5, 6
+STATE_SIZE = 7
 # Layout of the parameter vector.
 MASS, DAMPING, LOAD, PHASE_RATE, HALF_BACKLASH, DAMP_APART, MAX_STEP = 0, 1, 2, 3, 4, 5, 6
 PARAM_SIZE = 7
@@ -55,10 +55,9 @@ def _build(jit):
     """Create the kernel functions, each passed through ``jit`` (numba's njit, or identity)."""
 
     @jit
-    def _stiffness(coef, harmonics, x):
+    def _stiffness_cs(coef, harmonics, c1, s1):
+        """K_m at the phase whose cosine and sine are c1, s1 (harmonics by angle addition)."""
         k = coef[0]
-        c1 = math.cos(x)
-        s1 = math.sin(x)
         cn = c1
         sn = s1
         for n in range(1, harmonics + 1):
@@ -66,41 +65,32 @@ def _build(jit):
             cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
         return k
 
+    @jit
+    def _stiffness(coef, harmonics, x):
+        return _stiffness_cs(coef, harmonics, math.cos(x), math.sin(x))
 
     @jit
-    def _acceleration(q, v, x, mode, coef, harmonics, p):
+    def _acceleration(q, v, k, mode, p):
+        """q'' for stiffness k in contact state ``mode``."""
         b = p[HALF_BACKLASH]
         if mode == 1:
-            elastic = _stiffness(coef, harmonics, x) * (q - b)
-            damping = p[DAMPING]
-        elif mode == -1:
-            elastic = _stiffness(coef, harmonics, x) * (q + b)
-            damping = p[DAMPING]
-        else:
-            elastic = 0.0
-            damping = p[DAMPING] if p[DAMP_APART] > 0.0 else 0.0
-        return (p[LOAD] - damping * v - elastic) / p[MASS]
-
+            return (p[LOAD] - p[DAMPING] * v - k * (q - b)) / p[MASS]
+        if mode == -1:
+            return (p[LOAD] - p[DAMPING] * v - k * (q + b)) / p[MASS]
+        damping = p[DAMPING] if p[DAMP_APART] > 0.0 else 0.0
+        return (p[LOAD] - damping * v) / p[MASS]
 
     @jit
-    def _rk4(q, v, x, h, mode, coef, harmonics, p):
-        rate = p[PHASE_RATE]
-        xm = x + 0.5 * h * rate
-        xe = x + h * rate
-        a1 = _acceleration(q, v, x, mode, coef, harmonics, p)
-        q2 = q + 0.5 * h * v
+    def _rk4(q, v, h, k_start, k_mid, k_end, mode, p):
+        """One classical RK4 step of length h, given K_m at the start, middle and end of the step."""
+        a1 = _acceleration(q, v, k_start, mode, p)
         v2 = v + 0.5 * h * a1
-        a2 = _acceleration(q2, v2, xm, mode, coef, harmonics, p)
-        q3 = q + 0.5 * h * v2
+        a2 = _acceleration(q + 0.5 * h * v, v2, k_mid, mode, p)
         v3 = v + 0.5 * h * a2
-        a3 = _acceleration(q3, v3, xm, mode, coef, harmonics, p)
-        q4 = q + h * v3
+        a3 = _acceleration(q + 0.5 * h * v2, v3, k_mid, mode, p)
         v4 = v + h * a3
-        a4 = _acceleration(q4, v4, xe, mode, coef, harmonics, p)
-        qn = q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
-        vn = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        return qn, vn
-
+        a4 = _acceleration(q + h * v3, v4, k_end, mode, p)
+        return q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
 
     @jit
     def _contact(q, b):
@@ -109,7 +99,6 @@ def _build(jit):
         if q < -b:
             return -1
         return 0
-
 
     @jit
     def _entered(level, v, b):
@@ -123,7 +112,6 @@ def _build(jit):
         if v < 0.0:
             return -1
         return 0
-
 
     @jit
     def _crossing(q0, v0, q1, v1, h, level):
@@ -144,67 +132,115 @@ def _build(jit):
                 hi = s
         return 0.5 * (lo + hi) * h
 
+    @jit
+    def _outputs(state, coef, harmonics, p):
+        """Store K_m(x) and the mesh force K_m N(q) + c q' (c per the contact state) in the state."""
+        k = _stiffness(coef, harmonics, state[PHASE])
+        q = state[DTE]
+        v = state[DTE_RATE]
+        b = p[HALF_BACKLASH]
+        mode = int(state[CONTACT])
+        if mode == 1:
+            force = k * (q - b) + p[DAMPING] * v
+        elif mode == -1:
+            force = k * (q + b) + p[DAMPING] * v
+        else:
+            force = p[DAMPING] * v if p[DAMP_APART] > 0.0 else 0.0
+        state[STIFFNESS] = k
+        state[FORCE] = force
 
     @jit
     def _advance(state, coef, harmonics, p, duration):
+        """Integrate ``duration`` seconds in place; returns the number of contact events, -1 if not finite.
+
+        The state is written back only when the step ends finite.
+        """
         b = p[HALF_BACKLASH]
         rate = p[PHASE_RATE]
         steps = int(math.ceil(duration / p[MAX_STEP] - 1e-9))
         if steps < 1:
             steps = 1
         h_nominal = duration / steps
-        t0 = state[TIME]
         q = state[DTE]
         v = state[DTE_RATE]
-        x = state[PHASE]
+        x0 = state[PHASE]
         mode = int(state[CONTACT])
+        # The phase at the sub-step ends is x0 + i rate h, its cosine and sine follow by rotation.
+        ch = math.cos(0.5 * rate * h_nominal)
+        sh = math.sin(0.5 * rate * h_nominal)
+        c0 = math.cos(x0)
+        s0 = math.sin(x0)
+        k0 = _stiffness_cs(coef, harmonics, c0, s0)
         events = 0
         for i in range(steps):
-            remaining = h_nominal
-            guard = 0
-            while remaining > 0.0:
-                h = remaining
-                qn, vn = _rk4(q, v, x, h, mode, coef, harmonics, p)
-                new_mode = _contact(qn, b)
-                if new_mode == mode or guard >= MAX_EVENTS_PER_STEP:
-                    q = qn
-                    v = vn
-                    x += rate * h
-                    mode = new_mode
-                    remaining = 0.0
-                else:
+            cm = c0 * ch - s0 * sh
+            sm = s0 * ch + c0 * sh
+            c1 = cm * ch - sm * sh
+            s1 = sm * ch + cm * sh
+            if (i & 63) == 63:  # re-anchor the rotation on the exact phase against round-off drift
+                x1 = x0 + (i + 1) * rate * h_nominal
+                c1 = math.cos(x1)
+                s1 = math.sin(x1)
+            km = _stiffness_cs(coef, harmonics, cm, sm)
+            k1 = _stiffness_cs(coef, harmonics, c1, s1)
+            qn, vn = _rk4(q, v, h_nominal, k0, km, k1, mode, p)
+            new_mode = _contact(qn, b)
+            if new_mode != mode:
+                # Locate the edge crossings inside this sub-step, each on a smooth right-hand side.
+                xs = x0 + i * rate * h_nominal
+                t_in = 0.0
+                guard = 0
+                while new_mode != mode and guard < MAX_EVENTS_PER_STEP:
                     if mode == 1:
                         level = b
                     elif mode == -1:
                         level = -b
                     else:
                         level = b if qn > b else -b
+                    h = h_nominal - t_in
                     tau = _crossing(q, v, qn, vn, h, level)
-                    qe, ve = _rk4(q, v, x, tau, mode, coef, harmonics, p)
+                    xa = xs + rate * t_in
+                    ka = _stiffness(coef, harmonics, xa)
+                    qe, ve = _rk4(q, v, tau, ka, _stiffness(coef, harmonics, xa + 0.5 * rate * tau),
+                                  _stiffness(coef, harmonics, xa + rate * tau), mode, p)
                     q = level
                     v = ve
-                    x += rate * tau
                     mode = _entered(level, ve, b)
-                    remaining -= tau
-                    if remaining <= 1e-12 * h_nominal:
-                        remaining = 0.0
+                    t_in += tau
                     events += 1
                     guard += 1
+                    h = h_nominal - t_in
+                    if h <= 1e-12 * h_nominal:
+                        qn, vn = q, v
+                        break
+                    xa = xs + rate * t_in
+                    qn, vn = _rk4(q, v, h, _stiffness(coef, harmonics, xa), _stiffness(coef, harmonics, xa + 0.5 * rate * h),
+                                  k1, mode, p)
+                    new_mode = _contact(qn, b)
+                mode = new_mode
+            q = qn
+            v = vn
+            c0 = c1
+            s0 = s1
+            k0 = k1
             if not (math.isfinite(q) and math.isfinite(v)):
                 return -1
-        state[TIME] = t0 + duration
+        x = x0 + rate * duration
+        state[TIME] = state[TIME] + duration
         state[DTE] = q
         state[DTE_RATE] = v
         state[PHASE] = x - TWO_PI * math.floor(x / TWO_PI)
         state[CONTACT] = float(mode)
+        _outputs(state, coef, harmonics, p)
         return events
-
 
     @jit
     def _interpolate(grid, table, value, out):
-        """Linear interpolation of the rows of ``table`` at ``value`` on ``grid`` (clamped); returns the clamp flag."""
+        """Linear interpolation of the rows of ``table`` at ``value`` on ``grid``, clamped at the ends.
+
+        Returns -1 or +1 when ``value`` lies below or above the grid (clamped), else 0.
+        """
         n = grid.shape[0]
-        flag = 0
         if value <= grid[0]:
             for j in range(table.shape[1]):
                 out[j] = table[0, j]
@@ -224,21 +260,20 @@ def _build(jit):
         w = (value - grid[lo]) / (grid[hi] - grid[lo])
         for j in range(table.shape[1]):
             out[j] = (1.0 - w) * table[lo, j] + w * table[hi, j]
-        return flag
+        return 0
 
-
-    return _advance, _stiffness, _interpolate
+    return _advance, _stiffness, _interpolate, _outputs
 
 
 _compiled = _build(_jit)
 _python = _build(lambda fn: fn)
-advance, stiffness, interpolate = _compiled
+advance, stiffness, interpolate, outputs = _compiled
 # The interpreted twins, for hosts without numba and for the equivalence tests.
-advance_python, stiffness_python, interpolate_python = _python
+advance_python, stiffness_python, interpolate_python, outputs_python = _python
 
 
 def new_state():
-    """A zeroed state vector (time, q, q', phase, contact state)."""
+    """A zeroed state vector (time, q, q', phase, contact state, K_m, mesh force)."""
     return np.zeros(STATE_SIZE)
 
 

@@ -115,7 +115,6 @@ class GearMeshSlave(Fmi2Slave):
         self._last_torque = math.nan
         self._coef_buffer = np.zeros(2 * self._hmax + 1)
         self._coef = np.zeros(2 * self.harmonics + 1)
-        self._outputs = {}
         self._initialize_state()
 
         P, I, O = Fmi2Causality.parameter, Fmi2Causality.input, Fmi2Causality.output
@@ -126,19 +125,18 @@ class GearMeshSlave(Fmi2Slave):
                      description="Torque applied to the pinion shaft, driving (negative: back flank loaded)"))
         reg(UnitReal("gear_speed", unit="rad/s", causality=I, variability=cont,
                      description="Angular speed of the gear shaft, positive in the driven direction; sets fm = z_g w_g / 2pi"))
-        out = self._outputs
         reg(UnitReal("pinion_speed", unit="rad/s", causality=O, variability=cont, initial=exact,
                      description="Pinion shaft speed (R_bg w_g + dq/dt) / R_bp", getter=lambda: (self._base_g * self.gear_speed + self._state[2]) / self._base_p))
         reg(UnitReal("gear_torque", unit="N.m", causality=O, variability=cont, initial=exact,
-                     description="Torque the mesh puts on the gear shaft, R_bg x mesh force", getter=lambda: self._base_g * out["force"]))
+                     description="Torque the mesh puts on the gear shaft, R_bg x mesh force", getter=lambda: self._base_g * self._state[6]))
         reg(UnitReal("dte", unit="m", causality=O, variability=cont, initial=exact,
                      description="Dynamic transmission error q along the line of action", getter=lambda: self._state[1]))
         reg(UnitReal("dte_rate", unit="m/s", causality=O, variability=cont, initial=exact,
                      description="Rate dq/dt of the dynamic transmission error", getter=lambda: self._state[2]))
         reg(UnitReal("mesh_force", unit="N", causality=O, variability=cont, initial=exact,
-                     description="Mesh force along the line of action, K_m N(q) + c dq/dt", getter=lambda: out["force"]))
+                     description="Mesh force along the line of action, K_m N(q) + c dq/dt", getter=lambda: self._state[6]))
         reg(UnitReal("mesh_stiffness", unit="N/m", causality=O, variability=cont, initial=exact,
-                     description="Instantaneous mesh stiffness K_m(t) from the Fourier table", getter=lambda: out["stiffness"]))
+                     description="Instantaneous mesh stiffness K_m(t) from the Fourier table", getter=lambda: self._state[5]))
         reg(Integer("contact_state", causality=O, variability=disc, initial=exact,
                     description="1 drive-flank contact, 0 teeth apart, -1 back-flank contact", getter=lambda: int(self._state[4])))
         reg(UnitReal("mesh_frequency", unit="Hz", causality=O, variability=cont, initial=exact,
@@ -216,17 +214,7 @@ class GearMeshSlave(Fmi2Slave):
         return flag
 
     def _update_outputs(self):
-        s, p = self._state, self._params
-        k = kernel.stiffness(self._coef, int(self.harmonics), s[3])
-        q, v, mode, b = s[1], s[2], int(s[4]), p[kernel.HALF_BACKLASH]
-        if mode == 1:
-            force = k * (q - b) + p[kernel.DAMPING] * v
-        elif mode == -1:
-            force = k * (q + b) + p[kernel.DAMPING] * v
-        else:
-            force = p[kernel.DAMPING] * v if p[kernel.DAMP_APART] > 0.0 else 0.0
-        self._outputs["force"] = force
-        self._outputs["stiffness"] = k
+        kernel.outputs(self._state, self._coef, int(self.harmonics), self._params)
 
     def _initialize_state(self):
         n = int(self.harmonics)
@@ -258,6 +246,9 @@ class GearMeshSlave(Fmi2Slave):
             raise ValueError("; ".join(problems))
         self._initialize_state()
         self._state[0] = getattr(self, "_start_time", 0.0)
+        self._harmonics = int(self.harmonics)
+        self.steps_per_cycle = int(self.steps_per_cycle)
+        self._fn_step = self._fn_limited_step()
         self._initialized = True
         if self._clamp:
             self._warn_clamp(self.pinion_torque)
@@ -285,29 +276,30 @@ class GearMeshSlave(Fmi2Slave):
             if flag and not self._clamp:
                 self._warn_clamp(torque)
             self._clamp = flag
+            self._fn_step = self._fn_limited_step()
         if speed < 0.0 and not self._warned_reverse:
             self._warned_reverse = True
             self.log("gear_speed is negative: the mesh phase runs backwards (reversed rotation)", Fmi2Status.warning)
         p = self._params
         rate = self._teeth_g * speed
         p[kernel.PHASE_RATE] = rate
-        spc = int(self.steps_per_cycle)
-        k0 = max(self._coef[0], 1.0)
-        fn = math.sqrt(k0 / self._mass) / (2 * math.pi)
-        fm = abs(rate) / (2 * math.pi)
-        p[kernel.MAX_STEP] = 1.0 / (spc * max(fm, fn))
+        fm_step = 2 * math.pi / (self.steps_per_cycle * abs(rate)) if rate else math.inf
+        p[kernel.MAX_STEP] = min(fm_step, self._fn_step)
         if step_size / p[kernel.MAX_STEP] > MAX_SUBSTEPS_PER_CALL:
             return self._error(
                 f"communication step {step_size:g} s needs more than {MAX_SUBSTEPS_PER_CALL} sub-steps "
                 f"(sub-step {p[kernel.MAX_STEP]:.3g} s); use a step below {MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:.3g} s"
             )
-        saved = self._state.copy()
         self._state[0] = current_time
-        if kernel.advance(self._state, self._coef, int(self.harmonics), p, step_size) < 0:
-            self._state[:] = saved
-            return self._error(f"the integration diverged in the step at t = {current_time:g} s; state restored")
-        self._update_outputs()
+        # The kernel writes the state back only when the step ended finite.
+        if kernel.advance(self._state, self._coef, self._harmonics, p, step_size) < 0:
+            return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
         return True
+
+    def _fn_limited_step(self):
+        """Sub-step limit from the natural frequency: 1 / (steps_per_cycle f_n) [s]."""
+        fn = math.sqrt(max(self._coef[0], 1.0) / self._mass) / (2 * math.pi)
+        return 1.0 / (int(self.steps_per_cycle) * fn)
 
     # ---------------------------------------------------------------- state
     def _get_fmu_state(self):
@@ -322,7 +314,6 @@ class GearMeshSlave(Fmi2Slave):
             "params": self._params.tolist(),
             "coef": self._coef.tolist(),
             "flags": [self._initialized, self._clamp, self._warned_reverse, self._last_torque],
-            "outputs": [self._outputs["force"], self._outputs["stiffness"]],
         }
 
     def _set_fmu_state(self, state):
@@ -334,4 +325,5 @@ class GearMeshSlave(Fmi2Slave):
         self._params[:] = state["params"]
         self._coef = np.array(state["coef"], dtype=float)
         self._initialized, self._clamp, self._warned_reverse, self._last_torque = state["flags"]
-        self._outputs["force"], self._outputs["stiffness"] = state["outputs"]
+        self._harmonics = int(self.harmonics)
+        self._fn_step = self._fn_limited_step()
