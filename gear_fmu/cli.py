@@ -133,6 +133,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("build", help="build the gear-mesh FMU of a pair (same as build_fmu.py)")
     build.add_arguments(p)
     p.set_defaults(func=build.run)
+
+    from . import commands
+
+    p = sub.add_parser("sweep", help="stepped frequency sweep of the FMU (up, down or both) with fmpy")
+    commands.add_sweep_arguments(p)
+    p.set_defaults(func=commands.run_sweep_command)
     return parser
 
 
@@ -143,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (PairError, TripleContactError, ValueError, FileNotFoundError) as exc:
+    except (PairError, TripleContactError, ValueError, FileNotFoundError, KeyError) as exc:
         print(f"gear-fmu: error: {exc}", file=sys.stderr)
         return 2
 

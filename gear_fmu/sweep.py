@@ -1,0 +1,419 @@
+"""Stepped frequency sweeps of the gear-mesh FMU (Zheng et al. 2022, Sections 4.1, 5.2 and 6.2).
+
+The mesh frequency is stepped from fmin to fmax (up) and back (down) by changing the FMU's
+``gear_speed`` input, fm = z_g omega_g / (2 pi). The state carries over from one frequency to the
+next (no re-initialisation), which is what makes the jump and the hysteresis near resonance
+visible. At each frequency:
+
+1. a transient of ``transient_cycles`` mesh cycles, one communication step per cycle (the FMU
+   sub-steps internally, so the step size does not change the trajectory);
+2. ``recorded_cycles`` whole cycles with ``samples_per_cycle`` communication steps each, sampling
+   the DTE q and the contact state;
+3. the amplitudes A_1..A_3 of the mesh harmonics of q by an exact DFT over those whole cycles,
+   A_rms = sqrt(A_1^2 + A_2^2 + A_3^2) (Section 5.2), the plain rms of the oscillating part of q,
+   and flags for tooth separation and back-flank contact.
+
+Two paths drive the same slave code and kernel:
+
+* ``via="fmu"`` (default): the built FMU through fmpy's FMI 2.0 API, the validation path;
+* ``via="direct"``: the FMU's slave class instantiated in this process with the same tables,
+  without the FMI layer, for speed.
+
+Defaults (``SweepSettings``): 600 steps from 500 to 3500 Hz (the paper's sweep), 60 transient and
+20 recorded cycles, 16 samples per cycle; ``tests/test_sweep.py`` shows the curve has converged
+for them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tempfile
+import time
+import uuid
+import zipfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Callable, Protocol
+
+import numpy as np
+
+__all__ = [
+    "SweepSettings",
+    "Branch",
+    "SweepResult",
+    "FmuStepper",
+    "DirectStepper",
+    "run_sweep",
+    "sweep_branch",
+    "tables_from_fmu",
+    "steady_orbit",
+]
+
+
+@dataclass(frozen=True)
+class SweepSettings:
+    """Settings of a stepped sweep.
+
+    Attributes
+    ----------
+    fmin, fmax : float
+        Mesh-frequency range [Hz], 0 < fmin < fmax.
+    steps : int
+        Frequencies per branch (uniform, endpoints included), >= 2.
+    direction : {"up", "down", "both"}
+        "both" runs up, then down from the end state of the up branch.
+    transient_cycles : int
+        Mesh cycles run before recording at each frequency (>= 0).
+    recorded_cycles : int
+        Whole mesh cycles recorded for the DFT (>= 1).
+    samples_per_cycle : int
+        Communication steps per recorded cycle (>= 8; the DFT needs > 6 for A_3).
+    """
+
+    fmin: float = 500.0
+    fmax: float = 3500.0
+    steps: int = 600
+    direction: str = "both"
+    transient_cycles: int = 60
+    recorded_cycles: int = 20
+    samples_per_cycle: int = 16
+
+    def __post_init__(self):
+        if not (math.isfinite(self.fmin) and math.isfinite(self.fmax) and 0.0 < self.fmin < self.fmax):
+            raise ValueError(f"need 0 < fmin < fmax (got fmin = {self.fmin} Hz, fmax = {self.fmax} Hz)")
+        if not 2 <= self.steps <= 100_000:
+            raise ValueError(f"steps must be in [2, 100000] (got {self.steps})")
+        if self.direction not in ("up", "down", "both"):
+            raise ValueError(f"direction must be 'up', 'down' or 'both' (got {self.direction!r})")
+        if not 0 <= self.transient_cycles <= 100_000:
+            raise ValueError(f"transient_cycles must be in [0, 100000] (got {self.transient_cycles})")
+        if not 1 <= self.recorded_cycles <= 10_000:
+            raise ValueError(f"recorded_cycles must be in [1, 10000] (got {self.recorded_cycles})")
+        if not 8 <= self.samples_per_cycle <= 1024:
+            raise ValueError(f"samples_per_cycle must be in [8, 1024] (got {self.samples_per_cycle})")
+
+    def frequencies(self, direction: str) -> np.ndarray:
+        f = np.linspace(self.fmin, self.fmax, self.steps)
+        return f if direction == "up" else f[::-1]
+
+
+class Stepper(Protocol):
+    """What the sweep needs from a running gear mesh."""
+
+    teeth_gear: int
+
+    def set_speed(self, omega: float) -> None: ...
+
+    def step(self, step_size: float) -> None: ...
+
+    def sample(self) -> tuple[float, float, int]: ...
+
+    def close(self) -> None: ...
+
+
+class FmuStepper:
+    """A gear-mesh FMU under fmpy (the validation path)."""
+
+    def __init__(self, path, parameters: dict | None = None, instance_name: str = "sweep"):
+        from .host import MeshFMU
+
+        self.fmu = MeshFMU(path, instance_name, parameters=parameters or {})
+        tables = tables_from_fmu(path)
+        self.teeth_gear = int(tables["teeth_gear"])
+        self._raw = self.fmu.raw
+        self._vr_speed = [self.fmu.vr("gear_speed")]
+        self._vr_real = [self.fmu.vr("dte"), self.fmu.vr("dte_rate")]
+        self._vr_contact = [self.fmu.vr("contact_state")]
+
+    def set_speed(self, omega: float) -> None:
+        self._raw.setReal(self._vr_speed, [omega])
+
+    def step(self, step_size: float) -> None:
+        self._raw.doStep(currentCommunicationPoint=self.fmu.time, communicationStepSize=step_size)
+        self.fmu.time += step_size
+
+    def sample(self) -> tuple[float, float, int]:
+        q, v = self._raw.getReal(self._vr_real)
+        return q, v, self._raw.getInteger(self._vr_contact)[0]
+
+    def close(self) -> None:
+        self.fmu.close()
+
+
+class DirectStepper:
+    """The FMU's slave class in this process, fed the same tables (the fast path)."""
+
+    def __init__(self, tables: dict, parameters: dict | None = None):
+        from .runtime.slave import GearMeshSlave
+
+        self._dir = tempfile.TemporaryDirectory(prefix="gear_fmu_direct_")
+        (Path(self._dir.name) / "tables.json").write_text(json.dumps(tables), encoding="utf-8")
+        slave = GearMeshSlave(instance_name="direct", resources=self._dir.name)
+        slave.setup_experiment(0.0)
+        slave.enter_initialization_mode()
+        for key, value in (parameters or {}).items():
+            if not hasattr(slave, key) or key.startswith("_"):
+                raise KeyError(f"the gear-mesh model has no parameter or input {key!r}")
+            setattr(slave, key, value)
+        slave.exit_initialization_mode()
+        self.slave = slave
+        self.teeth_gear = int(tables["teeth_gear"])
+        self.time = 0.0
+
+    def set_speed(self, omega: float) -> None:
+        self.slave.gear_speed = omega
+
+    def step(self, step_size: float) -> None:
+        if not self.slave.do_step(self.time, step_size):
+            message = "; ".join(m.msg for m in self.slave.log_queue[-3:])
+            raise RuntimeError(f"doStep refused at t = {self.time:g} s: {message}")
+        self.time += step_size
+
+    def sample(self) -> tuple[float, float, int]:
+        s = self.slave._state
+        return float(s[1]), float(s[2]), int(s[4])
+
+    def close(self) -> None:
+        self._dir.cleanup()
+
+
+def tables_from_fmu(path) -> dict:
+    """The coefficient tables embedded in a gear-mesh FMU."""
+    with zipfile.ZipFile(path) as z:
+        names = [n for n in z.namelist() if n.startswith("resources/") and n.endswith("_tables.json")]
+        if len(names) != 1:
+            raise ValueError(f"{path} is not a gear-fmu FMU (no resources/*_tables.json)")
+        return json.loads(z.read(names[0]))
+
+
+@dataclass
+class Branch:
+    """One sweep direction; arrays indexed like ``mesh_frequency``."""
+
+    direction: str
+    mesh_frequency: np.ndarray
+    arms: np.ndarray
+    rms: np.ndarray
+    amplitudes: np.ndarray  # (n, 3): A_1, A_2, A_3 [m]
+    mean_dte: np.ndarray
+    separation: np.ndarray  # bool: teeth apart at some recorded sample
+    back_contact: np.ndarray  # bool: back-flank contact at some recorded sample
+
+    def to_dict(self) -> dict:
+        return {
+            "mesh_frequency": self.mesh_frequency.tolist(),
+            "arms": self.arms.tolist(),
+            "rms": self.rms.tolist(),
+            "amplitudes": self.amplitudes.tolist(),
+            "mean_dte": self.mean_dte.tolist(),
+            "separation": self.separation.tolist(),
+            "back_contact": self.back_contact.tolist(),
+        }
+
+
+@dataclass
+class SweepResult:
+    """A sweep of one pair at one torque (SI units)."""
+
+    pair: str
+    torque: float
+    etc: bool
+    natural_frequency: float
+    settings: SweepSettings
+    via: str
+    up: Branch | None = None
+    down: Branch | None = None
+    elapsed_seconds: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+    def branches(self) -> list[Branch]:
+        return [b for b in (self.up, self.down) if b is not None]
+
+    def to_dict(self) -> dict:
+        out = {
+            "pair": self.pair,
+            "torque": self.torque,
+            "etc": self.etc,
+            "natural_frequency": self.natural_frequency,
+            "via": self.via,
+            "transient_cycles": self.settings.transient_cycles,
+            "recorded_cycles": self.settings.recorded_cycles,
+            "samples_per_cycle": self.settings.samples_per_cycle,
+            "settings": asdict(self.settings),
+            "elapsed_seconds": self.elapsed_seconds,
+        }
+        for b in self.branches():
+            out[b.direction] = b.to_dict()
+        out.update(self.extra)
+        return out
+
+    def rows(self) -> list[dict]:
+        """Tidy rows, one per direction and frequency."""
+        rows = []
+        for b in self.branches():
+            for i, f in enumerate(b.mesh_frequency):
+                rows.append({
+                    "pair": self.pair, "torque": self.torque, "etc": self.etc, "via": self.via,
+                    "direction": b.direction, "mesh_frequency": float(f), "arms": float(b.arms[i]),
+                    "rms": float(b.rms[i]), "a1": float(b.amplitudes[i, 0]), "a2": float(b.amplitudes[i, 1]),
+                    "a3": float(b.amplitudes[i, 2]), "separation": bool(b.separation[i]),
+                    "back_contact": bool(b.back_contact[i]),
+                })
+        return rows
+
+
+def harmonic_amplitudes(samples: np.ndarray, samples_per_cycle: int, orders: int = 3) -> np.ndarray:
+    """Amplitudes of mesh harmonics 1..orders of samples taken uniformly over whole cycles (exact DFT)."""
+    n = len(samples)
+    if n % samples_per_cycle:
+        raise ValueError("the record must hold whole mesh cycles")
+    j = np.arange(n)
+    k = np.arange(1, orders + 1)[:, None]
+    basis = np.exp(-2j * np.pi * k * j / samples_per_cycle)
+    return 2.0 * np.abs(basis @ samples) / n
+
+
+def sweep_branch(stepper: Stepper, settings: SweepSettings, direction: str, progress: Callable[[], None] | None = None) -> Branch:
+    """Run one branch on a running mesh, carrying its state along."""
+    freqs = settings.frequencies(direction)
+    spc, rec = settings.samples_per_cycle, settings.recorded_cycles
+    n = spc * rec
+    amps = np.empty((len(freqs), 3))
+    rms = np.empty(len(freqs))
+    mean = np.empty(len(freqs))
+    sep = np.zeros(len(freqs), dtype=bool)
+    back = np.zeros(len(freqs), dtype=bool)
+    q = np.empty(n)
+    contact = np.empty(n, dtype=int)
+    for i, f in enumerate(freqs):
+        stepper.set_speed(2 * math.pi * f / stepper.teeth_gear)
+        period = 1.0 / f
+        for _ in range(settings.transient_cycles):
+            stepper.step(period)
+        h = period / spc
+        for j in range(n):
+            stepper.step(h)
+            q[j], _, contact[j] = stepper.sample()
+        amps[i] = harmonic_amplitudes(q, spc)
+        mean[i] = q.mean()
+        rms[i] = math.sqrt(np.mean((q - mean[i]) ** 2))
+        sep[i] = bool(np.any(contact == 0))
+        back[i] = bool(np.any(contact == -1))
+        if progress is not None:
+            progress()
+    return Branch(direction, freqs, np.sqrt(np.sum(amps**2, axis=1)), rms, amps, mean, sep, back)
+
+
+def _progress_bar(total: int, enabled: bool):
+    if not enabled:
+        return None, None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="freq", desc="sweep", leave=False)
+    return bar, bar.update
+
+
+def run_sweep(
+    source,
+    torque: float = 170.0,
+    settings: SweepSettings | None = None,
+    via: str = "fmu",
+    etc: bool = True,
+    parameters: dict | None = None,
+    progress: bool = False,
+) -> SweepResult:
+    """Sweep a gear-mesh FMU (path) or its tables (dict) at a constant pinion torque [N m].
+
+    Parameters
+    ----------
+    source : path or dict
+        A gear-mesh FMU, or the tables dict of one (``via="direct"`` only).
+    torque : float
+        Pinion torque T [N m], finite.
+    settings : SweepSettings
+    via : {"fmu", "direct"}
+    etc : bool
+        FMU parameter ``etc_enabled``.
+    parameters : dict, optional
+        Further FMU parameters by name (damping_ratio, half_backlash, harmonics, ...).
+    progress : bool
+        Show a progress bar (on a terminal).
+    """
+    settings = settings or SweepSettings()
+    if via not in ("fmu", "direct"):
+        raise ValueError(f"via must be 'fmu' or 'direct' (got {via!r})")
+    if not math.isfinite(torque):
+        raise ValueError(f"torque must be finite (got {torque})")
+    tables = source if isinstance(source, dict) else tables_from_fmu(source)
+    first = settings.frequencies("down" if settings.direction == "down" else "up")[0]
+    params = dict(parameters or {})
+    params.update(pinion_torque=float(torque), etc_enabled=bool(etc), gear_speed=2 * math.pi * first / int(tables["teeth_gear"]))
+    if via == "fmu":
+        if isinstance(source, dict):
+            raise ValueError("via='fmu' needs the path of an FMU, not its tables")
+        stepper = FmuStepper(source, params)
+    else:
+        stepper = DirectStepper(tables, params)
+    k0 = float(np.interp(abs(torque), tables["torque"], tables["etc" if etc else "no_etc"]["mean"]))
+    fn = math.sqrt(k0 / tables["equivalent_mass"]) / (2 * math.pi)
+    result = SweepResult(pair=tables["pair"], torque=float(torque), etc=bool(etc), natural_frequency=fn, settings=settings, via=via)
+    directions = ["up", "down"] if settings.direction == "both" else [settings.direction]
+    bar, tick = _progress_bar(settings.steps * len(directions), progress)
+    started = time.perf_counter()
+    try:
+        for direction in directions:
+            setattr(result, direction, sweep_branch(stepper, settings, direction, tick))
+    finally:
+        stepper.close()
+        if bar is not None:
+            bar.close()
+    result.elapsed_seconds = time.perf_counter() - started
+    return result
+
+
+def steady_orbit(
+    source,
+    torque: float,
+    frequencies,
+    settings: SweepSettings | None = None,
+    via: str = "direct",
+    etc: bool = True,
+    cycles: int = 4,
+    samples_per_cycle: int = 64,
+    parameters: dict | None = None,
+) -> np.ndarray:
+    """Steady-state phase-portrait orbits (q, q') reached along a stepped-up sweep.
+
+    The mesh is stepped up from ``settings.fmin`` through the sorted target ``frequencies`` with the
+    sweep's frequency spacing, so each orbit lies on the up branch (Fig. 6.10).
+
+    Returns
+    -------
+    ndarray, shape (len(frequencies), cycles * samples_per_cycle, 2)
+    """
+    settings = settings or SweepSettings()
+    tables = source if isinstance(source, dict) else tables_from_fmu(source)
+    targets = np.sort(np.asarray(frequencies, dtype=float))
+    spacing = (settings.fmax - settings.fmin) / (settings.steps - 1)
+    params = dict(parameters or {})
+    params.update(pinion_torque=float(torque), etc_enabled=bool(etc), gear_speed=2 * math.pi * settings.fmin / int(tables["teeth_gear"]))
+    stepper = FmuStepper(source, params) if via == "fmu" else DirectStepper(tables, params)
+    out = np.empty((len(targets), cycles * samples_per_cycle, 2))
+    try:
+        f = settings.fmin
+        for i, target in enumerate(targets):
+            path = np.arange(f, target, spacing).tolist() + [target]
+            for fi in path:
+                stepper.set_speed(2 * math.pi * fi / stepper.teeth_gear)
+                for _ in range(settings.transient_cycles):
+                    stepper.step(1.0 / fi)
+            f = target
+            h = 1.0 / (target * samples_per_cycle)
+            for j in range(cycles * samples_per_cycle):
+                stepper.step(h)
+                q, v, _ = stepper.sample()
+                out[i, j] = q, v
+    finally:
+        stepper.close()
+    return out
