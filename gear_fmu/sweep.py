@@ -19,8 +19,8 @@ Two paths drive the same slave code and kernel:
 * ``via="direct"``: the FMU's slave class instantiated in this process with the same tables,
   without the FMI layer, for speed.
 
-Defaults (``SweepSettings``): 600 steps from 500 to 3500 Hz (the paper's sweep), 60 transient and
-20 recorded cycles, 16 samples per cycle; ``tests/test_sweep.py`` shows the curve has converged
+Defaults (``SweepSettings``): 600 steps from 500 to 3500 Hz (the paper's sweep), 40 transient and
+10 recorded cycles, 16 samples per cycle; ``tests/test_sweep.py`` shows the curve has converged
 for them.
 """
 
@@ -75,8 +75,8 @@ class SweepSettings:
     fmax: float = 3500.0
     steps: int = 600
     direction: str = "both"
-    transient_cycles: int = 60
-    recorded_cycles: int = 20
+    transient_cycles: int = 40
+    recorded_cycles: int = 10
     samples_per_cycle: int = 16
 
     def __post_init__(self):

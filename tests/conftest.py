@@ -15,3 +15,12 @@ def model_b137():
 @pytest.fixture(scope="session")
 def model_b137_no_etc():
     return build_model(load_pair("B-1.37"), ModelOptions(etc=False))
+
+
+@pytest.fixture(scope="session")
+def fmus(tmp_path_factory):
+    """FMUs of B-1.37 and B-1.77, built once per test session."""
+    from gear_fmu.build import build_fmu
+
+    folder = tmp_path_factory.mktemp("fmus")
+    return {name: build_fmu(load_pair(name), folder / f"{name}.fmu") for name in ("B-1.37", "B-1.77")}

@@ -19,12 +19,6 @@ from gear_fmu.host import FMUInitializationError, MeshFMU
 from model import load_pair
 
 
-@pytest.fixture(scope="session")
-def fmus(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("fmus")
-    return {name: build_fmu(load_pair(name), folder / f"{name}.fmu") for name in ("B-1.37", "B-1.77")}
-
-
 def test_fmpy_validate_reports_no_problems(fmus):
     for spec in fmus.values():
         assert validate_fmu(str(spec.path)) == []
