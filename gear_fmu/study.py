@@ -1,0 +1,126 @@
+"""Parameter studies: many independent sweeps (over torques, pairs, ETC on/off) in parallel.
+
+Any ``concurrent.futures.Executor`` runs them: a local process pool by default, or a Dask
+``distributed`` client's executor (``client.get_executor()``) unchanged when one machine is not
+enough. FMUs are built (and cached) in the calling process first, so workers only sweep.
+Results come back as :class:`~gear_fmu.sweep.SweepResult` objects, one tidy table (CSV) and a
+contour plot of A_rms over torque x mesh frequency (Fig. 6.9).
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import Executor, ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .sweep import SweepResult, SweepSettings, run_sweep, tables_from_fmu
+
+__all__ = ["StudyCase", "run_study", "study_rows", "plot_contour"]
+
+
+@dataclass(frozen=True)
+class StudyCase:
+    """One sweep of a study: a pair (built-in name or TOML path), a pinion torque [N m], ETC on/off."""
+
+    pair: str
+    torque: float
+    etc: bool = True
+    overrides: tuple = field(default_factory=tuple)  # ((key, value), ...) pair-field overrides
+
+
+def _sweep_case(source, torque, settings, via, etc) -> SweepResult:
+    return run_sweep(source, torque, settings, via=via, etc=etc)
+
+
+def run_study(
+    cases: list[StudyCase],
+    settings: SweepSettings | None = None,
+    via: str = "direct",
+    executor: Executor | None = None,
+    torque_range: tuple[float, float] | None = None,
+) -> list[SweepResult]:
+    """Run independent sweeps in parallel; results in the order of ``cases``.
+
+    Parameters
+    ----------
+    cases : list of StudyCase
+    settings : SweepSettings
+    via : {"direct", "fmu"}
+        In-process slave (default, fastest) or the FMU through fmpy in each worker.
+    executor : concurrent.futures.Executor, optional
+        Default: a ProcessPoolExecutor with one worker per core, closed afterwards. A caller's
+        executor (for example ``distributed.Client(...).get_executor()``) is used as given.
+    torque_range : (min, max), optional
+        Stiffness-table range of the FMUs [N m]; by default it covers the studied torques.
+    """
+    from model import load_pair
+
+    from .build import DEFAULT_TORQUE_RANGE
+    from .commands import cached_fmu
+
+    settings = settings or SweepSettings()
+    if not cases:
+        raise ValueError("a study needs at least one case")
+    if torque_range is None:
+        lo = min(DEFAULT_TORQUE_RANGE[0], min(abs(c.torque) for c in cases))
+        hi = max(DEFAULT_TORQUE_RANGE[1], max(abs(c.torque) for c in cases))
+        torque_range = (max(lo, 1e-3), hi)
+    sources = {}
+    for case in cases:
+        key = (case.pair, case.overrides)
+        if key not in sources:
+            fmu = cached_fmu(load_pair(case.pair, dict(case.overrides)), torque_range)
+            sources[key] = str(fmu) if via == "fmu" else tables_from_fmu(fmu)
+    own = executor is None
+    if own:
+        executor = ProcessPoolExecutor(max_workers=min(len(cases), os.cpu_count() or 1))
+    try:
+        futures = [executor.submit(_sweep_case, sources[(c.pair, c.overrides)], c.torque, settings, via, c.etc) for c in cases]
+        return [f.result() for f in futures]
+    finally:
+        if own:
+            executor.shutdown()
+
+
+def study_rows(results: list[SweepResult]) -> list[dict]:
+    """One tidy table of all sweeps: a row per case, direction and frequency."""
+    return [row for res in results for row in res.rows()]
+
+
+def plot_contour(results: list[SweepResult], path: str | Path, direction: str = "up", title: str | None = None) -> Path:
+    """Contour map of A_rms over pinion torque x mesh frequency (Fig. 6.9), one panel per ETC setting."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from model.plots import save
+
+    groups = {}
+    for res in results:
+        groups.setdefault(res.etc, []).append(res)
+    fig, axes = plt.subplots(1, len(groups), figsize=(6.2 * len(groups), 4.6), squeeze=False)
+    for ax, (etc, group) in zip(axes[0], sorted(groups.items(), reverse=True)):
+        group = sorted(group, key=lambda r: r.torque)
+        if len(group) < 2:
+            raise ValueError(f"a contour needs at least two torques per ETC setting (ETC {'on' if etc else 'off'} has {len(group)})")
+        branches = [getattr(r, direction) for r in group]
+        freq = branches[0].mesh_frequency
+        order = np.argsort(freq)
+        z = np.array([b.arms[order] for b in branches]) * 1e6
+        torques = [r.torque for r in group]
+        mesh = ax.contourf(freq[order], torques, z, levels=30, cmap="viridis")
+        fig.colorbar(mesh, ax=ax, label="A_rms [um]")
+        for r in group:
+            for k in (1, 2, 3, 4):
+                if freq.min() <= r.natural_frequency / k <= freq.max():
+                    ax.plot(r.natural_frequency / k, r.torque, "w.", ms=3)
+        ax.set_xlabel("mesh frequency f_m [Hz]")
+        ax.set_ylabel("pinion torque T [N.m]")
+        ax.set_title(f"{group[0].pair}, ETC {'on' if etc else 'off'}, stepping {direction} (dots: f_n/k)")
+    if title:
+        fig.suptitle(title)
+    return save(fig, path)
