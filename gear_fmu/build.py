@@ -20,6 +20,7 @@ import shutil
 import sys
 import tempfile
 import uuid
+import zipfile
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -54,11 +55,18 @@ def _slug(name: str) -> str:
     return slug
 
 
-def fmu_tables(pair: GearPair, torque_range=DEFAULT_TORQUE_RANGE, torques: int = DEFAULT_TORQUES, points: int = 100) -> dict:
+def fmu_tables(
+    pair: GearPair,
+    torque_range=DEFAULT_TORQUE_RANGE,
+    torques: int = DEFAULT_TORQUES,
+    points: int = 100,
+    foundation: str = "series",
+) -> dict:
     """Coefficient tables of a pair, ready to embed (JSON-serialisable, deterministic).
 
     Mean stiffness K0 and the harmonics as K_n cos(psi_n), K_n sin(psi_n), for n = 1..8, on a
     uniform grid of ``torques`` values over ``torque_range`` [N.m], with and without ETC.
+    ``foundation="sainsot"`` uses the polynomial foundation instead of the ring series.
     """
     lo, hi = (float(v) for v in torque_range)
     if not (0.0 < lo < hi):
@@ -66,9 +74,9 @@ def fmu_tables(pair: GearPair, torque_range=DEFAULT_TORQUE_RANGE, torques: int =
     if not 2 <= torques <= 200:
         raise ValueError(f"--torques must be in [2, 200] (got {torques})")
     grid = np.linspace(lo, hi, torques)
-    out = {"format": FORMAT, "pair": pair.name, "torque": grid.tolist(), "harmonics": TABLE_HARMONICS}
+    out = {"format": FORMAT, "pair": pair.name, "torque": grid.tolist(), "harmonics": TABLE_HARMONICS, "foundation": foundation}
     for key, etc in (("etc", True), ("no_etc", False)):
-        model = build_model(pair, ModelOptions(etc=etc))
+        model = build_model(pair, ModelOptions(etc=etc, foundation=foundation))
         table = stiffness_table(model, grid, points=points, harmonics=TABLE_HARMONICS)
         out[key] = {
             "mean": table.mean_stiffness.tolist(),
@@ -92,6 +100,36 @@ def fmu_tables(pair: GearPair, torque_range=DEFAULT_TORQUE_RANGE, torques: int =
     return out
 
 
+def _installed_builder():
+    """PythonFMU's builder, if the imported ``pythonfmu`` is the installed one with its binaries.
+
+    Once an FMU made by PythonFMU has been loaded into this process, ``import pythonfmu`` can resolve
+    to the copy inside that FMU's resources, which has no binaries: building with it would give an
+    FMU without its shared library. Returns None in that case.
+    """
+    import pythonfmu
+    from pythonfmu.builder import FmuBuilder
+
+    binaries = Path(pythonfmu.__file__).parent / "resources" / "binaries"
+    return FmuBuilder if any(binaries.rglob("*.so")) or any(binaries.rglob("*.dll")) else None
+
+
+def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: int) -> FmuSpec:
+    import pickle
+    import subprocess
+
+    with tempfile.TemporaryDirectory(prefix="gear_fmu_sub_") as tmp:
+        job = Path(tmp) / "job.pkl"
+        job.write_bytes(pickle.dumps((pair, str(output), tuple(torque_range), torques)))
+        code = (
+            "import pickle, sys; from gear_fmu.build import build_fmu; "
+            "a = pickle.loads(open(sys.argv[1], 'rb').read()); s = build_fmu(*a); "
+            "open(sys.argv[1], 'wb').write(pickle.dumps(s))"
+        )
+        subprocess.run([sys.executable, "-c", code, str(job)], check=True, cwd=tmp)
+        return pickle.loads(job.read_bytes())
+
+
 def build_fmu(
     pair: GearPair,
     output: str | Path | None = None,
@@ -99,7 +137,10 @@ def build_fmu(
     torques: int = DEFAULT_TORQUES,
 ) -> FmuSpec:
     """Build the FMU of a pair; returns where it went and its names."""
-    from pythonfmu.builder import FmuBuilder
+    FmuBuilder = _installed_builder()
+    if FmuBuilder is None:
+        out = Path(output) if output else Path(f"GearMesh_{_slug(pair.name)}.fmu")
+        return _build_in_subprocess(pair, out.resolve(), torque_range, torques)
 
     tables = fmu_tables(pair, torque_range, torques)
     digest = hashlib.sha256(json.dumps(tables, sort_keys=True).encode()).hexdigest()
@@ -132,6 +173,9 @@ def build_fmu(
         )
         sys.modules.pop(module_name, None)
         sys.modules.pop(kernel_module, None)
+        with zipfile.ZipFile(built) as z:
+            if f"binaries/linux64/{model_name}.so" not in z.namelist():
+                raise RuntimeError(f"the FMU built for {pair.name!r} lacks binaries/linux64/{model_name}.so")
         shutil.copyfile(built, output)
     return FmuSpec(path=output, model_name=model_name, module_name=module_name, tables=tables)
 

@@ -19,6 +19,7 @@ def save(fig, path: str | Path) -> Path:
     """Write a figure to ``path`` (PNG), creating the folder, and close it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
     fig.savefig(path, dpi=130, bbox_inches="tight")
     plt.close(fig)
     return path

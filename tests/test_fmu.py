@@ -163,3 +163,25 @@ def test_libcosimpy_runs_the_fmu(fmus):
         direct = fmu.get_reals(["gear_torque", "pinion_speed", "dte"])
     assert cosim == pytest.approx(direct, rel=1e-9)
     assert cosim[1] == pytest.approx(2 * math.pi * 1000 / 50, rel=0.01)
+
+
+def test_build_after_an_fmu_was_loaded_in_this_process(fmus, tmp_path):
+    """Loading a PythonFMU FMU first makes ``import pythonfmu`` resolve to the FMU's own copy, which
+    has no binaries; the exporter must notice and still produce a complete FMU (fresh process)."""
+    script = f"""
+import zipfile
+from gear_fmu.host import MeshFMU
+with MeshFMU({str(fmus["B-1.37"].path)!r}) as fmu:
+    fmu.step(1e-4)
+import pythonfmu
+assert "resources" in pythonfmu.__file__, pythonfmu.__file__  # the shadowing really happened
+from gear_fmu.build import build_fmu
+from model import load_pair
+spec = build_fmu(load_pair("A"), {str(tmp_path / "a.fmu")!r}, torque_range=(5.0, 40.0), torques=4)
+assert f"binaries/linux64/{{spec.model_name}}.so" in zipfile.ZipFile(spec.path).namelist()
+with MeshFMU(spec.path) as fmu:
+    fmu.step(1e-4)
+print("ok")
+"""
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0 and out.stdout.strip().endswith("ok"), out.stderr[-2000:]
