@@ -7,8 +7,8 @@ The paper's figure: 600 frequency steps from 500 to 3500 Hz in one direction too
 (SweepSettings defaults: 40 transient + 10 recorded cycles, 16 samples per cycle), carrying the
 state from one frequency to the next. The baseline integrates each frequency's cycles in one
 solve_ivp(RK45, rtol 1e-6) call with the dead zone inside the right-hand side. By default it runs
-the first ``--baseline-steps`` frequencies and its time is scaled to 600 (it is linear in the
-number of steps); ``--full-baseline`` runs all 600.
+every 10th of the 600 frequencies (``--stride``), the same work per frequency spread over the whole
+range, and its time is scaled by the stride; ``--stride 1`` runs all 600 (about 4 minutes here).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from gear_fmu.sweep import SweepSettings, harmonic_amplitudes, run_sweep, tables
 from model import load_pair
 
 
-def baseline_sweep(tables: dict, torque: float, settings: SweepSettings, steps: int) -> tuple[np.ndarray, np.ndarray]:
+def baseline_sweep(tables: dict, torque: float, settings: SweepSettings, stride: int) -> tuple[np.ndarray, np.ndarray]:
     """A straightforward sweep: scipy RK45 over each frequency, coefficients from the same table."""
     grid = np.array(tables["torque"])
     k0 = float(np.interp(torque, grid, tables["etc"]["mean"]))
@@ -38,7 +38,7 @@ def baseline_sweep(tables: dict, torque: float, settings: SweepSettings, steps: 
     load = torque / rbp
     y = np.array([b + load / (k0 + sum(a)), 0.0])
     x0, t0 = 0.0, 0.0
-    freqs = settings.frequencies("up")[:steps]
+    freqs = settings.frequencies("up")[::stride]
     arms = np.empty(len(freqs))
     spc, rec, tr = settings.samples_per_cycle, settings.recorded_cycles, settings.transient_cycles
     for i, f in enumerate(freqs):
@@ -66,8 +66,7 @@ def baseline_sweep(tables: dict, torque: float, settings: SweepSettings, steps: 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--baseline-steps", type=int, default=60)
-    ap.add_argument("--full-baseline", action="store_true")
+    ap.add_argument("--stride", type=int, default=10, help="run the baseline at every STRIDE-th frequency (default 10)")
     args = ap.parse_args(argv)
     pair, torque = load_pair("B-1.37"), 170.0
     settings = SweepSettings(fmin=500.0, fmax=3500.0, steps=600, direction="up")
@@ -77,20 +76,21 @@ def main(argv=None):
         run_sweep(tables, torque, SweepSettings(steps=2, direction="up", transient_cycles=1, recorded_cycles=1), via="direct")  # compile
         direct = run_sweep(tables, torque, settings, via="direct")
         via_fmu = run_sweep(fmu, torque, settings, via="fmu")
-    steps = settings.steps if args.full_baseline else min(args.baseline_steps, settings.steps)
+    stride = max(1, args.stride)
     started = time.perf_counter()
-    freqs, base_arms = baseline_sweep(tables, torque, settings, steps)
-    t_base = (time.perf_counter() - started) * settings.steps / steps
-    agree = np.max(np.abs(base_arms / direct.up.arms[:steps] - 1))
+    freqs, base_arms = baseline_sweep(tables, torque, settings, stride)
+    t_base = (time.perf_counter() - started) * settings.steps / len(freqs)
+    diff = np.abs(base_arms / direct.up.arms[::stride] - 1)
     print(f"B-1.37, {torque} N.m, 600 steps 500 -> 3500 Hz (one direction), {settings.transient_cycles} transient + "
           f"{settings.recorded_cycles} recorded cycles x {settings.samples_per_cycle} samples")
     print(f"  direct path          {direct.elapsed_seconds:8.2f} s")
     print(f"  fmpy path            {via_fmu.elapsed_seconds:8.2f} s")
-    print(f"  solve_ivp(RK45)      {t_base:8.2f} s" + ("" if steps == settings.steps else f"   (first {steps} steps, scaled to 600)"))
+    print(f"  solve_ivp(RK45)      {t_base:8.2f} s" + ("" if stride == 1 else f"   ({len(freqs)} of the 600 frequencies, scaled by {settings.steps / len(freqs):g})"))
     print(f"  paper (Matlab RK45)  {4.48:8.2f} s   (4 GHz quad core; other machine, other cycles)")
     print(f"ratio baseline / direct: {t_base / direct.elapsed_seconds:6.1f}x   (target >= 50x)")
     print(f"ratio baseline / fmpy:   {t_base / via_fmu.elapsed_seconds:6.1f}x   (target >= 10x)")
-    print(f"A_rms agreement baseline vs ours over those steps: max {100 * agree:.2f} %; fmpy vs direct: "
+    print(f"A_rms baseline vs ours at those frequencies: median {100 * np.median(diff):.3f} %, max {100 * diff.max():.1f} % "
+          f"(the coarser stepping of a strided baseline moves the jump); fmpy vs direct: "
           f"max {100 * np.max(np.abs(via_fmu.up.arms / direct.up.arms - 1)):.2e} %")
 
 

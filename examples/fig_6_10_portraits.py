@@ -26,9 +26,9 @@ def main(argv=None):
         for etc, style in ((True, "-"), (False, "--")):
             fn = mesh_stiffness(pair, torque).natural_frequency  # with ETC, for both cases
             targets = [fn / k for k in (1, 2, 3, 4)]
-            orbits = steady_orbit(tables, torque, targets, settings, etc=etc)
+            orbits = steady_orbit(tables, torque, targets, settings, etc=etc, cycles=2, samples_per_cycle=256)
             for ax, k, orbit in zip(axes, (4, 3, 2, 1), orbits):  # sorted ascending: f_n/4 first
-                ax.plot(orbit[:, 0] * 1e6, orbit[:, 1], style, color=color, lw=0.8,
+                ax.plot(orbit[:, 0] * 1e6, orbit[:, 1], style, color=color, lw=1.0 if etc else 0.8, alpha=1.0 if etc else 0.7,
                         label=f"T = {torque:g} N.m, ETC {'on' if etc else 'off'}")
     for ax, label in zip(axes, ("f_n/4", "f_n/3", "f_n/2", "f_n")):
         ax.set_title(f"f_m = {label} (f_n of the ETC stiffness)")
