@@ -9,7 +9,6 @@ a straightforward implementation of Eqs. 2.15-2.21 loops; ours evaluates all pos
 
 from __future__ import annotations
 
-import math
 import statistics
 import time
 

@@ -33,7 +33,7 @@ def baseline_sweep(tables: dict, torque: float, settings: SweepSettings, stride:
     k0 = float(np.interp(torque, grid, tables["etc"]["mean"]))
     a = [float(np.interp(torque, grid, np.array(tables["etc"]["cos"])[:, n])) for n in range(4)]
     s = [float(np.interp(torque, grid, np.array(tables["etc"]["sin"])[:, n])) for n in range(4)]
-    me, rbp, zg, b = tables["equivalent_mass"], tables["base_radius_pinion"], tables["teeth_gear"], tables["half_backlash"]
+    me, rbp, b = tables["equivalent_mass"], tables["base_radius_pinion"], tables["half_backlash"]
     c = 2 * tables["damping_ratio"] * math.sqrt(me * k0)
     load = torque / rbp
     y = np.array([b + load / (k0 + sum(a)), 0.0])

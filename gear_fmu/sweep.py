@@ -30,7 +30,6 @@ import json
 import math
 import tempfile
 import time
-import uuid
 import zipfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path

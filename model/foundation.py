@@ -226,7 +226,7 @@ def _work_matrix(n: np.ndarray, transfer: np.ndarray, shapes, shift: float) -> n
     t11, t12 = transfer[:, 0, 0, None], transfer[:, 0, 1, None]
     t21, t22 = transfer[:, 1, 0, None], transfer[:, 1, 1, None]
     ur_c = t11 * Aj + t12 * Dj
-    ut_s = t21 * Aj + t22 * Dj
+    # (the u_theta sine part, t21 Aj + t22 Dj, meets the measuring shape's zero sigma_rtheta sine part)
     ur_s = t11 * Bj - t12 * Cj
     ut_c = -(t21 * Bj - t22 * Cj)
     weight = np.where(n > 0, math.pi, 2 * math.pi)[:, None, None]

@@ -31,7 +31,6 @@ K(alpha + d alpha) ~ K(alpha) over such small shifts).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np

@@ -5,7 +5,6 @@ events and a restart in the state the velocity enters: nothing is shared with th
 the equation itself.
 """
 
-import math
 
 import numpy as np
 from scipy.integrate import solve_ivp

@@ -119,7 +119,7 @@ def test_linear_limit_matches_closed_form(tmp_path, tables_b137):
     rbp, mass, k = tables["base_radius_pinion"], tables["equivalent_mass"], 3.0e8
     wn = math.sqrt(k / mass)
     omega = 0.8 * wn
-    t0, t1, w0 = 0.0, 0.0, 150.0
+    w0 = 150.0
     step = 2e-6
     times, q = [], []
     for i in range(int(0.03 / step)):

@@ -1,8 +1,6 @@
 """The built FMU under tools that are not ours: fmpy, fmu-manipulation-toolbox, libcosimpy."""
 
-import io
 import math
-import shutil
 import subprocess
 import sys
 import zipfile
@@ -138,7 +136,6 @@ def test_invalid_parameter_fails_initialization_with_message(fmus):
 
 
 def test_libcosimpy_runs_the_fmu(fmus):
-    from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver

@@ -1,7 +1,6 @@
 """Stepped sweeps: the two paths agree, the defaults have converged, the paper's dynamic features appear."""
 
 import json
-import math
 
 import numpy as np
 import pytest
