@@ -4,7 +4,7 @@
 
 Pair B-1.37 at 170 N.m with fm near fn, communication step 1e-4 s, driven through fmpy's FMU2Slave
 loop as a co-simulation master would: set both inputs, doStep, get all eight outputs, every step.
-All three FMUs are built and timed in this run; the ratios are printed.
+All three FMUs are built and timed in this run (ours and the empty one best of 3); the ratios are printed.
 """
 
 from __future__ import annotations
@@ -73,9 +73,9 @@ def main(argv=None):
             loop(fmu, 1, step, torque, speed)  # first step: numba compiles the kernel
             compile_s = time.perf_counter() - started
             steps = int(round(args.duration / step))
-            t_ours = loop(fmu, steps, step, torque, speed)
+            t_ours = min(loop(fmu, steps, step, torque, speed) for _ in range(3))  # best of 3 (1 s each)
         with MeshFMU(empty_path, "empty", parameters=params) as fmu:
-            t_empty = loop(fmu, steps, step, torque, speed)
+            t_empty = min(loop(fmu, steps, step, torque, speed) for _ in range(3))
         with MeshFMU(base_path, "baseline", parameters=params) as fmu:
             base_steps = int(round(args.baseline_duration / step))
             t_base = loop(fmu, base_steps, step, torque, speed) * steps / base_steps

@@ -9,6 +9,7 @@ a straightforward implementation of Eqs. 2.15-2.21 loops; ours evaluates all pos
 
 from __future__ import annotations
 
+import math
 import statistics
 import time
 
@@ -77,6 +78,7 @@ def main():
     t_ours, _ = best_of(lambda: mesh_stiffness(model, torque, points=1000), repeat=3)
     t_base, _ = best_of(lambda: baseline_cycle(model, torque, 1000), repeat=1)
     rows.append(("cycle, P = 1000, ETC", t_ours, t_base))
+    t_cold_1000, _ = best_of(lambda: mesh_stiffness(build_model(pair), torque, points=1000), repeat=3)
     torques = np.linspace(20.0, 200.0, 20)
     t_ours, _ = best_of(lambda: stiffness_table(build_model(pair), torques), repeat=3)
     t_base, _ = best_of(lambda: [baseline_cycle(model, t, 100) for t in torques], repeat=1)
@@ -89,6 +91,32 @@ def main():
     print("paper (Matlab, 4 GHz): 1.33 s per 100-point cycle -> ratio "
           f"{1.33 / rows[1][1]:.0f}x (cold) / {1.33 / rows[0][1]:.0f}x (warm), different machine")
     print("targets: < 20 ms per 100-point cycle, < 0.5 s for the 20-torque table")
+    ross_peer(t_cold_1000, rows[2][1])
+
+
+def ross_peer(ours_cold: float, ours_warm: float) -> None:
+    """ROSS's GearElementTVMS/Mesh on pair B (ha* 1, R_int 22.5 mm), 1000 points, if ROSS is installed.
+
+    ROSS is not a dependency; install it by hand (``pip install ross-rotordynamics``) to compare.
+    Its model is simpler (no ETC, no adjacent-tooth coupling), so this is a cost comparison only.
+    """
+    try:
+        from ross.gear_element import GearElementTVMS, Mesh
+        from ross.materials import Material
+    except Exception as exc:  # not installed, or its plotly pin broken
+        print(f"ROSS peer: not available ({type(exc).__name__}); skipped")
+        return
+    steel = Material(name="bench_steel", rho=7850.0, E=206.8e9, Poisson=0.3)
+    gear = lambda n: GearElementTVMS(n=n, material=steel, width=0.02, bore_diameter=0.045, module=0.003, n_teeth=50, pr_angle=math.radians(20))
+    t = time.perf_counter()
+    mesh = Mesh(gear(0), gear(2))
+    t_setup = time.perf_counter() - t
+    t = time.perf_counter()
+    mesh.get_stiffness_for_mesh_period(n_mesh_period=1, n_points=1000)
+    t_cycle = time.perf_counter() - t
+    print(f"ROSS peer, 1000-point cycle of pair B: setup {t_setup:.2f} s + cycle {t_cycle:.2f} s; "
+          f"ratio {(t_setup + t_cycle) / ours_cold:.0f}x from nothing (ours {ours_cold * 1e3:.0f} ms incl. ring series), "
+          f"{t_cycle / ours_warm:.0f}x cycle only (target >= 100x)")
 
 
 if __name__ == "__main__":

@@ -30,12 +30,12 @@ def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title
     results = results if isinstance(results, list) else [results]
     fig, ax = plt.subplots(figsize=(8, 4.6))
     for i, res in enumerate(results):
-        color = f"C{i}"
+        color, down_color = f"C{2 * i}", f"C{2 * i + 1}"
         label = f"{res.pair}, T = {res.torque:g} N.m, ETC {'on' if res.etc else 'off'}"
         if res.up is not None:
             ax.plot(res.up.mesh_frequency, res.up.arms * 1e6, ".-", color=color, ms=3, lw=0.8, label=f"{label}, up")
         if res.down is not None:
-            ax.plot(res.down.mesh_frequency, res.down.arms * 1e6, "o", color=color, mfc="none", ms=3.5, lw=0.8, label=f"{label}, down")
+            ax.plot(res.down.mesh_frequency, res.down.arms * 1e6, "o", color=down_color, mfc="none", ms=3.5, lw=0.8, label=f"{label}, down")
     first = results[0]
     mark_resonances(ax, first.natural_frequency, first.settings.fmin, first.settings.fmax)
     ax.set_xlabel("mesh frequency f_m [Hz]")

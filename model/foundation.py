@@ -96,8 +96,8 @@ def _hooke_tractions(n, q, c, d, kappa):
     return srr, srt
 
 
-def _transfer_high(n: np.ndarray, kappa: float, h: float):
-    """2 x 2 ring transfer for orders n >= 2 (arrays of shape (len(n), 2, 2))."""
+def _transfer_coupled(n: np.ndarray, kappa: float, h: float):
+    """2 x 2 ring transfer for orders n >= 2 by the full 4 x 4 solve (arrays of shape (len(n), 2, 2))."""
     n = n.astype(float)[:, None]
     rho = 1.0 / h
     # Michell terms r^n, r^(n+2), r^-n, r^(-n+2) (times cos n theta) of the stress function; their
@@ -119,6 +119,38 @@ def _transfer_high(n: np.ndarray, kappa: float, h: float):
     ur = np.einsum("ni,nij->nj", c * val_out, coef)
     ut = np.einsum("ni,nij->nj", d * val_out, coef)
     return np.stack([ur, ut], axis=1)
+
+
+def _transfer_outer(n: np.ndarray, kappa: float):
+    """2 x 2 transfer when the bore is invisible (h^(-2n) below round-off): growing terms only.
+
+    Closed-form solution of the 2 x 2 traction system of the terms r^n and r^(n+2) at r = R_f.
+    """
+    n = n.astype(float)
+    q1, c1, d1 = n - 1, -n, n
+    q2, c2, d2 = n + 1, kappa - n - 1, kappa + n + 1
+    s11, s21 = _hooke_tractions(n, q1, c1, d1, kappa)
+    s12, s22 = _hooke_tractions(n, q2, c2, d2, kappa)
+    det = s11 * s22 - s12 * s21
+    # coefficients for unit P: ( s22, -s21) / det; for unit Q: (-s12, s11) / det
+    out = np.empty((len(n), 2, 2))
+    out[:, 0, 0] = (c1 * s22 - c2 * s21) / det
+    out[:, 0, 1] = (-c1 * s12 + c2 * s11) / det
+    out[:, 1, 0] = (d1 * s22 - d2 * s21) / det
+    out[:, 1, 1] = (-d1 * s12 + d2 * s11) / det
+    return out
+
+
+def _transfer_high(n: np.ndarray, kappa: float, h: float):
+    """2 x 2 ring transfer for orders n >= 2 (arrays of shape (len(n), 2, 2))."""
+    # Past this order h^(-2n) < 1e-18: the bore no longer changes the boundary response.
+    decoupled = n.astype(float) * 2.0 * math.log(h) > 18.0 * math.log(10.0)
+    out = np.empty((len(n), 2, 2))
+    if (~decoupled).any():
+        out[~decoupled] = _transfer_coupled(n[~decoupled], kappa, h)
+    if decoupled.any():
+        out[decoupled] = _transfer_outer(n[decoupled], kappa)
+    return out
 
 
 def _transfer_one(kappa: float, h: float) -> np.ndarray:
@@ -229,10 +261,9 @@ def _work_matrix(n: np.ndarray, transfer: np.ndarray, shapes, shift: float) -> n
     # (the u_theta sine part, t21 Aj + t22 Dj, meets the measuring shape's zero sigma_rtheta sine part)
     ur_s = t11 * Bj - t12 * Cj
     ut_c = -(t21 * Bj - t22 * Cj)
-    weight = np.where(n > 0, math.pi, 2 * math.pi)[:, None, None]
-    # i indexes the measuring shape at 0 (its D is zero), j the shifted load.
-    terms = weight * (A[:, :, None] * ur_c[:, None, :] + B[:, :, None] * ur_s[:, None, :] + C[:, :, None] * ut_c[:, None, :])
-    return terms.sum(axis=0)
+    weight = np.where(n > 0, math.pi, 2 * math.pi)[:, None]
+    # i indexes the measuring shape at 0 (its sigma_rtheta sine part is zero), j the shifted load.
+    return (weight * A).T @ ur_c + (weight * B).T @ ur_s + (weight * C).T @ ut_c
 
 
 @dataclass(frozen=True)

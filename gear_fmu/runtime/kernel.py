@@ -94,6 +94,7 @@ def _build(jit):
 
     @jit
     def _contact(q, b):
+        """Contact state of a DTE q with half backlash b: 1 drive flank, 0 apart, -1 back flank."""
         if q > b:
             return 1
         if q < -b:
@@ -262,14 +263,14 @@ def _build(jit):
             out[j] = (1.0 - w) * table[lo, j] + w * table[hi, j]
         return 0
 
-    return _advance, _stiffness, _interpolate, _outputs
+    return _advance, _stiffness, _interpolate, _outputs, _contact
 
 
 _compiled = _build(_jit)
 _python = _build(lambda fn: fn)
-advance, stiffness, interpolate, outputs = _compiled
+advance, stiffness, interpolate, outputs, _ = _compiled
 # The interpreted twins, for hosts without numba and for the equivalence tests.
-advance_python, stiffness_python, interpolate_python, outputs_python = _python
+advance_python, stiffness_python, interpolate_python, outputs_python, contact_state = _python
 
 
 def new_state():
@@ -281,11 +282,3 @@ def new_params():
     """A zeroed parameter vector (mass, damping, load, phase rate, b, damp-apart flag, max step)."""
     return np.zeros(PARAM_SIZE)
 
-
-def contact_state(q, b):
-    """Contact state of a DTE q with half backlash b: 1 drive flank, 0 apart, -1 back flank."""
-    if q > b:
-        return 1
-    if q < -b:
-        return -1
-    return 0
