@@ -44,3 +44,20 @@ def test_errors_are_messages_not_tracebacks(capsys):
     assert "not found" in capsys.readouterr().err
     assert main(["stiffness", "B-1.77", "--torque", "700"]) == 2
     assert "third" in capsys.readouterr().err
+
+
+def test_build_command_and_script(tmp_path, capsys):
+    import subprocess
+    import sys
+    import zipfile
+    from pathlib import Path
+
+    out = tmp_path / "b.fmu"
+    assert main(["build", "B-1.37", "-o", str(out), "--torques", "4", "--torque-range", "50", "150"]) == 0
+    assert "GearMesh_B_1_37" in capsys.readouterr().out
+    assert "modelDescription.xml" in zipfile.ZipFile(out).namelist()
+    script = Path(__file__).resolve().parents[1] / "build_fmu.py"
+    res = subprocess.run([sys.executable, str(script), "nothing.toml"], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and "gear-pair file not found" in res.stderr
+    assert main(["build", "B-1.37", "--torque-range", "100", "50"]) == 2
+    assert "0 < MIN < MAX" in capsys.readouterr().err

@@ -5,13 +5,19 @@ the other tests; this one reads the installed distribution's own file list.
 """
 
 import json
+import sys
 from importlib import metadata
 
 import pytest
 
 
 def test_installed_distribution_has_runtime_files_and_pairs():
-    dist = metadata.distribution("gear-fmu")
+    # The installed copy, not a build's egg-info that may sit in the source tree (on sys.path here).
+    site = [p for p in sys.path if p.endswith("site-packages")]
+    found = list(metadata.distributions(name="gear-fmu", path=site))
+    if not found:
+        pytest.skip("gear-fmu is not installed in site-packages")
+    dist = found[0]
     direct = dist.read_text("direct_url.json")
     if direct and json.loads(direct).get("dir_info", {}).get("editable"):
         pytest.skip("editable install: files come from the source tree")
