@@ -30,6 +30,14 @@ def tooth_compliance(body: BodyGeometry, alpha_f, youngs_modulus: float, poisson
 
     A fixed 24-point Gauss-Legendre rule is used, vectorised over all load points.
 
+    Shear term: the paper's Eq. 2.4 as printed divides by 2 E L. The potential energy it stands for,
+    U_s = int 1.2 F_b^2 / (2 G A_x) dx with G = E / (2 (1 + nu)), A_x = 2 h_x L,
+    h_x = R_b [sin tau + (theta_b - tau) cos tau] and dx = R_b (theta_b - tau) cos tau d tau, gives
+    1/K_s = int 1.2 (1 + nu) (theta_b - tau) cos tau cos^2 a_F / (E L [sin tau + (theta_b - tau) cos tau]) d tau,
+    i.e. E L, as in Tian (2004) and Wu, Zuo and Parey (2008). The bending and axial terms of
+    Eqs. 2.2-2.3 agree with the same energy integrals; ``tests/test_tooth.py`` checks all three
+    against a direct Cartesian integration of the involute beam.
+
     Parameters
     ----------
     body : BodyGeometry
@@ -64,7 +72,8 @@ def tooth_compliance(body: BodyGeometry, alpha_f, youngs_modulus: float, poisson
     common = lever * cos_t / (2.0 * youngs_modulus * face_width)
     axial = common * np.sin(a) ** 2 / base
     bending = 3.0 * (1.0 + np.cos(a) * (lever * sin_t - cos_t)) ** 2 * common / base**3
-    shear = 1.2 * (1.0 + poisson_ratio) * common * np.cos(a) ** 2 / base
+    # Shear: E L in the denominator, not the 2 E L printed in Eq. 2.4 (see the docstring).
+    shear = 2.4 * (1.0 + poisson_ratio) * common * np.cos(a) ** 2 / base
     return np.sum((axial + bending + shear) * weight, axis=-1)
 
 
