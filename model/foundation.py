@@ -318,7 +318,7 @@ def ring_compliance(
     face_width: float,
     plane: str,
     tolerance: float = 1e-6,
-    max_terms: int = 1 << 16,
+    max_terms: int = 1 << 18,
 ) -> RingCompliance:
     """Fillet-foundation work matrices of one body by the elastic-ring series (Eqs. 2.9-2.14).
 

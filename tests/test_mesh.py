@@ -148,7 +148,7 @@ def test_triple_contact_is_a_clear_error():
 
 def test_sainsot_foundation_option(model_b137):
     """Sainsot's polynomial has no adjacent-tooth coupling: close in single contact, stiffer in double."""
-    opts = ModelOptions(foundation="sainsot", etc=False)
+    opts = ModelOptions(foundation="sainsot", etc=False, plane="strain")
     sainsot = mesh_stiffness(build_model(model_b137.pair, opts), 170.0)
     series = mesh_stiffness(build_model(model_b137.pair, ModelOptions(etc=False, plane="strain")), 170.0)
     b1, b2, b3, b4 = series.beta
@@ -178,3 +178,34 @@ def test_bad_points_and_harmonics(model_b137):
         mesh_stiffness(model_b137, 10.0, points=4)
     with pytest.raises(ValueError, match="harmonics"):
         mesh_stiffness(model_b137, 10.0, points=20, harmonics=10)
+
+
+def test_sainsot_option_warns_outside_its_fit():
+    from model.foundation import SainsotRangeWarning
+
+    with pytest.warns(SainsotRangeWarning, match="plane strain"):
+        build_model(load_pair("B-1.37"), ModelOptions(foundation="sainsot"))  # plane stress pair
+    with pytest.warns(SainsotRangeWarning, match="h = 1.188"):
+        build_model(load_pair("B-1.75", {"bore_radius": 0.06, "plane": "strain"}), ModelOptions(foundation="sainsot"))
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [{"pinion.teeth": 25, "pinion.bore_radius": 0.012},
+     {"pinion.teeth": 23, "gear.teeth": 71, "pinion.addendum": 1.1, "gear.addendum": 0.9, "pinion.bore_radius": 0.01, "gear.bore_radius": 0.05}],
+)
+def test_unequal_pairs(overrides):
+    """Different tooth counts, addenda and bores: consistent load sharing and contact ratios."""
+    model = build_model(load_pair("B-1.75", overrides))
+    res = mesh_stiffness(model, 60.0)
+    assert res.involute_contact_ratio < res.extended_contact_ratio < 2.0
+    assert np.allclose(res.load_share[0] + res.load_share[1], 1.0)
+    assert np.all(res.mesh_stiffness > 0)
+    load = 60.0 / model.mesh.pinion.base_radius
+    sol = model.share(res.mesh_position, load)
+    both = (sol.force[0] > 0) & (sol.force[1] > 0)
+    g1, g2 = model.gaps(res.mesh_position)
+    assert np.allclose((sol.deflection[0] + g1)[both], (sol.deflection[1] + g2)[both], rtol=1e-10)
+    # the adjacent-tooth coupling stays reciprocal with unequal bodies
+    c11, c22, c12, c21 = model.compliances(res.mesh_position)
+    assert np.allclose(c12, c21, rtol=1e-10)
