@@ -247,3 +247,14 @@ def test_invalid_parameters_fail_initialization(tmp_path, tables_b137, param, va
         slave.exit_initialization_mode()
     assert any(message in m for m in _logged(slave, "error"))
     assert slave.do_step(0.0, 1e-4) is False  # not initialized: refused, not crashed
+
+
+def test_fixed_parameters_cannot_change_after_initialization(tmp_path, tables_b137):
+    slave = make_slave(tmp_path, tables_b137)
+    refs = {v.name: vr for vr, v in slave.vars.items()}
+    slave.set_real([refs["damping_ratio"], refs["pinion_torque"]], [0.5, 120.0])
+    assert slave.damping_ratio == pytest.approx(tables_b137["damping_ratio"]) and slave.pinion_torque == 120.0
+    assert any("damping_ratio is fixed after initialization" in m for m in _logged(slave, "error"))
+    slave.set_boolean([refs["etc_enabled"]], [False])
+    assert slave.etc_enabled is True
+    assert slave.do_step(0.0, 1e-4)

@@ -154,6 +154,31 @@ class GearMeshSlave(Fmi2Slave):
         reg(UnitReal("equivalent_mass", unit="kg", causality=Fmi2Causality.local, variability=const, description="Equivalent mass m_e of the pair"))
         reg(UnitReal("torque_table_min", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Lowest |T| of the stiffness table"))
         reg(UnitReal("torque_table_max", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Highest |T| of the stiffness table"))
+        self._fixed_refs = frozenset(vr for vr, v in self.vars.items() if v.causality == P)
+
+    # ---------------------------------------------------------------- setters
+    def _settable(self, vrs, values):
+        """Drop (and log) fixed parameters set after initialization; FMI forbids changing them then."""
+        if not self._initialized or self._fixed_refs.isdisjoint(vrs):
+            return vrs, values
+        keep_vrs, keep_values = [], []
+        for vr, value in zip(vrs, values):
+            if vr in self._fixed_refs:
+                self.log(f"parameter {self.vars[vr].name} is fixed after initialization; the new value is ignored",
+                         Fmi2Status.error)
+            else:
+                keep_vrs.append(vr)
+                keep_values.append(value)
+        return keep_vrs, keep_values
+
+    def set_real(self, vrs, values):
+        super().set_real(*self._settable(vrs, values))
+
+    def set_integer(self, vrs, values):
+        super().set_integer(*self._settable(vrs, values))
+
+    def set_boolean(self, vrs, values):
+        super().set_boolean(*self._settable(vrs, values))
 
     # ---------------------------------------------------------------- model description
     def to_xml(self, model_options=dict()):
