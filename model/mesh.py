@@ -153,37 +153,27 @@ def _evaluate(model: PairModel, alpha: np.ndarray, torque: float):
     shift[alpha >= phi1 + pitch] = 1
     shift[alpha <= phi2 - pitch] = -1
     a = alpha - shift * pitch
-    if load > 0.0:
-        sol = model.share(a, load)
+    if load > 0.0 or model.options.hertz == "constant":
+        # T = 0 with the constant Hertz law: the problem is linear, so any load (1 N) gives the limit.
+        w = load if load > 0.0 else 1.0
+        sol = model.share(a, w)
         f1, f2 = sol.force
         d1, d2 = sol.deflection
         if model.options.stiffness_definition == "paper":
             with np.errstate(invalid="ignore", divide="ignore"):
                 k = np.where(f1 > 0, f1 / d1, 0.0) + np.where(f2 > 0, f2 / d2, 0.0)
         else:
-            k = load / sol.approach
-        rho_a, rho_b = f1 / load, f2 / load
-        approach = sol.approach
+            k = w / sol.approach
+        rho_a, rho_b = f1 / w, f2 / w
+        approach = sol.approach if load > 0.0 else np.zeros_like(a)
     else:
-        # T = 0: the exact limit T -> 0+. Contact intervals are the theoretical ones. With the
-        # load-dependent Hertz law (delta_h ~ F^0.9 dominates as F -> 0) the pairs in double
-        # contact share equally and the secant stiffness tends to zero; with the constant law the
-        # problem is linear and is solved at any load (1 N).
-        if model.options.hertz == "constant":
-            sol = model.share(a, 1.0)
-            f1, f2 = sol.force
-            d1, d2 = sol.deflection
-            with np.errstate(invalid="ignore", divide="ignore"):
-                if model.options.stiffness_definition == "paper":
-                    k = np.where(f1 > 0, f1 / d1, 0.0) + np.where(f2 > 0, f2 / d2, 0.0)
-                else:
-                    k = 1.0 / sol.approach
-            rho_a, rho_b = f1, f2
-        else:
-            double = (a >= mg.beta2) & (a <= mg.beta3)
-            rho_a = np.where(double, 0.5, np.where(a < mg.beta2, 1.0, 0.0))
-            rho_b = 1.0 - rho_a
-            k = np.zeros_like(a)
+        # T = 0, load-dependent Hertz: the exact limit T -> 0+. Contact intervals are the theoretical
+        # ones; delta_h ~ F^0.9 dominates the linear terms as F -> 0, so pairs in double contact share
+        # equally, and the secant stiffness tends to zero (K_h ~ F^0.1).
+        double = (a >= mg.beta2) & (a <= mg.beta3)
+        rho_a = np.where(double, 0.5, np.where(a < mg.beta2, 1.0, 0.0))
+        rho_b = 1.0 - rho_a
+        k = np.zeros_like(a)
         approach = np.zeros_like(a)
     # Map the shares back to the labels of the cycle: pair 1 has action angle alpha, pair 2 alpha - pitch.
     rho1 = np.where(shift == 0, rho_a, np.where(shift == -1, rho_b, 0.0))
