@@ -60,6 +60,7 @@ __all__ = [
     "ring_compliance",
     "sainsot_compliance",
     "SAINSOT_BOUNDS",
+    "sainsot_range_problem",
     "SainsotRangeWarning",
 ]
 
@@ -385,6 +386,16 @@ _SAINSOT = {
 }
 
 
+def sainsot_range_problem(body: BodyGeometry, label: str = "body") -> str | None:
+    """Why Sainsot's polynomial is outside its fitted range for this body, or None if it is inside."""
+    h, tf = body.root_to_bore_ratio, body.fillet_half_angle
+    (h_lo, h_hi), (t_lo, t_hi) = SAINSOT_BOUNDS["h"], SAINSOT_BOUNDS["theta_f"]
+    if h_lo <= h <= h_hi and t_lo <= tf <= t_hi:
+        return None
+    return (f"Sainsot's polynomial is fitted for h in [{h_lo}, {h_hi}] and theta_f in [{t_lo}, {t_hi}] rad; "
+            f"the {label} has h = {h:.3f}, theta_f = {tf:.4f}")
+
+
 def sainsot_compliance(body: BodyGeometry, alpha_f, arm, youngs_modulus: float, face_width: float, warn: bool = True):
     """Local fillet-foundation compliance delta_f / F [m/N] of Sainsot, Velex and Duverger (2004).
 
@@ -394,13 +405,9 @@ def sainsot_compliance(body: BodyGeometry, alpha_f, arm, youngs_modulus: float, 
     those bounds a :class:`SainsotRangeWarning` is issued.
     """
     h, tf = body.root_to_bore_ratio, body.fillet_half_angle
-    if warn and not (SAINSOT_BOUNDS["h"][0] <= h <= SAINSOT_BOUNDS["h"][1] and SAINSOT_BOUNDS["theta_f"][0] <= tf <= SAINSOT_BOUNDS["theta_f"][1]):
-        warnings.warn(
-            f"Sainsot's polynomial is fitted for h in [1.4, 7] and theta_f in [0.01, 0.12] rad; "
-            f"got h = {h:.3f}, theta_f = {tf:.4f}",
-            SainsotRangeWarning,
-            stacklevel=2,
-        )
+    problem = sainsot_range_problem(body)
+    if warn and problem:
+        warnings.warn(problem, SainsotRangeWarning, stacklevel=2)
     coef = {k: a / tf**2 + b * h**2 + c * h / tf + d / tf + e * h + f for k, (a, b, c, d, e, f) in _SAINSOT.items()}
     alpha_f = np.asarray(alpha_f, dtype=float)
     ratio = np.asarray(arm, dtype=float) / body.junction_arc

@@ -270,17 +270,15 @@ def check_sainsot_range(mesh: MeshGeometry, plane: str) -> None:
     """Warn (SainsotRangeWarning) when Sainsot's polynomial is used outside what it was fitted for."""
     import warnings
 
-    from .foundation import SAINSOT_BOUNDS, SainsotRangeWarning
+    from .foundation import SainsotRangeWarning, sainsot_range_problem
 
     if plane != "strain":
         warnings.warn("Sainsot's polynomial was fitted in plane strain; this pair is evaluated in plane stress",
                       SainsotRangeWarning, stacklevel=3)
     for label, body in (("pinion", mesh.pinion), ("gear", mesh.gear)):
-        h, tf = body.root_to_bore_ratio, body.fillet_half_angle
-        (h_lo, h_hi), (t_lo, t_hi) = SAINSOT_BOUNDS["h"], SAINSOT_BOUNDS["theta_f"]
-        if not (h_lo <= h <= h_hi and t_lo <= tf <= t_hi):
-            warnings.warn(f"Sainsot's polynomial is fitted for h in [{h_lo}, {h_hi}] and theta_f in [{t_lo}, {t_hi}] rad; "
-                          f"the {label} has h = {h:.3f}, theta_f = {tf:.4f}", SainsotRangeWarning, stacklevel=3)
+        problem = sainsot_range_problem(body, label)
+        if problem:
+            warnings.warn(problem, SainsotRangeWarning, stacklevel=3)
 
 
 def build_model(pair: GearPair, options: ModelOptions | None = None) -> PairModel:
