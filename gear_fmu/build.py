@@ -13,6 +13,7 @@ the same input gives the same model description and tables.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import json
 import re
@@ -75,8 +76,10 @@ def fmu_tables(
         raise ValueError(f"--torques must be in [2, 200] (got {torques})")
     grid = np.linspace(lo, hi, torques)
     out = {"format": FORMAT, "pair": pair.name, "torque": grid.tolist(), "harmonics": TABLE_HARMONICS, "foundation": foundation}
-    for key, etc in (("etc", True), ("no_etc", False)):
-        model = build_model(pair, ModelOptions(etc=etc, foundation=foundation))
+    with_etc = build_model(pair, ModelOptions(etc=True, foundation=foundation))
+    # The foundation series does not depend on ETC: the second table reuses the first model's.
+    without_etc = dataclasses.replace(with_etc, options=dataclasses.replace(with_etc.options, etc=False))
+    for key, model in (("etc", with_etc), ("no_etc", without_etc)):
         table = stiffness_table(model, grid, points=points, harmonics=TABLE_HARMONICS)
         out[key] = {
             "mean": table.mean_stiffness.tolist(),
