@@ -31,7 +31,7 @@ try:  # pragma: no cover - exercised through both paths in the tests
     COMPILED = True
 
     def _jit(fn):
-        return _njit(cache=False, nogil=True)(fn)
+        return _njit(cache=False)(fn)
 
 except ImportError:  # pragma: no cover
     COMPILED = False
