@@ -178,7 +178,9 @@ spec = build_fmu(load_pair("A"), {str(tmp_path / "a.fmu")!r}, torque_range=(5.0,
 assert f"binaries/linux64/{{spec.model_name}}.so" in zipfile.ZipFile(spec.path).namelist()
 with MeshFMU(spec.path) as fmu:
     fmu.step(1e-4)
-print("ok")
+print("ok", flush=True)
+import os
+os._exit(0)  # skip interpreter teardown: see the exit abort noted in tests/conftest.py
 """
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and out.stdout.strip().endswith("ok"), out.stderr[-2000:]
