@@ -1,8 +1,17 @@
-"""The exporter: a gear pair -> coefficient tables -> a PythonFMU co-simulation FMU.
+"""The exporter: a gear pair -> coefficient tables -> a co-simulation FMU.
 
     python build_fmu.py PAIR [-o FILE.fmu] [--torque-range MIN MAX] [--torques N]
+                             [--runtime python|native] [--fmi 2|3] [--source-only]
     gear-fmu build PAIR ...
 
+Two runtimes share the tables, the variables and the integrator algorithm:
+
+* ``python`` (the default and the reference): a PythonFMU 0.7 slave, FMI 2.0, which runs in the
+  host's Python with numpy (and numba when present);
+* ``native``: plain C99 compiled at build time (``gear_fmu.native_export``), FMI 2.0 or 3.0, with
+  its sources inside the FMU; it needs nothing at run time.
+
+For the Python runtime:
 The mesh-stiffness Fourier content is computed at build time over a torque grid, with and without
 extended tooth contact, and embedded as ``resources/<module>_tables.json``. The FMU carries only its
 run-time code: the slave, the kernel and pythonfmu's own loader. Module and model names derive from
@@ -31,12 +40,13 @@ import numpy as np
 from model import GearPair, ModelOptions, build_model, load_pair, stiffness_table
 from model.pair import parse_overrides
 
-__all__ = ["FmuSpec", "fmu_tables", "build_fmu", "main", "DEFAULT_TORQUE_RANGE", "DEFAULT_TORQUES"]
+__all__ = ["FmuSpec", "fmu_tables", "build_fmu", "main", "DEFAULT_TORQUE_RANGE", "DEFAULT_TORQUES", "RUNTIMES"]
 
 DEFAULT_TORQUE_RANGE = (10.0, 200.0)
 DEFAULT_TORQUES = 20
 TABLE_HARMONICS = 8
 FORMAT = 1
+RUNTIMES = ("python", "native")
 
 
 @dataclass(frozen=True)
@@ -47,6 +57,8 @@ class FmuSpec:
     model_name: str
     module_name: str
     tables: dict
+    runtime: str = "python"
+    fmi_version: int = 2
 
 
 def _slug(name: str) -> str:
@@ -133,20 +145,62 @@ def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: in
         return pickle.loads(job.read_bytes())
 
 
+def _tables_digest(tables: dict) -> str:
+    return hashlib.sha256(json.dumps(tables, sort_keys=True).encode()).hexdigest()
+
+
 def build_fmu(
     pair: GearPair,
     output: str | Path | None = None,
     torque_range=DEFAULT_TORQUE_RANGE,
     torques: int = DEFAULT_TORQUES,
+    runtime: str = "python",
+    fmi_version: int = 2,
+    source_only: bool = False,
 ) -> FmuSpec:
-    """Build the FMU of a pair; returns where it went and its names."""
+    """Build the FMU of a pair; returns where it went and its names.
+
+    Parameters
+    ----------
+    pair : GearPair
+    output : path, optional
+        The ``.fmu`` to write (default ``GearMesh_<pair>.fmu`` in the working directory).
+    torque_range : (float, float)
+        |T| range of the stiffness table [N m].
+    torques : int
+        Points of the torque grid.
+    runtime : {"python", "native"}
+        The PythonFMU slave (FMI 2.0, the reference) or the C runtime.
+    fmi_version : {2, 3}
+        FMI version; 3 needs the native runtime.
+    source_only : bool
+        Native runtime only: the sources without a compiled binary.
+    """
+    if runtime not in RUNTIMES:
+        raise ValueError(f"--runtime must be one of {', '.join(RUNTIMES)} (got {runtime!r})")
+    if fmi_version not in (2, 3):
+        raise ValueError(f"--fmi must be 2 or 3 (got {fmi_version})")
+    if runtime == "python" and (fmi_version != 2 or source_only):
+        raise ValueError("the python runtime builds FMI 2.0 FMUs with binaries only; "
+                         "use --runtime native for --fmi 3 or --source-only")
+    if runtime == "native":
+        from .native_export import build_native_fmu
+
+        tables = fmu_tables(pair, torque_range, torques)
+        model_name = f"GearMesh_{_slug(pair.name)}"
+        output = Path(output) if output else Path(f"{model_name}.fmu")
+        path, token = build_native_fmu(tables, model_name, _tables_digest(tables), output, fmi_version, source_only)
+        return FmuSpec(path=path, model_name=model_name, module_name=model_name,
+                       tables=dict(tables, model_name=model_name, guid=token), runtime="native",
+                       fmi_version=fmi_version)
+
     FmuBuilder = _installed_builder()
     if FmuBuilder is None:
         out = Path(output) if output else Path(f"GearMesh_{_slug(pair.name)}.fmu")
         return _build_in_subprocess(pair, out.resolve(), torque_range, torques)
 
     tables = fmu_tables(pair, torque_range, torques)
-    digest = hashlib.sha256(json.dumps(tables, sort_keys=True).encode()).hexdigest()
+    digest = _tables_digest(tables)
     slug = _slug(pair.name)
     model_name = f"GearMesh_{slug}"
     module_name = f"gearmesh_{slug.lower()}_{digest[:10]}"
@@ -192,23 +246,37 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--torques", type=int, default=DEFAULT_TORQUES, help=f"torque grid points (default {DEFAULT_TORQUES})")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[], help="override a field of the pair")
+    add_runtime_arguments(p)
+    p.add_argument("--source-only", action="store_true",
+                   help="native runtime: write the C sources without compiling a binary")
+
+
+def add_runtime_arguments(p: argparse.ArgumentParser) -> None:
+    """--runtime and --fmi, shared by 'build' and 'sweep'."""
+    p.add_argument("--runtime", choices=RUNTIMES, default="python",
+                   help="FMU run time: the PythonFMU slave (default, the reference) or plain C (no Python needed)")
+    p.add_argument("--fmi", type=int, choices=[2, 3], default=2, help="FMI version (3 needs --runtime native; default 2)")
 
 
 def run(args) -> int:
     pair = load_pair(args.pair, parse_overrides(args.set))
-    spec = build_fmu(pair, args.output, tuple(args.torque_range), args.torques)
-    print(f"built {spec.path} (model {spec.model_name}, module {spec.module_name})")
+    spec = build_fmu(pair, args.output, tuple(args.torque_range), args.torques, runtime=args.runtime,
+                     fmi_version=args.fmi, source_only=args.source_only)
+    what = "sources only, no binary" if args.source_only else f"runtime {spec.runtime}"
+    print(f"built {spec.path} (FMI {spec.fmi_version}.0, {what}, model {spec.model_name})")
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     from model import PairError, TripleContactError
 
+    from .native_export import NativeBuildError
+
     parser = argparse.ArgumentParser(prog="build_fmu.py", description="Build the gear-mesh FMU of a spur pair.")
     add_arguments(parser)
     args = parser.parse_args(argv)
     try:
         return run(args)
-    except (PairError, TripleContactError, ValueError, FileNotFoundError) as exc:
+    except (PairError, TripleContactError, ValueError, FileNotFoundError, NativeBuildError) as exc:
         print(f"build_fmu: error: {exc}", file=sys.stderr)
         return 2

@@ -1,0 +1,435 @@
+/*
+ * fmi2Functions.c - the FMI 2.0 co-simulation interface of gear-fmu's native runtime.
+ *
+ * A thin wrapper over gearmesh.c: argument checks, logging, status mapping, memory and FMU
+ * states. It knows nothing of gears; the model checks the call order and the values.
+ * Written against the FMI 2.0 standard headers (fmi2Functions.h, shipped in the FMU's sources).
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "gearmesh.h"
+
+#define STATE_MAGIC "GMSTATE"
+
+typedef struct {
+    gm_model model;
+    fmi2CallbackFunctions functions;
+    char *name;
+    int logging_on;
+    unsigned int categories; /* bit per status: OK (logAll), warning, discard, error */
+    double setup_start_time;
+    double last_successful_time;
+} Instance;
+
+typedef struct {
+    char magic[8];
+    gm_data data;
+} SavedState;
+
+static const char *const CATEGORY_NAMES[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
+                                             "logStatusFatal"};
+#define ALL_CATEGORIES 0x1Fu
+
+static fmi2Status to_fmi2(gm_status status) {
+    switch (status) {
+    case GM_OK: return fmi2OK;
+    case GM_WARNING: return fmi2Warning;
+    case GM_DISCARD: return fmi2Discard;
+    default: return fmi2Error;
+    }
+}
+
+/* Pass a message to the host's logger when the host enabled logging for its category. */
+static void log_message(Instance *inst, fmi2Status status, const char *message) {
+    char escaped[2048];
+    size_t i = 0, j = 0;
+    unsigned int category = status == fmi2OK ? 0u : (unsigned int)status;
+    if (inst == NULL || !inst->logging_on || inst->functions.logger == NULL || category > 4u) return;
+    if (!(inst->categories & (1u << category)) && !(inst->categories & 1u)) return;
+    /* The message is a printf format for the host: escape '%'. */
+    while (message[i] != '\0' && j + 2 < sizeof escaped) {
+        if (message[i] == '%') escaped[j++] = '%';
+        escaped[j++] = message[i++];
+    }
+    escaped[j] = '\0';
+    inst->functions.logger(inst->functions.componentEnvironment, inst->name, status, CATEGORY_NAMES[category], escaped);
+}
+
+static void model_logger(void *context, gm_status status, const char *message) {
+    log_message((Instance *)context, to_fmi2(status), message);
+}
+
+static fmi2Status refuse(Instance *inst, const char *message) {
+    gm_log(&inst->model, GM_ERROR, "%s", message);
+    return fmi2Error;
+}
+
+#define CHECK_INSTANCE(c)             \
+    Instance *inst = (Instance *)(c); \
+    if (inst == NULL) return fmi2Error
+
+#define CHECK_ARRAY(array, n, function)                                                             \
+    if ((n) > 0 && (array) == NULL) return refuse(inst, function ": a NULL array was passed with n > 0")
+
+/* ------------------------------------------------------------------ version, logging, life */
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[]) {
+    size_t i;
+    unsigned int mask = 0u;
+    CHECK_INSTANCE(c);
+    CHECK_ARRAY(categories, nCategories, "fmi2SetDebugLogging");
+    for (i = 0; i < nCategories; ++i) {
+        unsigned int k, found = 0u;
+        for (k = 0; k < 5u && categories[i] != NULL; ++k) {
+            if (strcmp(categories[i], CATEGORY_NAMES[k]) == 0) {
+                mask |= 1u << k;
+                found = 1u;
+            }
+        }
+        if (!found) {
+            gm_log(&inst->model, GM_ERROR, "fmi2SetDebugLogging: unknown log category %s (known: logAll, "
+                   "logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal)",
+                   categories[i] != NULL ? categories[i] : "(NULL)");
+            return fmi2Error;
+        }
+    }
+    inst->logging_on = loggingOn ? 1 : 0;
+    inst->categories = nCategories > 0 ? mask : ALL_CATEGORIES;
+    return fmi2OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn) {
+    Instance *inst;
+    const char *problem = NULL;
+    (void)fmuResourceLocation; /* the tables are compiled in: no resources are read */
+    (void)visible;
+    if (functions == NULL) return NULL;
+    if (instanceName == NULL || instanceName[0] == '\0') {
+        problem = "fmi2Instantiate: the instance name must be a non-empty string";
+    } else if (fmuType != fmi2CoSimulation) {
+        problem = "fmi2Instantiate: this FMU supports co-simulation only (fmuType must be fmi2CoSimulation)";
+    } else if (fmuGUID == NULL || strcmp(fmuGUID, INSTANTIATION_TOKEN) != 0) {
+        problem = "fmi2Instantiate: the GUID does not match this FMU's modelDescription.xml (" INSTANTIATION_TOKEN ")";
+    }
+    if (problem != NULL) {
+        if (loggingOn && functions->logger != NULL) {
+            functions->logger(functions->componentEnvironment, instanceName != NULL ? instanceName : "?", fmi2Error,
+                              "logStatusError", problem);
+        }
+        return NULL;
+    }
+    inst = (Instance *)calloc(1, sizeof(Instance));
+    if (inst == NULL) return NULL;
+    inst->name = (char *)malloc(strlen(instanceName) + 1);
+    if (inst->name == NULL) {
+        free(inst);
+        return NULL;
+    }
+    strcpy(inst->name, instanceName);
+    inst->functions = *functions;
+    inst->logging_on = loggingOn ? 1 : 0;
+    inst->categories = ALL_CATEGORIES;
+    gm_instantiate(&inst->model, model_logger, inst);
+    return inst;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Instance *inst = (Instance *)c;
+    if (inst == NULL) return;
+    free(inst->name);
+    free(inst);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    CHECK_INSTANCE(c);
+    (void)toleranceDefined; /* fixed-step RK4: the tolerance does not apply */
+    (void)tolerance;
+    (void)stopTimeDefined;
+    (void)stopTime;
+    if (inst->model.d.phase != GM_INSTANTIATED) {
+        return refuse(inst, "fmi2SetupExperiment is only allowed after fmi2Instantiate or fmi2Reset");
+    }
+    inst->setup_start_time = startTime;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    CHECK_INSTANCE(c);
+    return to_fmi2(gm_enter_initialization(&inst->model, inst->setup_start_time));
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    fmi2Status status;
+    CHECK_INSTANCE(c);
+    status = to_fmi2(gm_exit_initialization(&inst->model));
+    if (status <= fmi2Warning) inst->last_successful_time = inst->model.d.state[GM_TIME];
+    return status;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    CHECK_INSTANCE(c);
+    return to_fmi2(gm_terminate(&inst->model));
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    CHECK_INSTANCE(c);
+    gm_reset(&inst->model);
+    inst->setup_start_time = 0.0;
+    inst->last_successful_time = 0.0;
+    return fmi2OK;
+}
+
+/* ------------------------------------------------------------------ variables */
+
+#define ACCESS_LOOP(call)                                      \
+    size_t i;                                                  \
+    CHECK_INSTANCE(c);                                         \
+    CHECK_ARRAY(vr, nvr, "variable access");                   \
+    CHECK_ARRAY(value, nvr, "variable access");                \
+    for (i = 0; i < nvr; ++i) {                                \
+        gm_status status = call;                               \
+        if (status != GM_OK) return to_fmi2(status);           \
+    }                                                          \
+    return fmi2OK
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    ACCESS_LOOP(gm_get_real(&inst->model, vr[i], &value[i]));
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    ACCESS_LOOP(gm_get_integer(&inst->model, vr[i], &value[i]));
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    ACCESS_LOOP(gm_get_boolean(&inst->model, vr[i], &value[i]));
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    ACCESS_LOOP(gm_set_real(&inst->model, vr[i], value[i]));
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    ACCESS_LOOP(gm_set_integer(&inst->model, vr[i], value[i]));
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
+    ACCESS_LOOP(gm_set_boolean(&inst->model, vr[i], value[i]));
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    CHECK_INSTANCE(c);
+    (void)vr;
+    (void)value;
+    return nvr == 0 ? fmi2OK : refuse(inst, "fmi2GetString: this FMU has no String variables");
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+    CHECK_INSTANCE(c);
+    (void)vr;
+    (void)value;
+    return nvr == 0 ? fmi2OK : refuse(inst, "fmi2SetString: this FMU has no String variables");
+}
+
+/* ------------------------------------------------------------------ FMU state */
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
+    SavedState *saved;
+    CHECK_INSTANCE(c);
+    if (FMUstate == NULL) return refuse(inst, "fmi2GetFMUstate: FMUstate is NULL");
+    saved = (SavedState *)*FMUstate;
+    if (saved == NULL) {
+        saved = (SavedState *)calloc(1, sizeof(SavedState));
+        if (saved == NULL) return refuse(inst, "fmi2GetFMUstate: out of memory");
+    } else if (memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
+        return refuse(inst, "fmi2GetFMUstate: *FMUstate is not a state of this FMU (pass NULL for a new one)");
+    }
+    memcpy(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC);
+    saved->data = inst->model.d;
+    *FMUstate = saved;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
+    const SavedState *saved = (const SavedState *)FMUstate;
+    CHECK_INSTANCE(c);
+    if (saved == NULL || memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
+        return refuse(inst, "fmi2SetFMUstate: not a state of this FMU");
+    }
+    inst->model.d = saved->data;
+    inst->last_successful_time = inst->model.d.state[GM_TIME];
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
+    CHECK_INSTANCE(c);
+    if (FMUstate == NULL) return fmi2OK;
+    free(*FMUstate);
+    *FMUstate = NULL;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
+    CHECK_INSTANCE(c);
+    (void)FMUstate;
+    if (size == NULL) return refuse(inst, "fmi2SerializedFMUstateSize: size is NULL");
+    *size = gm_serialized_size();
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
+    const SavedState *saved = (const SavedState *)FMUstate;
+    CHECK_INSTANCE(c);
+    if (saved == NULL || memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
+        return refuse(inst, "fmi2SerializeFMUstate: not a state of this FMU");
+    }
+    if (serializedState == NULL || size < gm_serialized_size()) {
+        gm_log(&inst->model, GM_ERROR, "fmi2SerializeFMUstate: the buffer must hold %lu bytes (got %lu)",
+               (unsigned long)gm_serialized_size(), (unsigned long)size);
+        return fmi2Error;
+    }
+    gm_serialize(&saved->data, (unsigned char *)serializedState);
+    return fmi2OK;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size, fmi2FMUstate *FMUstate) {
+    gm_data data;
+    fmi2Status status;
+    CHECK_INSTANCE(c);
+    if (FMUstate == NULL) return refuse(inst, "fmi2DeSerializeFMUstate: FMUstate is NULL");
+    if (gm_deserialize(&inst->model, (const unsigned char *)serializedState, size, &data) != GM_OK) return fmi2Error;
+    if (*FMUstate != NULL && memcmp(((SavedState *)*FMUstate)->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
+        return refuse(inst, "fmi2DeSerializeFMUstate: *FMUstate is not a state of this FMU (pass NULL for a new one)");
+    }
+    status = fmi2GetFMUstate(c, FMUstate); /* allocates or reuses the state, then takes the data */
+    if (status != fmi2OK) return status;
+    ((SavedState *)*FMUstate)->data = data;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
+                                        const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[],
+                                        fmi2Real dvUnknown[]) {
+    CHECK_INSTANCE(c);
+    (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown, (void)dvUnknown;
+    return refuse(inst, "fmi2GetDirectionalDerivative is not supported (providesDirectionalDerivative=false)");
+}
+
+/* ------------------------------------------------------------------ co-simulation */
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    CHECK_INSTANCE(c);
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return refuse(inst, "fmi2SetRealInputDerivatives is not supported (canInterpolateInputs=false)");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    CHECK_INSTANCE(c);
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return refuse(inst, "fmi2GetRealOutputDerivatives is not supported (maxOutputDerivativeOrder=0)");
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    double last_time;
+    gm_status status;
+    CHECK_INSTANCE(c);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    status = gm_do_step(&inst->model, currentCommunicationPoint, communicationStepSize, &last_time);
+    inst->last_successful_time = last_time;
+    return to_fmi2(status);
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    CHECK_INSTANCE(c);
+    return refuse(inst, "fmi2CancelStep: doStep never runs asynchronously here, so there is nothing to cancel");
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    CHECK_INSTANCE(c);
+    (void)s;
+    (void)value;
+    return fmi2Discard; /* no asynchronous step: no status to report */
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    CHECK_INSTANCE(c);
+    if (value == NULL) return refuse(inst, "fmi2GetRealStatus: value is NULL");
+    if (s != fmi2LastSuccessfulTime) return fmi2Discard;
+    *value = inst->last_successful_time;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    CHECK_INSTANCE(c);
+    (void)s;
+    (void)value;
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    CHECK_INSTANCE(c);
+    if (value == NULL) return refuse(inst, "fmi2GetBooleanStatus: value is NULL");
+    if (s != fmi2Terminated) return fmi2Discard;
+    *value = fmi2False; /* a refused step never ends the simulation: the host may retry or go on */
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    CHECK_INSTANCE(c);
+    (void)s;
+    (void)value;
+    return fmi2Discard;
+}
+
+/* ------------------------------------------------------------------ model exchange: not offered */
+
+#define NOT_ME(c) \
+    CHECK_INSTANCE(c); \
+    return refuse(inst, "this FMU is co-simulation only: Model Exchange functions are not supported")
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) { NOT_ME(c); }
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *fmi2eventInfo) {
+    (void)fmi2eventInfo;
+    NOT_ME(c);
+}
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) { NOT_ME(c); }
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    (void)noSetFMUStatePriorToCurrentPoint, (void)enterEventMode, (void)terminateSimulation;
+    NOT_ME(c);
+}
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    (void)time;
+    NOT_ME(c);
+}
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    (void)x, (void)nx;
+    NOT_ME(c);
+}
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
+    (void)derivatives, (void)nx;
+    NOT_ME(c);
+}
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
+    (void)eventIndicators, (void)ni;
+    NOT_ME(c);
+}
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    (void)x, (void)nx;
+    NOT_ME(c);
+}
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+    (void)x_nominal, (void)nx;
+    NOT_ME(c);
+}

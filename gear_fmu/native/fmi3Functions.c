@@ -1,0 +1,556 @@
+/*
+ * fmi3Functions.c - the FMI 3.0 co-simulation interface of gear-fmu's native runtime.
+ *
+ * A thin wrapper over gearmesh.c, like fmi2Functions.c: argument checks, logging, status mapping,
+ * memory and FMU states. Every FMI 3.0 function is exported; those of Model Exchange, Scheduled
+ * Execution, clocks and the other base types answer fmi3Error with a log message.
+ * Written against the FMI 3.0 standard headers (fmi3Functions.h, shipped in the FMU's sources).
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi3Functions.h"
+#include "gearmesh.h"
+
+#define STATE_MAGIC "GMSTATE"
+
+typedef struct {
+    gm_model model;
+    fmi3InstanceEnvironment environment;
+    fmi3LogMessageCallback log_message;
+    char *name;
+    int logging_on;
+    unsigned int categories; /* bit per status: OK (logAll), warning, discard, error */
+} Instance;
+
+typedef struct {
+    char magic[8];
+    gm_data data;
+} SavedState;
+
+static const char *const CATEGORY_NAMES[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
+                                             "logStatusFatal"};
+#define ALL_CATEGORIES 0x1Fu
+
+static fmi3Status to_fmi3(gm_status status) {
+    switch (status) {
+    case GM_OK: return fmi3OK;
+    case GM_WARNING: return fmi3Warning;
+    case GM_DISCARD: return fmi3Discard;
+    default: return fmi3Error;
+    }
+}
+
+static void model_logger(void *context, gm_status status, const char *message) {
+    Instance *inst = (Instance *)context;
+    unsigned int category = (unsigned int)to_fmi3(status);
+    if (inst == NULL || !inst->logging_on || inst->log_message == NULL) return;
+    if (!(inst->categories & (1u << category)) && !(inst->categories & 1u)) return;
+    inst->log_message(inst->environment, to_fmi3(status), CATEGORY_NAMES[category], message);
+}
+
+static fmi3Status refuse(Instance *inst, const char *message) {
+    gm_log(&inst->model, GM_ERROR, "%s", message);
+    return fmi3Error;
+}
+
+#define CHECK_INSTANCE(instance)             \
+    Instance *inst = (Instance *)(instance); \
+    if (inst == NULL) return fmi3Error
+
+/* ------------------------------------------------------------------ version, logging, life */
+
+const char *fmi3GetVersion(void) { return fmi3Version; }
+
+fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
+                               const fmi3String categories[]) {
+    size_t i;
+    unsigned int mask = 0u;
+    CHECK_INSTANCE(instance);
+    if (nCategories > 0 && categories == NULL) return refuse(inst, "fmi3SetDebugLogging: categories is NULL");
+    for (i = 0; i < nCategories; ++i) {
+        unsigned int k, found = 0u;
+        for (k = 0; k < 5u && categories[i] != NULL; ++k) {
+            if (strcmp(categories[i], CATEGORY_NAMES[k]) == 0) {
+                mask |= 1u << k;
+                found = 1u;
+            }
+        }
+        if (!found) {
+            gm_log(&inst->model, GM_ERROR, "fmi3SetDebugLogging: unknown log category %s (known: logAll, "
+                   "logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal)",
+                   categories[i] != NULL ? categories[i] : "(NULL)");
+            return fmi3Error;
+        }
+    }
+    inst->logging_on = loggingOn ? 1 : 0;
+    inst->categories = nCategories > 0 ? mask : ALL_CATEGORIES;
+    return fmi3OK;
+}
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage) {
+    (void)instantiationToken, (void)resourcePath, (void)visible;
+    if (loggingOn && logMessage != NULL) {
+        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                   "fmi3InstantiateModelExchange: this FMU is co-simulation only");
+    }
+    (void)instanceName;
+    return NULL;
+}
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+                                         fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                         fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
+                                         const fmi3ValueReference requiredIntermediateVariables[],
+                                         size_t nRequiredIntermediateVariables,
+                                         fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
+                                         fmi3IntermediateUpdateCallback intermediateUpdate) {
+    Instance *inst;
+    const char *problem = NULL;
+    (void)resourcePath; /* the tables are compiled in: no resources are read */
+    (void)visible, (void)earlyReturnAllowed, (void)requiredIntermediateVariables, (void)intermediateUpdate;
+    if (instanceName == NULL || instanceName[0] == '\0') {
+        problem = "fmi3InstantiateCoSimulation: the instance name must be a non-empty string";
+    } else if (instantiationToken == NULL || strcmp(instantiationToken, INSTANTIATION_TOKEN) != 0) {
+        problem = "fmi3InstantiateCoSimulation: the instantiation token does not match this FMU's "
+                  "modelDescription.xml (" INSTANTIATION_TOKEN ")";
+    } else if (eventModeUsed) {
+        problem = "fmi3InstantiateCoSimulation: this FMU has no event mode (hasEventMode=false)";
+    } else if (nRequiredIntermediateVariables > 0) {
+        problem = "fmi3InstantiateCoSimulation: this FMU offers no intermediate variable access";
+    }
+    if (problem != NULL) {
+        if (loggingOn && logMessage != NULL) logMessage(instanceEnvironment, fmi3Error, "logStatusError", problem);
+        return NULL;
+    }
+    inst = (Instance *)calloc(1, sizeof(Instance));
+    if (inst == NULL) return NULL;
+    inst->name = (char *)malloc(strlen(instanceName) + 1);
+    if (inst->name == NULL) {
+        free(inst);
+        return NULL;
+    }
+    strcpy(inst->name, instanceName);
+    inst->environment = instanceEnvironment;
+    inst->log_message = logMessage;
+    inst->logging_on = loggingOn ? 1 : 0;
+    inst->categories = ALL_CATEGORIES;
+    gm_instantiate(&inst->model, model_logger, inst);
+    return inst;
+}
+
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+                                               fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                               fmi3InstanceEnvironment instanceEnvironment,
+                                               fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
+                                               fmi3LockPreemptionCallback lockPreemption,
+                                               fmi3UnlockPreemptionCallback unlockPreemption) {
+    (void)instanceName, (void)instantiationToken, (void)resourcePath, (void)visible;
+    (void)clockUpdate, (void)lockPreemption, (void)unlockPreemption;
+    if (loggingOn && logMessage != NULL) {
+        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                   "fmi3InstantiateScheduledExecution: this FMU is co-simulation only");
+    }
+    return NULL;
+}
+
+void fmi3FreeInstance(fmi3Instance instance) {
+    Instance *inst = (Instance *)instance;
+    if (inst == NULL) return;
+    free(inst->name);
+    free(inst);
+}
+
+fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
+                                       fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
+    CHECK_INSTANCE(instance);
+    (void)toleranceDefined, (void)tolerance, (void)stopTimeDefined, (void)stopTime;
+    return to_fmi3(gm_enter_initialization(&inst->model, startTime));
+}
+
+fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
+    CHECK_INSTANCE(instance);
+    return to_fmi3(gm_exit_initialization(&inst->model));
+}
+
+fmi3Status fmi3EnterStepMode(fmi3Instance instance) {
+    CHECK_INSTANCE(instance);
+    if (inst->model.d.phase != GM_STEPPING) return refuse(inst, "fmi3EnterStepMode is only allowed after initialization");
+    return fmi3OK; /* without event mode the instance is in step mode right after initialization */
+}
+
+fmi3Status fmi3Terminate(fmi3Instance instance) {
+    CHECK_INSTANCE(instance);
+    return to_fmi3(gm_terminate(&inst->model));
+}
+
+fmi3Status fmi3Reset(fmi3Instance instance) {
+    CHECK_INSTANCE(instance);
+    gm_reset(&inst->model);
+    return fmi3OK;
+}
+
+/* ------------------------------------------------------------------ variables */
+
+#define ACCESS_LOOP(name, element)                                                                        \
+    size_t i;                                                                                             \
+    CHECK_INSTANCE(instance);                                                                             \
+    if (nValueReferences > 0 && (valueReferences == NULL || values == NULL))                              \
+        return refuse(inst, name ": a NULL array was passed with nValueReferences > 0");                  \
+    if (nValues != nValueReferences)                                                                      \
+        return refuse(inst, name ": every variable of this FMU is a scalar, so nValues must equal nValueReferences"); \
+    for (i = 0; i < nValueReferences; ++i) {                                                              \
+        gm_status status;                                                                                 \
+        element;                                                                                          \
+        if (status != GM_OK) return to_fmi3(status);                                                      \
+    }                                                                                                     \
+    return fmi3OK
+
+fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          fmi3Float64 values[], size_t nValues) {
+    ACCESS_LOOP("fmi3GetFloat64", status = gm_get_real(&inst->model, valueReferences[i], &values[i]));
+}
+
+fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        fmi3Int32 values[], size_t nValues) {
+    ACCESS_LOOP("fmi3GetInt32", int v = 0; status = gm_get_integer(&inst->model, valueReferences[i], &v);
+                values[i] = (fmi3Int32)v);
+}
+
+fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          fmi3Boolean values[], size_t nValues) {
+    ACCESS_LOOP("fmi3GetBoolean", int v = 0; status = gm_get_boolean(&inst->model, valueReferences[i], &v);
+                values[i] = v ? fmi3True : fmi3False);
+}
+
+fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          const fmi3Float64 values[], size_t nValues) {
+    ACCESS_LOOP("fmi3SetFloat64", status = gm_set_real(&inst->model, valueReferences[i], values[i]));
+}
+
+fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        const fmi3Int32 values[], size_t nValues) {
+    ACCESS_LOOP("fmi3SetInt32", status = gm_set_integer(&inst->model, valueReferences[i], (int)values[i]));
+}
+
+fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          const fmi3Boolean values[], size_t nValues) {
+    ACCESS_LOOP("fmi3SetBoolean", status = gm_set_boolean(&inst->model, valueReferences[i], values[i] ? 1 : 0));
+}
+
+/* The base types this FMU has no variables of. */
+#define NO_VARIABLES(function, type, qualifier)                                                            \
+    fmi3Status function(fmi3Instance instance, const fmi3ValueReference valueReferences[],                 \
+                        size_t nValueReferences, qualifier type values[], size_t nValues) {                \
+        CHECK_INSTANCE(instance);                                                                          \
+        (void)valueReferences, (void)values, (void)nValues;                                                \
+        return nValueReferences == 0 ? fmi3OK : refuse(inst, #function ": this FMU has no " #type " variables"); \
+    }
+
+NO_VARIABLES(fmi3GetFloat32, fmi3Float32, )
+NO_VARIABLES(fmi3GetInt8, fmi3Int8, )
+NO_VARIABLES(fmi3GetUInt8, fmi3UInt8, )
+NO_VARIABLES(fmi3GetInt16, fmi3Int16, )
+NO_VARIABLES(fmi3GetUInt16, fmi3UInt16, )
+NO_VARIABLES(fmi3GetUInt32, fmi3UInt32, )
+NO_VARIABLES(fmi3GetInt64, fmi3Int64, )
+NO_VARIABLES(fmi3GetUInt64, fmi3UInt64, )
+NO_VARIABLES(fmi3GetString, fmi3String, )
+NO_VARIABLES(fmi3SetFloat32, fmi3Float32, const)
+NO_VARIABLES(fmi3SetInt8, fmi3Int8, const)
+NO_VARIABLES(fmi3SetUInt8, fmi3UInt8, const)
+NO_VARIABLES(fmi3SetInt16, fmi3Int16, const)
+NO_VARIABLES(fmi3SetUInt16, fmi3UInt16, const)
+NO_VARIABLES(fmi3SetUInt32, fmi3UInt32, const)
+NO_VARIABLES(fmi3SetInt64, fmi3Int64, const)
+NO_VARIABLES(fmi3SetUInt64, fmi3UInt64, const)
+NO_VARIABLES(fmi3SetString, fmi3String, const)
+
+fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                         size_t valueSizes[], fmi3Binary values[], size_t nValues) {
+    CHECK_INSTANCE(instance);
+    (void)valueReferences, (void)valueSizes, (void)values, (void)nValues;
+    return nValueReferences == 0 ? fmi3OK : refuse(inst, "fmi3GetBinary: this FMU has no Binary variables");
+}
+
+fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                         const size_t valueSizes[], const fmi3Binary values[], size_t nValues) {
+    CHECK_INSTANCE(instance);
+    (void)valueReferences, (void)valueSizes, (void)values, (void)nValues;
+    return nValueReferences == 0 ? fmi3OK : refuse(inst, "fmi3SetBinary: this FMU has no Binary variables");
+}
+
+fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        fmi3Clock values[]) {
+    CHECK_INSTANCE(instance);
+    (void)valueReferences, (void)values;
+    return nValueReferences == 0 ? fmi3OK : refuse(inst, "fmi3GetClock: this FMU has no clocks");
+}
+
+fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        const fmi3Clock values[]) {
+    CHECK_INSTANCE(instance);
+    (void)valueReferences, (void)values;
+    return nValueReferences == 0 ? fmi3OK : refuse(inst, "fmi3SetClock: this FMU has no clocks");
+}
+
+/* ------------------------------------------------------------------ FMU state */
+
+fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
+    SavedState *saved;
+    CHECK_INSTANCE(instance);
+    if (FMUState == NULL) return refuse(inst, "fmi3GetFMUState: FMUState is NULL");
+    saved = (SavedState *)*FMUState;
+    if (saved == NULL) {
+        saved = (SavedState *)calloc(1, sizeof(SavedState));
+        if (saved == NULL) return refuse(inst, "fmi3GetFMUState: out of memory");
+    } else if (memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
+        return refuse(inst, "fmi3GetFMUState: *FMUState is not a state of this FMU (pass NULL for a new one)");
+    }
+    memcpy(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC);
+    saved->data = inst->model.d;
+    *FMUState = saved;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
+    const SavedState *saved = (const SavedState *)FMUState;
+    CHECK_INSTANCE(instance);
+    if (saved == NULL || memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
+        return refuse(inst, "fmi3SetFMUState: not a state of this FMU");
+    }
+    inst->model.d = saved->data;
+    return fmi3OK;
+}
+
+fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
+    CHECK_INSTANCE(instance);
+    if (FMUState == NULL) return fmi3OK;
+    free(*FMUState);
+    *FMUState = NULL;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size) {
+    CHECK_INSTANCE(instance);
+    (void)FMUState;
+    if (size == NULL) return refuse(inst, "fmi3SerializedFMUStateSize: size is NULL");
+    *size = gm_serialized_size();
+    return fmi3OK;
+}
+
+fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t size) {
+    const SavedState *saved = (const SavedState *)FMUState;
+    CHECK_INSTANCE(instance);
+    if (saved == NULL || memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
+        return refuse(inst, "fmi3SerializeFMUState: not a state of this FMU");
+    }
+    if (serializedState == NULL || size < gm_serialized_size()) {
+        gm_log(&inst->model, GM_ERROR, "fmi3SerializeFMUState: the buffer must hold %lu bytes (got %lu)",
+               (unsigned long)gm_serialized_size(), (unsigned long)size);
+        return fmi3Error;
+    }
+    gm_serialize(&saved->data, (unsigned char *)serializedState);
+    return fmi3OK;
+}
+
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
+                                   fmi3FMUState *FMUState) {
+    gm_data data;
+    fmi3Status status;
+    CHECK_INSTANCE(instance);
+    if (FMUState == NULL) return refuse(inst, "fmi3DeserializeFMUState: FMUState is NULL");
+    if (gm_deserialize(&inst->model, (const unsigned char *)serializedState, size, &data) != GM_OK) return fmi3Error;
+    status = fmi3GetFMUState(instance, FMUState); /* allocates or reuses the state, then takes the data */
+    if (status != fmi3OK) return status;
+    ((SavedState *)*FMUState)->data = data;
+    return fmi3OK;
+}
+
+/* ------------------------------------------------------------------ co-simulation */
+
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
+                      fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
+                      fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
+    double last_time;
+    gm_status status;
+    CHECK_INSTANCE(instance);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (eventHandlingNeeded == NULL || terminateSimulation == NULL || earlyReturn == NULL || lastSuccessfulTime == NULL) {
+        return refuse(inst, "fmi3DoStep: eventHandlingNeeded, terminateSimulation, earlyReturn and lastSuccessfulTime "
+                      "must not be NULL");
+    }
+    status = gm_do_step(&inst->model, currentCommunicationPoint, communicationStepSize, &last_time);
+    *eventHandlingNeeded = fmi3False;
+    *terminateSimulation = fmi3False; /* a refused step never ends the simulation: the host may retry */
+    *earlyReturn = fmi3False;
+    *lastSuccessfulTime = last_time;
+    return to_fmi3(status);
+}
+
+fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, const fmi3Int32 orders[], fmi3Float64 values[],
+                                    size_t nValues) {
+    CHECK_INSTANCE(instance);
+    (void)valueReferences, (void)nValueReferences, (void)orders, (void)values, (void)nValues;
+    return refuse(inst, "fmi3GetOutputDerivatives is not supported (maxOutputDerivativeOrder=0)");
+}
+
+/* ------------------------------------------------------------------ not offered */
+
+#define NOT_OFFERED(what) \
+    CHECK_INSTANCE(instance); \
+    return refuse(inst, what " is not supported by this co-simulation FMU")
+
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) { NOT_OFFERED("fmi3EnterEventMode (hasEventMode=false)"); }
+
+fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference,
+                                               size_t *nDependencies) {
+    (void)valueReference, (void)nDependencies;
+    NOT_OFFERED("fmi3GetNumberOfVariableDependencies (see ModelStructure)");
+}
+
+fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
+                                       size_t elementIndicesOfDependent[], fmi3ValueReference independents[],
+                                       size_t elementIndicesOfIndependents[], fmi3DependencyKind dependencyKinds[],
+                                       size_t nDependencies) {
+    (void)dependent, (void)elementIndicesOfDependent, (void)independents, (void)elementIndicesOfIndependents;
+    (void)dependencyKinds, (void)nDependencies;
+    NOT_OFFERED("fmi3GetVariableDependencies (see ModelStructure)");
+}
+
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                        const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
+                                        size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {
+    (void)unknowns, (void)nUnknowns, (void)knowns, (void)nKnowns, (void)seed, (void)nSeed, (void)sensitivity;
+    (void)nSensitivity;
+    NOT_OFFERED("fmi3GetDirectionalDerivative");
+}
+
+fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                    const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
+                                    size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {
+    (void)unknowns, (void)nUnknowns, (void)knowns, (void)nKnowns, (void)seed, (void)nSeed, (void)sensitivity;
+    (void)nSensitivity;
+    NOT_OFFERED("fmi3GetAdjointDerivative");
+}
+
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) { NOT_OFFERED("fmi3EnterConfigurationMode"); }
+
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) { NOT_OFFERED("fmi3ExitConfigurationMode"); }
+
+fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                  size_t nValueReferences, fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[]) {
+    (void)valueReferences, (void)nValueReferences, (void)intervals, (void)qualifiers;
+    NOT_OFFERED("fmi3GetIntervalDecimal (no clocks)");
+}
+
+fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                   size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[],
+                                   fmi3IntervalQualifier qualifiers[]) {
+    (void)valueReferences, (void)nValueReferences, (void)counters, (void)resolutions, (void)qualifiers;
+    NOT_OFFERED("fmi3GetIntervalFraction (no clocks)");
+}
+
+fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                               size_t nValueReferences, fmi3Float64 shifts[]) {
+    (void)valueReferences, (void)nValueReferences, (void)shifts;
+    NOT_OFFERED("fmi3GetShiftDecimal (no clocks)");
+}
+
+fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[]) {
+    (void)valueReferences, (void)nValueReferences, (void)counters, (void)resolutions;
+    NOT_OFFERED("fmi3GetShiftFraction (no clocks)");
+}
+
+fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                  size_t nValueReferences, const fmi3Float64 intervals[]) {
+    (void)valueReferences, (void)nValueReferences, (void)intervals;
+    NOT_OFFERED("fmi3SetIntervalDecimal (no clocks)");
+}
+
+fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                   size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]) {
+    (void)valueReferences, (void)nValueReferences, (void)counters, (void)resolutions;
+    NOT_OFFERED("fmi3SetIntervalFraction (no clocks)");
+}
+
+fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                               size_t nValueReferences, const fmi3Float64 shifts[]) {
+    (void)valueReferences, (void)nValueReferences, (void)shifts;
+    NOT_OFFERED("fmi3SetShiftDecimal (no clocks)");
+}
+
+fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]) {
+    (void)valueReferences, (void)nValueReferences, (void)counters, (void)resolutions;
+    NOT_OFFERED("fmi3SetShiftFraction (no clocks)");
+}
+
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) { NOT_OFFERED("fmi3EvaluateDiscreteStates"); }
+
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+                                    fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
+                                    fmi3Float64 *nextEventTime) {
+    (void)discreteStatesNeedUpdate, (void)terminateSimulation, (void)nominalsOfContinuousStatesChanged;
+    (void)valuesOfContinuousStatesChanged, (void)nextEventTimeDefined, (void)nextEventTime;
+    NOT_OFFERED("fmi3UpdateDiscreteStates (hasEventMode=false)");
+}
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) { NOT_OFFERED("Model Exchange"); }
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation) {
+    (void)noSetFMUStatePriorToCurrentPoint, (void)enterEventMode, (void)terminateSimulation;
+    NOT_OFFERED("Model Exchange");
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
+    (void)time;
+    NOT_OFFERED("Model Exchange");
+}
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[], size_t nContinuousStates) {
+    (void)continuousStates, (void)nContinuousStates;
+    NOT_OFFERED("Model Exchange");
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t nContinuousStates) {
+    (void)derivatives, (void)nContinuousStates;
+    NOT_OFFERED("Model Exchange");
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators) {
+    (void)eventIndicators, (void)nEventIndicators;
+    NOT_OFFERED("Model Exchange");
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates) {
+    (void)continuousStates, (void)nContinuousStates;
+    NOT_OFFERED("Model Exchange");
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates) {
+    (void)nominals, (void)nContinuousStates;
+    NOT_OFFERED("Model Exchange");
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
+    (void)nEventIndicators;
+    NOT_OFFERED("Model Exchange");
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
+    (void)nContinuousStates;
+    NOT_OFFERED("Model Exchange");
+}
+
+fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
+                                      fmi3Float64 activationTime) {
+    (void)clockReference, (void)activationTime;
+    NOT_OFFERED("Scheduled Execution");
+}

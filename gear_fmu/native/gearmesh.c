@@ -1,0 +1,709 @@
+/*
+ * gearmesh.c - physics, integrator, variables and state machine of the native gear-mesh FMU.
+ *
+ * The integrator is gear_fmu/runtime/kernel.py written in C, operation for operation, and the
+ * instance logic is gear_fmu/runtime/slave.py's: the same coefficient interpolation, sub-step rule,
+ * static start and messages. tests/test_native.py checks the two runtimes against each other and
+ * tests/test_dynamics.py checks the algorithm against an independent solver.
+ *
+ * Equation (Zheng et al. 2022, Eqs. 3.6-3.8), SI units:
+ *
+ *     m_e q'' + c q' + K_m(x) N(q) = W,   W = T / R_bp,   x' = z_g omega_g,
+ *     K_m(x) = K0 + sum_n (a_n cos n x + b_n sin n x),    c = 2 zeta sqrt(m_e K0),
+ *
+ * with N the dead zone of half-width b: q - b (drive flank, contact +1), 0 (apart, 0), q + b (back
+ * flank, -1). K0, a_n, b_n are interpolated linearly in |T| on the build's torque grid.
+ */
+#include "gearmesh.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "tables.h"
+
+#define GM_TWO_PI 6.283185307179586
+#define GM_MAX_EVENTS_PER_STEP 16
+#define GM_MAX_SUBSTEPS_PER_CALL 2000000.0
+#define GM_SERIAL_MAGIC "GEARFMU"
+#define GM_SERIAL_VERSION 1u
+
+/* ------------------------------------------------------------------ logging */
+
+void gm_log(const gm_model *m, gm_status status, const char *format, ...) {
+    char message[1024];
+    va_list args;
+    if (m == NULL || m->logger == NULL) return;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    m->logger(m->log_context, status, message);
+}
+
+/* ------------------------------------------------------------------ the kernel (kernel.py) */
+
+/* K_m at the phase whose cosine and sine are c1, s1 (harmonics by angle addition) [N/m]. */
+static double stiffness_cs(const double *coef, int harmonics, double c1, double s1) {
+    double k = coef[0];
+    double cn = c1;
+    double sn = s1;
+    int n;
+    for (n = 1; n <= harmonics; ++n) {
+        double c_next, s_next;
+        k += coef[n] * cn + coef[harmonics + n] * sn;
+        c_next = cn * c1 - sn * s1;
+        s_next = sn * c1 + cn * s1;
+        cn = c_next;
+        sn = s_next;
+    }
+    return k;
+}
+
+static double stiffness(const double *coef, int harmonics, double x) {
+    return stiffness_cs(coef, harmonics, cos(x), sin(x));
+}
+
+/* q'' [m/s^2] for stiffness k [N/m] in contact state mode. */
+static double acceleration(double q, double v, double k, int mode, const double *p) {
+    double b = p[GM_HALF_BACKLASH];
+    double damping;
+    if (mode == 1) return (p[GM_LOAD] - p[GM_DAMPING] * v - k * (q - b)) / p[GM_MASS];
+    if (mode == -1) return (p[GM_LOAD] - p[GM_DAMPING] * v - k * (q + b)) / p[GM_MASS];
+    damping = p[GM_DAMP_APART] > 0.0 ? p[GM_DAMPING] : 0.0;
+    return (p[GM_LOAD] - damping * v) / p[GM_MASS];
+}
+
+/* One classical RK4 step of length h, given K_m at the start, middle and end of the step. */
+static void rk4(double q, double v, double h, double k_start, double k_mid, double k_end, int mode,
+                const double *p, double *q_out, double *v_out) {
+    double a1 = acceleration(q, v, k_start, mode, p);
+    double v2 = v + 0.5 * h * a1;
+    double a2 = acceleration(q + 0.5 * h * v, v2, k_mid, mode, p);
+    double v3 = v + 0.5 * h * a2;
+    double a3 = acceleration(q + 0.5 * h * v2, v3, k_mid, mode, p);
+    double v4 = v + h * a3;
+    double a4 = acceleration(q + h * v3, v4, k_end, mode, p);
+    *q_out = q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
+    *v_out = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+}
+
+/* Contact state of a DTE q [m] with half backlash b [m]: 1 drive flank, 0 apart, -1 back flank. */
+static int contact_state(double q, double b) {
+    if (q > b) return 1;
+    if (q < -b) return -1;
+    return 0;
+}
+
+/* Contact state entered when leaving the edge q = level with velocity v. */
+static int entered(double level, double v, double b) {
+    if (b > 0.0) {
+        if (level > 0.0) return v > 0.0 ? 1 : 0;
+        return v < 0.0 ? -1 : 0;
+    }
+    if (v > 0.0) return 1;
+    if (v < 0.0) return -1;
+    return 0;
+}
+
+/* Time in (0, h) where the cubic Hermite interpolant of the step reaches level (60 bisections). */
+static double crossing(double q0, double v0, double q1, double v1, double h, double level) {
+    double lo = 0.0, hi = 1.0, f_lo = q0 - level;
+    int i;
+    for (i = 0; i < 60; ++i) {
+        double s = 0.5 * (lo + hi);
+        double s2 = s * s;
+        double s3 = s2 * s;
+        double value = (2.0 * s3 - 3.0 * s2 + 1.0) * q0 + (s3 - 2.0 * s2 + s) * h * v0
+                       + (-2.0 * s3 + 3.0 * s2) * q1 + (s3 - s2) * h * v1;
+        double f = value - level;
+        if ((f > 0.0) == (f_lo > 0.0)) {
+            lo = s;
+            f_lo = f;
+        } else {
+            hi = s;
+        }
+    }
+    return 0.5 * (lo + hi) * h;
+}
+
+/* Store K_m(x) and the mesh force K_m N(q) + c q' (c per the contact state) in the state. */
+static void outputs(double *state, const double *coef, int harmonics, const double *p) {
+    double k = stiffness(coef, harmonics, state[GM_PHASE]);
+    double q = state[GM_DTE];
+    double v = state[GM_DTE_RATE];
+    double b = p[GM_HALF_BACKLASH];
+    int mode = (int)state[GM_CONTACT];
+    double force;
+    if (mode == 1) {
+        force = k * (q - b) + p[GM_DAMPING] * v;
+    } else if (mode == -1) {
+        force = k * (q + b) + p[GM_DAMPING] * v;
+    } else {
+        force = p[GM_DAMP_APART] > 0.0 ? p[GM_DAMPING] * v : 0.0;
+    }
+    state[GM_STIFFNESS] = k;
+    state[GM_FORCE] = force;
+}
+
+/* Integrate duration [s] in place; returns the number of contact events, -1 if not finite.
+   The state is written back only when the step ends finite. */
+static int advance(double *state, const double *coef, int harmonics, const double *p, double duration) {
+    double b = p[GM_HALF_BACKLASH];
+    double rate = p[GM_PHASE_RATE];
+    int steps = (int)ceil(duration / p[GM_MAX_STEP] - 1e-9);
+    double h_nominal, q, v, x0, ch, sh, c0, s0, k0, x;
+    int mode, events = 0, i;
+    if (steps < 1) steps = 1;
+    h_nominal = duration / steps;
+    q = state[GM_DTE];
+    v = state[GM_DTE_RATE];
+    x0 = state[GM_PHASE];
+    mode = (int)state[GM_CONTACT];
+    /* The phase at the sub-step ends is x0 + i rate h; its cosine and sine follow by rotation. */
+    ch = cos(0.5 * rate * h_nominal);
+    sh = sin(0.5 * rate * h_nominal);
+    c0 = cos(x0);
+    s0 = sin(x0);
+    k0 = stiffness_cs(coef, harmonics, c0, s0);
+    for (i = 0; i < steps; ++i) {
+        double cm = c0 * ch - s0 * sh;
+        double sm = s0 * ch + c0 * sh;
+        double c1 = cm * ch - sm * sh;
+        double s1 = sm * ch + cm * sh;
+        double km, k1, qn, vn;
+        int new_mode;
+        if ((i & 63) == 63) { /* re-anchor the rotation on the exact phase against round-off drift */
+            double x1 = x0 + (i + 1) * rate * h_nominal;
+            c1 = cos(x1);
+            s1 = sin(x1);
+        }
+        km = stiffness_cs(coef, harmonics, cm, sm);
+        k1 = stiffness_cs(coef, harmonics, c1, s1);
+        rk4(q, v, h_nominal, k0, km, k1, mode, p, &qn, &vn);
+        new_mode = contact_state(qn, b);
+        if (new_mode != mode) {
+            /* Locate the edge crossings inside this sub-step, each on a smooth right-hand side. */
+            double xs = x0 + i * rate * h_nominal;
+            double t_in = 0.0;
+            int guard = 0;
+            while (new_mode != mode && guard < GM_MAX_EVENTS_PER_STEP) {
+                double level, h, tau, xa, ka, qe, ve;
+                if (mode == 1) {
+                    level = b;
+                } else if (mode == -1) {
+                    level = -b;
+                } else {
+                    level = qn > b ? b : -b;
+                }
+                h = h_nominal - t_in;
+                tau = crossing(q, v, qn, vn, h, level);
+                xa = xs + rate * t_in;
+                ka = stiffness(coef, harmonics, xa);
+                rk4(q, v, tau, ka, stiffness(coef, harmonics, xa + 0.5 * rate * tau),
+                    stiffness(coef, harmonics, xa + rate * tau), mode, p, &qe, &ve);
+                q = level;
+                v = ve;
+                mode = entered(level, ve, b);
+                t_in += tau;
+                events += 1;
+                guard += 1;
+                h = h_nominal - t_in;
+                if (h <= 1e-12 * h_nominal) {
+                    qn = q;
+                    vn = v;
+                    break;
+                }
+                xa = xs + rate * t_in;
+                rk4(q, v, h, stiffness(coef, harmonics, xa), stiffness(coef, harmonics, xa + 0.5 * rate * h),
+                    k1, mode, p, &qn, &vn);
+                new_mode = contact_state(qn, b);
+            }
+            mode = new_mode;
+        }
+        q = qn;
+        v = vn;
+        c0 = c1;
+        s0 = s1;
+        k0 = k1;
+        if (!(isfinite(q) && isfinite(v))) return -1;
+    }
+    x = x0 + rate * duration;
+    state[GM_TIME] = state[GM_TIME] + duration;
+    state[GM_DTE] = q;
+    state[GM_DTE_RATE] = v;
+    state[GM_PHASE] = x - GM_TWO_PI * floor(x / GM_TWO_PI);
+    state[GM_CONTACT] = (double)mode;
+    outputs(state, coef, harmonics, p);
+    return events;
+}
+
+/* Linear interpolation of the table rows at value on the torque grid, clamped at the ends.
+   Returns -1 or +1 when value lies below or above the grid (clamped), else 0. */
+static int interpolate(const double (*table)[GM_COEF_SIZE], double value, double *out) {
+    const double *grid = GM_TORQUE_GRID;
+    int n = GM_TORQUE_POINTS, lo = 0, hi = n - 1, j;
+    double w;
+    if (value <= grid[0]) {
+        for (j = 0; j < GM_COEF_SIZE; ++j) out[j] = table[0][j];
+        return value < grid[0] ? -1 : 0;
+    }
+    if (value >= grid[n - 1]) {
+        for (j = 0; j < GM_COEF_SIZE; ++j) out[j] = table[n - 1][j];
+        return value > grid[n - 1] ? 1 : 0;
+    }
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (grid[mid] <= value) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    w = (value - grid[lo]) / (grid[hi] - grid[lo]);
+    for (j = 0; j < GM_COEF_SIZE; ++j) out[j] = (1.0 - w) * table[lo][j] + w * table[hi][j];
+    return 0;
+}
+
+/* ------------------------------------------------------------------ the instance (slave.py) */
+
+static double python_fmax(double a, double b) { return b > a ? b : a; } /* Python's max(a, b) */
+static double python_fmin(double a, double b) { return b < a ? b : a; } /* Python's min(a, b) */
+
+/* Python's float modulo: the result takes the sign of the divisor. */
+static double python_mod(double x, double y) {
+    double r = fmod(x, y);
+    if (r != 0.0) {
+        if ((y < 0.0) != (r < 0.0)) r += y;
+    } else {
+        r = copysign(0.0, y);
+    }
+    return r;
+}
+
+/* Interpolate K0, a_n, b_n at |T| and set damping and load; returns the clamp flag. */
+static int load_coefficients(gm_data *d, double torque) {
+    double buffer[GM_COEF_SIZE];
+    int n = d->harmonics, j;
+    int flag = interpolate(d->etc_enabled ? GM_TABLE_ETC : GM_TABLE_NO_ETC, fabs(torque), buffer);
+    double *p = d->params;
+    d->coef[0] = buffer[0];
+    for (j = 1; j <= n; ++j) {
+        d->coef[j] = buffer[j];
+        d->coef[n + j] = buffer[GM_TABLE_HARMONICS + j];
+    }
+    p[GM_MASS] = GM_EQUIVALENT_MASS;
+    p[GM_DAMPING] = 2.0 * d->damping_ratio * sqrt(GM_EQUIVALENT_MASS * python_fmax(d->coef[0], 0.0));
+    p[GM_LOAD] = torque / GM_BASE_RADIUS_PINION;
+    p[GM_HALF_BACKLASH] = d->half_backlash;
+    p[GM_DAMP_APART] = d->damping_when_apart ? 1.0 : 0.0;
+    d->last_torque = torque;
+    return flag;
+}
+
+/* Sub-step limit from the natural frequency, 1 / (steps_per_cycle f_n) [s]. */
+static double fn_limited_step(const gm_data *d) {
+    double fn = sqrt(python_fmax(d->coef[0], 1.0) / GM_EQUIVALENT_MASS) / GM_TWO_PI;
+    return 1.0 / (d->steps_per_cycle * fn);
+}
+
+/* Write the first problem with the parameters into message; returns 0 when they are valid. */
+static int parameter_problem(const gm_data *d, char *message, size_t size) {
+    const double backlash_max = 0.1 * GM_MODULE;
+    if (!(isfinite(d->damping_ratio) && 0.0 <= d->damping_ratio && d->damping_ratio < 1.0)) {
+        snprintf(message, size, "damping_ratio must be in [0, 1) (got %.17g)", d->damping_ratio);
+    } else if (!(isfinite(d->half_backlash) && 0.0 <= d->half_backlash && d->half_backlash <= backlash_max)) {
+        snprintf(message, size, "half_backlash must be in [0, %g] m (got %.17g)", backlash_max, d->half_backlash);
+    } else if (!(1 <= d->harmonics && d->harmonics <= GM_TABLE_HARMONICS)) {
+        snprintf(message, size, "harmonics must be in [1, %d] (got %d)", GM_TABLE_HARMONICS, d->harmonics);
+    } else if (!(8 <= d->steps_per_cycle && d->steps_per_cycle <= 4096)) {
+        snprintf(message, size, "steps_per_cycle must be in [8, 4096] (got %d)", d->steps_per_cycle);
+    } else if (!isfinite(d->initial_dte)) {
+        snprintf(message, size, "initial_dte must be finite (got %g)", d->initial_dte);
+    } else if (!isfinite(d->initial_dte_rate)) {
+        snprintf(message, size, "initial_dte_rate must be finite (got %g)", d->initial_dte_rate);
+    } else if (!isfinite(d->initial_mesh_phase)) {
+        snprintf(message, size, "initial_mesh_phase must be finite (got %g)", d->initial_mesh_phase);
+    } else if (!isfinite(d->pinion_torque)) {
+        snprintf(message, size, "pinion_torque must be finite (got %g)", d->pinion_torque);
+    } else if (!isfinite(d->gear_speed)) {
+        snprintf(message, size, "gear_speed must be finite (got %g)", d->gear_speed);
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
+/* The initial state from the current parameters and inputs (valid ones). */
+static void initialize_state(gm_data *d) {
+    double *s = d->state;
+    int n = d->harmonics, j;
+    double b = d->half_backlash;
+    for (j = 0; j < GM_COEF_SIZE; ++j) d->coef[j] = 0.0;
+    d->active_harmonics = n;
+    d->clamp = load_coefficients(d, d->pinion_torque);
+    for (j = 0; j < GM_STATE_SIZE; ++j) s[j] = 0.0;
+    s[GM_PHASE] = python_mod(d->initial_mesh_phase, GM_TWO_PI);
+    if (d->static_start) {
+        double k = stiffness(d->coef, n, s[GM_PHASE]);
+        double load = d->params[GM_LOAD];
+        s[GM_DTE] = load != 0.0 ? copysign(b, load) + load / k : 0.0;
+        s[GM_DTE_RATE] = 0.0;
+    } else {
+        s[GM_DTE] = d->initial_dte;
+        s[GM_DTE_RATE] = d->initial_dte_rate;
+    }
+    s[GM_CONTACT] = (double)contact_state(s[GM_DTE], b);
+    outputs(s, d->coef, n, d->params);
+}
+
+static void warn_clamp(const gm_model *m, double torque) {
+    gm_log(m, GM_WARNING,
+           "pinion_torque |T| = %g N.m is outside the stiffness table [%g, %g] N.m: the stiffness harmonics are "
+           "clamped to the nearest end (the load itself is applied in full); rebuild with a wider --torque-range",
+           fabs(torque), GM_TORQUE_GRID[0], GM_TORQUE_GRID[GM_TORQUE_POINTS - 1]);
+}
+
+void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
+    gm_data *d = &m->d;
+    memset(d, 0, sizeof *d);
+    m->logger = logger;
+    m->log_context = log_context;
+    d->phase = GM_INSTANTIATED;
+    d->pinion_torque = GM_DEFAULT_PINION_TORQUE;
+    d->gear_speed = GM_DEFAULT_GEAR_SPEED;
+    d->damping_ratio = GM_DEFAULT_DAMPING_RATIO;
+    d->half_backlash = GM_DEFAULT_HALF_BACKLASH;
+    d->etc_enabled = 1;
+    d->damping_when_apart = 1;
+    d->harmonics = GM_DEFAULT_HARMONICS;
+    d->steps_per_cycle = 64;
+    d->static_start = 1;
+    d->initial_dte = 0.0;
+    d->initial_dte_rate = 0.0;
+    d->initial_mesh_phase = 0.0;
+    d->warned_reverse = 0;
+    initialize_state(d);
+    d->fn_step = fn_limited_step(d);
+}
+
+void gm_reset(gm_model *m) { gm_instantiate(m, m->logger, m->log_context); }
+
+gm_status gm_enter_initialization(gm_model *m, double start_time) {
+    if (m->d.phase != GM_INSTANTIATED) {
+        gm_log(m, GM_ERROR, "enterInitializationMode is only allowed once, right after instantiation or reset");
+        return GM_ERROR;
+    }
+    if (!isfinite(start_time)) {
+        gm_log(m, GM_ERROR, "the start time must be finite (got %g)", start_time);
+        return GM_ERROR;
+    }
+    m->d.start_time = start_time;
+    m->d.phase = GM_INITIALIZATION;
+    return GM_OK;
+}
+
+gm_status gm_exit_initialization(gm_model *m) {
+    gm_data *d = &m->d;
+    char problem[512];
+    if (d->phase != GM_INITIALIZATION) {
+        gm_log(m, GM_ERROR, "exitInitializationMode is only allowed in initialization mode");
+        return GM_ERROR;
+    }
+    if (parameter_problem(d, problem, sizeof problem)) {
+        gm_log(m, GM_ERROR, "invalid parameter: %s; the instance stays in initialization mode", problem);
+        return GM_ERROR;
+    }
+    initialize_state(d);
+    d->state[GM_TIME] = d->start_time;
+    d->fn_step = fn_limited_step(d);
+    d->phase = GM_STEPPING;
+    if (d->clamp) {
+        warn_clamp(m, d->pinion_torque);
+        return GM_WARNING;
+    }
+    return GM_OK;
+}
+
+gm_status gm_terminate(gm_model *m) {
+    if (m->d.phase != GM_STEPPING) {
+        gm_log(m, GM_ERROR, "terminate is only allowed after exitInitializationMode");
+        return GM_ERROR;
+    }
+    m->d.phase = GM_TERMINATED;
+    return GM_OK;
+}
+
+gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
+    gm_data *d = &m->d;
+    gm_status status = GM_OK;
+    double *p = d->params;
+    double torque = d->pinion_torque, speed = d->gear_speed, rate, fm_step;
+    *last_time = d->state[GM_TIME];
+    if (d->phase != GM_STEPPING) {
+        gm_log(m, GM_ERROR, d->phase == GM_TERMINATED ? "doStep called after terminate"
+                                                      : "doStep called before the FMU was initialized (exitInitializationMode)");
+        return GM_ERROR;
+    }
+    if (!isfinite(current_time)) {
+        gm_log(m, GM_DISCARD, "communication point must be finite (got %g s); step refused, state kept", current_time);
+        return GM_DISCARD;
+    }
+    if (!(isfinite(step_size) && step_size > 0.0)) {
+        gm_log(m, GM_DISCARD, "communication step size must be finite and > 0 s (got %g); step refused, state kept", step_size);
+        return GM_DISCARD;
+    }
+    if (!isfinite(torque)) {
+        gm_log(m, GM_DISCARD, "input pinion_torque must be finite (got %g); step refused, state kept", torque);
+        return GM_DISCARD;
+    }
+    if (!isfinite(speed)) {
+        gm_log(m, GM_DISCARD, "input gear_speed must be finite (got %g); step refused, state kept", speed);
+        return GM_DISCARD;
+    }
+    if (torque != d->last_torque) {
+        int flag = load_coefficients(d, torque);
+        if (flag && !d->clamp) {
+            warn_clamp(m, torque);
+            status = GM_WARNING;
+        }
+        d->clamp = flag;
+        d->fn_step = fn_limited_step(d);
+    }
+    if (speed < 0.0 && !d->warned_reverse) {
+        d->warned_reverse = 1;
+        gm_log(m, GM_WARNING, "gear_speed is negative: the mesh phase runs backwards (reversed rotation)");
+        status = GM_WARNING;
+    }
+    rate = GM_TEETH_GEAR * speed;
+    p[GM_PHASE_RATE] = rate;
+    fm_step = rate != 0.0 ? GM_TWO_PI / (d->steps_per_cycle * fabs(rate)) : HUGE_VAL;
+    p[GM_MAX_STEP] = python_fmin(fm_step, d->fn_step);
+    if (step_size / p[GM_MAX_STEP] > GM_MAX_SUBSTEPS_PER_CALL) {
+        gm_log(m, GM_DISCARD,
+               "communication step %g s needs more than %.0f sub-steps (sub-step %.3g s); use a step below %.3g s",
+               step_size, GM_MAX_SUBSTEPS_PER_CALL, p[GM_MAX_STEP], GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]);
+        return GM_DISCARD;
+    }
+    {
+        /* The kernel writes the state back only when the step ended finite. */
+        double saved_time = d->state[GM_TIME];
+        d->state[GM_TIME] = current_time;
+        if (advance(d->state, d->coef, d->active_harmonics, p, step_size) < 0) {
+            d->state[GM_TIME] = saved_time;
+            gm_log(m, GM_DISCARD, "the integration diverged in the step at t = %g s; step refused, state kept", current_time);
+            return GM_DISCARD;
+        }
+    }
+    *last_time = d->state[GM_TIME];
+    return status;
+}
+
+/* ------------------------------------------------------------------ variables */
+
+/* Outputs before the first step are calculated from the current parameters and inputs. */
+static gm_status refresh_calculated(gm_model *m) {
+    char problem[512];
+    if (m->d.phase >= GM_STEPPING) return GM_OK;
+    if (parameter_problem(&m->d, problem, sizeof problem)) {
+        gm_log(m, GM_ERROR, "outputs cannot be calculated: invalid parameter: %s", problem);
+        return GM_ERROR;
+    }
+    initialize_state(&m->d);
+    m->d.state[GM_TIME] = m->d.start_time;
+    return GM_OK;
+}
+
+static gm_status unknown(const gm_model *m, const char *type, unsigned int vr) {
+    gm_log(m, GM_ERROR, "value reference %u is not %s variable of this FMU", vr, type);
+    return GM_ERROR;
+}
+
+gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) {
+    const gm_data *d = &m->d;
+    switch (vr) {
+    case VR_PINION_TORQUE: *value = d->pinion_torque; return GM_OK;
+    case VR_GEAR_SPEED: *value = d->gear_speed; return GM_OK;
+    case VR_DAMPING_RATIO: *value = d->damping_ratio; return GM_OK;
+    case VR_HALF_BACKLASH: *value = d->half_backlash; return GM_OK;
+    case VR_INITIAL_DTE: *value = d->initial_dte; return GM_OK;
+    case VR_INITIAL_DTE_RATE: *value = d->initial_dte_rate; return GM_OK;
+    case VR_INITIAL_MESH_PHASE: *value = d->initial_mesh_phase; return GM_OK;
+    case VR_EQUIVALENT_MASS: *value = GM_EQUIVALENT_MASS; return GM_OK;
+    case VR_TORQUE_TABLE_MIN: *value = GM_TORQUE_GRID[0]; return GM_OK;
+    case VR_TORQUE_TABLE_MAX: *value = GM_TORQUE_GRID[GM_TORQUE_POINTS - 1]; return GM_OK;
+    case VR_MESH_FREQUENCY: *value = GM_TEETH_GEAR * d->gear_speed / GM_TWO_PI; return GM_OK;
+#ifdef VR_TIME
+    case VR_TIME: *value = d->phase >= GM_STEPPING ? d->state[GM_TIME] : d->start_time; return GM_OK;
+#endif
+    case VR_PINION_SPEED:
+    case VR_GEAR_TORQUE:
+    case VR_DTE:
+    case VR_DTE_RATE:
+    case VR_MESH_FORCE:
+    case VR_MESH_STIFFNESS: {
+        gm_status status = refresh_calculated(m);
+        if (status != GM_OK) return status;
+        switch (vr) {
+        case VR_PINION_SPEED:
+            *value = (GM_BASE_RADIUS_GEAR * d->gear_speed + d->state[GM_DTE_RATE]) / GM_BASE_RADIUS_PINION;
+            break;
+        case VR_GEAR_TORQUE: *value = GM_BASE_RADIUS_GEAR * d->state[GM_FORCE]; break;
+        case VR_DTE: *value = d->state[GM_DTE]; break;
+        case VR_DTE_RATE: *value = d->state[GM_DTE_RATE]; break;
+        case VR_MESH_FORCE: *value = d->state[GM_FORCE]; break;
+        default: *value = d->state[GM_STIFFNESS]; break;
+        }
+        return GM_OK;
+    }
+    default: return unknown(m, "a Real", vr);
+    }
+}
+
+gm_status gm_get_integer(gm_model *m, unsigned int vr, int *value) {
+    switch (vr) {
+    case VR_HARMONICS: *value = m->d.harmonics; return GM_OK;
+    case VR_STEPS_PER_CYCLE: *value = m->d.steps_per_cycle; return GM_OK;
+    case VR_CONTACT_STATE: {
+        gm_status status = refresh_calculated(m);
+        if (status != GM_OK) return status;
+        *value = (int)m->d.state[GM_CONTACT];
+        return GM_OK;
+    }
+    default: return unknown(m, "an Integer", vr);
+    }
+}
+
+gm_status gm_get_boolean(gm_model *m, unsigned int vr, int *value) {
+    switch (vr) {
+    case VR_ETC_ENABLED: *value = m->d.etc_enabled; return GM_OK;
+    case VR_DAMPING_WHEN_APART: *value = m->d.damping_when_apart; return GM_OK;
+    case VR_STATIC_START: *value = m->d.static_start; return GM_OK;
+    default: return unknown(m, "a Boolean", vr);
+    }
+}
+
+/* May a variable of this kind be set now? Logs and returns GM_ERROR when not. */
+static gm_status settable(const gm_model *m, const char *name, int is_parameter) {
+    if (m->d.phase == GM_TERMINATED) {
+        gm_log(m, GM_ERROR, "%s cannot be set after terminate", name);
+        return GM_ERROR;
+    }
+    if (is_parameter && m->d.phase == GM_STEPPING) {
+        gm_log(m, GM_ERROR, "parameter %s is fixed after initialization; the value is kept", name);
+        return GM_ERROR;
+    }
+    return GM_OK;
+}
+
+static gm_status not_settable(const gm_model *m, const char *name, const char *kind) {
+    gm_log(m, GM_ERROR, "%s is %s and cannot be set", name, kind);
+    return GM_ERROR;
+}
+
+#define GM_SET(field, name, is_parameter)                          \
+    do {                                                           \
+        gm_status status_ = settable(m, name, is_parameter);       \
+        if (status_ != GM_OK) return status_;                      \
+        m->d.field = value;                                        \
+        return GM_OK;                                              \
+    } while (0)
+
+gm_status gm_set_real(gm_model *m, unsigned int vr, double value) {
+    switch (vr) {
+    case VR_PINION_TORQUE: GM_SET(pinion_torque, "pinion_torque", 0);
+    case VR_GEAR_SPEED: GM_SET(gear_speed, "gear_speed", 0);
+    case VR_DAMPING_RATIO: GM_SET(damping_ratio, "damping_ratio", 1);
+    case VR_HALF_BACKLASH: GM_SET(half_backlash, "half_backlash", 1);
+    case VR_INITIAL_DTE: GM_SET(initial_dte, "initial_dte", 1);
+    case VR_INITIAL_DTE_RATE: GM_SET(initial_dte_rate, "initial_dte_rate", 1);
+    case VR_INITIAL_MESH_PHASE: GM_SET(initial_mesh_phase, "initial_mesh_phase", 1);
+    case VR_PINION_SPEED: return not_settable(m, "pinion_speed", "an output");
+    case VR_GEAR_TORQUE: return not_settable(m, "gear_torque", "an output");
+    case VR_DTE: return not_settable(m, "dte", "an output");
+    case VR_DTE_RATE: return not_settable(m, "dte_rate", "an output");
+    case VR_MESH_FORCE: return not_settable(m, "mesh_force", "an output");
+    case VR_MESH_STIFFNESS: return not_settable(m, "mesh_stiffness", "an output");
+    case VR_MESH_FREQUENCY: return not_settable(m, "mesh_frequency", "an output");
+    case VR_EQUIVALENT_MASS: return not_settable(m, "equivalent_mass", "a constant");
+    case VR_TORQUE_TABLE_MIN: return not_settable(m, "torque_table_min", "a constant");
+    case VR_TORQUE_TABLE_MAX: return not_settable(m, "torque_table_max", "a constant");
+#ifdef VR_TIME
+    case VR_TIME: return not_settable(m, "time", "the independent variable");
+#endif
+    default: return unknown(m, "a Real", vr);
+    }
+}
+
+gm_status gm_set_integer(gm_model *m, unsigned int vr, int value) {
+    switch (vr) {
+    case VR_HARMONICS: GM_SET(harmonics, "harmonics", 1);
+    case VR_STEPS_PER_CYCLE: GM_SET(steps_per_cycle, "steps_per_cycle", 1);
+    case VR_CONTACT_STATE: return not_settable(m, "contact_state", "an output");
+    default: return unknown(m, "an Integer", vr);
+    }
+}
+
+gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value) {
+    value = value != 0;
+    switch (vr) {
+    case VR_ETC_ENABLED: GM_SET(etc_enabled, "etc_enabled", 1);
+    case VR_DAMPING_WHEN_APART: GM_SET(damping_when_apart, "damping_when_apart", 1);
+    case VR_STATIC_START: GM_SET(static_start, "static_start", 1);
+    default: return unknown(m, "a Boolean", vr);
+    }
+}
+
+/* ------------------------------------------------------------------ FMU state serialisation */
+
+/* Layout: 8-byte magic, uint32 format version, uint32 payload size, the instantiation token
+   (GM_TOKEN_SIZE bytes, NUL-padded), then the gm_data payload in this platform's byte order. */
+#define GM_TOKEN_SIZE 64
+#define GM_HEADER_SIZE (8 + 4 + 4 + GM_TOKEN_SIZE)
+
+size_t gm_serialized_size(void) { return GM_HEADER_SIZE + sizeof(gm_data); }
+
+void gm_serialize(const gm_data *d, unsigned char *out) {
+    unsigned int version = GM_SERIAL_VERSION, size = (unsigned int)sizeof(gm_data);
+    char token[GM_TOKEN_SIZE];
+    memset(out, 0, GM_HEADER_SIZE);
+    memcpy(out, GM_SERIAL_MAGIC, sizeof GM_SERIAL_MAGIC);
+    memcpy(out + 8, &version, 4);
+    memcpy(out + 12, &size, 4);
+    memset(token, 0, sizeof token);
+    strncpy(token, INSTANTIATION_TOKEN, sizeof token - 1);
+    memcpy(out + 16, token, sizeof token);
+    memcpy(out + GM_HEADER_SIZE, d, sizeof *d);
+}
+
+gm_status gm_deserialize(gm_model *m, const unsigned char *in, size_t size, gm_data *out) {
+    unsigned int version, payload;
+    char token[GM_TOKEN_SIZE];
+    gm_data d;
+    if (in == NULL || size < GM_HEADER_SIZE || memcmp(in, GM_SERIAL_MAGIC, sizeof GM_SERIAL_MAGIC) != 0) {
+        gm_log(m, GM_ERROR, "not a serialized state of a gear-fmu native FMU (%lu bytes, wrong header)", (unsigned long)size);
+        return GM_ERROR;
+    }
+    memcpy(&version, in + 8, 4);
+    memcpy(&payload, in + 12, 4);
+    if (version != GM_SERIAL_VERSION || payload != sizeof(gm_data) || size != gm_serialized_size()) {
+        gm_log(m, GM_ERROR, "serialized state has format %u and %lu bytes; this FMU reads format %u with %lu bytes",
+               version, (unsigned long)size, GM_SERIAL_VERSION, (unsigned long)gm_serialized_size());
+        return GM_ERROR;
+    }
+    memset(token, 0, sizeof token);
+    strncpy(token, INSTANTIATION_TOKEN, sizeof token - 1);
+    if (memcmp(in + 16, token, sizeof token) != 0) {
+        gm_log(m, GM_ERROR, "serialized state belongs to another FMU (instantiation token differs from %s)", INSTANTIATION_TOKEN);
+        return GM_ERROR;
+    }
+    memcpy(&d, in + GM_HEADER_SIZE, sizeof d);
+    if (!(d.phase >= GM_INSTANTIATED && d.phase <= GM_TERMINATED) || d.active_harmonics < 0 ||
+        d.active_harmonics > GM_TABLE_HARMONICS || d.harmonics < 1 || d.harmonics > GM_TABLE_HARMONICS ||
+        !(d.state[GM_CONTACT] == -1.0 || d.state[GM_CONTACT] == 0.0 || d.state[GM_CONTACT] == 1.0)) {
+        gm_log(m, GM_ERROR, "serialized state is corrupt (phase, harmonics or contact state out of range)");
+        return GM_ERROR;
+    }
+    *out = d;
+    return GM_OK;
+}

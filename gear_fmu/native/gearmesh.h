@@ -1,0 +1,103 @@
+/*
+ * gearmesh.h - the spur-gear mesh model of gear-fmu's native runtime.
+ *
+ * The backlash gear equation of Zheng et al. 2022 (Eqs. 3.6-3.8),
+ *
+ *     m_e q'' + c q' + K_m(x) N(q) = T / R_bp,    x' = z_g omega_g,
+ *
+ * integrated by the same algorithm as gear_fmu/runtime/kernel.py (RK4 sub-steps that tile the
+ * communication step, contact edges |q| = b located on the step's cubic Hermite interpolant), with
+ * the instance's variables, their value references and the instance's state machine.
+ *
+ * This file knows nothing of FMI: fmi2Functions.c and fmi3Functions.c are thin wrappers over it.
+ * It knows nothing of a particular gear pair either: config.h (sizes, value references, token) and
+ * tables.h (the Fourier tables as constant arrays) are generated per pair by gear_fmu.native_export.
+ *
+ * Portable C99: no global mutable state, so any number of instances of any number of pairs can run
+ * in one process, each instance stepped from its own thread.
+ */
+#ifndef GEARMESH_H
+#define GEARMESH_H
+
+#include <stddef.h>
+
+#include "config.h"
+
+typedef enum { GM_OK = 0, GM_WARNING = 1, GM_DISCARD = 2, GM_ERROR = 3 } gm_status;
+
+/* Where an instance is in its life; each wrapper maps its FMI version's states onto these. */
+typedef enum { GM_INSTANTIATED = 0, GM_INITIALIZATION = 1, GM_STEPPING = 2, GM_TERMINATED = 3 } gm_phase;
+
+/* Receives every message of the model with its status; the wrapper decides whether to pass it on. */
+typedef void (*gm_logger)(void *context, gm_status status, const char *message);
+
+/* Layout of the integrator state vector, as in kernel.py. */
+enum { GM_TIME = 0, GM_DTE, GM_DTE_RATE, GM_PHASE, GM_CONTACT, GM_STIFFNESS, GM_FORCE, GM_STATE_SIZE };
+/* Layout of the integrator parameter vector, as in kernel.py. */
+enum { GM_MASS = 0, GM_DAMPING, GM_LOAD, GM_PHASE_RATE, GM_HALF_BACKLASH, GM_DAMP_APART, GM_MAX_STEP, GM_PARAM_SIZE };
+
+#define GM_COEF_SIZE (2 * GM_TABLE_HARMONICS + 1)
+
+/* Everything an FMU state holds: plain data, copied as a whole by gm_get_state / gm_set_state. */
+typedef struct {
+    gm_phase phase;
+    /* inputs */
+    double pinion_torque;          /* T [N m] */
+    double gear_speed;             /* omega_g [rad/s] */
+    /* parameters */
+    double damping_ratio;          /* zeta [-] */
+    double half_backlash;          /* b [m] */
+    int etc_enabled;
+    int damping_when_apart;
+    int harmonics;                 /* N used, 1..GM_TABLE_HARMONICS */
+    int steps_per_cycle;
+    int static_start;
+    double initial_dte;            /* [m] */
+    double initial_dte_rate;       /* [m/s] */
+    double initial_mesh_phase;     /* [rad] */
+    /* integrator */
+    double start_time;             /* [s] */
+    double state[GM_STATE_SIZE];
+    double params[GM_PARAM_SIZE];
+    double coef[GM_COEF_SIZE];     /* K0, a_1..a_N, b_1..b_N of the active harmonics */
+    int active_harmonics;
+    int clamp;                     /* -1 / +1 while |T| lies below / above the table, else 0 */
+    int warned_reverse;
+    double last_torque;            /* T the coefficients were interpolated at [N m] (NaN: none) */
+    double fn_step;                /* sub-step limit from f_n [s] */
+} gm_data;
+
+typedef struct {
+    gm_data d;
+    gm_logger logger;
+    void *log_context;
+} gm_model;
+
+/* Set the default start values and the initial state. */
+void gm_instantiate(gm_model *m, gm_logger logger, void *log_context);
+/* Back to the state right after gm_instantiate. */
+void gm_reset(gm_model *m);
+
+gm_status gm_enter_initialization(gm_model *m, double start_time);
+gm_status gm_exit_initialization(gm_model *m);
+gm_status gm_terminate(gm_model *m);
+/* One communication step; *last_time is the model time reached (the start point if refused). */
+gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time);
+
+/* Access by value reference, one function per base type; an unknown reference is GM_ERROR. */
+gm_status gm_get_real(gm_model *m, unsigned int vr, double *value);
+gm_status gm_get_integer(gm_model *m, unsigned int vr, int *value);
+gm_status gm_get_boolean(gm_model *m, unsigned int vr, int *value);
+gm_status gm_set_real(gm_model *m, unsigned int vr, double value);
+gm_status gm_set_integer(gm_model *m, unsigned int vr, int value);
+gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value);
+
+/* FMU state: a versioned, size-checked byte string tied to this build's instantiation token. */
+size_t gm_serialized_size(void);
+void gm_serialize(const gm_data *d, unsigned char *out);
+gm_status gm_deserialize(gm_model *m, const unsigned char *in, size_t size, gm_data *out);
+
+/* Log a formatted message with a status through the model's logger. */
+void gm_log(const gm_model *m, gm_status status, const char *format, ...);
+
+#endif

@@ -1,0 +1,140 @@
+"""The gear-mesh FMU's variables: names, value references, causality, units, start values, ranges.
+
+One table for the native runtime's FMI 2.0 and 3.0 model descriptions and its C value-reference
+macros. The PythonFMU slave (``runtime/slave.py``) registers the same variables in the same order;
+``tests/test_native.py`` checks that both runtimes declare the same names, value references,
+causalities, variabilities, units and start values, so a script or an SSP file can swap one
+runtime for the other.
+
+Units are SI; display units are what gear engineers read (um for the transmission error, rpm for
+speeds, kN for the mesh force, N/um for the mesh stiffness), with FMI's convention
+display = factor * value + offset.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["Variable", "UNITS", "DISPLAY_UNITS", "variables", "TIME_VALUE_REFERENCE"]
+
+# Base-unit exponents of each unit (FMI <BaseUnit>).
+UNITS: dict[str, dict[str, int]] = {
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "rad/s": {"s": -1, "rad": 1},
+    "rad": {"rad": 1},
+    "m": {"m": 1},
+    "m/s": {"m": 1, "s": -1},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N/m": {"kg": 1, "s": -2},
+    "Hz": {"s": -1},
+    "kg": {"kg": 1},
+    "s": {"s": 1},
+}
+
+# Display units per unit: name -> factor (display = factor * value in the unit).
+DISPLAY_UNITS: dict[str, dict[str, float]] = {
+    "m": {"um": 1e6, "mm": 1e3},
+    "m/s": {"mm/s": 1e3},
+    "rad/s": {"rpm": 60.0 / (2.0 * math.pi)},
+    "rad": {"deg": 180.0 / math.pi},
+    "N": {"kN": 1e-3},
+    "N/m": {"N/um": 1e-6},
+    "N.m": {"kN.m": 1e-3},
+    "Hz": {"kHz": 1e-3},
+}
+
+# FMI 3.0 requires an independent variable; it gets the first free value reference.
+TIME_VALUE_REFERENCE = 23
+
+# The largest double below 1: damping_ratio must be < 1, and FMI's max is inclusive.
+_BELOW_ONE = math.nextafter(1.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable. ``type`` is the FMI 2.0 type name (Real, Integer, Boolean)."""
+
+    name: str
+    value_reference: int
+    type: str
+    causality: str
+    variability: str
+    description: str
+    unit: str | None = None
+    display_unit: str | None = None
+    start: float | int | bool | None = None
+    min: float | int | None = None
+    max: float | int | None = None
+
+    @property
+    def initial(self) -> str | None:
+        """FMI ``initial``: outputs are calculated at initialisation; others take the default."""
+        return "calculated" if self.causality == "output" else None
+
+    @property
+    def macro(self) -> str:
+        """The C macro of the value reference, e.g. VR_PINION_TORQUE."""
+        return "VR_" + self.name.upper()
+
+
+def variables(tables: dict) -> tuple[Variable, ...]:
+    """The variables of the FMU built from ``tables`` (``gear_fmu.build.fmu_tables``), in XML order.
+
+    Start values of inputs, parameters and constants come from the tables (the pair's damping
+    ratio, half backlash, nominal torque, equivalent mass and torque grid); outputs have none,
+    they are calculated at initialisation.
+    """
+    hmax = int(tables["harmonics"])
+    grid = tables["torque"]
+    backlash_max = 0.1 * float(tables["module"])
+    V = Variable
+    return (
+        V("pinion_torque", 0, "Real", "input", "continuous",
+          "Torque applied to the pinion shaft, driving (negative: back flank loaded)",
+          unit="N.m", start=float(tables["nominal_torque"])),
+        V("gear_speed", 1, "Real", "input", "continuous",
+          "Angular speed of the gear shaft, positive in the driven direction; sets fm = z_g w_g / 2pi",
+          unit="rad/s", display_unit="rpm", start=100.0),
+        V("pinion_speed", 2, "Real", "output", "continuous", "Pinion shaft speed (R_bg w_g + dq/dt) / R_bp",
+          unit="rad/s", display_unit="rpm"),
+        V("gear_torque", 3, "Real", "output", "continuous", "Torque the mesh puts on the gear shaft, R_bg x mesh force",
+          unit="N.m"),
+        V("dte", 4, "Real", "output", "continuous", "Dynamic transmission error q along the line of action",
+          unit="m", display_unit="um"),
+        V("dte_rate", 5, "Real", "output", "continuous", "Rate dq/dt of the dynamic transmission error",
+          unit="m/s", display_unit="mm/s"),
+        V("mesh_force", 6, "Real", "output", "continuous", "Mesh force along the line of action, K_m N(q) + c dq/dt",
+          unit="N", display_unit="kN"),
+        V("mesh_stiffness", 7, "Real", "output", "continuous", "Instantaneous mesh stiffness K_m(t) from the Fourier table",
+          unit="N/m", display_unit="N/um"),
+        V("contact_state", 8, "Integer", "output", "discrete", "1 drive-flank contact, 0 teeth apart, -1 back-flank contact"),
+        V("mesh_frequency", 9, "Real", "output", "continuous", "Mesh frequency z_g w_g / (2 pi)", unit="Hz"),
+        V("damping_ratio", 10, "Real", "parameter", "fixed", "Mesh damping ratio zeta, c = 2 zeta sqrt(m_e K0), in [0, 1)",
+          start=float(tables["damping_ratio"]), min=0.0, max=_BELOW_ONE),
+        V("half_backlash", 11, "Real", "parameter", "fixed", "Half backlash b along the line of action, >= 0 (2b total)",
+          unit="m", display_unit="um", start=float(tables["half_backlash"]), min=0.0, max=backlash_max),
+        V("etc_enabled", 12, "Boolean", "parameter", "fixed",
+          "Use the stiffness with extended tooth contact (else theoretical intervals)", start=True),
+        V("damping_when_apart", 13, "Boolean", "parameter", "fixed",
+          "Keep the mesh damping while the teeth are apart (the paper's choice)", start=True),
+        V("harmonics", 14, "Integer", "parameter", "fixed", f"Mesh-stiffness harmonics N used, 1..{hmax}",
+          start=min(4, hmax), min=1, max=hmax),
+        V("steps_per_cycle", 15, "Integer", "parameter", "fixed",
+          "Integrator sub-steps per mesh cycle and per natural period, 8..4096", start=64, min=8, max=4096),
+        V("static_start", 16, "Boolean", "parameter", "fixed",
+          "Start from the static deflection (else from initial_dte, initial_dte_rate)", start=True),
+        V("initial_dte", 17, "Real", "parameter", "fixed", "Initial DTE q(0) when static_start is false",
+          unit="m", display_unit="um", start=0.0),
+        V("initial_dte_rate", 18, "Real", "parameter", "fixed", "Initial dq/dt(0) when static_start is false",
+          unit="m/s", display_unit="mm/s", start=0.0),
+        V("initial_mesh_phase", 19, "Real", "parameter", "fixed",
+          "Mesh phase at t = 0 (2 pi per mesh cycle; 0: pair 1 at the pitch point)", unit="rad", display_unit="deg",
+          start=0.0),
+        V("equivalent_mass", 20, "Real", "local", "constant", "Equivalent mass m_e of the pair", unit="kg",
+          start=float(tables["equivalent_mass"])),
+        V("torque_table_min", 21, "Real", "local", "constant", "Lowest |T| of the stiffness table", unit="N.m",
+          start=float(grid[0])),
+        V("torque_table_max", 22, "Real", "local", "constant", "Highest |T| of the stiffness table", unit="N.m",
+          start=float(grid[-1])),
+    )
