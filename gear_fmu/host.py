@@ -1,8 +1,8 @@
-"""Drive a gear-mesh FMU from Python through fmpy's low-level FMI 2.0 co-simulation API.
+"""Drive a gear-mesh FMU from Python through fmpy's low-level FMI 2.0 or 3.0 co-simulation API.
 
 A small, explicit wrapper in fmpy's style: it extracts the FMU once, resolves value references by
-name, and exposes ``step``, ``get``, ``set`` and the FMU state calls. Used by the tests, the sweeps
-and the benchmarks.
+name, and exposes ``step``, ``get``, ``set`` and the FMU state calls, the same for both FMI
+versions and both runtimes (PythonFMU or native). Used by the tests, the sweeps and the benchmarks.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 from fmpy.fmi2 import calloc, free
+from fmpy.fmi3 import FMU3Slave
 
 __all__ = ["MeshFMU", "OUTPUTS", "FMUInitializationError"]
 
@@ -70,18 +71,41 @@ class MeshFMU:
         self.description = read_model_description(str(self.path))
         self._vars = {v.name: v for v in self.description.modelVariables}
         self._dir = extract(str(self.path))
-        self._fmu = FMU2Slave(
-            guid=self.description.guid,
-            unzipDirectory=self._dir,
-            modelIdentifier=self.description.coSimulation.modelIdentifier,
-            instanceName=self.instance_name,
-        )
+        self.fmi_version = 3 if self.description.fmiVersion.startswith("3") else 2
         self.messages: list[tuple[int, str]] = []
-        self._callbacks = self._make_callbacks()
-        self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-        self._fmu.setupExperiment(startTime=self.start_time)
+        if self.fmi_version == 2:
+            self._fmu = FMU2Slave(
+                guid=self.description.guid,
+                unzipDirectory=self._dir,
+                modelIdentifier=self.description.coSimulation.modelIdentifier,
+                instanceName=self.instance_name,
+            )
+            self._callbacks = self._make_callbacks()
+            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+            self._fmu.setupExperiment(startTime=self.start_time)
+            self.set_reals, self.get_reals_vr, self.get_integers_vr = self._fmu.setReal, self._fmu.getReal, self._fmu.getInteger
+            self._setters = {"Real": self._fmu.setReal, "Integer": self._fmu.setInteger, "Boolean": self._fmu.setBoolean}
+            self._getters = {"Real": self._fmu.getReal, "Integer": self._fmu.getInteger, "Boolean": self._fmu.getBoolean}
+        else:
+            self._fmu = FMU3Slave(
+                guid=self.description.instantiationToken,
+                unzipDirectory=self._dir,
+                modelIdentifier=self.description.coSimulation.modelIdentifier,
+                instanceName=self.instance_name,
+            )
+
+            def log_message(env, status, category, message):
+                self.messages.append((int(status), message.decode("utf-8", "replace")))
+
+            self._fmu.instantiate(loggingOn=True, logMessage=log_message)
+            self.set_reals, self.get_reals_vr, self.get_integers_vr = self._fmu.setFloat64, self._fmu.getFloat64, self._fmu.getInt32
+            self._setters = {"Float64": self._fmu.setFloat64, "Int32": self._fmu.setInt32, "Boolean": self._fmu.setBoolean}
+            self._getters = {"Float64": self._fmu.getFloat64, "Int32": self._fmu.getInt32, "Boolean": self._fmu.getBoolean}
         try:
-            self._fmu.enterInitializationMode()
+            if self.fmi_version == 2:
+                self._fmu.enterInitializationMode()
+            else:
+                self._fmu.enterInitializationMode(startTime=self.start_time)
             for name, value in self.parameters.items():
                 self.set(name, value)
             self._fmu.exitInitializationMode()
@@ -92,7 +116,7 @@ class MeshFMU:
             shutil.rmtree(self._dir, ignore_errors=True)
             raise FMUInitializationError(f"{self.path.name}: initialization failed ({exc}): {log}") from exc
         self.time = self.start_time
-        self._real_out = [self.vr(n) for n in OUTPUTS if n in self._vars and self._vars[n].type == "Real"]
+        self._real_out = [self.vr(n) for n in OUTPUTS if n in self._vars and self._vars[n].type in ("Real", "Float64")]
 
     def _make_callbacks(self):
         """FMI callbacks whose logger keeps (status, message) pairs in ``self.messages``."""
@@ -121,31 +145,23 @@ class MeshFMU:
             raise KeyError(f"the FMU has no variable {name!r}; it has {sorted(self._vars)}") from None
 
     def set(self, name: str, value) -> None:
-        """Set a Real, Integer or Boolean variable by name."""
+        """Set a Real/Float64, Integer/Int32 or Boolean variable by name."""
         var = self._vars.get(name)
         if var is None:
             self.vr(name)
-        if var.type == "Real":
-            self._fmu.setReal([var.valueReference], [float(value)])
-        elif var.type == "Integer":
-            self._fmu.setInteger([var.valueReference], [int(value)])
-        elif var.type == "Boolean":
-            self._fmu.setBoolean([var.valueReference], [bool(value)])
-        else:
+        convert = {"Real": float, "Float64": float, "Integer": int, "Int32": int, "Boolean": bool}.get(var.type)
+        if convert is None:
             raise TypeError(f"variable {name!r} has unsupported type {var.type}")
+        self._setters[var.type]([var.valueReference], [convert(value)])
 
     def get(self, name: str):
         var = self._vars.get(name)
         if var is None:
             self.vr(name)
-        if var.type == "Real":
-            return self._fmu.getReal([var.valueReference])[0]
-        if var.type == "Integer":
-            return self._fmu.getInteger([var.valueReference])[0]
-        return self._fmu.getBoolean([var.valueReference])[0]
+        return self._getters[var.type]([var.valueReference])[0]
 
     def get_reals(self, names: Iterable[str]) -> list[float]:
-        return self._fmu.getReal([self.vr(n) for n in names])
+        return self.get_reals_vr([self.vr(n) for n in names])
 
     def step(self, step_size: float) -> None:
         """One doStep of ``step_size`` seconds from the current time."""
@@ -153,25 +169,32 @@ class MeshFMU:
         self.time += step_size
 
     @property
-    def raw(self) -> FMU2Slave:
-        """The underlying fmpy ``FMU2Slave``, for FMI calls this wrapper does not cover."""
+    def raw(self) -> FMU2Slave | FMU3Slave:
+        """The underlying fmpy ``FMU2Slave`` or ``FMU3Slave``, for FMI calls this wrapper does not cover."""
         return self._fmu
 
     def get_state(self):
         """A copy of the complete FMU state, with the current time."""
-        return self._fmu.getFMUstate(), self.time
+        state = self._fmu.getFMUstate() if self.fmi_version == 2 else self._fmu.getFMUState()
+        return state, self.time
 
     def set_state(self, saved) -> None:
         state, self.time = saved
-        self._fmu.setFMUstate(state)
+        if self.fmi_version == 2:
+            self._fmu.setFMUstate(state)
+        else:
+            self._fmu.setFMUState(state)
 
     def serialize(self, saved) -> tuple[bytes, float]:
         state, time = saved
-        return bytes(self._fmu.serializeFMUstate(state)), time
+        data = self._fmu.serializeFMUstate(state) if self.fmi_version == 2 else self._fmu.serializeFMUState(state)
+        return bytes(data), time
 
     def deserialize(self, blob) -> tuple:
         data, time = blob
-        return self._fmu.deSerializeFMUstate(data), time
+        if self.fmi_version == 2:
+            return self._fmu.deSerializeFMUstate(data), time
+        return self._fmu.deserializeFMUState(data), time
 
     def close(self) -> None:
         """Terminate and free the instance and remove the extracted files."""

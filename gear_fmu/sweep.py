@@ -121,20 +121,21 @@ class FmuStepper:
         tables = tables_from_fmu(path)
         self.teeth_gear = int(tables["teeth_gear"])
         self._raw = self.fmu.raw
+        self._set_reals, self._get_reals, self._get_integers = self.fmu.set_reals, self.fmu.get_reals_vr, self.fmu.get_integers_vr
         self._vr_speed = [self.fmu.vr("gear_speed")]
         self._vr_real = [self.fmu.vr("dte"), self.fmu.vr("dte_rate")]
         self._vr_contact = [self.fmu.vr("contact_state")]
 
     def set_speed(self, omega: float) -> None:
-        self._raw.setReal(self._vr_speed, [omega])
+        self._set_reals(self._vr_speed, [omega])
 
     def step(self, step_size: float) -> None:
         self._raw.doStep(currentCommunicationPoint=self.fmu.time, communicationStepSize=step_size)
         self.fmu.time += step_size
 
     def sample(self) -> tuple[float, float, int]:
-        q, v = self._raw.getReal(self._vr_real)
-        return q, v, self._raw.getInteger(self._vr_contact)[0]
+        q, v = self._get_reals(self._vr_real)
+        return q, v, self._get_integers(self._vr_contact)[0]
 
     def close(self) -> None:
         self.fmu.close()
