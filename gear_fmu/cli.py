@@ -144,11 +144,13 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     from model import PairError, TripleContactError
 
+    from .native_export import NativeBuildError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (PairError, TripleContactError, ValueError, FileNotFoundError, KeyError) as exc:
+    except (PairError, TripleContactError, ValueError, FileNotFoundError, KeyError, NativeBuildError) as exc:
         print(f"gear-fmu: error: {exc}", file=sys.stderr)
         return 2
 

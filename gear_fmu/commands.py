@@ -22,19 +22,30 @@ def cache_dir() -> Path:
     return Path(base) if base else Path.home() / ".cache" / "gear-fmu"
 
 
-def cached_fmu(pair, torque_range=DEFAULT_TORQUE_RANGE, torques: int = DEFAULT_TORQUES) -> Path:
-    """The FMU of a pair, built once and reused (keyed by the pair, the table grid and the runtime code)."""
-    runtime = resources.files("gear_fmu.runtime")
-    code = "".join(runtime.joinpath(n).read_text(encoding="utf-8") for n in ("slave.py", "kernel.py"))
+def _runtime_code(runtime: str) -> str:
+    """The source text of a runtime, part of the cache key."""
+    if runtime == "native":
+        from .native_export import runtime_digest
+
+        return runtime_digest()
+    files = resources.files("gear_fmu.runtime")
+    return "".join(files.joinpath(n).read_text(encoding="utf-8") for n in ("slave.py", "kernel.py"))
+
+
+def cached_fmu(pair, torque_range=DEFAULT_TORQUE_RANGE, torques: int = DEFAULT_TORQUES, runtime: str = "python",
+               fmi_version: int = 2) -> Path:
+    """The FMU of a pair, built once and reused (keyed by the pair, the table grid, the runtime and its code)."""
     from . import __version__
 
-    key = json.dumps({"pair": asdict(pair), "range": list(torque_range), "n": torques, "v": __version__, "code": code}, sort_keys=True)
+    key = json.dumps({"pair": asdict(pair), "range": list(torque_range), "n": torques, "v": __version__,
+                      "runtime": runtime, "fmi": fmi_version, "code": _runtime_code(runtime)}, sort_keys=True)
     digest = hashlib.sha256(key.encode()).hexdigest()[:16]
-    path = cache_dir() / f"{pair.name}-{digest}.fmu"
+    suffix = "" if runtime == "python" else f"-{runtime}-fmi{fmi_version}"
+    path = cache_dir() / f"{pair.name}{suffix}-{digest}.fmu"
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        build_fmu(pair, tmp, torque_range, torques)
+        build_fmu(pair, tmp, torque_range, torques, runtime=runtime, fmi_version=fmi_version)
         os.replace(tmp, path)  # atomic: parallel workers never see a half-written FMU
     return path
 
@@ -50,7 +61,8 @@ def add_sweep_arguments(p) -> None:
     p.add_argument("--fmax", type=float, default=d.fmax, help=f"highest mesh frequency [Hz] (default {d.fmax:g})")
     p.add_argument("--steps", type=int, default=d.steps, help=f"frequency steps per branch (default {d.steps})")
     p.add_argument("--direction", choices=["up", "down", "both"], default="both", help="sweep direction (default both)")
-    p.add_argument("--via", choices=["fmu", "direct"], default="fmu", help="through the FMU with fmpy (default) or in-process")
+    p.add_argument("--via", choices=["fmu", "direct"], default="fmu",
+                   help="through the FMU with fmpy (default) or the Python slave in this process (python runtime only)")
     p.add_argument("--no-etc", action="store_true", help="use the stiffness without extended tooth contact")
     p.add_argument("--transient-cycles", type=int, default=d.transient_cycles, help=f"cycles before recording (default {d.transient_cycles})")
     p.add_argument("--recorded-cycles", type=int, default=d.recorded_cycles, help=f"cycles recorded (default {d.recorded_cycles})")
@@ -62,6 +74,9 @@ def add_sweep_arguments(p) -> None:
     p.add_argument("--plot", metavar="FILE.png", help="plot both branches with f_n and its fractions marked")
     p.add_argument("--torque-range", nargs=2, type=float, metavar=("MIN", "MAX"), default=list(DEFAULT_TORQUE_RANGE),
                    help="torque range of the stiffness table when building from a pair [N.m]")
+    from .build import add_runtime_arguments
+
+    add_runtime_arguments(p)
 
 
 def write_csv(rows: list[dict], path) -> Path:
@@ -89,9 +104,14 @@ def run_sweep_command(args) -> int:
     if str(args.source).endswith(".fmu"):
         if not Path(args.source).is_file():
             raise FileNotFoundError(f"FMU not found: {args.source}")
+        if args.runtime != "python" or args.fmi != 2:
+            raise ValueError("--runtime and --fmi choose how to build a pair's FMU; a built .fmu is swept as it is")
         fmu, parameters = Path(args.source), overrides
     else:
-        fmu = cached_fmu(load_pair(args.source, overrides), tuple(args.torque_range))
+        if args.runtime == "native" and args.via == "direct":
+            raise ValueError("--via direct runs the Python slave in this process; sweep the native FMU with --via fmu")
+        fmu = cached_fmu(load_pair(args.source, overrides), tuple(args.torque_range), runtime=args.runtime,
+                         fmi_version=args.fmi)
     result = run_sweep(fmu, args.torque, settings, via=args.via, etc=not args.no_etc, parameters=parameters,
                        progress=sys.stderr.isatty() and not args.json)
     if args.csv:

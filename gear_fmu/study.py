@@ -38,9 +38,11 @@ def _sweep_case(source, torque, settings, via, etc) -> SweepResult:
 def run_study(
     cases: list[StudyCase],
     settings: SweepSettings | None = None,
-    via: str = "direct",
+    via: str | None = None,
     executor: Executor | None = None,
     torque_range: tuple[float, float] | None = None,
+    runtime: str = "python",
+    fmi_version: int = 2,
 ) -> list[SweepResult]:
     """Run independent sweeps in parallel; results in the order of ``cases``.
 
@@ -48,13 +50,18 @@ def run_study(
     ----------
     cases : list of StudyCase
     settings : SweepSettings
-    via : {"direct", "fmu"}
-        In-process slave (default, fastest) or the FMU through fmpy in each worker.
+    via : {"direct", "fmu"}, optional
+        In-process Python slave (the default for the python runtime) or the FMU through fmpy in
+        each worker (the default, and the only path, for the native runtime).
     executor : concurrent.futures.Executor, optional
         Default: a ProcessPoolExecutor with one worker per core, closed afterwards. A caller's
         executor (for example ``distributed.Client(...).get_executor()``) is used as given.
     torque_range : (min, max), optional
         Stiffness-table range of the FMUs [N m]; by default it covers the studied torques.
+    runtime : {"python", "native"}
+        The FMU runtime to build (see ``gear_fmu.build.build_fmu``).
+    fmi_version : {2, 3}
+        FMI version of the FMUs (3 needs the native runtime).
     """
     from model import load_pair
 
@@ -62,6 +69,10 @@ def run_study(
     from .commands import cached_fmu
 
     settings = settings or SweepSettings()
+    if via is None:
+        via = "fmu" if runtime == "native" else "direct"
+    if runtime == "native" and via == "direct":
+        raise ValueError("via='direct' runs the Python slave in-process; a native-runtime study needs via='fmu'")
     if not cases:
         raise ValueError("a study needs at least one case")
     if torque_range is None:
@@ -72,7 +83,8 @@ def run_study(
     for case in cases:
         key = (case.pair, case.overrides)
         if key not in sources:
-            fmu = cached_fmu(load_pair(case.pair, dict(case.overrides)), torque_range)
+            fmu = cached_fmu(load_pair(case.pair, dict(case.overrides)), torque_range, runtime=runtime,
+                             fmi_version=fmi_version)
             sources[key] = str(fmu) if via == "fmu" else tables_from_fmu(fmu)
     own = executor is None
     if own:
