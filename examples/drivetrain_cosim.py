@@ -1,12 +1,14 @@
 """A motor - gear mesh - load drivetrain co-simulated from FMUs, under libcosimpy or fmpy.
 
-    python examples/drivetrain_cosim.py [--master libcosim|fmpy] [--json] [--plot FILE.png]
+    python examples/drivetrain_cosim.py [--master libcosim|fmpy] [--runtime python|native] [--json] [--plot FILE.png]
 
-Three PythonFMU FMUs make up the machine:
+Three FMUs make up the machine:
 
-* ``Motor`` (examples/companions/motor.py): T_m = T_stall (1 - w_p / w_0), T_stall = 200 N.m, w_0 = 400 rad/s;
-* the gear mesh of the 2:1 reducer ``examples/pairs/reducer-25-50.toml`` (our FMU);
-* ``Load`` (examples/companions/load.py): J w_g' = T_g - c w_g - T_c, J = 0.05 kg.m2, c = 0.5 N.m.s, T_c = 100 N.m.
+* ``Motor`` (examples/companions/motor.py, PythonFMU): T_m = T_stall (1 - w_p / w_0), T_stall = 200 N.m,
+  w_0 = 400 rad/s;
+* the gear mesh of the 2:1 reducer ``examples/pairs/reducer-25-50.toml`` (our FMU, with either
+  runtime: the PythonFMU slave or the native C one, which give the same trajectory);
+* ``Load`` (examples/companions/load.py, PythonFMU): J w_g' = T_g - c w_g - T_c, J = 0.05 kg.m2, c = 0.5 N.m.s, T_c = 100 N.m.
 
 Connections: motor.torque -> mesh.pinion_torque, mesh.pinion_speed -> motor.speed,
 mesh.gear_torque -> load.torque, load.speed -> mesh.gear_speed. Both masters use the same fixed-step
@@ -37,8 +39,8 @@ STEP = 5e-5
 STEADY_FROM = 0.15
 
 
-def build_fmus(folder: Path) -> dict[str, Path]:
-    """Build (or reuse) the three FMUs in ``folder``."""
+def build_fmus(folder: Path, runtime: str = "python") -> dict[str, Path]:
+    """Build (or reuse) the three FMUs in ``folder``; ``runtime`` is the mesh FMU's."""
     import hashlib
 
     from pythonfmu.builder import FmuBuilder
@@ -47,7 +49,7 @@ def build_fmus(folder: Path) -> dict[str, Path]:
     from model import load_pair
 
     folder.mkdir(parents=True, exist_ok=True)
-    paths = {"mesh": cached_fmu(load_pair(PAIR_FILE))}
+    paths = {"mesh": cached_fmu(load_pair(PAIR_FILE), runtime=runtime)}
     for name in ("motor", "load"):
         source = COMPANIONS / f"{name}.py"
         digest = hashlib.sha256(source.read_bytes()).hexdigest()[:12]
@@ -185,9 +187,10 @@ def main(argv=None) -> int:
     ap.add_argument("--master", choices=["libcosim", "fmpy", "both"], default="libcosim")
     ap.add_argument("--json", action="store_true", help="print the steady-state summary as JSON")
     ap.add_argument("--plot", metavar="FILE.png", help="plot speeds, torques and DTE")
+    ap.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of the mesh FMU")
     ap.add_argument("--out", default="out/drivetrain", help="folder for the companion FMUs")
     args = ap.parse_args(argv)
-    paths = build_fmus(Path(args.out))
+    paths = build_fmus(Path(args.out), args.runtime)
     masters = ["libcosim", "fmpy"] if args.master == "both" else [args.master]
     series = {m: (run_libcosim if m == "libcosim" else run_fmpy)(paths) for m in masters}
     summaries = [summarize(series[m], m) for m in masters]

@@ -4,6 +4,7 @@ import importlib.util
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "drivetrain_cosim.py"
@@ -36,6 +37,21 @@ def test_steady_state_speed_ratio_and_power_balance(summaries, master):
     assert s["gear_speed"] == pytest.approx(120.0, rel=2e-3)
     assert s["motor_power"] == pytest.approx(80.0 * 240.0, rel=3e-3)
     assert abs(s["mesh_loss_power"]) < 1e-3 * s["motor_power"]
+
+
+def test_libcosim_runs_the_native_mesh_with_the_same_results(drivetrain, tmp_path_factory):
+    """The native mesh FMU in the same libcosim system: the same trajectory as the PythonFMU mesh."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("GEAR_FMU_CACHE", str(tmp_path_factory.mktemp("cache_native")))
+    folder = tmp_path_factory.mktemp("fmus_native")
+    series = {rt: drivetrain.run_libcosim(drivetrain.build_fmus(folder, rt), stop_time=0.05) for rt in ("python", "native")}
+    mp.undo()
+    for name in drivetrain.SIGNALS:
+        py, nat = series["python"][name], series["native"][name]
+        scale = np.max(np.abs(py))
+        assert np.max(np.abs(py - nat)) <= 1e-12 * scale, name
+    # and it is a real transient, not a constant: the motor spins up from rest
+    assert series["native"]["gear_speed"][-1] > 10 * abs(series["native"]["gear_speed"][1])
 
 
 def test_both_masters_agree(summaries):
