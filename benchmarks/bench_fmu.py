@@ -1,49 +1,80 @@
-"""Benchmark of the gear-mesh FMU under fmpy against a solve_ivp(RK45) slave and an empty slave.
+"""Benchmark of the gear-mesh FMU, both runtimes, against their floors and a solve_ivp(RK45) slave.
 
-    python benchmarks/bench_fmu.py [--duration 1.0] [--baseline-duration 1.0]
+    python benchmarks/bench_fmu.py [--duration 1.0] [--baseline-duration 1.0] [--sweep-steps 600]
 
-Pair B-1.37 at 170 N.m with fm near fn, communication step 1e-4 s, driven through fmpy's FMU2Slave
-loop as a co-simulation master would: set both inputs, doStep, get all eight outputs, every step.
-All three FMUs are built and timed in this run (ours and the empty one best of 3); the ratios are printed.
+Pair B-1.37 at 170 N.m with f_m near f_n, communication step 1e-4 s. Every FMU is built and
+timed in this run; each ratio is of two numbers measured here:
+
+1. **Per step under fmpy** (set both inputs, doStep, get the outputs, as a master would), best of 3:
+   the native FMU against an *empty native FMU built the same way* (our fmi2Functions.c, config.h
+   and flags around a model whose step does nothing: ``slaves/empty_native.c``), which is the
+   limit of fmpy's ctypes calls; the Python FMU against the empty PythonFMU slave (its limit);
+   and the RK45 slave against ours.
+2. **doStep alone in a C host** (``tests/c_host/fmi2_host.c``): the native FMU against the Python
+   one, which a C host can only load with libpython preloaded.
+3. **Start-up**: a fresh process instantiates, initialises and takes the first step (cold), in the
+   C host and under fmpy (fmpy's unzip of the FMU reported apart).
+4. **The 600-step sweep** (500 -> 3500 Hz, 40 + 10 cycles, 16 samples per cycle, one direction)
+   through fmpy with each runtime.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
+import os
+import subprocess
+import sys
+import sysconfig
 import tempfile
 import time
+import zipfile
 from pathlib import Path
 
 from pythonfmu.builder import FmuBuilder
 
-from gear_fmu.build import build_fmu, fmu_tables
+from gear_fmu.build import _tables_digest, build_fmu, fmu_tables
 from gear_fmu.host import OUTPUTS, MeshFMU
+from gear_fmu.native_export import _zip, compile_binary, find_compiler, model_description, source_files
+from gear_fmu.sweep import SweepSettings, run_sweep
 from model import load_pair, mesh_stiffness
 
 HERE = Path(__file__).parent
+ROOT = HERE.parent
 
 
 def loop(fmu: MeshFMU, steps: int, step: float, torque: float, speed: float) -> float:
+    """Seconds for ``steps`` set + doStep + get cycles, with Python's garbage collector paused (as timeit
+    does), so a collection the previous FMU's loop made due does not land in this one's time."""
     raw = fmu.raw
     vr_in = [fmu.vr("pinion_torque"), fmu.vr("gear_speed")]
     kinds = {v.name: v.type for v in fmu.description.modelVariables}
     vr_real = [fmu.vr(n) for n in OUTPUTS if kinds[n] == "Real"]
     vr_int = [fmu.vr(n) for n in OUTPUTS if kinds[n] == "Integer"]
+    set_real, get_real, get_int = fmu.set_reals, fmu.get_reals_vr, fmu.get_integers_vr
     t = fmu.time
-    started = time.perf_counter()
-    for _ in range(steps):
-        raw.setReal(vr_in, [torque, speed])
-        raw.doStep(currentCommunicationPoint=t, communicationStepSize=step)
-        raw.getReal(vr_real)
-        if vr_int:
-            raw.getInteger(vr_int)
-        t += step
-    return time.perf_counter() - started
+    gc.collect()
+    gc.disable()
+    try:
+        started = time.perf_counter()
+        for _ in range(steps):
+            set_real(vr_in, [torque, speed])
+            raw.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+            get_real(vr_real)
+            if vr_int:
+                get_int(vr_int)
+            t += step
+        elapsed = time.perf_counter() - started
+    finally:
+        gc.enable()
+    fmu.time = t
+    return elapsed
 
 
 def build_plain(script: Path, folder: Path, tables: dict) -> Path:
+    """A PythonFMU slave from benchmarks/slaves with the pair's tables as a resource."""
     work = folder / script.stem
     work.mkdir()
     (work / "tables.json").write_text(json.dumps(tables))
@@ -52,42 +83,177 @@ def build_plain(script: Path, folder: Path, tables: dict) -> Path:
     return FmuBuilder.build_FMU(src, dest=folder, project_files=[work / "tables.json"])
 
 
+def build_empty_native(tables: dict, folder: Path, compiler: str) -> Path:
+    """The native FMU with slaves/empty_native.c in place of gearmesh.c, built by the same exporter steps."""
+    import fmpy
+
+    name, token = "GearMesh_Empty", "00000000-0000-5000-8000-000000000000"
+    sources = source_files(tables, name, token, 2)
+    sources["gearmesh.c"] = (HERE / "slaves" / "empty_native.c").read_bytes()
+    binary = folder / "empty.so"
+    compile_binary(sources, 2, binary, compiler)
+    members = {"modelDescription.xml": model_description(tables, name, token, 2),
+               f"binaries/{fmpy.platform}/{name}.so": binary.read_bytes()}
+    path = folder / "empty_native.fmu"
+    _zip(members, path)
+    return path
+
+
+def interleaved(paths: dict[str, Path], params, steps, step, torque, speed, rounds=5) -> dict[str, float]:
+    """Best time of each FMU over ``rounds`` rounds, every round running each FMU's loop once.
+
+    Interleaving keeps slow phases of this shared machine (frequency ramps, a busy neighbour) from
+    favouring whichever FMU ran first: every ratio compares loops run side by side.
+    """
+    fmus = {key: MeshFMU(path, key, parameters=params) for key, path in paths.items()}
+    try:
+        for fmu in fmus.values():
+            loop(fmu, 100, step, torque, speed)  # warm-up (and numba's compile for the Python FMU)
+        best = {key: math.inf for key in fmus}
+        for _ in range(rounds):
+            for key, fmu in fmus.items():
+                best[key] = min(best[key], loop(fmu, steps, step, torque, speed))
+        return best
+    finally:
+        for fmu in fmus.values():
+            fmu.close()
+
+
+STARTUP = """
+import sys, time
+t0 = time.perf_counter()
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+path = sys.argv[1]
+md = read_model_description(path)
+folder = extract(path)
+t1 = time.perf_counter()
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="s")
+fmu.instantiate()
+fmu.setupExperiment(startTime=0.0)
+fmu.enterInitializationMode()
+fmu.exitInitializationMode()
+fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-4)
+t2 = time.perf_counter()
+print(t1 - t0, t2 - t1, flush=True)
+import os
+os._exit(0)  # the PythonFMU wrapper may abort at exit (FMI-NOTES); the timing is printed already
+"""
+
+
+def startup_fmpy(path: Path) -> tuple[float, float]:
+    """(import + unzip, instantiate to first step's end) [s] in a fresh Python process, best of 3."""
+    runs = []
+    for _ in range(3):
+        out = subprocess.run([sys.executable, "-c", STARTUP, str(path)], capture_output=True, text=True, timeout=300)
+        runs.append(tuple(float(x) for x in out.stdout.split()))
+    return min(r[0] for r in runs), min(r[1] for r in runs)
+
+
+def c_host(folder: Path, compiler: str) -> Path:
+    import fmpy
+
+    exe = folder / "fmi2_host"
+    subprocess.run([compiler, "-std=c99", "-O2", f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-o", str(exe),
+                    str(ROOT / "tests" / "c_host" / "fmi2_host.c"), "-ldl", "-lm", "-pthread"], check=True)
+    return exe
+
+
+def host_bench(exe: Path, fmu: Path, folder: Path, steps: int, python_host: bool, step: float = 1e-4) -> tuple[float, float, float]:
+    """(doStep, set+doStep+get, start-up) [s] from the C host; the Python FMU needs libpython preloaded."""
+    target = folder / f"{fmu.stem}-host"
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(target)
+        md = z.read("modelDescription.xml").decode()
+    guid = md.split('guid="', 1)[1].split('"', 1)[0]
+    ident = md.split('modelIdentifier="', 1)[1].split('"', 1)[0]
+    lib = target / "binaries" / "linux64" / f"{ident}.so"
+    env = {"PATH": "/usr/bin:/bin"}
+    if python_host:
+        libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
+        env = {"LD_PRELOAD": str(libpython), "PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin"}
+    runs = []
+    for _ in range(3):
+        out = subprocess.run([str(exe), "bench", str(lib), guid, str(steps), repr(step)], capture_output=True, text=True, env=env,
+                             timeout=600)
+        line = out.stdout.strip().splitlines()
+        if not line:
+            raise RuntimeError(f"C host failed on {fmu.name}: {out.stderr[-500:]}")
+        runs.append(tuple(float(x) for x in line[-1].split()))
+    return tuple(min(r[k] for r in runs) for k in range(3))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration", type=float, default=1.0, help="simulated time of our FMU [s]")
+    ap.add_argument("--duration", type=float, default=1.0, help="simulated time per timed loop [s]")
     ap.add_argument("--baseline-duration", type=float, default=1.0, help="simulated time of the RK45 baseline [s]")
+    ap.add_argument("--sweep-steps", type=int, default=600, help="frequency steps of the sweep comparison")
     args = ap.parse_args(argv)
+    compiler = find_compiler()
+    if compiler is None:
+        sys.exit("bench_fmu: no C compiler found (cc, gcc or clang): the native runtime cannot be built")
     pair = load_pair("B-1.37")
     torque, step = 170.0, 1e-4
     fn = mesh_stiffness(pair, torque).natural_frequency
     speed = 2 * math.pi * fn / pair.gear.teeth
+    params = {"gear_speed": speed, "pinion_torque": torque}
+    steps = int(round(args.duration / step))
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        ours_path = build_fmu(pair, tmp / "ours.fmu").path
+        python_fmu = build_fmu(pair, tmp / "python.fmu").path
+        native2 = build_fmu(pair, tmp / "native2.fmu", runtime="native").path
+        native3 = build_fmu(pair, tmp / "native3.fmu", runtime="native", fmi_version=3).path
         tables = fmu_tables(pair)
-        base_path = build_plain(HERE / "slaves" / "baseline_rk45.py", tmp, tables)
-        empty_path = build_plain(HERE / "slaves" / "empty.py", tmp, tables)
-        params = {"gear_speed": speed, "pinion_torque": torque}
-        with MeshFMU(ours_path, "ours", parameters=params) as fmu:
-            started = time.perf_counter()
-            loop(fmu, 1, step, torque, speed)  # first step: numba compiles the kernel
-            compile_s = time.perf_counter() - started
-            steps = int(round(args.duration / step))
-            t_ours = min(loop(fmu, steps, step, torque, speed) for _ in range(3))  # best of 3 (1 s each)
-        with MeshFMU(empty_path, "empty", parameters=params) as fmu:
-            t_empty = min(loop(fmu, steps, step, torque, speed) for _ in range(3))
-        with MeshFMU(base_path, "baseline", parameters=params) as fmu:
-            base_steps = int(round(args.baseline_duration / step))
-            t_base = loop(fmu, base_steps, step, torque, speed) * steps / base_steps
-    per = lambda t: t / steps * 1e6
-    print(f"B-1.37 at {torque} N.m, fm = fn = {fn:.0f} Hz, {steps} steps of {step:g} s ({args.duration:g} s simulated)")
-    print(f"  our FMU              {t_ours:8.3f} s   {per(t_ours):7.1f} us/step   (numba compile on first step: {compile_s:.2f} s, not included)")
-    print(f"  empty PythonFMU      {t_empty:8.3f} s   {per(t_empty):7.1f} us/step")
-    print(f"  solve_ivp(RK45) FMU  {t_base:8.3f} s   {per(t_base):7.1f} us/step"
-          + ("" if base_steps == steps else f"   (measured over {base_steps} steps, scaled)"))
-    print(f"ratio baseline / ours: {t_base / t_ours:6.1f}x   (target >= 30x)")
-    print(f"ours / empty per step: {t_ours / t_empty:6.2f}x   (target <= 2x); our cost above the empty FMU: {per(t_ours) - per(t_empty):.1f} us/step")
+        empty_native = build_empty_native(dict(tables, guid=_tables_digest(tables)), tmp, compiler)
+        empty_python = build_plain(HERE / "slaves" / "empty.py", tmp, tables)
+        rk45 = build_plain(HERE / "slaves" / "baseline_rk45.py", tmp, tables)
+
+        t = interleaved({"native2": native2, "native3": native3, "empty_native": empty_native, "python": python_fmu,
+                         "empty_python": empty_python}, params, steps, step, torque, speed)
+        base_steps = int(round(args.baseline_duration / step))
+        with MeshFMU(rk45, "baseline", parameters=params) as fmu:
+            t["rk45"] = loop(fmu, base_steps, step, torque, speed) * steps / base_steps
+        per = {k: v / steps * 1e6 for k, v in t.items()}
+
+        exe = c_host(tmp, compiler)
+        host = {h: (host_bench(exe, native2, tmp, 100_000, False, h), host_bench(exe, python_fmu, tmp, 20_000, True, h))
+                for h in (1e-4, 1e-5)}
+        host_native, host_python = host[1e-4]
+        start_native = startup_fmpy(native2)
+        start_python = startup_fmpy(python_fmu)
+
+        settings = SweepSettings(steps=args.sweep_steps, direction="up")
+        sweeps = {}
+        for key, path in (("python", python_fmu), ("native2", native2), ("native3", native3)):
+            sweeps[key] = run_sweep(path, torque, settings).elapsed_seconds
+
+    print(f"B-1.37 at {torque:g} N.m, f_m = f_n = {fn:.0f} Hz, communication step {step:g} s")
+    print(f"\n1. per step under fmpy (set + doStep + get), {steps} steps, best of 5 interleaved rounds")
+    for key, label in (("native2", "native FMU, FMI 2.0"), ("native3", "native FMU, FMI 3.0"),
+                       ("empty_native", "empty native FMU (the limit)"), ("python", "Python FMU"),
+                       ("empty_python", "empty PythonFMU slave"), ("rk45", "solve_ivp(RK45) PythonFMU slave")):
+        print(f"   {label:34s} {per[key]:8.2f} us/step")
+    print(f"   native / empty native:  {t['native2'] / t['empty_native']:6.2f}x   (target <= 1.5x)")
+    print(f"   Python / native:        {t['python'] / t['native2']:6.2f}x faster native")
+    print(f"   Python / empty Python:  {t['python'] / t['empty_python']:6.2f}x   (target <= 2x)")
+    print(f"   RK45 slave / Python:    {t['rk45'] / t['python']:6.1f}x   (target >= 30x)")
+    print("\n2. C host (dlopen, plain fmi2 calls), best of 3; the native doStep is the compiled RK4 loop itself")
+    for h, (nat, pyt) in host.items():
+        substeps = math.ceil(h / min(1 / (64 * fn), 2 * math.pi / (64 * pair.gear.teeth * speed)) - 1e-9)
+        print(f"   step {h:g} s ({substeps:2d} RK4 sub-steps): doStep native {nat[0] * 1e6:6.2f} us, Python {pyt[0] * 1e6:6.2f} us"
+              f" -> native {pyt[0] / nat[0]:5.1f}x faster (target >= 20x); set+doStep+get native {nat[1] * 1e6:6.2f} us,"
+              f" Python {pyt[1] * 1e6:6.2f} us")
+    print(f"   start-up to the end of the first step: native {host_native[2] * 1e3:7.2f} ms   "
+          f"Python {host_python[2] * 1e3:7.1f} ms (libpython preloaded)")
+    print("\n3. start-up in a fresh Python process under fmpy, best of 3 (fmpy import + unzip | instantiate .. first step)")
+    print(f"   native FMU   {start_native[0] * 1e3:7.1f} ms | {start_native[1] * 1e3:7.2f} ms   (target <= 10 ms)")
+    print(f"   Python FMU   {start_python[0] * 1e3:7.1f} ms | {start_python[1] * 1e3:7.1f} ms   "
+          f"-> native {start_python[1] / start_native[1]:.0f}x faster")
+    print(f"\n4. {args.sweep_steps}-step sweep 500-3500 Hz through fmpy (40 + 10 cycles, 16 samples per cycle)")
+    for key, label in (("python", "Python FMU"), ("native2", "native FMU, FMI 2.0"), ("native3", "native FMU, FMI 3.0")):
+        print(f"   {label:22s} {sweeps[key]:6.2f} s   ({sweeps['python'] / sweeps[key]:4.2f}x the Python FMU's speed)")
 
 
 if __name__ == "__main__":
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     main()

@@ -1,0 +1,84 @@
+/*
+ * empty_native.c - the floor for benchmarks/bench_fmu.py: the gearmesh.h model API with a step
+ * that does nothing. Compiled with the native runtime's own fmi2Functions.c, config.h and flags in
+ * place of gearmesh.c, so the difference to the real FMU is the physics alone.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "gearmesh.h"
+
+#define N_VALUES 32
+
+/* The variables live in the state vector's spare room: the first N_VALUES doubles of gm_data. */
+static double *values(gm_model *m) { return (double *)(void *)&m->d; }
+
+void gm_log(const gm_model *m, gm_status status, const char *format, ...) {
+    if (m != NULL && m->logger != NULL) m->logger(m->log_context, status, format);
+}
+
+void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
+    memset(&m->d, 0, sizeof m->d);
+    m->logger = logger;
+    m->log_context = log_context;
+}
+
+void gm_reset(gm_model *m) { gm_instantiate(m, m->logger, m->log_context); }
+
+gm_status gm_enter_initialization(gm_model *m, double start_time) {
+    (void)m, (void)start_time;
+    return GM_OK;
+}
+
+gm_status gm_exit_initialization(gm_model *m) {
+    (void)m;
+    return GM_OK;
+}
+
+gm_status gm_terminate(gm_model *m) {
+    (void)m;
+    return GM_OK;
+}
+
+gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
+    (void)m;
+    *last_time = current_time + step_size;
+    return GM_OK;
+}
+
+static gm_status get(gm_model *m, unsigned int vr, double *value) {
+    if (vr >= N_VALUES) return GM_ERROR;
+    *value = values(m)[vr];
+    return GM_OK;
+}
+
+static gm_status set(gm_model *m, unsigned int vr, double value) {
+    if (vr >= N_VALUES) return GM_ERROR;
+    values(m)[vr] = value;
+    return GM_OK;
+}
+
+gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) { return get(m, vr, value); }
+
+gm_status gm_get_integer(gm_model *m, unsigned int vr, int *value) {
+    double v = 0.0;
+    gm_status s = get(m, vr, &v);
+    *value = (int)v;
+    return s;
+}
+
+gm_status gm_get_boolean(gm_model *m, unsigned int vr, int *value) { return gm_get_integer(m, vr, value); }
+gm_status gm_set_real(gm_model *m, unsigned int vr, double value) { return set(m, vr, value); }
+gm_status gm_set_integer(gm_model *m, unsigned int vr, int value) { return set(m, vr, (double)value); }
+gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value) { return set(m, vr, (double)value); }
+
+size_t gm_serialized_size(void) { return sizeof(gm_data); }
+
+void gm_serialize(const gm_data *d, unsigned char *out) { memcpy(out, d, sizeof *d); }
+
+gm_status gm_deserialize(gm_model *m, const unsigned char *in, size_t size, gm_data *out) {
+    (void)m;
+    if (size != sizeof *out) return GM_ERROR;
+    memcpy(out, in, sizeof *out);
+    return GM_OK;
+}
