@@ -109,11 +109,16 @@ class MeshFMU:
             for name, value in self.parameters.items():
                 self.set(name, value)
             self._fmu.exitInitializationMode()
+            refused = [m for status, m in self.messages if status >= 3]
+            if refused:  # the PythonFMU runtime cannot return fmi2Error: it refuses with an error log
+                raise FMUInitializationError("; ".join(refused))
         except Exception as exc:
             log = "; ".join(m for _, m in self.messages) or "no log message"
             self._fmu.freeInstance()
             self._fmu = None
             shutil.rmtree(self._dir, ignore_errors=True)
+            if isinstance(exc, FMUInitializationError):
+                raise FMUInitializationError(f"{self.path.name}: initialization refused: {log}") from None
             raise FMUInitializationError(f"{self.path.name}: initialization failed ({exc}): {log}") from exc
         self.time = self.start_time
         self._real_out = [self.vr(n) for n in OUTPUTS if n in self._vars and self._vars[n].type in ("Real", "Float64")]

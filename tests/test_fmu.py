@@ -130,9 +130,53 @@ def test_fmi_errors_are_statuses_not_crashes(fmus):
     assert "pinion_torque must be finite" in log and "step size must be finite and > 0" in log
 
 
-def test_invalid_parameter_fails_initialization_with_message(fmus):
-    with pytest.raises(FMUInitializationError, match=r"ExitInitializationMode.*half_backlash must be in"):
+def test_invalid_parameter_is_refused_with_message_and_steps_are_discarded(fmus):
+    """No fmi2Fatal (PythonFMU would release its objects twice): an error log, then every doStep discarded."""
+    with pytest.raises(FMUInitializationError, match=r"initialization refused: invalid parameter: half_backlash must be in"):
         MeshFMU(fmus["B-1.37"].path, parameters={"half_backlash": -1e-3})
+    from fmpy.fmi2 import FMU2Slave
+
+    md_path = str(fmus["B-1.37"].path)
+    with MeshFMU(md_path) as probe:  # a raw instance with the invalid value, stepped anyway
+        raw = FMU2Slave(guid=probe.description.guid, unzipDirectory=probe._dir,
+                        modelIdentifier=probe.description.coSimulation.modelIdentifier, instanceName="raw")
+        raw.instantiate(callbacks=probe._callbacks, loggingOn=True)
+        raw.setupExperiment(startTime=0.0)
+        raw.enterInitializationMode()
+        raw.setReal([probe.vr("half_backlash")], [-1.0])
+        raw.exitInitializationMode()  # returns OK: PythonFMU cannot return fmi2Error
+        for _ in range(3):
+            with pytest.raises(FMICallException, match="status 2"):
+                raw.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-4)
+        raw.freeInstance()
+        probe.step(1e-4)  # the other instance still runs
+        log = [m for _, m in probe.messages]
+    assert sum("half_backlash must be in" in m and "step refused" in m for m in log) == 3
+
+
+def test_misuse_is_refused_with_an_error_log_never_fatal(fmus):
+    """Setting an output, a constant, an unknown reference or a wrong type: logged, refused, the instance runs on."""
+    with MeshFMU(fmus["B-1.37"].path) as fmu:
+        raw = fmu.raw
+        dte = fmu.get("dte")
+        raw.setReal([fmu.vr("dte")], [1.0])
+        raw.setReal([fmu.vr("equivalent_mass")], [1.0])
+        raw.setReal([999], [1.0])
+        raw.setInteger([fmu.vr("pinion_torque")], [3])
+        assert raw.getReal([999]) == [0.0]
+        raw.setReal([fmu.vr("damping_ratio")], [0.5])  # fixed after initialization
+        assert fmu.get("dte") == dte and fmu.get("damping_ratio") == 0.04
+        for _ in range(1000):
+            fmu.step(1e-5)
+        blob = fmu.serialize(fmu.get_state())
+        fmu.set_state(fmu.deserialize((b"not json", 0.0)))  # refused, state kept
+        fmu.step(1e-5)
+        log = " | ".join(m for s, m in fmu.messages if s == 3)
+    assert blob[0]
+    for text in ("dte is an output", "equivalent_mass is a constant", "value reference 999 is not a variable",
+                 "(pinion_torque) is not an Integer", "damping_ratio is fixed after initialization",
+                 "FMU state refused: not a serialized state"):
+        assert text in log, text
 
 
 def test_libcosimpy_runs_the_fmu(fmus):
@@ -179,8 +223,6 @@ assert f"binaries/linux64/{{spec.model_name}}.so" in zipfile.ZipFile(spec.path).
 with MeshFMU(spec.path) as fmu:
     fmu.step(1e-4)
 print("ok", flush=True)
-import os
-os._exit(0)  # skip interpreter teardown: see the exit abort noted in tests/conftest.py
 """
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and out.stdout.strip().endswith("ok"), out.stderr[-2000:]

@@ -18,9 +18,13 @@ Port semantics (SI units):
 
 from __future__ import annotations
 
+import atexit
+import ctypes
+import functools
 import json
 import math
 import os
+import sys
 import uuid
 
 import numpy as np
@@ -46,6 +50,79 @@ UNITS = {
 }
 
 MAX_SUBSTEPS_PER_CALL = 2_000_000
+
+# PythonFMU 0.7.0's shared library keeps a global std::shared_ptr to its interpreter state and also
+# resets it from an __attribute__((destructor)) that runs after the C++ static destructor has freed
+# it: a use-after-free at process exit (or at dlclose) that corrupts the heap and aborts the process
+# in a few per cent of exits. Calling the library's exported finalizePythonInterpreter() first
+# leaves a null pointer for both to release, which is harmless; in a Python host the wrapper did not
+# initialise Python, so that call only drops the wrapper's reference. Each FMU library gets one hook,
+# registered with Python's atexit (which runs before the C-level exit handlers) and holding its own
+# handle on the library, so an early unload by the host cannot run the faulty destructor and the
+# hook never calls into an unloaded library. This registry is process-wide on purpose: it mirrors
+# the library's own process-wide state.
+_EXIT_HOOKS: dict[str, ctypes.CDLL] = {}
+
+
+def _library_path(resources: str, model_identifier: str) -> str | None:
+    """The FMU's own shared library, next to its resources folder; None outside an extracted FMU."""
+    folder, suffix = ("win64", ".dll") if sys.platform == "win32" else ("linux64", ".so")
+    path = os.path.realpath(os.path.join(resources, os.pardir, "binaries", folder, model_identifier + suffix))
+    return path if os.path.isfile(path) else None
+
+
+def _finalize_at_exit(library: ctypes.CDLL) -> None:
+    try:
+        library.finalizePythonInterpreter()
+    except (AttributeError, OSError):  # pragma: no cover - not a PythonFMU 0.7 library
+        pass
+
+
+def hold_library_until_exit(resources: str, model_identifier: str) -> bool:
+    """Register the exit hook of this FMU's library once; True when the library was found."""
+    path = _library_path(resources, model_identifier)
+    if path is None:
+        return False
+    if path not in _EXIT_HOOKS:
+        library = ctypes.CDLL(path)  # our own reference: the library stays loaded until the hook ran
+        if not hasattr(library, "finalizePythonInterpreter"):
+            return False
+        _EXIT_HOOKS[path] = library
+        atexit.register(_finalize_at_exit, library)
+    return True
+
+
+def never_raises(fallback):
+    """Decorate an FMI entry point: an exception is logged as an error and ``fallback(self, *args)`` returned.
+
+    PythonFMU turns any exception into fmi2Fatal and then releases its Python objects twice, which
+    kills the host later; so no entry point of this slave lets one through.
+    """
+
+    def decorate(method):
+        @functools.wraps(method)
+        def guarded(self, *args):
+            try:
+                return method(self, *args)
+            except Exception as exc:  # noqa: BLE001 - the host process must survive any bug here
+                self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
+                return fallback(self, *args)
+
+        return guarded
+
+    return decorate
+
+
+def _zeros(self, vrs):
+    return [0] * len(vrs)
+
+
+def _nothing(self, *args):
+    return None
+
+
+def _refused(self, *args):
+    return False
 
 
 class UnitReal(Real):
@@ -110,6 +187,7 @@ class GearMeshSlave(Fmi2Slave):
         self._state = kernel.new_state()
         self._params = kernel.new_params()
         self._initialized = False
+        self._refusal = None  # why the instance refuses to step (invalid parameters), or None
         self._clamp = 0
         self._warned_reverse = False
         self._last_torque = math.nan
@@ -155,30 +233,82 @@ class GearMeshSlave(Fmi2Slave):
         reg(UnitReal("torque_table_min", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Lowest |T| of the stiffness table"))
         reg(UnitReal("torque_table_max", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Highest |T| of the stiffness table"))
         self._fixed_refs = frozenset(vr for vr, v in self.vars.items() if v.causality == P)
+        try:
+            hold_library_until_exit(self.resources, self.modelName)
+        except OSError as exc:  # the FMU still runs; only the exit-time safeguard is missing
+            self.log(f"could not hold the FMU library for a safe exit ({exc})", Fmi2Status.warning)
 
-    # ---------------------------------------------------------------- setters
-    def _settable(self, vrs, values):
-        """Drop (and log) fixed parameters set after initialization; FMI forbids changing them then."""
-        if not self._initialized or self._fixed_refs.isdisjoint(vrs):
-            return vrs, values
+    # ---------------------------------------------------------------- setters and getters
+    # PythonFMU raises (and so returns fmi2Fatal) for an unknown value reference, a wrong type or an
+    # output; it cannot return fmi2Error. These refuse such a value with an error log instead and
+    # return fmi2OK: nothing is changed, and the host process is never put at risk.
+    def _accepted(self, vrs, values, kind, type_name):
+        """The (vrs, values) that may be set now; every refused one is logged with the reason."""
         keep_vrs, keep_values = [], []
         for vr, value in zip(vrs, values):
-            if vr in self._fixed_refs:
-                self.log(f"parameter {self.vars[vr].name} is fixed after initialization; the new value is ignored",
+            var = self.vars.get(vr)
+            if var is None:
+                self.log(f"value reference {vr} is not a variable of this FMU; the value is refused", Fmi2Status.error)
+            elif not isinstance(var, kind):
+                self.log(f"value reference {vr} ({var.name}) is not {type_name} variable; the value is refused",
                          Fmi2Status.error)
+            elif var.causality == Fmi2Causality.output:
+                self.log(f"{var.name} is an output and cannot be set; the value is refused", Fmi2Status.error)
+            elif var.causality == Fmi2Causality.local:
+                self.log(f"{var.name} is a constant and cannot be set; the value is refused", Fmi2Status.error)
+            elif self._initialized and vr in self._fixed_refs:
+                self.log(f"parameter {var.name} is fixed after initialization; the value is kept", Fmi2Status.error)
             else:
                 keep_vrs.append(vr)
                 keep_values.append(value)
         return keep_vrs, keep_values
 
+    @never_raises(_nothing)
     def set_real(self, vrs, values):
-        super().set_real(*self._settable(vrs, values))
+        super().set_real(*self._accepted(vrs, values, Real, "a Real"))
 
+    @never_raises(_nothing)
     def set_integer(self, vrs, values):
-        super().set_integer(*self._settable(vrs, values))
+        super().set_integer(*self._accepted(vrs, values, Integer, "an Integer"))
 
+    @never_raises(_nothing)
     def set_boolean(self, vrs, values):
-        super().set_boolean(*self._settable(vrs, values))
+        super().set_boolean(*self._accepted(vrs, values, Boolean, "a Boolean"))
+
+    @never_raises(_nothing)
+    def set_string(self, vrs, values):
+        if vrs:
+            self.log("this FMU has no String variables; the values are refused", Fmi2Status.error)
+
+    def _values(self, vrs, kind, type_name, convert):
+        out = []
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if isinstance(var, kind):
+                out.append(convert(var.getter()))
+            else:
+                what = "not a variable of this FMU" if var is None else f"{var.name}, not {type_name} variable"
+                self.log(f"value reference {vr} is {what}; 0 is returned", Fmi2Status.error)
+                out.append(convert(0))
+        return out
+
+    @never_raises(_zeros)
+    def get_real(self, vrs):
+        return self._values(vrs, Real, "a Real", float)
+
+    @never_raises(_zeros)
+    def get_integer(self, vrs):
+        return self._values(vrs, Integer, "an Integer", int)
+
+    @never_raises(_zeros)
+    def get_boolean(self, vrs):
+        return self._values(vrs, Boolean, "a Boolean", bool)
+
+    @never_raises(lambda self, vrs: [""] * len(vrs))
+    def get_string(self, vrs):
+        if vrs:
+            self.log("this FMU has no String variables; empty strings are returned", Fmi2Status.error)
+        return [""] * len(vrs)
 
     # ---------------------------------------------------------------- model description
     def to_xml(self, model_options=dict()):
@@ -260,15 +390,22 @@ class GearMeshSlave(Fmi2Slave):
         self._update_outputs()
 
     # ---------------------------------------------------------------- FMI calls
+    @never_raises(_nothing)
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
 
+    @never_raises(_nothing)
     def exit_initialization_mode(self):
         problems = self._check_parameters()
         if problems:
-            for problem in problems:
-                self.log(f"invalid parameter: {problem}", Fmi2Status.error)
-            raise ValueError("; ".join(problems))
+            # Raising here would give fmi2Fatal, after which PythonFMU releases its objects twice and
+            # the host dies later. The instance refuses to run instead: every doStep is discarded with
+            # this message (PythonFMU cannot return fmi2Error from exitInitializationMode).
+            self._refusal = "invalid parameter: " + "; ".join(problems)
+            self.log(f"{self._refusal}; every doStep is refused, free the instance and set valid values",
+                     Fmi2Status.error)
+            return
+        self._refusal = None
         self._initialize_state()
         self._state[0] = getattr(self, "_start_time", 0.0)
         self._harmonics = int(self.harmonics)
@@ -286,7 +423,10 @@ class GearMeshSlave(Fmi2Slave):
             Fmi2Status.warning,
         )
 
+    @never_raises(_refused)
     def do_step(self, current_time, step_size):
+        if self._refusal:
+            return self._error(f"{self._refusal}; step refused")
         if not self._initialized:
             return self._error("doStep called before the FMU was initialized (exitInitializationMode)")
         if not (math.isfinite(step_size) and step_size > 0.0):
@@ -327,8 +467,10 @@ class GearMeshSlave(Fmi2Slave):
         return 1.0 / (int(self.steps_per_cycle) * fn)
 
     # ---------------------------------------------------------------- state
+    @never_raises(lambda self: {"_invalid": "the state could not be read"})
     def _get_fmu_state(self):
         return {
+            "guid": str(self.guid),
             "inputs": [self.pinion_torque, self.gear_speed],
             "parameters": [
                 self.damping_ratio, self.half_backlash, bool(self.etc_enabled), bool(self.damping_when_apart),
@@ -338,10 +480,25 @@ class GearMeshSlave(Fmi2Slave):
             "state": self._state.tolist(),
             "params": self._params.tolist(),
             "coef": self._coef.tolist(),
-            "flags": [self._initialized, self._clamp, self._warned_reverse, self._last_torque],
+            "flags": [self._initialized, self._clamp, self._warned_reverse, self._last_torque, self._refusal],
         }
 
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes):
+        """The state from its serialised bytes; a foreign or corrupt byte string becomes a refusal marker."""
+        try:
+            data = json.loads(state.decode("utf-8"))
+        except (UnicodeDecodeError, ValueError) as exc:
+            return {"_invalid": f"not a serialized state of a gear-fmu FMU ({type(exc).__name__})"}
+        return data if isinstance(data, dict) else {"_invalid": "not a serialized state of a gear-fmu FMU"}
+
+    @never_raises(_nothing)
     def _set_fmu_state(self, state):
+        if not isinstance(state, dict) or "_invalid" in state or state.get("guid") != str(self.guid):
+            reason = state.get("_invalid") if isinstance(state, dict) and "_invalid" in state else \
+                "the state belongs to another FMU (its GUID differs)"
+            self.log(f"FMU state refused: {reason}; the current state is kept", Fmi2Status.error)
+            return
         self.pinion_torque, self.gear_speed = state["inputs"]
         (self.damping_ratio, self.half_backlash, self.etc_enabled, self.damping_when_apart, self.harmonics,
          self.steps_per_cycle, self.static_start, self.initial_dte, self.initial_dte_rate,
@@ -349,6 +506,6 @@ class GearMeshSlave(Fmi2Slave):
         self._state[:] = state["state"]
         self._params[:] = state["params"]
         self._coef = np.array(state["coef"], dtype=float)
-        self._initialized, self._clamp, self._warned_reverse, self._last_torque = state["flags"]
+        self._initialized, self._clamp, self._warned_reverse, self._last_torque, self._refusal = state["flags"]
         self._harmonics = int(self.harmonics)
         self._fn_step = self._fn_limited_step()
