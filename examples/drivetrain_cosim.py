@@ -45,7 +45,7 @@ def build_fmus(folder: Path, runtime: str = "python") -> dict[str, Path]:
 
     from pythonfmu.builder import FmuBuilder
 
-    from gear_fmu.commands import cached_fmu
+    from gear_fmu.cache import cached_fmu
     from model import load_pair
 
     folder.mkdir(parents=True, exist_ok=True)

@@ -145,6 +145,18 @@ def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: in
         return pickle.loads(job.read_bytes())
 
 
+def substitute(template: str, old: str, new: str) -> str:
+    """Replace ``old`` by ``new`` in a runtime template, which must hold ``old`` exactly once.
+
+    A template edit that drops or duplicates a marker would otherwise build an FMU that imports the
+    wrong kernel or tables; this stops the build instead.
+    """
+    count = template.count(old)
+    if count != 1:
+        raise RuntimeError(f"exporter template: expected exactly one {old!r} in the runtime's slave.py, found {count}")
+    return template.replace(old, new)
+
+
 def _tables_digest(tables: dict) -> str:
     return hashlib.sha256(json.dumps(tables, sort_keys=True).encode()).hexdigest()
 
@@ -157,6 +169,7 @@ def build_fmu(
     runtime: str = "python",
     fmi_version: int = 2,
     source_only: bool = False,
+    tables: dict | None = None,
 ) -> FmuSpec:
     """Build the FMU of a pair; returns where it went and its names.
 
@@ -175,6 +188,8 @@ def build_fmu(
         FMI version; 3 needs the native runtime.
     source_only : bool
         Native runtime only: the sources without a compiled binary.
+    tables : dict, optional
+        ``fmu_tables(pair, torque_range, torques)`` when the caller has them already.
     """
     if runtime not in RUNTIMES:
         raise ValueError(f"--runtime must be one of {', '.join(RUNTIMES)} (got {runtime!r})")
@@ -186,7 +201,7 @@ def build_fmu(
     if runtime == "native":
         from .native_export import build_native_fmu
 
-        tables = fmu_tables(pair, torque_range, torques)
+        tables = tables if tables is not None else fmu_tables(pair, torque_range, torques)
         model_name = f"GearMesh_{_slug(pair.name)}"
         output = Path(output) if output else Path(f"{model_name}.fmu")
         path, token = build_native_fmu(tables, model_name, _tables_digest(tables), output, fmi_version, source_only)
@@ -199,7 +214,7 @@ def build_fmu(
         out = Path(output) if output else Path(f"GearMesh_{_slug(pair.name)}.fmu")
         return _build_in_subprocess(pair, out.resolve(), torque_range, torques)
 
-    tables = fmu_tables(pair, torque_range, torques)
+    tables = dict(tables) if tables is not None else fmu_tables(pair, torque_range, torques)
     digest = _tables_digest(tables)
     slug = _slug(pair.name)
     model_name = f"GearMesh_{slug}"
@@ -214,9 +229,9 @@ def build_fmu(
         kernel_module = f"{module_name}_kernel"
         tables_file = f"{module_name}_tables.json"
         source = runtime.joinpath("slave.py").read_text(encoding="utf-8")
-        source = source.replace("from gear_fmu.runtime import kernel  # @kernel-import", f"import {kernel_module} as kernel")
-        source = source.replace('TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
-        source = source.replace("class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
+        source = substitute(source, "from gear_fmu.runtime import kernel  # @kernel-import", f"import {kernel_module} as kernel")
+        source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
+        source = substitute(source, "class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
         script = tmp / f"{module_name}.py"
         script.write_text(source, encoding="utf-8")
         (tmp / f"{kernel_module}.py").write_text(runtime.joinpath("kernel.py").read_text(encoding="utf-8"), encoding="utf-8")

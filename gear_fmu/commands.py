@@ -1,53 +1,16 @@
-"""The ``gear-fmu sweep`` command and the FMU cache it builds into."""
+"""The ``gear-fmu sweep`` command."""
 
 from __future__ import annotations
 
 import csv
-import hashlib
 import json
-import os
 import sys
-from dataclasses import asdict
-from importlib import resources
 from pathlib import Path
 
-from .build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, build_fmu
+from .build import DEFAULT_TORQUE_RANGE
+from .cache import cached_fmu
 
-__all__ = ["cached_fmu", "add_sweep_arguments", "run_sweep_command", "write_csv"]
-
-
-def cache_dir() -> Path:
-    """Where built FMUs are cached: $GEAR_FMU_CACHE, else ~/.cache/gear-fmu."""
-    base = os.environ.get("GEAR_FMU_CACHE")
-    return Path(base) if base else Path.home() / ".cache" / "gear-fmu"
-
-
-def _runtime_code(runtime: str) -> str:
-    """The source text of a runtime, part of the cache key."""
-    if runtime == "native":
-        from .native_export import runtime_digest
-
-        return runtime_digest()
-    files = resources.files("gear_fmu.runtime")
-    return "".join(files.joinpath(n).read_text(encoding="utf-8") for n in ("slave.py", "kernel.py"))
-
-
-def cached_fmu(pair, torque_range=DEFAULT_TORQUE_RANGE, torques: int = DEFAULT_TORQUES, runtime: str = "python",
-               fmi_version: int = 2) -> Path:
-    """The FMU of a pair, built once and reused (keyed by the pair, the table grid, the runtime and its code)."""
-    from . import __version__
-
-    key = json.dumps({"pair": asdict(pair), "range": list(torque_range), "n": torques, "v": __version__,
-                      "runtime": runtime, "fmi": fmi_version, "code": _runtime_code(runtime)}, sort_keys=True)
-    digest = hashlib.sha256(key.encode()).hexdigest()[:16]
-    suffix = "" if runtime == "python" else f"-{runtime}-fmi{fmi_version}"
-    path = cache_dir() / f"{pair.name}{suffix}-{digest}.fmu"
-    if not path.is_file():
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        build_fmu(pair, tmp, torque_range, torques, runtime=runtime, fmi_version=fmi_version)
-        os.replace(tmp, path)  # atomic: parallel workers never see a half-written FMU
-    return path
+__all__ = ["add_sweep_arguments", "run_sweep_command", "write_csv"]
 
 
 def add_sweep_arguments(p) -> None:

@@ -66,7 +66,7 @@ def run_study(
     from model import load_pair
 
     from .build import DEFAULT_TORQUE_RANGE
-    from .commands import cached_fmu
+    from .cache import cached_fmu
 
     settings = settings or SweepSettings()
     if via is None:

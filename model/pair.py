@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 import tomllib
 from dataclasses import dataclass, replace
 from importlib import resources
@@ -175,6 +176,9 @@ def pair_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> GearPair:
     return pair
 
 
+_PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]{0,79}")
+
+
 def _positive(name: str, value: float) -> None:
     if not value > 0.0:
         raise PairError(f"{name} must be > 0 (got {value})")
@@ -190,6 +194,9 @@ def validate_pair(pair: GearPair) -> None:
     # Imported here to keep the dataclasses free of the geometry module at import time.
     from . import geometry
 
+    if not _PLAIN_NAME.fullmatch(pair.name):
+        raise PairError(f"name must be a plain file name of letters, digits and . _ + - (got {pair.name!r}); "
+                        "it names the pair's FMU and cache files")
     _positive("module", pair.module)
     _positive("face_width", pair.face_width)
     _positive("youngs_modulus", pair.youngs_modulus)
@@ -297,13 +304,14 @@ def load_pair(name_or_path: str | Path, overrides: Mapping[str, Any] | None = No
         both bodies. Values use the file's units (pressure angle in degrees).
     """
     text_name = str(name_or_path)
-    builtin = _pairs_dir().joinpath(f"{text_name}.toml")
     path = Path(text_name)
-    if path.suffix == ".toml" or path.exists():
+    # Only a plain name can be a built-in; anything with a separator is a path.
+    builtin = _pairs_dir().joinpath(f"{text_name}.toml") if _PLAIN_NAME.fullmatch(text_name) else None
+    if path.suffix == ".toml" or path.exists() or builtin is None:
         if not path.is_file():
             raise PairError(f"gear-pair file not found: {path}")
         text, source = path.read_text(encoding="utf-8"), str(path)
-    elif builtin.is_file():
+    elif builtin is not None and builtin.is_file():
         text, source = builtin.read_text(encoding="utf-8"), text_name
     else:
         raise PairError(

@@ -29,7 +29,7 @@ def test_process_pool_study_matches_serial_sweeps(cache, tmp_path):
     with ProcessPoolExecutor(max_workers=2) as pool:
         results = run_study(CASES, SETTINGS, executor=pool)
     assert [(r.torque, r.etc) for r in results] == [(c.torque, c.etc) for c in CASES]
-    from gear_fmu.commands import cached_fmu
+    from gear_fmu.cache import cached_fmu
     from model import load_pair
 
     tables = tables_from_fmu(cached_fmu(load_pair("B-1.37"), (10.0, 200.0)))

@@ -1,0 +1,114 @@
+"""The FMU cache: built FMUs, reused across commands, keyed on what they are made of.
+
+Where: ``$GEAR_FMU_CACHE`` if set, else ``~/.cache/gear-fmu``. A cached FMU's file name carries the
+pair's name, the runtime and a digest of its stiffness tables (which the physics in ``model/``
+computes), the runtime's own source files, the package version and the FMI version. A change
+to any of them — a new tooth model, a kernel fix — gives a new file, so a stale FMU is never
+served; ``gear-fmu cache clear`` removes the old ones.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+from .build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, build_fmu, fmu_tables
+
+__all__ = ["CacheError", "cache_dir", "cached_fmu", "cache_entries", "clear_cache", "CacheEntry"]
+
+
+class CacheError(OSError):
+    """The cache folder cannot be used; the message names it and says what to do."""
+
+
+def cache_dir() -> Path:
+    """Where built FMUs are cached: $GEAR_FMU_CACHE, else ~/.cache/gear-fmu."""
+    base = os.environ.get("GEAR_FMU_CACHE")
+    return Path(base) if base else Path.home() / ".cache" / "gear-fmu"
+
+
+def runtime_sources_digest(runtime: str) -> str:
+    """SHA-256 of the source files that make a runtime (the slave and kernel, or the C sources)."""
+    if runtime == "native":
+        from .native_export import runtime_digest
+
+        return runtime_digest()
+    files = resources.files("gear_fmu.runtime")
+    h = hashlib.sha256()
+    for name in ("slave.py", "kernel.py"):
+        h.update(name.encode() + b"\0" + files.joinpath(name).read_bytes())
+    return h.hexdigest()
+
+
+def cache_key(tables: dict, runtime: str, fmi_version: int) -> str:
+    """The digest a cached FMU is filed under (16 hex digits)."""
+    from . import __version__
+
+    key = json.dumps({"tables": tables, "runtime": runtime, "fmi": fmi_version, "version": __version__,
+                      "code": runtime_sources_digest(runtime)}, sort_keys=True)
+    return hashlib.sha256(key.encode()).hexdigest()[:16]
+
+
+def cached_fmu(pair, torque_range=DEFAULT_TORQUE_RANGE, torques: int = DEFAULT_TORQUES, runtime: str = "python",
+               fmi_version: int = 2) -> Path:
+    """The FMU of a pair, built once and then reused (see the module docstring for the key).
+
+    Raises
+    ------
+    CacheError
+        The cache folder cannot be created or written.
+    """
+    tables = fmu_tables(pair, torque_range, torques)
+    suffix = "" if runtime == "python" else f"-{runtime}-fmi{fmi_version}"
+    folder = cache_dir()
+    path = folder / f"{pair.name}{suffix}-{cache_key(tables, runtime, fmi_version)}.fmu"
+    if path.is_file():
+        return path
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.touch()
+    except OSError as exc:
+        raise CacheError(f"the FMU cache {folder} is not writable ({exc.strerror or exc}); "
+                         "set GEAR_FMU_CACHE to a writable folder") from None
+    try:
+        build_fmu(pair, tmp, torque_range, torques, runtime=runtime, fmi_version=fmi_version, tables=tables)
+        os.replace(tmp, path)  # atomic: parallel workers never see a half-written FMU
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+@dataclass(frozen=True)
+class CacheEntry:
+    """One cached FMU."""
+
+    path: Path
+    size: int  # bytes
+
+
+def cache_entries() -> list[CacheEntry]:
+    """The cached FMUs, by name."""
+    folder = cache_dir()
+    if not folder.is_dir():
+        return []
+    return [CacheEntry(p, p.stat().st_size) for p in sorted(folder.glob("*.fmu")) if p.is_file()]
+
+
+def clear_cache() -> int:
+    """Remove every cached FMU (and leftovers of interrupted builds); returns how many files went."""
+    folder = cache_dir()
+    if not folder.is_dir():
+        return 0
+    removed = 0
+    for p in list(folder.glob("*.fmu")) + list(folder.glob("*.tmp")):
+        try:
+            p.unlink()
+        except OSError as exc:
+            raise CacheError(f"cannot remove {p} from the FMU cache ({exc.strerror or exc})") from None
+        removed += 1
+    return removed
