@@ -5,7 +5,7 @@ import sys
 import numpy as np
 
 from _common import output_path
-from gear_fmu.commands import write_csv
+from gear_fmu.sweep import write_csv
 from gear_fmu.study import StudyCase, plot_contour, run_study, study_rows
 from gear_fmu.sweep import SweepSettings
 

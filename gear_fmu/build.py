@@ -21,10 +21,10 @@ the same input gives the same model description and tables.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import hashlib
 import json
+import math
 import re
 import shutil
 import sys
@@ -40,7 +40,8 @@ import numpy as np
 from model import GearPair, ModelOptions, build_model, load_pair, stiffness_table
 from model.pair import parse_overrides
 
-__all__ = ["FmuSpec", "fmu_tables", "build_fmu", "main", "DEFAULT_TORQUE_RANGE", "DEFAULT_TORQUES", "RUNTIMES"]
+__all__ = ["FmuSpec", "fmu_tables", "build_fmu", "default_torque_range", "substitute", "DEFAULT_TORQUE_RANGE",
+           "DEFAULT_TORQUES", "RUNTIMES"]
 
 DEFAULT_TORQUE_RANGE = (10.0, 200.0)
 DEFAULT_TORQUES = 20
@@ -113,6 +114,37 @@ def fmu_tables(
         involute_contact_ratio=mesh.contact_ratio,
     )
     return out
+
+
+def default_torque_range(pair: GearPair, covering: float | None = None) -> tuple[float, float]:
+    """The stiffness-table range [N m] a pair's FMU is built with when none is asked for.
+
+    ``DEFAULT_TORQUE_RANGE``, with its top capped just below the pair's triple-contact torque T3
+    (the model refuses ECR >= 2; pair A reaches it at 50.3 N m) and widened to include
+    ``covering`` (a sweep torque) when given.
+
+    Raises
+    ------
+    TripleContactError
+        When ``covering`` itself lies at or above T3.
+    """
+    from model import TripleContactError, triple_contact_torque
+
+    lo, hi = DEFAULT_TORQUE_RANGE
+    t3 = triple_contact_torque(build_model(pair))
+    if covering is not None:
+        t = abs(float(covering))
+        if t >= t3:
+            raise TripleContactError(
+                f"pair {pair.name!r} at torque {t:g} N.m: a third tooth pair comes into contact above "
+                f"{t3:.4g} N.m (triple contact is not modelled); choose --torque below {t3:.4g}")
+        lo, hi = min(lo, t), max(hi, t)
+    top = float(f"{t3 * (1 - 1e-3):.3g}") if math.isfinite(t3) else math.inf
+    if hi > top:
+        hi = max(top, abs(covering) if covering is not None else 0.0)
+    if lo >= hi:
+        lo = hi / 20.0
+    return lo, hi
 
 
 def _installed_builder():
@@ -250,48 +282,3 @@ def build_fmu(
                 raise RuntimeError(f"the FMU built for {pair.name!r} lacks binaries/linux64/{model_name}.so")
         shutil.copyfile(built, output)
     return FmuSpec(path=output, model_name=model_name, module_name=module_name, tables=tables)
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("pair", help="built-in pair name (see 'gear-fmu pairs') or path to a TOML file")
-    p.add_argument("-o", "--output", metavar="FILE.fmu", help="where to write the FMU (default GearMesh_<pair>.fmu)")
-    p.add_argument(
-        "--torque-range", nargs=2, type=float, metavar=("MIN", "MAX"), default=list(DEFAULT_TORQUE_RANGE),
-        help=f"pinion-torque range of the stiffness table [N.m] (default {DEFAULT_TORQUE_RANGE[0]:g} {DEFAULT_TORQUE_RANGE[1]:g})",
-    )
-    p.add_argument("--torques", type=int, default=DEFAULT_TORQUES, help=f"torque grid points (default {DEFAULT_TORQUES})")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[], help="override a field of the pair")
-    add_runtime_arguments(p)
-    p.add_argument("--source-only", action="store_true",
-                   help="native runtime: write the C sources without compiling a binary")
-
-
-def add_runtime_arguments(p: argparse.ArgumentParser) -> None:
-    """--runtime and --fmi, shared by 'build' and 'sweep'."""
-    p.add_argument("--runtime", choices=RUNTIMES, default="python",
-                   help="FMU run time: the PythonFMU slave (default, the reference) or plain C (no Python needed)")
-    p.add_argument("--fmi", type=int, choices=[2, 3], default=2, help="FMI version (3 needs --runtime native; default 2)")
-
-
-def run(args) -> int:
-    pair = load_pair(args.pair, parse_overrides(args.set))
-    spec = build_fmu(pair, args.output, tuple(args.torque_range), args.torques, runtime=args.runtime,
-                     fmi_version=args.fmi, source_only=args.source_only)
-    what = "sources only, no binary" if args.source_only else f"runtime {spec.runtime}"
-    print(f"built {spec.path} (FMI {spec.fmi_version}.0, {what}, model {spec.model_name})")
-    return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    from model import PairError, TripleContactError
-
-    from .native_export import NativeBuildError
-
-    parser = argparse.ArgumentParser(prog="build_fmu.py", description="Build the gear-mesh FMU of a spur pair.")
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except (PairError, TripleContactError, ValueError, FileNotFoundError, NativeBuildError) as exc:
-        print(f"build_fmu: error: {exc}", file=sys.stderr)
-        return 2

@@ -1,43 +1,99 @@
-"""The ``gear-fmu`` command line. JSON output is a stable contract; SI units throughout."""
+"""The ``gear-fmu`` command line: it parses, checks and dispatches; the work lives in the library.
+
+JSON output is a stable contract in SI units. Every bad input gets one line on stderr,
+``gear-fmu: error: ...``, and exit status 2, before any long computation where it can be checked
+up front; a warning is one line, ``gear-fmu: warning: ...``. No traceback is ever shown.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
+import warnings
+from pathlib import Path
 
-__all__ = ["main"]
+__all__ = ["main", "build_parser", "build_script_main"]
 
-
-def _add_pair_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--torque", type=float, default=170.0, help="pinion torque T [N.m] (default 170)")
-    p.add_argument("--no-etc", action="store_true", help="ignore the extended tooth contact (theoretical intervals)")
-    p.add_argument(
-        "--set",
-        action="append",
-        metavar="KEY=VALUE",
-        default=[],
-        help="override a field of the pair, e.g. bore_radius=0.03 (both bodies) or pinion.addendum=0.9",
-    )
+DEFAULT_TORQUE = 170.0
 
 
-def _model_options(args):
-    from model import ModelOptions
-
-    return ModelOptions(
-        etc=not args.no_etc,
-        foundation=getattr(args, "foundation", "series"),
-        hertz=getattr(args, "hertz", "load"),
-        stiffness_definition=getattr(args, "definition", "paper"),
-    )
+class UsageError(ValueError):
+    """A command-line value that cannot work; the message says which and why."""
 
 
-def _load(args):
-    from model import load_pair
-    from model.pair import parse_overrides
+# ------------------------------------------------------------------ shared options
 
-    return load_pair(args.pair, parse_overrides(args.set))
+
+def _torque_option(p: argparse.ArgumentParser, help_text: str, default: float | None = DEFAULT_TORQUE) -> None:
+    p.add_argument("--torque", type=float, default=default, help=help_text)
+
+
+def _set_option(p: argparse.ArgumentParser, help_text: str) -> None:
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[], help=help_text)
+
+
+def _torque_range_option(p: argparse.ArgumentParser) -> None:
+    from .build import DEFAULT_TORQUE_RANGE
+
+    lo, hi = DEFAULT_TORQUE_RANGE
+    p.add_argument("--torque-range", nargs=2, type=float, metavar=("MIN", "MAX"), default=None,
+                   help=f"|T| range of the FMU's stiffness table [N.m] (default {lo:g} {hi:g}, capped below the "
+                        "pair's triple-contact torque and widened to cover --torque)")
+
+
+def _runtime_options(p: argparse.ArgumentParser) -> None:
+    from .build import RUNTIMES
+
+    p.add_argument("--runtime", choices=RUNTIMES, default="python",
+                   help="FMU run time: the PythonFMU slave (default, the reference) or plain C (no Python needed)")
+    p.add_argument("--fmi", type=int, choices=[2, 3], default=2, help="FMI version (3 needs --runtime native; default 2)")
+
+
+PAIR_SET_HELP = "override a field of the pair, e.g. bore_radius=0.03 (both bodies) or pinion.addendum=0.9"
+
+
+def _add_build_arguments(p: argparse.ArgumentParser) -> None:
+    from .build import DEFAULT_TORQUES
+
+    p.add_argument("pair", help="built-in pair name (see 'gear-fmu pairs') or path to a TOML file")
+    p.add_argument("-o", "--output", metavar="FILE.fmu", help="where to write the FMU (default GearMesh_<pair>.fmu)")
+    _torque_range_option(p)
+    p.add_argument("--torques", type=int, default=DEFAULT_TORQUES, help=f"torque grid points (default {DEFAULT_TORQUES})")
+    _set_option(p, PAIR_SET_HELP)
+    _runtime_options(p)
+    p.add_argument("--source-only", action="store_true", help="native runtime: write the C sources without a binary")
+
+
+# ------------------------------------------------------------------ checks made before any work
+
+
+def _pair_source(text: str, command: str) -> str:
+    if str(text).lower().endswith(".fmu"):
+        raise UsageError(f"'{command}' takes a gear pair (a built-in name or a .toml file), not an FMU ({text}); "
+                         "for a built FMU use 'gear-fmu info' or 'gear-fmu sweep'")
+    return text
+
+
+def _output_file(path: str | None, option: str) -> Path | None:
+    """A file the command will write: not a directory, and in a folder that exists or can be made."""
+    if path is None:
+        return None
+    target = Path(path)
+    if target.is_dir():
+        raise UsageError(f"{option} {path} is a directory; give a file name")
+    parent = target.parent if str(target.parent) else Path(".")
+    existing = next((d for d in (parent, *parent.parents) if d.exists()), Path("."))
+    if not existing.is_dir():
+        raise UsageError(f"{option} {path}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK):
+        raise UsageError(f"{option} {path}: the folder {existing} is not writable")
+    return target
+
+
+# ------------------------------------------------------------------ commands
 
 
 def cmd_pairs(args) -> int:
@@ -45,8 +101,7 @@ def cmd_pairs(args) -> int:
 
     rows = []
     for name, desc in builtin_pairs().items():
-        pair = load_pair(name)
-        mesh = mesh_geometry(pair)
+        mesh = mesh_geometry(load_pair(name))
         rows.append({"name": name, "involute_contact_ratio": mesh.contact_ratio, "description": desc})
     if args.json:
         print(json.dumps(rows, indent=2))
@@ -59,10 +114,13 @@ def cmd_pairs(args) -> int:
 def cmd_stiffness(args) -> int:
     import dataclasses
 
-    from model import build_model, mesh_stiffness
+    from model import ModelOptions, build_model, load_pair, mesh_stiffness
+    from model.pair import parse_overrides
 
-    pair = _load(args)
-    options = _model_options(args)
+    _output_file(args.plot, "--plot")
+    pair = load_pair(_pair_source(args.pair, "stiffness"), parse_overrides(args.set))
+    options = ModelOptions(etc=not args.no_etc, foundation=args.foundation, hertz=args.hertz,
+                           stiffness_definition=args.definition)
     started = time.perf_counter()
     model = build_model(pair, options)
     result = mesh_stiffness(model, args.torque, points=args.points, harmonics=args.harmonics)
@@ -71,39 +129,183 @@ def cmd_stiffness(args) -> int:
     if args.plot:
         from model.plots import plot_stiffness
 
-        other = mesh_stiffness(
-            build_model(pair, dataclasses.replace(options, etc=not options.etc)),
-            args.torque,
-            points=args.points,
-            harmonics=args.harmonics,
-        )
+        other = mesh_stiffness(build_model(pair, dataclasses.replace(options, etc=not options.etc)), args.torque,
+                               points=args.points, harmonics=args.harmonics)
         with_etc, without = (result, other) if options.etc else (other, result)
         plot_stiffness(with_etc, without, args.plot)
     if args.json:
         print(json.dumps(result.to_dict()))
-    else:
-        print(f"pair                      {result.pair}")
-        print(f"torque                    {result.torque:g} N.m")
-        print(f"extended tooth contact    {'on' if result.etc else 'off'}")
-        print(f"foundation / plane        {result.foundation} / plane {result.plane}")
-        print(f"involute contact ratio    {result.involute_contact_ratio:.4f}")
-        print(f"extended contact ratio    {result.extended_contact_ratio:.4f}")
-        print(f"mean mesh stiffness K0    {result.mean_stiffness:.5e} N/m")
-        for n, (a, ph) in enumerate(zip(result.harmonic_amplitude, result.harmonic_phase), start=1):
-            print(f"  K{n} / psi{n}               {a:.4e} N/m  {ph:+.4f} rad")
-        print(f"equivalent mass m_e       {result.equivalent_mass:.5f} kg")
-        print(f"natural frequency f_n     {result.natural_frequency:.1f} Hz")
-        print(f"computed in               {elapsed * 1e3:.1f} ms")
-        if args.plot:
-            print(f"plot                      {args.plot}")
+        return 0
+    print(f"pair                      {result.pair}")
+    print(f"torque                    {result.torque:g} N.m")
+    print(f"extended tooth contact    {'on' if result.etc else 'off'}")
+    print(f"foundation / plane        {result.foundation} / plane {result.plane}")
+    print(f"involute contact ratio    {result.involute_contact_ratio:.4f}")
+    print(f"extended contact ratio    {result.extended_contact_ratio:.4f}")
+    print(f"mean mesh stiffness K0    {result.mean_stiffness:.5e} N/m")
+    for n, (a, ph) in enumerate(zip(result.harmonic_amplitude, result.harmonic_phase), start=1):
+        print(f"  K{n} / psi{n}               {a:.4e} N/m  {ph:+.4f} rad")
+    print(f"equivalent mass m_e       {result.equivalent_mass:.5f} kg")
+    print(f"natural frequency f_n     {result.natural_frequency:.1f} Hz")
+    print(f"computed in               {elapsed * 1e3:.1f} ms")
+    if args.plot:
+        print(f"plot                      {args.plot}")
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _table_range(pair, torque_range, covering: float | None) -> tuple[float, float]:
+    """The stiffness-table range to build: the user's (checked), or the pair's default."""
+    from .build import default_torque_range
+
+    if torque_range is None:
+        return default_torque_range(pair, covering)
+    lo, hi = (float(v) for v in torque_range)
+    if covering is not None and not lo <= abs(covering) <= hi:
+        raise UsageError(f"--torque {covering:g} N.m lies outside --torque-range {lo:g} {hi:g}; widen the range")
+    return lo, hi
+
+
+def cmd_build(args) -> int:
+    from model import load_pair
+    from model.pair import parse_overrides
+
+    from .build import build_fmu
+
+    output = _output_file(args.output, "-o")
+    pair = load_pair(_pair_source(args.pair, "build"), parse_overrides(args.set))
+    spec = build_fmu(pair, output, _table_range(pair, args.torque_range, None), args.torques, runtime=args.runtime,
+                     fmi_version=args.fmi, source_only=args.source_only)
+    what = "sources only, no binary" if args.source_only else f"runtime {spec.runtime}"
+    lo, hi = spec.tables["torque"][0], spec.tables["torque"][-1]
+    print(f"built {spec.path} (FMI {spec.fmi_version}.0, {what}, model {spec.model_name}, torque table {lo:g}-{hi:g} N.m)")
+    return 0
+
+
+def _sweep_source(args):
+    """(fmu path, sweep torque, FMU parameters) for a built .fmu or a pair, checked before the sweep."""
+    from model import load_pair
+    from model.pair import parse_overrides
+
+    from .cache import cached_fmu
+    from .fmu_info import tables_from_fmu
+
+    overrides = parse_overrides(args.set)
+    if str(args.source).lower().endswith(".fmu"):
+        if args.runtime != "python" or args.fmi != 2 or args.torque_range is not None:
+            raise UsageError("--runtime, --fmi and --torque-range choose how a pair's FMU is built; "
+                             f"{args.source} is swept as it was built")
+        fmu = Path(args.source)
+        tables = tables_from_fmu(fmu)
+        lo, hi = tables["torque"][0], tables["torque"][-1]
+        torque = float(tables["nominal_torque"]) if args.torque is None else args.torque
+        if not lo <= abs(torque) <= hi:
+            raise UsageError(f"--torque {torque:g} N.m is outside the stiffness table of {fmu.name} [{lo:g}, {hi:g}] N.m; "
+                             f"rebuild it with 'gear-fmu build {tables['pair']} --torque-range "
+                             f"{min(lo, abs(torque)):g} {max(hi, abs(torque)):g}'")
+        return fmu, torque, overrides
+    if args.runtime == "native" and args.via == "direct":
+        raise UsageError("--via direct runs the Python slave in this process; sweep the native FMU with --via fmu")
+    pair = load_pair(args.source, overrides)
+    torque = args.torque
+    if torque is None:
+        from .build import default_torque_range
+
+        top = default_torque_range(pair)[1]
+        torque = min(DEFAULT_TORQUE, top)
+        if torque < DEFAULT_TORQUE:
+            warnings.warn(f"pair {pair.name}: a third tooth pair comes into contact just above {top:g} N.m (the model "
+                          f"covers two): sweeping at {torque:g} N.m instead of {DEFAULT_TORQUE:g} (choose with --torque)")
+    torque_range = _table_range(pair, args.torque_range, torque)
+    return cached_fmu(pair, torque_range, runtime=args.runtime, fmi_version=args.fmi), torque, {}
+
+
+def cmd_sweep(args) -> int:
+    from .sweep import SweepSettings, run_sweep, write_csv
+
+    settings = SweepSettings(fmin=args.fmin, fmax=args.fmax, steps=args.steps, direction=args.direction,
+                             transient_cycles=args.transient_cycles, recorded_cycles=args.recorded_cycles,
+                             samples_per_cycle=args.samples_per_cycle)
+    csv_path, plot_path = _output_file(args.csv, "--csv"), _output_file(args.plot, "--plot")
+    fmu, torque, parameters = _sweep_source(args)
+    result = run_sweep(fmu, torque, settings, via=args.via, etc=not args.no_etc, parameters=parameters,
+                       progress=sys.stderr.isatty() and not args.json)
+    if csv_path:
+        write_csv(result.rows(), csv_path)
+    if plot_path:
+        from .plots import plot_sweep
+
+        plot_sweep(result, plot_path)
+    if args.json:
+        print(json.dumps(result.to_dict()))
+        return 0
+    print(f"{result.pair} at T = {result.torque:g} N.m, ETC {'on' if result.etc else 'off'}, via {result.via}: "
+          f"f_n = {result.natural_frequency:.0f} Hz, {settings.steps} steps {settings.fmin:g}-{settings.fmax:g} Hz")
+    for b in result.branches():
+        i = int(b.arms.argmax())
+        jumps = f"jumps at {', '.join(f'{f:.0f}' for f in b.jumps)} Hz" if b.jumps else "no jump"
+        print(f"  {b.direction:4s}: peak A_rms {b.arms[i] * 1e6:.2f} um at {b.mesh_frequency[i]:.0f} Hz; {jumps}; "
+              f"teeth apart at {int(b.separation.sum())} steps, back-flank contact at {int(b.back_contact.sum())}")
+    print(f"  sweep took {result.elapsed_seconds:.2f} s (FMU {fmu})")
+    for label, path in (("csv", csv_path), ("plot", plot_path)):
+        if path:
+            print(f"  {label}: {path}")
+    return 0
+
+
+def _fmt(value) -> str:
+    if value is None:
+        return "-"
+    try:
+        return f"{float(value):g}"
+    except (TypeError, ValueError):
+        return str(value)
+
+
+def cmd_info(args) -> int:
+    from .fmu_info import describe_fmu
+
+    info = describe_fmu(args.fmu)
+    if args.json:
+        print(json.dumps(info))
+        return 0
+    lo, hi = info["torque_range"]
+    print(f"{args.fmu}: pair {info['pair']}, {info['runtime']} runtime, FMI {info['fmi_version']}, model {info['model_name']}")
+    print(f"  stiffness table |T| {lo:g}..{hi:g} N.m ({info['torque_points']} points); teeth {info['teeth'][0]}/"
+          f"{info['teeth'][1]}; equivalent mass {info['equivalent_mass']:.5g} kg")
+    for group in ("parameters", "inputs", "outputs"):
+        print(f"  {group}:")
+        for v in info[group]:
+            rng = f"[{_fmt(v['min'])}, {_fmt(v['max'])}]" if v["min"] is not None or v["max"] is not None else ""
+            print(f"    {v['name']:20s} {v['type']:8s} {v['unit'] or '-':6s} start {_fmt(v['start']):10s} {rng:22s} "
+                  f"{v['description'] or ''}")
+    return 0
+
+
+def cmd_cache(args) -> int:
+    from .cache import cache_dir, cache_entries, clear_cache
+
+    if args.action == "list":
+        entries = cache_entries()
+        for e in entries:
+            print(f"{e.size / 1e6:8.2f} MB  {e.path}")
+        print(f"{len(entries)} FMU(s) in {cache_dir()}")
+    else:
+        print(f"removed {clear_cache()} file(s) from {cache_dir()}")
+    return 0
+
+
+# ------------------------------------------------------------------ parser and entry point
+
+
+def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
+    from . import __version__
+    from .cache import cache_dir
+    from .sweep import SweepSettings
+
     parser = argparse.ArgumentParser(
-        prog="gear-fmu",
-        description="Spur-gear mesh stiffness with extended tooth contact (Zheng et al. 2022) and its FMI co-simulation FMU.",
-    )
+        prog=prog,
+        description="Spur-gear mesh stiffness with extended tooth contact (Zheng et al. 2022) and its FMI co-simulation FMU.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("pairs", help="list the built-in gear pairs")
@@ -112,47 +314,121 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("stiffness", help="mesh stiffness, load sharing and contact ratios of a pair")
     p.add_argument("pair", help="built-in pair name (see 'gear-fmu pairs') or path to a TOML file")
-    _add_pair_options(p)
+    _torque_option(p, "pinion torque T [N.m] (default 170)")
+    p.add_argument("--no-etc", action="store_true", help="ignore the extended tooth contact (theoretical intervals)")
+    _set_option(p, PAIR_SET_HELP)
     p.add_argument("--points", type=int, default=100, help="mesh positions P per cycle (default 100)")
     p.add_argument("--harmonics", type=int, default=4, help="Fourier harmonics N (default 4)")
     p.add_argument("--foundation", choices=["series", "sainsot"], default="series", help="fillet-foundation model")
     p.add_argument("--hertz", choices=["load", "constant"], default="load", help="Hertz contact law")
-    p.add_argument(
-        "--definition",
-        choices=["paper", "transmission_error"],
-        default="paper",
-        help="mesh stiffness as sum F_j/delta_j (Eq. 3.1) or load / loaded transmission error",
-    )
+    p.add_argument("--definition", choices=["paper", "transmission_error"], default="paper",
+                   help="mesh stiffness as sum F_j/delta_j (Eq. 3.1) or load / loaded transmission error")
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     p.add_argument("--plot", metavar="FILE.png", help="draw the waveform with and without ETC and the load shares")
     p.set_defaults(func=cmd_stiffness)
 
-    from . import build
-
     p = sub.add_parser("build", help="build the gear-mesh FMU of a pair (same as build_fmu.py)")
-    build.add_arguments(p)
-    p.set_defaults(func=build.run)
+    _add_build_arguments(p)
+    p.set_defaults(func=cmd_build)
 
-    from . import commands
-
+    d = SweepSettings()
     p = sub.add_parser("sweep", help="stepped frequency sweep of the FMU (up, down or both) with fmpy")
-    commands.add_sweep_arguments(p)
-    p.set_defaults(func=commands.run_sweep_command)
+    p.add_argument("source", nargs="?", default="B-1.37", metavar="PAIR_OR_FMU",
+                   help="built-in pair, TOML file or a built .fmu (default B-1.37)")
+    _torque_option(p, "pinion torque T [N.m] (default 170, or just below a pair's triple-contact torque; "
+                      "for an .fmu its nominal torque)", default=None)
+    p.add_argument("--fmin", type=float, default=d.fmin, help=f"lowest mesh frequency [Hz] (default {d.fmin:g})")
+    p.add_argument("--fmax", type=float, default=d.fmax, help=f"highest mesh frequency [Hz] (default {d.fmax:g})")
+    p.add_argument("--steps", type=int, default=d.steps, help=f"frequency steps per branch (default {d.steps})")
+    p.add_argument("--direction", choices=["up", "down", "both"], default="both", help="sweep direction (default both)")
+    p.add_argument("--via", choices=["fmu", "direct"], default="fmu",
+                   help="through the FMU with fmpy (default) or the Python slave in this process (python runtime only)")
+    p.add_argument("--no-etc", action="store_true", help="use the stiffness without extended tooth contact")
+    p.add_argument("--transient-cycles", type=int, default=d.transient_cycles, help=f"cycles before recording (default {d.transient_cycles})")
+    p.add_argument("--recorded-cycles", type=int, default=d.recorded_cycles, help=f"cycles recorded (default {d.recorded_cycles})")
+    p.add_argument("--samples-per-cycle", type=int, default=d.samples_per_cycle, help=f"samples per recorded cycle (default {d.samples_per_cycle})")
+    _set_option(p, "override a pair field (for a pair) or set an FMU parameter (for an .fmu), e.g. half_backlash=2e-5")
+    p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    p.add_argument("--csv", metavar="FILE", help="write the tidy table of both branches")
+    p.add_argument("--plot", metavar="FILE.png", help="plot both branches with f_n and its fractions marked")
+    _torque_range_option(p)
+    _runtime_options(p)
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("info", help="what a built FMU is: pair, runtime, torque range, variables with units and ranges")
+    p.add_argument("fmu", metavar="FILE.fmu")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("cache", help=f"list or clear the FMU cache (now {cache_dir()}; set GEAR_FMU_CACHE to move it)")
+    p.add_argument("action", choices=["list", "clear"])
+    p.set_defaults(func=cmd_cache)
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
+def _errors():
+    """The exceptions that are a user's input problem: reported in one line, exit status 2."""
+    from fmpy.fmi1 import FMICallException
+
     from model import PairError, TripleContactError
 
+    from .cache import CacheError
+    from .host import FMUInitializationError
     from .native_export import NativeBuildError
 
-    parser = build_parser()
+    return (PairError, TripleContactError, ValueError, FileNotFoundError, KeyError, NativeBuildError, CacheError,
+            FMUInitializationError, FMICallException, OSError)
+
+
+def _one_line(exc: BaseException) -> str:
+    text = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
+    if isinstance(exc, OSError) and exc.filename and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}"
+    return " ".join(str(text).split())
+
+
+def _run(parser: argparse.ArgumentParser, argv: list[str] | None, prog: str) -> int:
     args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except (PairError, TripleContactError, ValueError, FileNotFoundError, KeyError, NativeBuildError) as exc:
-        print(f"gear-fmu: error: {exc}", file=sys.stderr)
-        return 2
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"{prog}: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")
+        warnings.showwarning = show
+        try:
+            status = args.func(args)
+            sys.stdout.flush()
+            return status
+        except BrokenPipeError:  # the reader went away (| head): stop quietly
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            return 141
+        except _errors() as exc:
+            print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print(f"{prog}: interrupted", file=sys.stderr)
+            return 130
+        except Exception as exc:  # noqa: BLE001 - a CLI never shows a traceback
+            if os.environ.get("GEAR_FMU_DEBUG"):
+                raise
+            print(f"{prog}: error: internal error ({type(exc).__name__}: {_one_line(exc)}); please report it "
+                  "(GEAR_FMU_DEBUG=1 shows the traceback)", file=sys.stderr)
+            return 70
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``gear-fmu``: returns the exit status."""
+    return _run(build_parser(), argv, "gear-fmu")
+
+
+def build_script_main(argv: list[str] | None = None) -> int:
+    """``python build_fmu.py PAIR ...``: the build command on its own."""
+    parser = argparse.ArgumentParser(prog="build_fmu.py", description="Build the gear-mesh FMU of a spur pair.")
+    _add_build_arguments(parser)
+    parser.set_defaults(func=cmd_build)
+    return _run(parser, argv, "build_fmu.py")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -25,11 +25,56 @@ from fmpy.fmi2 import (
 from fmpy.fmi2 import calloc, free
 from fmpy.fmi3 import FMU3Slave
 
-__all__ = ["MeshFMU", "OUTPUTS", "FMUInitializationError"]
+__all__ = ["MeshFMU", "OUTPUTS", "FMUInitializationError", "ParameterError", "coerce_start_values"]
 
 
 class FMUInitializationError(RuntimeError):
     """The FMU refused its parameters; the message carries the FMU's own log."""
+
+class ParameterError(ValueError):
+    """A start value the FMU does not take: unknown name, not settable, or of the wrong kind."""
+
+
+_KINDS = {"Real": "Real", "Float64": "Real", "Integer": "Integer", "Int32": "Integer", "Boolean": "Boolean"}
+
+
+def coerce_start_values(declared: dict[str, tuple[str, str]], values: dict) -> dict:
+    """Check start values against the FMU's variables, strictly, and return them in their FMI types.
+
+    ``declared`` maps each variable name to (type, causality), type an FMI 2.0 or 3.0 type name.
+    Only parameters and inputs may be set; a Real takes a number, an Integer a whole number (2.5 is
+    refused, not truncated), a Boolean true or false (not "yes", not 1).
+
+    Raises
+    ------
+    ParameterError
+        An unknown name (the message lists the settable ones), an output or constant, or a value
+        of the wrong kind.
+    """
+    settable = sorted(n for n, (_, causality) in declared.items() if causality in ("parameter", "input"))
+    out = {}
+    for name, value in values.items():
+        if name not in declared:
+            raise ParameterError(f"the FMU has no parameter or input {name!r}; settable: {', '.join(settable)}")
+        kind, causality = _KINDS.get(declared[name][0]), declared[name][1]
+        if causality not in ("parameter", "input"):
+            raise ParameterError(f"{name} is {'an output' if causality == 'output' else 'not settable'} ({causality}); "
+                            f"settable: {', '.join(settable)}")
+        if kind == "Boolean":
+            if not isinstance(value, bool):
+                raise ParameterError(f"{name} must be true or false (got {value!r})")
+        elif kind == "Integer":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ParameterError(f"{name} must be a whole number (got {value!r})")
+        elif kind == "Real":
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParameterError(f"{name} must be a number (got {value!r})")
+            value = float(value)
+        else:
+            raise ParameterError(f"{name} has the unsupported type {declared[name][0]}")
+        out[name] = value
+    return out
+
 
 OUTPUTS = (
     "pinion_speed",
@@ -70,6 +115,8 @@ class MeshFMU:
             raise FileNotFoundError(f"FMU not found: {self.path}")
         self.description = read_model_description(str(self.path))
         self._vars = {v.name: v for v in self.description.modelVariables}
+        self.parameters = coerce_start_values({n: (v.type, v.causality) for n, v in self._vars.items()},
+                                              dict(self.parameters))
         self._dir = extract(str(self.path))
         self.fmi_version = 3 if self.description.fmiVersion.startswith("3") else 2
         self.messages: list[tuple[int, str]] = []

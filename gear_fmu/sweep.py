@@ -26,27 +26,32 @@ for them.
 
 from __future__ import annotations
 
-import json
+import csv
 import math
-import tempfile
 import time
-import zipfile
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Callable, Protocol
+from typing import Callable
 
 import numpy as np
+
+from .fmu_info import tables_from_fmu
+from .harmonics import harmonic_amplitudes, jump_frequencies
+from .steppers import DirectStepper, FmuStepper, Stepper
 
 __all__ = [
     "SweepSettings",
     "Branch",
     "SweepResult",
-    "FmuStepper",
-    "DirectStepper",
     "run_sweep",
     "sweep_branch",
-    "tables_from_fmu",
     "steady_orbit",
+    "write_csv",
+    # re-exported for existing callers
+    "FmuStepper",
+    "DirectStepper",
+    "tables_from_fmu",
+    "harmonic_amplitudes",
 ]
 
 
@@ -97,96 +102,6 @@ class SweepSettings:
         return f if direction == "up" else f[::-1]
 
 
-class Stepper(Protocol):
-    """What the sweep needs from a running gear mesh."""
-
-    teeth_gear: int
-
-    def set_speed(self, omega: float) -> None: ...
-
-    def step(self, step_size: float) -> None: ...
-
-    def sample(self) -> tuple[float, float, int]: ...
-
-    def close(self) -> None: ...
-
-
-class FmuStepper:
-    """A gear-mesh FMU under fmpy (the validation path)."""
-
-    def __init__(self, path, parameters: dict | None = None, instance_name: str = "sweep"):
-        from .host import MeshFMU
-
-        self.fmu = MeshFMU(path, instance_name, parameters=parameters or {})
-        tables = tables_from_fmu(path)
-        self.teeth_gear = int(tables["teeth_gear"])
-        self._raw = self.fmu.raw
-        self._set_reals, self._get_reals, self._get_integers = self.fmu.set_reals, self.fmu.get_reals_vr, self.fmu.get_integers_vr
-        self._vr_speed = [self.fmu.vr("gear_speed")]
-        self._vr_real = [self.fmu.vr("dte"), self.fmu.vr("dte_rate")]
-        self._vr_contact = [self.fmu.vr("contact_state")]
-
-    def set_speed(self, omega: float) -> None:
-        self._set_reals(self._vr_speed, [omega])
-
-    def step(self, step_size: float) -> None:
-        self._raw.doStep(currentCommunicationPoint=self.fmu.time, communicationStepSize=step_size)
-        self.fmu.time += step_size
-
-    def sample(self) -> tuple[float, float, int]:
-        q, v = self._get_reals(self._vr_real)
-        return q, v, self._get_integers(self._vr_contact)[0]
-
-    def close(self) -> None:
-        self.fmu.close()
-
-
-class DirectStepper:
-    """The FMU's slave class in this process, fed the same tables (the fast path)."""
-
-    def __init__(self, tables: dict, parameters: dict | None = None):
-        from .runtime.slave import GearMeshSlave
-
-        self._dir = tempfile.TemporaryDirectory(prefix="gear_fmu_direct_")
-        (Path(self._dir.name) / "tables.json").write_text(json.dumps(tables), encoding="utf-8")
-        slave = GearMeshSlave(instance_name="direct", resources=self._dir.name)
-        slave.setup_experiment(0.0)
-        slave.enter_initialization_mode()
-        for key, value in (parameters or {}).items():
-            if not hasattr(slave, key) or key.startswith("_"):
-                raise KeyError(f"the gear-mesh model has no parameter or input {key!r}")
-            setattr(slave, key, value)
-        slave.exit_initialization_mode()
-        self.slave = slave
-        self.teeth_gear = int(tables["teeth_gear"])
-        self.time = 0.0
-
-    def set_speed(self, omega: float) -> None:
-        self.slave.gear_speed = omega
-
-    def step(self, step_size: float) -> None:
-        if not self.slave.do_step(self.time, step_size):
-            message = "; ".join(m.msg for m in self.slave.log_queue[-3:])
-            raise RuntimeError(f"doStep refused at t = {self.time:g} s: {message}")
-        self.time += step_size
-
-    def sample(self) -> tuple[float, float, int]:
-        s = self.slave._state
-        return float(s[1]), float(s[2]), int(s[4])
-
-    def close(self) -> None:
-        self._dir.cleanup()
-
-
-def tables_from_fmu(path) -> dict:
-    """The coefficient tables embedded in a gear-mesh FMU."""
-    with zipfile.ZipFile(path) as z:
-        names = [n for n in z.namelist() if n.startswith("resources/") and n.endswith("_tables.json")]
-        if len(names) != 1:
-            raise ValueError(f"{path} is not a gear-fmu FMU (no resources/*_tables.json)")
-        return json.loads(z.read(names[0]))
-
-
 @dataclass
 class Branch:
     """One sweep direction; arrays indexed like ``mesh_frequency``."""
@@ -199,6 +114,17 @@ class Branch:
     mean_dte: np.ndarray
     separation: np.ndarray  # bool: teeth apart at some recorded sample
     back_contact: np.ndarray  # bool: back-flank contact at some recorded sample
+
+    @property
+    def jumps(self) -> list[float]:
+        """Frequencies [Hz] where A_rms jumps by more than ``harmonics.JUMP_FACTOR`` (sweep order)."""
+        return jump_frequencies(self.mesh_frequency, self.arms)
+
+    @classmethod
+    def empty(cls, direction: str) -> "Branch":
+        """A branch that was not run (``--direction up`` has an empty down branch)."""
+        z = np.empty(0)
+        return cls(direction, z, z, z, np.empty((0, 3)), z, z.astype(bool), z.astype(bool))
 
     def to_dict(self) -> dict:
         return {
@@ -225,7 +151,6 @@ class SweepResult:
     up: Branch | None = None
     down: Branch | None = None
     elapsed_seconds: float = 0.0
-    extra: dict = field(default_factory=dict)
 
     def branches(self) -> list[Branch]:
         return [b for b in (self.up, self.down) if b is not None]
@@ -243,9 +168,10 @@ class SweepResult:
             "settings": asdict(self.settings),
             "elapsed_seconds": self.elapsed_seconds,
         }
-        for b in self.branches():
-            out[b.direction] = b.to_dict()
-        out.update(self.extra)
+        for direction in ("up", "down"):
+            branch = getattr(self, direction) or Branch.empty(direction)
+            out[direction] = branch.to_dict()
+            out[f"jump_{direction}"] = branch.jumps
         return out
 
     def rows(self) -> list[dict]:
@@ -263,15 +189,20 @@ class SweepResult:
         return rows
 
 
-def harmonic_amplitudes(samples: np.ndarray, samples_per_cycle: int, orders: int = 3) -> np.ndarray:
-    """Amplitudes of mesh harmonics 1..orders of samples taken uniformly over whole cycles (exact DFT)."""
-    n = len(samples)
-    if n % samples_per_cycle:
-        raise ValueError("the record must hold whole mesh cycles")
-    j = np.arange(n)
-    k = np.arange(1, orders + 1)[:, None]
-    basis = np.exp(-2j * np.pi * k * j / samples_per_cycle)
-    return 2.0 * np.abs(basis @ samples) / n
+def write_csv(rows: list[dict], path) -> Path:
+    """Write tidy rows (``SweepResult.rows``) as CSV with a header; returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+# Set by run_sweep itself: the torque, the ETC choice and the swept gear speed.
+SWEEP_CONTROLLED = {"pinion_torque": "the sweep's torque argument (--torque)", "etc_enabled": "the etc argument (--no-etc)",
+                    "gear_speed": "the sweep itself"}
 
 
 def sweep_branch(stepper: Stepper, settings: SweepSettings, direction: str, progress: Callable[[], None] | None = None) -> Branch:
@@ -347,6 +278,9 @@ def run_sweep(
         raise ValueError(f"torque must be finite (got {torque})")
     tables = source if isinstance(source, dict) else tables_from_fmu(source)
     first = settings.frequencies("down" if settings.direction == "down" else "up")[0]
+    for name in SWEEP_CONTROLLED:
+        if name in (parameters or {}):
+            raise ValueError(f"{name} cannot be given as an FMU parameter here: it is set by {SWEEP_CONTROLLED[name]}")
     params = dict(parameters or {})
     params.update(pinion_torque=float(torque), etc_enabled=bool(etc), gear_speed=2 * math.pi * first / int(tables["teeth_gear"]))
     if via == "fmu":

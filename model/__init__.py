@@ -13,7 +13,7 @@ SI units throughout (N, m, N.m, rad, Hz).
 """
 
 from .geometry import MeshGeometry, mesh_geometry
-from .loadshare import ModelOptions, PairModel, TripleContactError, build_model
+from .loadshare import ModelOptions, PairModel, TripleContactError, build_model, triple_contact_torque
 from .mesh import MeshStiffness, StiffnessTable, mesh_stiffness, stiffness_table
 from .pair import GearBody, GearPair, PairError, builtin_pairs, load_pair
 
@@ -27,6 +27,7 @@ __all__ = [
     "PairModel",
     "StiffnessTable",
     "TripleContactError",
+    "triple_contact_torque",
     "build_model",
     "builtin_pairs",
     "load_pair",

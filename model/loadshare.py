@@ -31,6 +31,7 @@ K(alpha + d alpha) ~ K(alpha) over such small shifts).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,7 +42,7 @@ from .pair import GearPair
 from .separation import approach_gap, recess_gap
 from .stiffness import constant_hertz_stiffness, hertz_deflection, hertz_deflection_slope, tooth_compliance
 
-__all__ = ["ModelOptions", "PairModel", "build_model", "TripleContactError", "LoadSharing"]
+__all__ = ["ModelOptions", "PairModel", "build_model", "TripleContactError", "LoadSharing", "triple_contact_torque"]
 
 
 class TripleContactError(ValueError):
@@ -245,6 +246,34 @@ class PairModel:
             f"tooth pair would come into contact (triple contact is not modelled, as in the paper); "
             f"lower the torque or run with ETC off"
         )
+
+
+def triple_contact_torque(model: PairModel, upper: float = 1e5, rtol: float = 1e-6) -> float:
+    """Lowest pinion torque T3 [N m] at which a third tooth pair would come into contact.
+
+    The extended contact ratio grows monotonically with the load (Section 6.1, Fig. 6.3), so T3 is
+    found by bisection on whether :meth:`PairModel.contact_bounds` reports triple contact, to a
+    relative width ``rtol``. Without ETC the contact ratio is the involute one and does not depend
+    on the load: T3 is infinite. Returns ``inf`` when T3 lies above ``upper``.
+    """
+    if not model.options.etc:
+        return math.inf
+    rbp = model.mesh.pinion.base_radius
+
+    def triple(torque: float) -> bool:
+        try:
+            model.contact_bounds(torque / rbp)
+        except TripleContactError:
+            return True
+        return False
+
+    if not triple(upper):
+        return math.inf
+    lo, hi = 0.0, upper
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if triple(mid) else (mid, hi)
+    return hi
 
 
 def _bracketed_root(fn, lo: float, hi: float, samples: int = 33, levels: int = 4) -> float:

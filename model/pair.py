@@ -16,6 +16,7 @@ import copy
 import math
 import re
 import tomllib
+import warnings
 from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
@@ -25,11 +26,16 @@ __all__ = [
     "GearBody",
     "GearPair",
     "PairError",
+    "PlausibilityWarning",
     "builtin_pairs",
     "load_pair",
     "pair_from_dict",
     "parse_overrides",
 ]
+
+
+class PlausibilityWarning(UserWarning):
+    """A value within its allowed range that looks like a unit slip (MPa for Pa, mm for m)."""
 
 
 class PairError(ValueError):
@@ -176,6 +182,19 @@ def pair_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> GearPair:
     return pair
 
 
+def _warn_implausible(pair: GearPair) -> None:
+    """Warn about values that pass the range checks but look like a unit slip (SI units are expected)."""
+    if pair.youngs_modulus < 1e9:
+        warnings.warn(PlausibilityWarning(f"youngs_modulus = {pair.youngs_modulus:g} Pa is below 1e9 Pa: in MPa or GPa? "
+                                          "(SI units: steel is about 2.06e11 Pa)"), stacklevel=3)
+    if pair.face_width > 1.0:
+        warnings.warn(PlausibilityWarning(f"face_width = {pair.face_width:g} m is above 1 m: in mm? (SI units: metres)"),
+                      stacklevel=3)
+    if pair.module > 0.1:
+        warnings.warn(PlausibilityWarning(f"module = {pair.module:g} m is above 0.1 m: in mm? (SI units: metres)"),
+                      stacklevel=3)
+
+
 _PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]{0,79}")
 
 
@@ -194,6 +213,7 @@ def validate_pair(pair: GearPair) -> None:
     # Imported here to keep the dataclasses free of the geometry module at import time.
     from . import geometry
 
+    _warn_implausible(pair)
     if not _PLAIN_NAME.fullmatch(pair.name):
         raise PairError(f"name must be a plain file name of letters, digits and . _ + - (got {pair.name!r}); "
                         "it names the pair's FMU and cache files")

@@ -61,3 +61,171 @@ def test_build_command_and_script(tmp_path, capsys):
     assert res.returncode == 2 and "gear-pair file not found" in res.stderr
     assert main(["build", "B-1.37", "--torque-range", "100", "50"]) == 2
     assert "0 < MIN < MAX" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ bad input: one line, status 2, no traceback
+
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+
+def _one_error_line(capsys, *fragments):
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("gear-fmu: error: "), err
+    for fragment in fragments:
+        assert fragment in err[0], (fragment, err[0])
+    return err[0]
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("GEAR_FMU_CACHE", str(folder))
+    return folder
+
+
+def test_a_truncated_or_non_zip_fmu(tmp_path, fmus, capsys):
+    truncated = tmp_path / "truncated.fmu"
+    truncated.write_bytes(fmus["B-1.37"].path.read_bytes()[:2000])
+    text = tmp_path / "text.fmu"
+    text.write_text("not an FMU")
+    for path in (truncated, text):
+        assert main(["sweep", str(path)]) == 2
+        _one_error_line(capsys, "is not a readable FMU")
+        assert main(["info", str(path)]) == 2
+        _one_error_line(capsys, "is not a readable FMU")
+
+
+def test_a_directory_as_an_output_file_fails_before_any_work(tmp_path, cache, capsys):
+    folder = tmp_path / "adir"
+    folder.mkdir()
+    for argv, option in ((["build", "B-1.37", "-o", str(folder)], "-o"),
+                         (["sweep", "B-1.37", "--csv", str(folder)], "--csv"),
+                         (["sweep", "B-1.37", "--plot", str(folder)], "--plot"),
+                         (["stiffness", "B-1.37", "--plot", str(folder)], "--plot")):
+        assert main(argv) == 2
+        _one_error_line(capsys, f"{option} {folder} is a directory")
+    assert not cache.exists()  # nothing was built before the check
+
+
+def test_a_closed_stdout_is_quiet():
+    proc = subprocess.Popen([sys.executable, "-m", "gear_fmu.cli", "pairs"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) in (0, 141) and "Traceback" not in err and err == ""
+
+
+@pytest.mark.parametrize("setting, message", [
+    ("half_backlash=-1", "half_backlash must be in [0, 0.0003] m"),
+    ("harmonics=9", "harmonics must be in [1, 8]"),
+    ("harmonics=2.5", "harmonics must be a whole number (got 2.5)"),
+    ("damping_ratio=abc", "damping_ratio must be a number (got 'abc')"),
+    ("damping_when_apart=yes", "damping_when_apart must be true or false (got 'yes')"),
+    ("no_such_parameter=1", "the FMU has no parameter or input 'no_such_parameter'"),
+    ("dte=1e-6", "dte is an output"),
+    ("etc_enabled=false", "etc_enabled cannot be given as an FMU parameter here: it is set by the etc argument (--no-etc)"),
+    ("pinion_torque=100", "pinion_torque cannot be given as an FMU parameter here"),
+])
+@pytest.mark.parametrize("via", ["fmu", "direct"])
+def test_every_rejected_set_on_an_fmu(fmus, capsys, setting, message, via):
+    assert main(["sweep", str(fmus["B-1.37"].path), "--steps", "2", "--via", via, "--set", setting]) == 2
+    _one_error_line(capsys, message)
+
+
+def test_an_fmu_given_to_stiffness_or_build(fmus, capsys):
+    for command in ("stiffness", "build"):
+        assert main([command, str(fmus["B-1.37"].path)]) == 2
+        _one_error_line(capsys, f"'{command}' takes a gear pair", "not an FMU")
+
+
+def test_an_unwritable_cache_says_it_is_the_cache(tmp_path, monkeypatch, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    monkeypatch.setenv("GEAR_FMU_CACHE", str(blocker / "cache"))
+    assert main(["sweep", "B-1.37", "--steps", "2"]) == 2
+    _one_error_line(capsys, "the FMU cache", "is not writable", "GEAR_FMU_CACHE")
+
+
+def test_warnings_are_one_line(capsys):
+    assert main(["stiffness", "B-1.37", "--set", "face_width=1.5", "--json"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["gear-fmu: warning: face_width = 1.5 m is above 1 m: in mm? (SI units: metres)"]
+
+
+@pytest.mark.parametrize("setting, fragment", [("youngs_modulus=2.06e5", "youngs_modulus = 206000 Pa is below 1e9 Pa"),
+                                               ("module=0.2", "module = 0.2 m is above 0.1 m")])
+def test_plausibility_warnings_for_unit_slips(setting, fragment):
+    from model import load_pair
+    from model.pair import PlausibilityWarning, parse_overrides
+
+    with pytest.warns(PlausibilityWarning, match=fragment.replace("(", r"\(").replace(")", r"\)")):
+        try:
+            load_pair("B-1.37", parse_overrides([setting]))
+        except ValueError:
+            pass  # the slip may also break a geometric check; the warning came first
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and capsys.readouterr().out.strip() == "gear-fmu 0.1.0"
+
+
+def test_info_of_an_fmu(fmus, capsys):
+    assert main(["info", str(fmus["B-1.37"].path), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["pair"] == "B-1.37" and info["runtime"] == "python" and info["fmi_version"] == "2.0"
+    assert info["torque_range"] == [10.0, 200.0]
+    params = {v["name"]: v for v in info["parameters"]}
+    assert params["half_backlash"]["unit"] == "m" and params["damping_ratio"]["start"] == "0.04"
+    assert {v["name"] for v in info["inputs"]} == {"pinion_torque", "gear_speed"}
+    assert {v["name"]: v["unit"] for v in info["outputs"]}["dte"] == "m"
+    assert main(["info", str(fmus["B-1.37"].path)]) == 0
+    assert "pair B-1.37, python runtime, FMI 2.0" in capsys.readouterr().out
+
+
+def test_a_sweep_torque_outside_the_fmus_table_is_refused_with_the_rebuild_command(fmus, capsys):
+    assert main(["sweep", str(fmus["B-1.37"].path), "--torque", "250"]) == 2
+    _one_error_line(capsys, "outside the stiffness table", "gear-fmu build B-1.37 --torque-range 10 250")
+
+
+def test_a_pair_sweep_builds_a_table_that_covers_its_torque(cache, capsys):
+    assert main(["sweep", "B-1.37", "--torque", "250", "--steps", "2", "--transient-cycles", "2",
+                 "--recorded-cycles", "1", "--direction", "up", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    (fmu,) = cache.glob("*.fmu")
+    from gear_fmu.fmu_info import tables_from_fmu
+
+    assert tables_from_fmu(fmu)["torque"][-1] == 250.0 and out["torque"] == 250.0
+    assert main(["sweep", "B-1.37", "--torque", "250", "--torque-range", "10", "200"]) == 2
+    _one_error_line(capsys, "--torque 250 N.m lies outside --torque-range 10 200")
+
+
+def test_sweep_of_pair_a_works_below_its_triple_contact(cache, capsys):
+    assert main(["sweep", "A", "--steps", "3", "--fmin", "1000", "--fmax", "1200", "--direction", "up",
+                 "--transient-cycles", "2", "--recorded-cycles", "1", "--json"]) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert 45.0 < out["torque"] < 50.3  # just below T3 = 50.3 N.m, not the 170 N.m it cannot take
+    assert captured.err.startswith("gear-fmu: warning: pair A: a third tooth pair comes into contact")
+    assert out["down"] == {k: [] for k in out["down"]} and out["jump_down"] == []
+
+
+def test_cache_list_and_clear(cache, capsys):
+    assert main(["cache", "list"]) == 0
+    assert f"0 FMU(s) in {cache}" in capsys.readouterr().out
+    assert main(["sweep", "B-1.37", "--steps", "2", "--transient-cycles", "1", "--recorded-cycles", "1", "--json"]) == 0
+    capsys.readouterr()
+    assert main(["cache", "list"]) == 0
+    assert f"1 FMU(s) in {cache}" in capsys.readouterr().out
+    assert main(["cache", "clear"]) == 0
+    assert "removed 1 file(s)" in capsys.readouterr().out and not list(cache.glob("*.fmu"))
+
+
+def test_cache_location_is_in_the_help(cache, capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    assert str(cache) in "".join(capsys.readouterr().out.split())  # argparse wraps lines at hyphens

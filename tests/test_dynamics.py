@@ -238,15 +238,17 @@ def test_bad_communication_steps(tmp_path, tables_b137, step):
         ("initial_dte", float("nan"), "initial_dte"),
     ],
 )
-def test_invalid_parameters_fail_initialization(tmp_path, tables_b137, param, value, message):
+def test_invalid_parameters_are_refused_at_initialization(tmp_path, tables_b137, param, value, message):
+    """No exception (PythonFMU would make it fmi2Fatal): an error log, then every step refused with it."""
     (tmp_path / "tables.json").write_text(json.dumps(tables_b137))
     slave = GearMeshSlave(instance_name="t", resources=str(tmp_path))
     slave.enter_initialization_mode()
     setattr(slave, param, value)
-    with pytest.raises(ValueError, match=message):
-        slave.exit_initialization_mode()
-    assert any(message in m for m in _logged(slave, "error"))
-    assert slave.do_step(0.0, 1e-4) is False  # not initialized: refused, not crashed
+    slave.exit_initialization_mode()
+    assert any(message in m and "invalid parameter" in m for m in _logged(slave, "error"))
+    for _ in range(2):
+        assert slave.do_step(0.0, 1e-4) is False  # refused, not crashed
+    assert sum(message in m and "step refused" in m for m in _logged(slave, "error")) == 2
 
 
 def test_fixed_parameters_cannot_change_after_initialization(tmp_path, tables_b137):

@@ -5,7 +5,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pytest
 
-from gear_fmu.commands import write_csv
+from gear_fmu.sweep import write_csv
 from gear_fmu.study import StudyCase, plot_contour, run_study, study_rows
 from gear_fmu.sweep import SweepSettings, run_sweep, tables_from_fmu
 

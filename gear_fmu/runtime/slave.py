@@ -204,19 +204,19 @@ class GearMeshSlave(Fmi2Slave):
         reg(UnitReal("gear_speed", unit="rad/s", causality=I, variability=cont,
                      description="Angular speed of the gear shaft, positive in the driven direction; sets fm = z_g w_g / 2pi"))
         reg(UnitReal("pinion_speed", unit="rad/s", causality=O, variability=cont, initial=exact,
-                     description="Pinion shaft speed (R_bg w_g + dq/dt) / R_bp", getter=lambda: (self._base_g * self.gear_speed + self._state[2]) / self._base_p))
+                     description="Pinion shaft speed (R_bg w_g + dq/dt) / R_bp", getter=lambda: (self._base_g * self.gear_speed + self._state[kernel.DTE_RATE]) / self._base_p))
         reg(UnitReal("gear_torque", unit="N.m", causality=O, variability=cont, initial=exact,
-                     description="Torque the mesh puts on the gear shaft, R_bg x mesh force", getter=lambda: self._base_g * self._state[6]))
+                     description="Torque the mesh puts on the gear shaft, R_bg x mesh force", getter=lambda: self._base_g * self._state[kernel.FORCE]))
         reg(UnitReal("dte", unit="m", causality=O, variability=cont, initial=exact,
-                     description="Dynamic transmission error q along the line of action", getter=lambda: self._state[1]))
+                     description="Dynamic transmission error q along the line of action", getter=lambda: self._state[kernel.DTE]))
         reg(UnitReal("dte_rate", unit="m/s", causality=O, variability=cont, initial=exact,
-                     description="Rate dq/dt of the dynamic transmission error", getter=lambda: self._state[2]))
+                     description="Rate dq/dt of the dynamic transmission error", getter=lambda: self._state[kernel.DTE_RATE]))
         reg(UnitReal("mesh_force", unit="N", causality=O, variability=cont, initial=exact,
-                     description="Mesh force along the line of action, K_m N(q) + c dq/dt", getter=lambda: self._state[6]))
+                     description="Mesh force along the line of action, K_m N(q) + c dq/dt", getter=lambda: self._state[kernel.FORCE]))
         reg(UnitReal("mesh_stiffness", unit="N/m", causality=O, variability=cont, initial=exact,
-                     description="Instantaneous mesh stiffness K_m(t) from the Fourier table", getter=lambda: self._state[5]))
+                     description="Instantaneous mesh stiffness K_m(t) from the Fourier table", getter=lambda: self._state[kernel.STIFFNESS]))
         reg(Integer("contact_state", causality=O, variability=disc, initial=exact,
-                    description="1 drive-flank contact, 0 teeth apart, -1 back-flank contact", getter=lambda: int(self._state[4])))
+                    description="1 drive-flank contact, 0 teeth apart, -1 back-flank contact", getter=lambda: int(self._state[kernel.CONTACT])))
         reg(UnitReal("mesh_frequency", unit="Hz", causality=O, variability=cont, initial=exact,
                      description="Mesh frequency z_g w_g / (2 pi)", getter=lambda: self._teeth_g * self.gear_speed / (2 * math.pi)))
         reg(UnitReal("damping_ratio", causality=P, variability=fixed, description="Mesh damping ratio zeta, c = 2 zeta sqrt(m_e K0), in [0, 1)"))
@@ -377,16 +377,16 @@ class GearMeshSlave(Fmi2Slave):
         self._clamp = self._load_coefficients(self.pinion_torque)
         s = self._state
         s[:] = 0.0
-        s[3] = self.initial_mesh_phase % (2 * math.pi)
+        s[kernel.PHASE] = self.initial_mesh_phase % (2 * math.pi)
         b = self.half_backlash
         if self.static_start:
-            k = kernel.stiffness(self._coef, n, s[3])
+            k = kernel.stiffness(self._coef, n, s[kernel.PHASE])
             load = self._params[kernel.LOAD]
-            s[1] = math.copysign(b, load) + load / k if load != 0.0 else 0.0
-            s[2] = 0.0
+            s[kernel.DTE] = math.copysign(b, load) + load / k if load != 0.0 else 0.0
+            s[kernel.DTE_RATE] = 0.0
         else:
-            s[1], s[2] = self.initial_dte, self.initial_dte_rate
-        s[4] = float(kernel.contact_state(s[1], b))
+            s[kernel.DTE], s[kernel.DTE_RATE] = self.initial_dte, self.initial_dte_rate
+        s[kernel.CONTACT] = float(kernel.contact_state(s[kernel.DTE], b))
         self._update_outputs()
 
     # ---------------------------------------------------------------- FMI calls
@@ -407,7 +407,7 @@ class GearMeshSlave(Fmi2Slave):
             return
         self._refusal = None
         self._initialize_state()
-        self._state[0] = getattr(self, "_start_time", 0.0)
+        self._state[kernel.TIME] = getattr(self, "_start_time", 0.0)
         self._harmonics = int(self.harmonics)
         self.steps_per_cycle = int(self.steps_per_cycle)
         self._fn_step = self._fn_limited_step()
@@ -455,11 +455,16 @@ class GearMeshSlave(Fmi2Slave):
                 f"communication step {step_size:g} s needs more than {MAX_SUBSTEPS_PER_CALL} sub-steps "
                 f"(sub-step {p[kernel.MAX_STEP]:.3g} s); use a step below {MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:.3g} s"
             )
-        self._state[0] = current_time
+        self._state[kernel.TIME] = current_time
         # The kernel writes the state back only when the step ended finite.
         if kernel.advance(self._state, self._coef, self._harmonics, p, step_size) < 0:
             return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
         return True
+
+    def mesh_state(self) -> tuple[float, float, int]:
+        """(q [m], dq/dt [m/s], contact state) now: what a sweep samples, without the FMI layer."""
+        s = self._state
+        return float(s[kernel.DTE]), float(s[kernel.DTE_RATE]), int(s[kernel.CONTACT])
 
     def _fn_limited_step(self):
         """Sub-step limit from the natural frequency: 1 / (steps_per_cycle f_n) [s]."""

@@ -1,0 +1,104 @@
+"""Running gear meshes a sweep can drive: the FMU under fmpy, or its slave class in this process.
+
+Both expose the same small interface (``Stepper``): set the gear speed, take a communication step,
+sample the DTE, its rate and the contact state.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from pathlib import Path
+from typing import Protocol
+
+from pythonfmu.enums import Fmi2Status
+
+from .fmu_info import tables_from_fmu
+from .host import FMUInitializationError, coerce_start_values
+from .variables import variables
+
+__all__ = ["Stepper", "FmuStepper", "DirectStepper"]
+
+
+class Stepper(Protocol):
+    """What the sweep needs from a running gear mesh."""
+
+    teeth_gear: int
+
+    def set_speed(self, omega: float) -> None: ...
+
+    def step(self, step_size: float) -> None: ...
+
+    def sample(self) -> tuple[float, float, int]: ...
+
+    def close(self) -> None: ...
+
+
+class FmuStepper:
+    """A gear-mesh FMU under fmpy (the validation path)."""
+
+    def __init__(self, path, parameters: dict | None = None, instance_name: str = "sweep"):
+        from .host import MeshFMU
+
+        self.fmu = MeshFMU(path, instance_name, parameters=parameters or {})
+        tables = tables_from_fmu(path)
+        self.teeth_gear = int(tables["teeth_gear"])
+        self._raw = self.fmu.raw
+        self._set_reals, self._get_reals, self._get_integers = self.fmu.set_reals, self.fmu.get_reals_vr, self.fmu.get_integers_vr
+        self._vr_speed = [self.fmu.vr("gear_speed")]
+        self._vr_real = [self.fmu.vr("dte"), self.fmu.vr("dte_rate")]
+        self._vr_contact = [self.fmu.vr("contact_state")]
+
+    def set_speed(self, omega: float) -> None:
+        self._set_reals(self._vr_speed, [omega])
+
+    def step(self, step_size: float) -> None:
+        self._raw.doStep(currentCommunicationPoint=self.fmu.time, communicationStepSize=step_size)
+        self.fmu.time += step_size
+
+    def sample(self) -> tuple[float, float, int]:
+        q, v = self._get_reals(self._vr_real)
+        return q, v, self._get_integers(self._vr_contact)[0]
+
+    def close(self) -> None:
+        self.fmu.close()
+
+
+class DirectStepper:
+    """The FMU's slave class in this process, fed the same tables (the fast path)."""
+
+    def __init__(self, tables: dict, parameters: dict | None = None):
+        from .runtime.slave import GearMeshSlave
+
+        declared = {v.name: (v.type, v.causality) for v in variables(tables)}
+        values = coerce_start_values(declared, dict(parameters or {}))  # the same check as the fmpy path
+        self._dir = tempfile.TemporaryDirectory(prefix="gear_fmu_direct_")
+        (Path(self._dir.name) / "tables.json").write_text(json.dumps(tables), encoding="utf-8")
+        slave = GearMeshSlave(instance_name="direct", resources=self._dir.name)
+        slave.setup_experiment(0.0)
+        slave.enter_initialization_mode()
+        for key, value in values.items():
+            setattr(slave, key, value)
+        slave.exit_initialization_mode()
+        refused = [m.msg for m in slave.log_queue if m.status >= Fmi2Status.error]
+        if refused:
+            self._dir.cleanup()
+            raise FMUInitializationError("initialization refused: " + "; ".join(refused))
+        self.slave = slave
+        self.teeth_gear = int(tables["teeth_gear"])
+        self.time = 0.0
+
+    def set_speed(self, omega: float) -> None:
+        self.slave.gear_speed = omega
+
+    def step(self, step_size: float) -> None:
+        if not self.slave.do_step(self.time, step_size):
+            message = "; ".join(m.msg for m in self.slave.log_queue[-3:])
+            raise RuntimeError(f"doStep refused at t = {self.time:g} s: {message}")
+        self.time += step_size
+
+    def sample(self) -> tuple[float, float, int]:
+        return self.slave.mesh_state()
+
+    def close(self) -> None:
+        self._dir.cleanup()
