@@ -14,15 +14,18 @@ Connections: motor.torque -> mesh.pinion_torque, mesh.pinion_speed -> motor.spee
 mesh.gear_torque -> load.torque, load.speed -> mesh.gear_speed. Both masters use the same fixed-step
 Jacobi scheme (every FMU steps with the inputs of the previous communication point).
 
-At steady state the speed ratio is z_g / z_p = 2 and the power balance holds:
-motor power <T_m w_p> = load power <c w_g^2 + T_c w_g> (the load's own dissipation) + mesh loss
-<T_m w_p - T_g w_g>. Analytically w_g = 120 rad/s, w_p = 240 rad/s, T_m = 80 N.m (19.2 kW).
+At steady state the speed ratio is z_g / z_p = 2, and the closed form of the coupled steady state,
+2 T_stall (1 - 2 w_g / w_0) = c w_g + T_c, gives w_g = 120 rad/s, w_p = 240 rad/s and T_m = 80 N.m
+(19.2 kW). (A power balance of these ports is no test: the mesh's mean power loss is zero in any
+periodic steady state whatever its damping, and the load's balance is an identity of the load FMU.)
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -37,6 +40,11 @@ LOAD = {"inertia": 0.05, "viscous": 0.5, "load_torque": 100.0, "initial_speed": 
 STOP_TIME = 0.2
 STEP = 5e-5
 STEADY_FROM = 0.15
+# The closed-form steady state: 2 T_stall (1 - 2 w_g / w_0) = c w_g + T_c.
+CLOSED_FORM_GEAR_SPEED = (2 * MOTOR["stall_torque"] - LOAD["load_torque"]) / (
+    LOAD["viscous"] + 4 * MOTOR["stall_torque"] / MOTOR["no_load_speed"])  # 120 rad/s
+CLOSED_FORM_MOTOR_POWER = MOTOR["stall_torque"] * (1 - 2 * CLOSED_FORM_GEAR_SPEED / MOTOR["no_load_speed"]) * \
+    2 * CLOSED_FORM_GEAR_SPEED  # 80 N.m x 240 rad/s = 19.2 kW
 
 
 def build_fmus(folder: Path, runtime: str = "python") -> dict[str, Path]:
@@ -93,8 +101,39 @@ def run_fmpy(paths: dict[str, Path], stop_time: float = STOP_TIME, step: float =
     return {name: data[:, k] for k, name in enumerate(SIGNALS)}
 
 
+def libcosim_available() -> bool:
+    """True when libcosimpy imports (it is the optional 'cosim' extra: pip install '.[cosim]')."""
+    try:
+        import libcosimpy.CosimExecution  # noqa: F401
+    except (ImportError, OSError):
+        return False
+    return True
+
+
+@contextlib.contextmanager
+def _c_stdout_to_stderr():
+    """Send what C libraries write to file descriptor 1 to stderr, so stdout keeps only our output."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def run_libcosim(paths: dict[str, Path], stop_time: float = STOP_TIME, step: float = STEP) -> dict[str, np.ndarray]:
-    """The same system under libcosimpy (the Open Simulation Platform's libcosim)."""
+    """The same system under libcosimpy (the Open Simulation Platform's libcosim); its log goes to
+    stderr at warning level."""
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.WARNING)
+    with _c_stdout_to_stderr():
+        return _run_libcosim(paths, stop_time, step)
+
+
+def _run_libcosim(paths: dict[str, Path], stop_time: float, step: float) -> dict[str, np.ndarray]:
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
@@ -134,15 +173,14 @@ def summarize(series: dict[str, np.ndarray], master: str, teeth=(25, 50), steady
     tm, tg = series["motor_torque"][s], series["gear_torque"][s]
     motor_power = float(np.mean(tm * wp))
     load_power = float(np.mean(LOAD["viscous"] * wg**2 + LOAD["load_torque"] * wg))
-    mesh_loss_power = float(np.mean(tm * wp - tg * wg))
     return {
         "master": master,
         "speed_ratio": float(np.mean(wp) / np.mean(wg)),
         "expected_speed_ratio": teeth[1] / teeth[0],
         "motor_power": motor_power,
         "load_power": load_power,
-        "mesh_loss_power": mesh_loss_power,
-        "power_balance_error": (motor_power - load_power - mesh_loss_power) / motor_power,
+        "closed_form_gear_speed": CLOSED_FORM_GEAR_SPEED,
+        "closed_form_motor_power": CLOSED_FORM_MOTOR_POWER,
         "pinion_speed": float(np.mean(wp)),
         "gear_speed": float(np.mean(wg)),
         "motor_torque": float(np.mean(tm)),
@@ -192,6 +230,10 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     paths = build_fmus(Path(args.out), args.runtime)
     masters = ["libcosim", "fmpy"] if args.master == "both" else [args.master]
+    if "libcosim" in masters and not libcosim_available():
+        print("drivetrain: libcosimpy is not installed (pip install '.[cosim]'); running the fmpy master instead",
+              file=sys.stderr)
+        masters = ["fmpy"]
     series = {m: (run_libcosim if m == "libcosim" else run_fmpy)(paths) for m in masters}
     summaries = [summarize(series[m], m) for m in masters]
     if args.plot:
@@ -201,8 +243,8 @@ def main(argv=None) -> int:
     else:
         for s in summaries:
             print(f"{s['master']:9s} speed ratio {s['speed_ratio']:.5f} (z_g/z_p = {s['expected_speed_ratio']:g}); "
-                  f"motor {s['motor_power']:.1f} W = load {s['load_power']:.1f} W + mesh loss {s['mesh_loss_power']:.2f} W "
-                  f"(balance error {100 * s['power_balance_error']:+.3f} %)")
+                  f"gear speed {s['gear_speed']:.2f} rad/s (closed form {s['closed_form_gear_speed']:g}); "
+                  f"motor power {s['motor_power']:.1f} W (closed form {s['closed_form_motor_power']:.0f} W)")
     return 0
 
 

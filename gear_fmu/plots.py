@@ -1,19 +1,21 @@
-"""Figures of the dynamic results (matplotlib, non-interactive backend)."""
+"""Figures of the dynamic results: stepped sweeps and the torque x frequency contour (Fig. 6.9).
+
+Built with matplotlib's object API (``matplotlib.figure.Figure``), so this module neither needs nor
+chooses a backend; only the CLI and the tests do.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from model.plots import save
 
-from model.plots import save  # noqa: E402
+from .sweep import Branch, SweepResult
 
-from .sweep import SweepResult  # noqa: E402
-
-__all__ = ["plot_sweep", "mark_resonances"]
+__all__ = ["plot_sweep", "plot_contour", "mark_resonances"]
 
 
 def mark_resonances(ax, fn: float, fmin: float, fmax: float) -> None:
@@ -25,17 +27,39 @@ def mark_resonances(ax, fn: float, fmin: float, fmax: float) -> None:
             ax.text(f, 1.0, f" {label}", transform=ax.get_xaxis_transform(), va="top", fontsize=8, color="0.35")
 
 
+def _shade(ax, branch: Branch, flags: np.ndarray, band: tuple[float, float], color: str, label: str | None) -> None:
+    """Shade the frequencies where ``flags`` holds, in a horizontal band of the axes (fractions of its height)."""
+    if not flags.any():
+        return
+    order = np.argsort(branch.mesh_frequency)
+    ax.fill_between(branch.mesh_frequency[order], band[0], band[1], where=flags[order], step="mid", color=color,
+                    alpha=0.25, lw=0, transform=ax.get_xaxis_transform(), label=label)
+
+
 def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title: str | None = None) -> Path:
-    """A_rms against mesh frequency, stepping up (dots) and down (circles), f_n and fractions marked."""
+    """A_rms against mesh frequency, both branches, f_n and its fractions marked.
+
+    The up branch is a solid line with dots, the down branch a dashed line with open circles drawn
+    on top, so both stay visible where they coincide. Shaded bands mark where the teeth separate
+    (orange) and where the back flank is hit (red): the upper band for the up branch, the lower one
+    for the down branch.
+    """
     results = results if isinstance(results, list) else [results]
-    fig, ax = plt.subplots(figsize=(8, 4.6))
+    fig = Figure(figsize=(8, 4.6), layout="tight")
+    ax = fig.subplots()
     for i, res in enumerate(results):
         color, down_color = f"C{2 * i}", f"C{2 * i + 1}"
         label = f"{res.pair}, T = {res.torque:g} N.m, ETC {'on' if res.etc else 'off'}"
         if res.up is not None:
-            ax.plot(res.up.mesh_frequency, res.up.arms * 1e6, ".-", color=color, ms=3, lw=0.8, label=f"{label}, up")
+            ax.plot(res.up.mesh_frequency, res.up.arms * 1e6, ".-", color=color, ms=3, lw=1.0, label=f"{label}, up", zorder=3)
         if res.down is not None:
-            ax.plot(res.down.mesh_frequency, res.down.arms * 1e6, "o", color=down_color, mfc="none", ms=3.5, lw=0.8, label=f"{label}, down")
+            ax.plot(res.down.mesh_frequency, res.down.arms * 1e6, "o--", color=down_color, mfc="none", ms=4, lw=0.9,
+                    label=f"{label}, down", zorder=4)
+        if i == 0:
+            for branch, band, tag in ((res.up, (0.5, 1.0), "up"), (res.down, (0.0, 0.5), "down")):
+                if branch is not None:
+                    _shade(ax, branch, branch.separation, band, "tab:orange", f"teeth apart ({tag} branch, {'upper' if tag == 'up' else 'lower'} band)")
+                    _shade(ax, branch, branch.back_contact, band, "tab:red", f"back-flank contact ({tag} branch)")
     first = results[0]
     mark_resonances(ax, first.natural_frequency, first.settings.fmin, first.settings.fmax)
     ax.set_xlabel("mesh frequency f_m [Hz]")
@@ -44,4 +68,41 @@ def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title
                  f"{first.settings.recorded_cycles} recorded cycles per step; f_n = {first.natural_frequency:.0f} Hz")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
+    return save(fig, path)
+
+
+def plot_contour(results: list[SweepResult], path: str | Path, direction: str = "up", title: str | None = None) -> Path:
+    """Contour map of A_rms over pinion torque x mesh frequency (Fig. 6.9), one panel per ETC setting.
+
+    All panels share one colour scale (and one colour bar), so equal colours are equal amplitudes.
+    """
+    groups: dict[bool, list[SweepResult]] = {}
+    for res in results:
+        groups.setdefault(res.etc, []).append(res)
+    panels = []
+    for etc, group in sorted(groups.items(), reverse=True):
+        group = sorted(group, key=lambda r: r.torque)
+        if len(group) < 2:
+            raise ValueError(f"a contour needs at least two torques per ETC setting (ETC {'on' if etc else 'off'} has {len(group)})")
+        branches = [getattr(r, direction) for r in group]
+        freq = branches[0].mesh_frequency
+        order = np.argsort(freq)
+        z = np.array([b.arms[order] for b in branches]) * 1e6
+        panels.append((etc, group, freq[order], z))
+    top = max(float(z.max()) for *_, z in panels)
+    levels = np.linspace(0.0, top if top > 0 else 1.0, 31)
+    fig = Figure(figsize=(6.2 * len(panels) + 1.0, 4.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(panels)))
+    for ax, (etc, group, freq, z) in zip(axes, panels):
+        mesh = ax.contourf(freq, [r.torque for r in group], z, levels=levels, cmap="viridis")
+        for r in group:
+            for k in (1, 2, 3, 4):
+                if freq.min() <= r.natural_frequency / k <= freq.max():
+                    ax.plot(r.natural_frequency / k, r.torque, "w.", ms=3)
+        ax.set_xlabel("mesh frequency f_m [Hz]")
+        ax.set_ylabel("pinion torque T [N.m]")
+        ax.set_title(f"{group[0].pair}, ETC {'on' if etc else 'off'}, stepping {direction} (dots: f_n/k)")
+    fig.colorbar(mesh, ax=list(axes), label="A_rms [um] (one scale for all panels)")
+    if title:
+        fig.suptitle(title)
     return save(fig, path)

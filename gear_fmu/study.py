@@ -4,7 +4,7 @@ Any ``concurrent.futures.Executor`` runs them: a local process pool by default, 
 ``distributed`` client's executor (``client.get_executor()``) unchanged when one machine is not
 enough. FMUs are built (and cached) in the calling process first, so workers only sweep.
 Results come back as :class:`~gear_fmu.sweep.SweepResult` objects, one tidy table (CSV) and a
-contour plot of A_rms over torque x mesh frequency (Fig. 6.9).
+contour plot of A_rms over torque x mesh frequency (Fig. 6.9, ``gear_fmu.plots.plot_contour``).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 
 from .sweep import SweepResult, SweepSettings, run_sweep, tables_from_fmu
 
-__all__ = ["StudyCase", "run_study", "study_rows", "plot_contour"]
+__all__ = ["StudyCase", "run_study", "study_rows"]
 
 
 @dataclass(frozen=True)
@@ -100,39 +100,3 @@ def run_study(
 def study_rows(results: list[SweepResult]) -> list[dict]:
     """One tidy table of all sweeps: a row per case, direction and frequency."""
     return [row for res in results for row in res.rows()]
-
-
-def plot_contour(results: list[SweepResult], path: str | Path, direction: str = "up", title: str | None = None) -> Path:
-    """Contour map of A_rms over pinion torque x mesh frequency (Fig. 6.9), one panel per ETC setting."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from model.plots import save
-
-    groups = {}
-    for res in results:
-        groups.setdefault(res.etc, []).append(res)
-    fig, axes = plt.subplots(1, len(groups), figsize=(6.2 * len(groups), 4.6), squeeze=False)
-    for ax, (etc, group) in zip(axes[0], sorted(groups.items(), reverse=True)):
-        group = sorted(group, key=lambda r: r.torque)
-        if len(group) < 2:
-            raise ValueError(f"a contour needs at least two torques per ETC setting (ETC {'on' if etc else 'off'} has {len(group)})")
-        branches = [getattr(r, direction) for r in group]
-        freq = branches[0].mesh_frequency
-        order = np.argsort(freq)
-        z = np.array([b.arms[order] for b in branches]) * 1e6
-        torques = [r.torque for r in group]
-        mesh = ax.contourf(freq[order], torques, z, levels=30, cmap="viridis")
-        fig.colorbar(mesh, ax=ax, label="A_rms [um]")
-        for r in group:
-            for k in (1, 2, 3, 4):
-                if freq.min() <= r.natural_frequency / k <= freq.max():
-                    ax.plot(r.natural_frequency / k, r.torque, "w.", ms=3)
-        ax.set_xlabel("mesh frequency f_m [Hz]")
-        ax.set_ylabel("pinion torque T [N.m]")
-        ax.set_title(f"{group[0].pair}, ETC {'on' if etc else 'off'}, stepping {direction} (dots: f_n/k)")
-    if title:
-        fig.suptitle(title)
-    return save(fig, path)

@@ -1,33 +1,39 @@
-"""Figures of the static model (matplotlib, non-interactive backend)."""
+"""Figures of the static model.
+
+Built with matplotlib's object API (``matplotlib.figure.Figure``), so this module neither needs nor
+chooses a backend; only the CLI and the tests do.
+"""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from .mesh import MeshStiffness  # noqa: E402
+from .mesh import MeshStiffness
 
 __all__ = ["plot_stiffness", "save"]
 
 
 def save(fig, path: str | Path) -> Path:
-    """Write a figure to ``path`` (PNG), creating the folder, and close it."""
+    """Write a figure to ``path`` (PNG), creating the folder; a pyplot-managed figure is closed after."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
+    if fig.get_layout_engine() is None:
+        fig.set_layout_engine("tight")
     fig.savefig(path, dpi=130, bbox_inches="tight")
-    plt.close(fig)
+    if getattr(fig.canvas, "manager", None) is not None:  # made by pyplot (the examples): release it
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
     return path
 
 
 def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: str | Path) -> Path:
     """Mesh-stiffness waveform with and without ETC (top) and the load-sharing ratios (bottom)."""
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
+    fig = Figure(figsize=(7.5, 6.5), layout="tight")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
     deg = 180.0 / math.pi
     for res, style, label in ((without_etc, "--", "ETC off (theoretical intervals)"), (with_etc, "-", "ETC on")):
         ax1.plot(res.mesh_position * deg, res.mesh_stiffness / 1e8, style, label=f"{label}, K0 = {res.mean_stiffness / 1e8:.3f}e8 N/m")

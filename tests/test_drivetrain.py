@@ -29,14 +29,14 @@ def summaries(drivetrain, tmp_path_factory):
 
 
 @pytest.mark.parametrize("master", ["libcosim", "fmpy"])
-def test_steady_state_speed_ratio_and_power_balance(summaries, master):
+def test_steady_state_against_the_closed_form(summaries, master):
+    """Speed ratio and the coupled steady state: 2 T_stall (1 - 2 w_g / w_0) = c w_g + T_c gives
+    w_g = 120 rad/s and T_m w_p = 80 N.m x 240 rad/s. A wrong base-radius ratio in gear_torque or
+    pinion_speed, or a mesh that does not carry the load, moves these by far more than the bounds."""
     s = summaries[master]
     assert s["speed_ratio"] == pytest.approx(50 / 25, rel=1e-4)
-    assert abs(s["power_balance_error"]) < 5e-3
-    # closed-form steady state: 2 T_stall (1 - 2 w_g / w_0) = c w_g + T_c  ->  w_g = 120 rad/s, T_m = 80 N.m
     assert s["gear_speed"] == pytest.approx(120.0, rel=2e-3)
     assert s["motor_power"] == pytest.approx(80.0 * 240.0, rel=3e-3)
-    assert abs(s["mesh_loss_power"]) < 1e-3 * s["motor_power"]
 
 
 def test_libcosim_runs_the_native_mesh_with_the_same_results(drivetrain, tmp_path_factory):
@@ -64,5 +64,29 @@ def test_cli_json_keys(drivetrain, capsys, tmp_path, monkeypatch):
     monkeypatch.setenv("GEAR_FMU_CACHE", str(tmp_path / "cache"))
     assert drivetrain.main(["--master", "fmpy", "--json", "--out", str(tmp_path / "fmus")]) == 0
     out = json.loads(capsys.readouterr().out)
-    for key in ("master", "speed_ratio", "motor_power", "load_power", "mesh_loss_power"):
+    for key in ("master", "speed_ratio", "motor_power", "load_power", "closed_form_gear_speed", "closed_form_motor_power"):
         assert key in out
+    assert out["closed_form_gear_speed"] == 120.0 and out["closed_form_motor_power"] == pytest.approx(19200.0)
+
+
+def test_json_stdout_is_only_json_with_libcosim(tmp_path):
+    """libcosim logs at warning level to stderr: --json output parses as it is."""
+    import subprocess
+    import sys
+
+    env = dict(__import__("os").environ, GEAR_FMU_CACHE=str(tmp_path / "cache"))
+    done = subprocess.run([sys.executable, str(EXAMPLE), "--master", "libcosim", "--json", "--out", str(tmp_path / "fmus")],
+                          capture_output=True, text=True, env=env, timeout=600)
+    assert done.returncode == 0, done.stderr[-500:]
+    assert json.loads(done.stdout)["master"] == "libcosim"
+    assert "[debug]" not in done.stderr and "[info]" not in done.stderr
+
+
+def test_without_libcosimpy_the_example_falls_back_to_fmpy(drivetrain, capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("GEAR_FMU_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(drivetrain, "libcosim_available", lambda: False)
+    assert drivetrain.main(["--master", "libcosim", "--json", "--out", str(tmp_path / "fmus")]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["master"] == "fmpy"
+    assert captured.err.strip() == ("drivetrain: libcosimpy is not installed (pip install '.[cosim]'); "
+                                    "running the fmpy master instead")

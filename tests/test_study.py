@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from gear_fmu.sweep import write_csv
-from gear_fmu.study import StudyCase, plot_contour, run_study, study_rows
+from gear_fmu.plots import plot_contour
+from gear_fmu.study import StudyCase, run_study, study_rows
 from gear_fmu.sweep import SweepSettings, run_sweep, tables_from_fmu
 
 SETTINGS = SweepSettings(fmin=1200.0, fmax=1700.0, steps=6, direction="up", transient_cycles=10, recorded_cycles=4)
