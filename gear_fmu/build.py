@@ -37,8 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from model import GearPair, ModelOptions, build_model, load_pair, stiffness_table
-from model.pair import parse_overrides
+from model import GearPair, ModelOptions, build_model, stiffness_table
 
 __all__ = ["FmuSpec", "fmu_tables", "build_fmu", "default_torque_range", "substitute", "DEFAULT_TORQUE_RANGE",
            "DEFAULT_TORQUES", "RUNTIMES"]

@@ -115,7 +115,7 @@ def cmd_stiffness(args) -> int:
     import dataclasses
 
     from model import ModelOptions, build_model, load_pair, mesh_stiffness
-    from model.pair import parse_overrides
+    from model.pairfile import parse_overrides
 
     _output_file(args.plot, "--plot")
     pair = load_pair(_pair_source(args.pair, "stiffness"), parse_overrides(args.set))
@@ -167,7 +167,7 @@ def _table_range(pair, torque_range, covering: float | None) -> tuple[float, flo
 
 def cmd_build(args) -> int:
     from model import load_pair
-    from model.pair import parse_overrides
+    from model.pairfile import parse_overrides
 
     from .build import build_fmu
 
@@ -184,7 +184,7 @@ def cmd_build(args) -> int:
 def _sweep_source(args):
     """(fmu path, sweep torque, FMU parameters) for a built .fmu or a pair, checked before the sweep."""
     from model import load_pair
-    from model.pair import parse_overrides
+    from model.pairfile import parse_overrides
 
     from .cache import cached_fmu
     from .fmu_info import tables_from_fmu

@@ -12,9 +12,6 @@ from __future__ import annotations
 import os
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
-from pathlib import Path
-
-import numpy as np
 
 from .sweep import SweepResult, SweepSettings, run_sweep, tables_from_fmu
 

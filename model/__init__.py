@@ -15,7 +15,8 @@ SI units throughout (N, m, N.m, rad, Hz).
 from .geometry import MeshGeometry, mesh_geometry
 from .loadshare import ModelOptions, PairModel, TripleContactError, build_model, triple_contact_torque
 from .mesh import MeshStiffness, StiffnessTable, mesh_stiffness, stiffness_table
-from .pair import GearBody, GearPair, PairError, builtin_pairs, load_pair
+from .pair import GearBody, GearPair, PairError
+from .pairfile import builtin_pairs, load_pair
 
 __all__ = [
     "GearBody",

@@ -50,7 +50,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import BodyGeometry
+from .geometry import BodyGeometry, MeshGeometry
 
 __all__ = [
     "kolosov_constant",
@@ -61,6 +61,7 @@ __all__ = [
     "sainsot_compliance",
     "SAINSOT_BOUNDS",
     "sainsot_range_problem",
+    "check_sainsot_range",
     "SainsotRangeWarning",
 ]
 
@@ -413,3 +414,14 @@ def sainsot_compliance(body: BodyGeometry, alpha_f, arm, youngs_modulus: float, 
     ratio = np.asarray(arm, dtype=float) / body.junction_arc
     bracket = coef["L"] * ratio**2 + coef["M"] * ratio + coef["P"] * (1.0 + coef["Q"] * np.tan(alpha_f) ** 2)
     return np.cos(alpha_f) ** 2 / (youngs_modulus * face_width) * bracket
+
+
+def check_sainsot_range(mesh: MeshGeometry, plane: str) -> None:
+    """Warn (SainsotRangeWarning) when Sainsot's polynomial is used outside what it was fitted for."""
+    if plane != "strain":
+        warnings.warn("Sainsot's polynomial was fitted in plane strain; this pair is evaluated in plane stress",
+                      SainsotRangeWarning, stacklevel=3)
+    for label, body in (("pinion", mesh.pinion), ("gear", mesh.gear)):
+        problem = sainsot_range_problem(body, label)
+        if problem:
+            warnings.warn(problem, SainsotRangeWarning, stacklevel=3)

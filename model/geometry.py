@@ -33,6 +33,8 @@ __all__ = [
     "rolls_at",
     "action_angle",
     "moment_arm",
+    "body_inertia",
+    "equivalent_mass",
 ]
 
 
@@ -210,3 +212,30 @@ def moment_arm(body: BodyGeometry, alpha_f):
     (MODEL.md section 2).
     """
     return body.base_radius / np.cos(alpha_f) - body.root_radius
+
+
+def body_inertia(body: BodyGeometry, density: float, face_width: float) -> float:
+    """Polar moment of inertia J [kg m^2] of a gear body about its axis.
+
+    Solid annulus from the bore R_int to the root circle R_f, plus the toothed ring R_f..R_a counted
+    as half filled (teeth and spaces are about equally wide): J = pi rho L / 2 [(R_f^4 - R_int^4) +
+    (R_a^4 - R_f^4) / 2]. The paper gives only the density (Table E.1), not its inertia model.
+    """
+    rf, ra, ri = body.root_radius, body.tip_radius, body.bore_radius
+    return math.pi * density * face_width / 2 * ((rf**4 - ri**4) + 0.5 * (ra**4 - rf**4))
+
+
+def equivalent_mass(mesh: MeshGeometry, density: float, face_width: float) -> float:
+    """m_e = J_p J_g / (J_g R_bp^2 + J_p R_bg^2) [kg] of a meshing pair (Eq. 3.7).
+
+    Parameters
+    ----------
+    mesh : MeshGeometry
+    density : float
+        Material density rho [kg/m^3].
+    face_width : float
+        Face width L [m].
+    """
+    jp = body_inertia(mesh.pinion, density, face_width)
+    jg = body_inertia(mesh.gear, density, face_width)
+    return jp * jg / (jg * mesh.pinion.base_radius**2 + jp * mesh.gear.base_radius**2)

@@ -36,11 +36,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .foundation import RingCompliance, cornell_plane, ring_compliance, sainsot_compliance
+from .foundation import RingCompliance, check_sainsot_range, cornell_plane, ring_compliance, sainsot_compliance
 from .geometry import MeshGeometry, mesh_geometry, moment_arm, rolls_at
 from .pair import GearPair
 from .separation import approach_gap, recess_gap
-from .stiffness import constant_hertz_stiffness, hertz_deflection, hertz_deflection_slope, tooth_compliance
+from .stiffness import constant_hertz_stiffness, hertz_deflection, tooth_compliance
 
 __all__ = ["ModelOptions", "PairModel", "build_model", "TripleContactError", "LoadSharing", "triple_contact_torque"]
 
@@ -123,12 +123,6 @@ class PairModel:
             k = constant_hertz_stiffness(p.youngs_modulus, p.poisson_ratio, p.face_width)
             return np.maximum(force, 0.0) / k
         return hertz_deflection(force, p.youngs_modulus, p.face_width)
-
-    def _hertz_slope(self, force):
-        p = self.pair
-        if self.options.hertz == "constant":
-            return np.full_like(np.asarray(force, dtype=float), 1.0 / constant_hertz_stiffness(p.youngs_modulus, p.poisson_ratio, p.face_width))
-        return hertz_deflection_slope(force, p.youngs_modulus, p.face_width)
 
     def _points(self, pinion_action):
         """Action angles and moment arms on pinion and gear, clamped to the theoretical path."""
@@ -293,21 +287,6 @@ def _bracketed_root(fn, lo: float, hi: float, samples: int = 33, levels: int = 4
         i = change[0]
         lo, hi, f_lo, f_hi = float(x[i]), float(x[i + 1]), float(f[i]), float(f[i + 1])
     return lo - f_lo * (hi - lo) / (f_hi - f_lo)
-
-
-def check_sainsot_range(mesh: MeshGeometry, plane: str) -> None:
-    """Warn (SainsotRangeWarning) when Sainsot's polynomial is used outside what it was fitted for."""
-    import warnings
-
-    from .foundation import SainsotRangeWarning, sainsot_range_problem
-
-    if plane != "strain":
-        warnings.warn("Sainsot's polynomial was fitted in plane strain; this pair is evaluated in plane stress",
-                      SainsotRangeWarning, stacklevel=3)
-    for label, body in (("pinion", mesh.pinion), ("gear", mesh.gear)):
-        problem = sainsot_range_problem(body, label)
-        if problem:
-            warnings.warn(problem, SainsotRangeWarning, stacklevel=3)
 
 
 def build_model(pair: GearPair, options: ModelOptions | None = None) -> PairModel:

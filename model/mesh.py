@@ -6,12 +6,13 @@ Zheng et al. (2022), Eqs. 3.1-3.3, 3.7 and 4.1.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .geometry import BodyGeometry
+from .geometry import equivalent_mass
 from .loadshare import ModelOptions, PairModel, build_model
 from .pair import GearPair
 
@@ -21,8 +22,6 @@ __all__ = [
     "mesh_stiffness",
     "stiffness_table",
     "fourier_content",
-    "body_inertia",
-    "equivalent_mass",
     "natural_frequency",
     "mesh_positions",
 ]
@@ -56,25 +55,6 @@ def fourier_content(stiffness: np.ndarray, harmonics: int):
     n = np.arange(1, harmonics + 1)
     c = (np.exp(-1j * np.outer(n, x)) @ stiffness) / points
     return float(np.mean(stiffness)), 2 * np.abs(c), -np.angle(c)
-
-
-def body_inertia(body: BodyGeometry, density: float, face_width: float) -> float:
-    """Polar moment of inertia J [kg m^2] of a gear body about its axis.
-
-    Solid annulus from the bore R_int to the root circle R_f, plus the toothed ring R_f..R_a counted
-    as half filled (teeth and spaces are about equally wide): J = pi rho L / 2 [(R_f^4 - R_int^4) +
-    (R_a^4 - R_f^4) / 2]. The paper gives only the density (Table E.1), not its inertia model.
-    """
-    rf, ra, ri = body.root_radius, body.tip_radius, body.bore_radius
-    return math.pi * density * face_width / 2 * ((rf**4 - ri**4) + 0.5 * (ra**4 - rf**4))
-
-
-def equivalent_mass(model: PairModel) -> float:
-    """m_e = J_p J_g / (J_g R_bp^2 + J_p R_bg^2) [kg] (Eq. 3.7)."""
-    p, mg = model.pair, model.mesh
-    jp = body_inertia(mg.pinion, p.density, p.face_width)
-    jg = body_inertia(mg.gear, p.density, p.face_width)
-    return jp * jg / (jg * mg.pinion.base_radius**2 + jp * mg.gear.base_radius**2)
 
 
 def natural_frequency(mean_stiffness: float, mass: float) -> float:
@@ -207,14 +187,14 @@ def mesh_stiffness(
     -------
     MeshStiffness
     """
-    if not (isinstance(torque, (int, float)) and math.isfinite(torque) and torque >= 0.0):
+    if isinstance(torque, (bool, np.bool_)) or not isinstance(torque, numbers.Real) or not (math.isfinite(torque) and torque >= 0.0):
         raise ValueError(f"torque must be a finite number >= 0 N.m (got {torque!r})")
     model = _as_model(pair_or_model, options)
     started = time.perf_counter()
     alpha = mesh_positions(model, points)
     k, rho, approach, bounds = _evaluate(model, alpha, float(torque))
     k0, amp, phase = fourier_content(k, harmonics)
-    me = equivalent_mass(model)
+    me = equivalent_mass(model.mesh, model.pair.density, model.pair.face_width)
     mg = model.mesh
     ecr = 1.0 + (bounds[1] - bounds[0]) / model.pitch
     elapsed = time.perf_counter() - started

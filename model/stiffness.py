@@ -11,7 +11,7 @@ import numpy as np
 
 from .geometry import BodyGeometry
 
-__all__ = ["tooth_compliance", "hertz_deflection", "hertz_deflection_slope", "constant_hertz_stiffness"]
+__all__ = ["tooth_compliance", "hertz_deflection", "constant_hertz_stiffness"]
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(24)
 
@@ -91,12 +91,6 @@ def hertz_deflection(force, youngs_modulus: float, face_width: float):
     """
     force = np.maximum(np.asarray(force, dtype=float), 0.0)
     return _hertz_scale(youngs_modulus, face_width) * force**0.9
-
-
-def hertz_deflection_slope(force, youngs_modulus: float, face_width: float):
-    """d delta_h / dF [m/N] of :func:`hertz_deflection` (infinite at F = 0)."""
-    force = np.maximum(np.asarray(force, dtype=float), 1e-300)
-    return 0.9 * _hertz_scale(youngs_modulus, face_width) * force**-0.1
 
 
 def constant_hertz_stiffness(youngs_modulus: float, poisson_ratio: float, face_width: float) -> float:

@@ -67,7 +67,6 @@ def test_build_command_and_script(tmp_path, capsys):
 
 import subprocess
 import sys
-import zipfile
 
 import pytest
 
@@ -159,7 +158,8 @@ def test_warnings_are_one_line(capsys):
                                                ("module=0.2", "module = 0.2 m is above 0.1 m")])
 def test_plausibility_warnings_for_unit_slips(setting, fragment):
     from model import load_pair
-    from model.pair import PlausibilityWarning, parse_overrides
+    from model.pair import PlausibilityWarning
+    from model.pairfile import parse_overrides
 
     with pytest.warns(PlausibilityWarning, match=fragment.replace("(", r"\(").replace(")", r"\)")):
         try:

@@ -3,7 +3,7 @@
 import pytest
 
 from model import PairError, builtin_pairs, load_pair
-from model.pair import parse_overrides
+from model.pairfile import parse_overrides
 
 
 def test_builtin_pairs_listed_and_loadable():

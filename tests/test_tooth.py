@@ -12,7 +12,6 @@ import pytest
 from scipy.integrate import quad
 
 from model import load_pair, mesh_geometry
-from model.geometry import inv
 from model.stiffness import tooth_compliance
 
 

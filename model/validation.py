@@ -1,0 +1,111 @@
+"""Checks that a gear pair is buildable and conjugate, and warnings for likely unit slips.
+
+Separate from the dataclasses (:mod:`model.pair`) because the checks need the involute geometry
+(:mod:`model.geometry`), which itself is built on the dataclasses.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import warnings
+
+from . import geometry
+from .pair import GearPair, PairError, PlausibilityWarning
+
+__all__ = ["validate_pair", "PLAIN_NAME"]
+
+# A pair's name names its FMU and cache files: a plain file name, no path.
+PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]{0,79}")
+
+
+def _warn_implausible(pair: GearPair) -> None:
+    """Warn about values that pass the range checks but look like a unit slip (SI units are expected)."""
+    if pair.youngs_modulus < 1e9:
+        warnings.warn(PlausibilityWarning(f"youngs_modulus = {pair.youngs_modulus:g} Pa is below 1e9 Pa: in MPa or GPa? "
+                                          "(SI units: steel is about 2.06e11 Pa)"), stacklevel=3)
+    if pair.face_width > 1.0:
+        warnings.warn(PlausibilityWarning(f"face_width = {pair.face_width:g} m is above 1 m: in mm? (SI units: metres)"),
+                      stacklevel=3)
+    if pair.module > 0.1:
+        warnings.warn(PlausibilityWarning(f"module = {pair.module:g} m is above 0.1 m: in mm? (SI units: metres)"),
+                      stacklevel=3)
+
+
+def _positive(name: str, value: float) -> None:
+    if not value > 0.0:
+        raise PairError(f"{name} must be > 0 (got {value})")
+
+
+def validate_pair(pair: GearPair) -> None:
+    """Check that a pair is a buildable, conjugate spur pair; raise :class:`PairError` if not.
+
+    Checks: positive sizes; 0 < nu < 0.5; h = Rf/R_int > 1; no pointed tip; no undercut by the
+    generating rack; the mating tip stays above the base circle (no involute interference); and an
+    involute contact ratio of at least 1.
+    """
+    _warn_implausible(pair)
+    if not PLAIN_NAME.fullmatch(pair.name):
+        raise PairError(f"name must be a plain file name of letters, digits and . _ + - (got {pair.name!r}); "
+                        "it names the pair's FMU and cache files")
+    _positive("module", pair.module)
+    _positive("face_width", pair.face_width)
+    _positive("youngs_modulus", pair.youngs_modulus)
+    _positive("density", pair.density)
+    if not 0.0 < pair.poisson_ratio < 0.5:
+        raise PairError(f"poisson_ratio must be in (0, 0.5) (got {pair.poisson_ratio})")
+    if not 0.0 <= pair.tip_clearance <= 0.6:
+        raise PairError(f"tip_clearance c* must be in [0, 0.6] (got {pair.tip_clearance})")
+    if not 0.0 <= pair.rack_tip_radius <= 0.6:
+        raise PairError(f"rack_tip_radius rho* must be in [0, 0.6] (got {pair.rack_tip_radius})")
+    if pair.half_backlash < 0.0:
+        raise PairError(f"half_backlash b must be >= 0 m (got {pair.half_backlash})")
+    if pair.half_backlash > 0.1 * pair.module:
+        raise PairError(f"half_backlash b must be <= 0.1 module = {0.1 * pair.module:g} m (got {pair.half_backlash})")
+    if not 0.0 <= pair.damping_ratio < 1.0:
+        raise PairError(f"damping_ratio zeta must be in [0, 1) (got {pair.damping_ratio})")
+    if pair.plane not in ("auto", "strain", "stress"):
+        raise PairError(f"plane must be 'auto', 'strain' or 'stress' (got {pair.plane!r})")
+    for label, body in (("pinion", pair.pinion), ("gear", pair.gear)):
+        if body.teeth < 6 or body.teeth > 1000:
+            raise PairError(f"{label}.teeth must be in [6, 1000] (got {body.teeth})")
+        if not 0.3 <= body.addendum <= 1.5:
+            raise PairError(f"{label}.addendum ha* must be in [0.3, 1.5] (got {body.addendum})")
+        _positive(f"{label}.bore_radius", body.bore_radius)
+        g = geometry.body_geometry(pair, body)
+        h = g.root_radius / body.bore_radius
+        if not h > 1.0:
+            raise PairError(
+                f"{label}.bore_radius must be smaller than the root radius Rf = {g.root_radius:g} m "
+                f"(h = Rf/R_int must be > 1, got {h:.4g})"
+            )
+        if h > 50.0:
+            raise PairError(f"{label}.bore_radius too small: h = Rf/R_int must be <= 50 (got {h:.4g})")
+        if g.tip_half_angle <= 0.0:
+            raise PairError(
+                f"{label}: pointed tooth, the tip thickness is {2 * g.tip_half_angle * g.tip_radius:.3g} m; "
+                f"reduce {label}.addendum (now {body.addendum}) or increase teeth"
+            )
+        limit = geometry.undercut_limit(pair)
+        if g.pitch_radius * math.sin(pair.pressure_angle) ** 2 < limit - 1e-12:
+            zmin = 2 * limit / (pair.module * math.sin(pair.pressure_angle) ** 2)
+            raise PairError(
+                f"{label}.teeth = {body.teeth} is undercut by the generating rack; "
+                f"need at least {math.ceil(zmin - 1e-9)} teeth at this pressure angle"
+            )
+        if body.fillet_half_angle is not None and not 0.0 < body.fillet_half_angle < math.pi / body.teeth:
+            raise PairError(
+                f"{label}.fillet_half_angle must be in (0, pi/z = {math.pi / body.teeth:.4g}) rad "
+                f"(got {body.fillet_half_angle})"
+            )
+    mesh = geometry.mesh_geometry(pair)
+    if mesh.start_roll_pinion <= 0.0 or mesh.start_roll_gear_end <= 0.0:
+        raise PairError(
+            "the mating tip reaches below a base circle (involute interference); "
+            "reduce the addenda or increase the tooth numbers"
+        )
+    if mesh.contact_ratio < 1.0:
+        raise PairError(
+            f"involute contact ratio must be >= 1 for continuous drive (got {mesh.contact_ratio:.4f}); "
+            "increase the addenda or the tooth numbers"
+        )
