@@ -12,6 +12,7 @@ from gear_fmu.runtime import kernel
 from gear_fmu.runtime.slave import GearMeshSlave
 from model import load_pair
 from reference import reference_dte
+from reference import stiffness as reference_stiffness
 
 
 @pytest.fixture(scope="session")
@@ -85,7 +86,9 @@ def test_kernel_matches_dop853_reference_with_separation(tables_b137):
     assert error < 0.005, error
 
 
+@pytest.mark.skipif(not kernel.COMPILED, reason="numba is not installed: the 'compiled' kernel is the interpreted one")
 def test_compiled_and_python_kernels_agree(tables_b137):
+    """numba and the interpreter follow the same IEEE operations: the same bits after 300 steps."""
     coef = coefficients(tables_b137, 120.0, 4)
     p = kernel.new_params()
     mass = tables_b137["equivalent_mass"]
@@ -95,8 +98,8 @@ def test_compiled_and_python_kernels_agree(tables_b137):
     for _ in range(300):
         kernel.advance(a, coef, 4, p, 1e-4)
         kernel.advance_python(b, coef, 4, p, 1e-4)
-    assert np.allclose(a, b, rtol=1e-10, atol=1e-18)
-    assert kernel.stiffness(coef, 4, 1.234) == pytest.approx(kernel.stiffness_python(coef, 4, 1.234), rel=1e-15)
+    assert np.array_equal(a, b)
+    assert kernel.stiffness(coef, 4, 1.234) == kernel.stiffness_python(coef, 4, 1.234)
 
 
 def test_static_limit_follows_stiffness(tmp_path, tables_b137):
@@ -260,3 +263,134 @@ def test_fixed_parameters_cannot_change_after_initialization(tmp_path, tables_b1
     slave.set_boolean([refs["etc_enabled"]], [False])
     assert slave.etc_enabled is True
     assert slave.do_step(0.0, 1e-4)
+
+
+# ------------------------------------------------------------------ closed forms, parameters, harmonics
+
+
+def _constant_stiffness_run(q0, v0, load, b, k=2.5e8, m=0.75, periods=20, substeps=256, samples=64):
+    """Kernel run with a constant stiffness (one zero harmonic), undamped: (t, q, modes, events)."""
+    w = math.sqrt(k / m)
+    period = 2 * math.pi / w
+    coef = np.array([k, 0.0, 0.0])
+    p = kernel.new_params()
+    p[:] = [m, 0.0, load, 0.0, b, 1.0, period / substeps]
+    s = kernel.new_state()
+    s[:5] = [0.0, q0, v0, 0.0, float(kernel.contact_state(q0, b))]
+    t, q, modes, events = [], [], [], 0
+    for _ in range(periods * samples):
+        e = kernel.advance(s, coef, 1, p, period / samples)
+        assert e >= 0
+        events += e
+        t.append(s[0])
+        q.append(s[1])
+        modes.append(int(s[4]))
+    return np.array(t), np.array(q), np.array(modes), events, w
+
+
+def test_zero_backlash_is_the_linear_oscillator():
+    """b = 0: N(q) = q on both flanks, so q = A cos(w t) exactly, crossing the edge q = 0 twice a period."""
+    amplitude = 2e-5
+    t, q, modes, events, w = _constant_stiffness_run(amplitude, 0.0, 0.0, 0.0)
+    assert np.max(np.abs(q - amplitude * np.cos(w * t))) < 2e-6 * amplitude
+    assert set(modes) == {1, -1} and events == 40  # 20 periods, two flank changes each
+
+
+def test_grazing_contact_follows_the_closed_form():
+    """Undamped, constant load W from rest on the edge q = b: q = b + (W/k)(1 - cos w t) touches the
+    edge with zero velocity once a period (grazing). The kernel follows it without chattering."""
+    load, b, k = 1000.0, 1e-5, 2.5e8
+    t, q, modes, events, w = _constant_stiffness_run(b, 0.0, load, b, k=k)
+    assert np.max(np.abs(q - (b + load / k * (1 - np.cos(w * t))))) < 2e-6 * load / k
+    assert events <= 2 and np.all(modes == 1)
+
+
+def test_kernel_matches_dop853_reference_without_damping_when_apart(tables_b137):
+    """damping_when_apart = false: no force at all while the teeth are apart (independent DOP853 run)."""
+    torque, b, zeta, n = 170.0, 1e-5, 0.04, 4
+    coef = coefficients(tables_b137, torque, n)
+    mass, rbp = tables_b137["equivalent_mass"], tables_b137["base_radius_pinion"]
+    fm = 0.9 * math.sqrt(coef[0] / mass) / (2 * math.pi)
+    load = torque / rbp
+    p = kernel.new_params()
+    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 0.0, 1.0 / (64 * fm)]
+    q0 = b + load / kernel.stiffness(coef, n, 0.0)
+    state = kernel.new_state()
+    state[:5] = [0.0, 1.6 * q0, 0.0, 0.0, 1.0]  # kicked: it separates in the first cycles
+    step = 1e-4
+    times = np.arange(0.0, 100 / fm, step)
+    q, modes = [state[1]], [1]
+    for _ in times[1:]:
+        assert kernel.advance(state, coef, n, p, step) >= 0
+        q.append(state[1])
+        modes.append(state[4])
+    ref_q, _ = reference_dte(coef, n, mass, p[1], load, p[3], b, 1.6 * q0, 0.0, 0.0, times, damp_apart=False)
+    assert 0 in modes
+    assert np.max(np.abs(np.array(q) - ref_q)) / (load / coef[0]) < 0.005
+
+
+def test_damping_when_apart_decides_the_force_of_separated_teeth(tmp_path, tables_b137):
+    common = dict(gear_speed=2 * math.pi * 2650 / 50, damping_ratio=0.02)
+    forces = {}
+    for flag in (True, False):
+        folder = tmp_path / str(flag)
+        folder.mkdir()
+        slave = make_slave(folder, tables_b137, damping_when_apart=flag, **common)
+        rows = run(slave, 0.05, 1e-5, ["mesh_force", "contact_state"])
+        apart = rows[:, 2] == 0
+        assert apart.sum() > 500
+        forces[flag] = rows[apart, 1]
+    assert np.all(forces[False] == 0.0)  # the paper's alternative: nothing acts across the gap
+    assert np.all(forces[True] != 0.0)  # c q' keeps acting
+
+
+def test_initial_values_and_phase_without_static_start(tmp_path, tables_b137):
+    """static_start = false: the state starts at initial_dte, initial_dte_rate, initial_mesh_phase
+    and the free transient follows an independent DOP853 run from there."""
+    q0, v0, x0, torque, fm = 3e-5, 0.02, 1.0, 120.0, 1500.0
+    slave = make_slave(tmp_path, tables_b137, static_start=False, initial_dte=q0, initial_dte_rate=v0,
+                       initial_mesh_phase=x0, pinion_torque=torque, gear_speed=2 * math.pi * fm / 50)
+    coef = coefficients(tables_b137, torque, 4)
+    assert get(slave, "dte") == q0 and get(slave, "dte_rate") == v0
+    assert get(slave, "mesh_stiffness") == pytest.approx(float(reference_stiffness(coef, 4, x0)), rel=1e-12)
+    rows = run(slave, 20 / fm, 1e-5, ["dte"])
+    mass, rbp = tables_b137["equivalent_mass"], tables_b137["base_radius_pinion"]
+    damping = 2 * tables_b137["damping_ratio"] * math.sqrt(mass * coef[0])
+    times = np.concatenate([[0.0], rows[:, 0]])
+    ref_q, _ = reference_dte(coef, 4, mass, damping, torque / rbp, 2 * math.pi * fm, tables_b137["half_backlash"],
+                             q0, v0, x0, times)
+    assert np.max(np.abs(rows[:, 1] - ref_q[1:])) < 1e-4 * (torque / rbp / coef[0])
+
+
+@pytest.fixture(scope="module")
+def unequal_tables():
+    """The 2:1 reducer (z 25/50) with a torque grid that holds 100 N.m exactly."""
+    from pathlib import Path
+
+    pair = load_pair(Path(__file__).resolve().parents[1] / "examples" / "pairs" / "reducer-25-50.toml")
+    tables = fmu_tables(pair, (20.0, 180.0), 9)
+    tables["model_name"] = "GearMeshSlave"
+    tables["guid"] = str(uuid.uuid4())
+    return pair, tables
+
+
+@pytest.mark.parametrize("harmonics", [1, 2, 8])
+def test_fmu_stiffness_is_the_models_fourier_series_on_an_unequal_pair(tmp_path, unequal_tables, harmonics):
+    """K_m(t) of the FMU over one mesh cycle of the 25/50 pair at 100 N.m equals the model's
+    K0 + sum_{n <= N} K_n cos(n x - psi_n) (x the phase, 2 pi per mesh cycle: z_g teeth per gear turn),
+    and with 8 harmonics it follows the model's waveform itself."""
+    from model import mesh_stiffness
+
+    pair, tables = unequal_tables
+    fm, samples = 100.0, 100
+    slave = make_slave(tmp_path, tables, pinion_torque=100.0, gear_speed=2 * math.pi * fm / pair.gear.teeth,
+                       harmonics=harmonics)
+    fmu_k = run(slave, 1 / fm, 1 / (fm * samples), ["mesh_stiffness"])[:, 1]
+    res = mesh_stiffness(pair, 100.0, points=samples, harmonics=harmonics)
+    x = 2 * math.pi * np.arange(1, samples + 1) / samples
+    n = np.arange(1, harmonics + 1)[:, None]
+    series = res.mean_stiffness + np.sum(res.harmonic_amplitude[:, None] * np.cos(n * x - res.harmonic_phase[:, None]), axis=0)
+    assert np.max(np.abs(fmu_k - series)) < 1e-9 * res.mean_stiffness
+    if harmonics == 8:
+        rms = math.sqrt(np.mean((fmu_k - res.mesh_stiffness) ** 2))
+        assert rms < 0.02 * res.mean_stiffness  # the truncation of the waveform's steps at 8 harmonics

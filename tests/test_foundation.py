@@ -17,19 +17,24 @@ from model.foundation import (
 from model.geometry import moment_arm
 
 
+def _fd_stresses(n, disp, kappa, x, h=1e-5):
+    """(sigma_rr, sigma_tt, sigma_rt) / mu of 2 mu (u_r, u_theta) = (U cos n t, V sin n t), by central differences."""
+    lam = (3 - kappa) / (kappa - 1)
+    u, v = disp(x)
+    du = (disp(x + h)[0] - disp(x - h)[0]) / (2 * h)
+    dv = (disp(x + h)[1] - disp(x - h)[1]) / (2 * h)
+    tr = du + (u + n * v) / x
+    srr = 0.5 * (lam * tr + 2 * du)
+    stt = 0.5 * (lam * tr + 2 * (u + n * v) / x)
+    srt = 0.5 * (dv - (v + n * u) / x)
+    return srr, stt, srt
+
+
 def _equilibrium_residual(n, disp, kappa, r, h=1e-5):
     """Navier equilibrium of 2 mu (u_r, u_theta) = (U(r) cos n t, V(r) sin n t), by central differences."""
-    lam = (3 - kappa) / (kappa - 1)
 
     def stresses(x):
-        u, v = disp(x)
-        du = (disp(x + h)[0] - disp(x - h)[0]) / (2 * h)
-        dv = (disp(x + h)[1] - disp(x - h)[1]) / (2 * h)
-        tr = du + (u + n * v) / x
-        srr = 0.5 * (lam * tr + 2 * du)
-        stt = 0.5 * (lam * tr + 2 * (u + n * v) / x)
-        srt = 0.5 * (dv - (v + n * u) / x)
-        return srr, stt, srt
+        return _fd_stresses(n, disp, kappa, x, h)
 
     srr, stt, srt = stresses(r)
     d_srr = (stresses(r + h)[0] - stresses(r - h)[0]) / (2 * h)
@@ -48,8 +53,11 @@ def test_michell_displacements_satisfy_navier(n, kappa):
         radial, tangential, scale = _equilibrium_residual(n, lambda x: (c * x**q, d * x**q), kappa, 0.8)
         assert abs(radial) < 1e-6 * scale and abs(tangential) < 1e-6 * scale
         # and the traction formula used by the solver agrees with the finite-difference stresses
-        srr, srt = _hooke_tractions(n, q, c, d, kappa)
-        assert np.isfinite(srr) and np.isfinite(srt)
+        r = 0.8
+        srr, srt = _hooke_tractions(n, q, c, d, kappa)  # per unit r^(q - 1)
+        fd_rr, _, fd_rt = _fd_stresses(n, lambda x: (c * x**q, d * x**q), kappa, r)
+        size = max(abs(fd_rr), abs(fd_rt))
+        assert abs(srr * r ** (q - 1) - fd_rr) < 1e-7 * size and abs(srt * r ** (q - 1) - fd_rt) < 1e-7 * size
 
 
 @pytest.mark.parametrize("kappa", [1.8, 2.08])

@@ -78,11 +78,19 @@ def test_constant_hertz_is_linear_in_torque():
 
 
 def test_hertz_law_values():
+    """delta_h = 1.275 F^0.9 / (E^0.9 L^0.8) (Eq. 2.5) and K_h = pi E L / (4 (1 - nu^2)), worked out by hand:
+
+    with logarithms to six digits, 2000^0.9 = 10^2.970927 = 935.13, (206.8e9)^0.9 = 10^10.183996 =
+    1.52756e10, 0.02^0.8 = 10^-1.359176 = 0.0437337, so delta_h = 1.275 x 935.13 / (1.52756e10 x
+    0.0437337) = 1192.29 / 6.68058e8 = 1.7847e-6 m; pi x 206.8e9 x 0.02 / (4 x 0.91) = 3.5697e9 N/m.
+    The hand rounding is below 3e-4; an exponent of 0.8 instead of 0.9 would change delta_h 2-fold.
+    """
     e, length, nu = 206.8e9, 0.02, 0.3
-    force = 2000.0
-    k = e**0.9 * length**0.8 * force**0.1 / 1.275
-    assert hertz_deflection(force, e, length) == pytest.approx(force / k, rel=1e-14)
-    assert constant_hertz_stiffness(e, nu, length) == pytest.approx(math.pi * e * length / (4 * (1 - nu**2)))
+    assert hertz_deflection(2000.0, e, length) == pytest.approx(1.7847e-6, rel=3e-4)
+    assert constant_hertz_stiffness(e, nu, length) == pytest.approx(3.5697e9, rel=2e-4)
+    # the exponents: doubling the force multiplies delta by 2^0.9, doubling the width by 2^-0.8
+    assert hertz_deflection(4000.0, e, length) / hertz_deflection(2000.0, e, length) == pytest.approx(2**0.9, rel=1e-12)
+    assert hertz_deflection(2000.0, e, 2 * length) / hertz_deflection(2000.0, e, length) == pytest.approx(2**-0.8, rel=1e-12)
 
 
 def test_stiffness_rises_with_bore_radius():
@@ -91,15 +99,16 @@ def test_stiffness_rises_with_bore_radius():
 
 
 def test_natural_frequencies_against_paper():
-    """Fig. 5.6: f_n = 2740 Hz (ICR 1.37) and 2900 Hz (ICR 1.77) at 170 N.m. Reported, not tuned."""
-    report = {}
-    for name, paper in (("B-1.37", 2740.0), ("B-1.77", 2900.0)):
-        fn = mesh_stiffness(load_pair(name), 170.0).natural_frequency
-        report[name] = (fn, fn / paper - 1)
-        assert abs(fn / paper - 1) < 0.15, report
-    # the order is the paper's: the higher contact ratio is stiffer
-    assert report["B-1.77"][0] > report["B-1.37"][0]
-    print("f_n vs paper:", {k: f"{v[0]:.0f} Hz ({100 * v[1]:+.1f} %)" for k, v in report.items()})
+    """Fig. 5.6: f_n = 2740 Hz (ICR 1.37) and 2900 Hz (ICR 1.77) at 170 N.m; ours are 2908 Hz and 3034 Hz.
+
+    Ours lie 6.1 % and 4.6 % above (README): the paper gives neither its inertia model nor its fillet,
+    and we do not tune them, so 8 % is the honest bound. The ratio of the two f_n hardly depends on
+    those choices (both pairs share the bodies but for the addendum): paper 1.058, ours 1.043,
+    within 2 %.
+    """
+    fn = {name: mesh_stiffness(load_pair(name), 170.0).natural_frequency for name in ("B-1.37", "B-1.77")}
+    assert fn["B-1.37"] == pytest.approx(2740.0, rel=0.08) and fn["B-1.77"] == pytest.approx(2900.0, rel=0.08)
+    assert fn["B-1.77"] / fn["B-1.37"] == pytest.approx(2900.0 / 2740.0, rel=0.02)
 
 
 def test_etc_raises_k0_and_reshapes_harmonics(model_b137, model_b137_no_etc):

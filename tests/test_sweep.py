@@ -30,8 +30,9 @@ def test_fmpy_and_direct_paths_give_the_same_curve(fmus):
     settings = SweepSettings(fmin=1500.0, fmax=3200.0, steps=18, direction="both")
     via_fmu = run_sweep(fmus["B-1.37"].path, 170.0, settings, via="fmu")
     direct = run_sweep(fmus["B-1.37"].path, 170.0, settings, via="direct")
+    # the same slave code and kernel on both paths, and FMI passes doubles unchanged: the same bits
     for a, b in ((via_fmu.up, direct.up), (via_fmu.down, direct.down)):
-        assert np.max(np.abs(a.arms / b.arms - 1)) < 0.01
+        assert np.array_equal(a.arms, b.arms) and np.array_equal(a.amplitudes, b.amplitudes)
         assert np.array_equal(a.separation, b.separation)
 
 
@@ -56,8 +57,15 @@ def _local_peak(branch, f0, width=0.06):
 def test_primary_resonance_jump_and_super_harmonics(sweep_b137):
     res, fn = sweep_b137, sweep_b137.natural_frequency
     up, down = res.up, res.down
-    f_up = up.mesh_frequency[up.arms.argmax()]
-    assert abs(f_up / fn - 1) < 0.10  # primary resonance within 10 % of the computed f_n
+    # Tooth separation softens the mesh: the up branch jumps below f_n (at 0.90 f_n here, converged).
+    # A mesh without the dead zone would peak at f_n sqrt(1 - 2 zeta^2) = 0.998 f_n, and a wrong
+    # mass or stiffness table would move it by its square root: 0.85..0.95 f_n catches both.
+    (f_jump,) = [f for f in up.jumps if f > 0.6 * fn]
+    assert 0.85 * fn < f_jump < 0.95 * fn
+    assert up.mesh_frequency[up.arms.argmax()] == f_jump  # the peak of the up branch is where it jumped
+    # hysteresis: stepping down, the branch stays high below the up jump and falls off lower still
+    (f_fall,) = [f for f in down.jumps if f > 0.6 * fn]
+    assert f_fall < f_jump - 0.05 * fn
     # a jump: somewhere one step changes A_rms by more than half of the peak, and the branches differ (hysteresis)
     assert np.max(np.abs(np.diff(up.arms))) > 0.3 * up.arms.max()
     down_on_up_grid = down.arms[::-1]

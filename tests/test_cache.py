@@ -1,0 +1,43 @@
+"""The FMU cache serves an FMU only while what it is made of is unchanged."""
+
+import pytest
+
+from gear_fmu import cache
+from gear_fmu.cache import cached_fmu
+from gear_fmu.fmu_info import tables_from_fmu
+from model import load_pair
+
+RANGE, TORQUES = (50.0, 150.0), 3
+
+
+def test_reused_while_unchanged_rebuilt_when_the_physics_or_the_runtime_changes(tmp_path, monkeypatch):
+    monkeypatch.setenv("GEAR_FMU_CACHE", str(tmp_path))
+    pair = load_pair("B-1.37")
+    first = cached_fmu(pair, RANGE, TORQUES)
+    stamp = first.stat().st_mtime_ns
+    assert cached_fmu(pair, RANGE, TORQUES) == first and first.stat().st_mtime_ns == stamp  # reused, not rebuilt
+
+    # a change in model/ that changes the tables (here 0.1 % on K0) must not serve the old FMU
+    real = cache.fmu_tables
+
+    def stiffer(*args, **kwargs):
+        tables = real(*args, **kwargs)
+        tables["etc"]["mean"] = [k * 1.001 for k in tables["etc"]["mean"]]
+        return tables
+
+    monkeypatch.setattr(cache, "fmu_tables", stiffer)
+    second = cached_fmu(pair, RANGE, TORQUES)
+    assert second != first
+    assert tables_from_fmu(second)["etc"]["mean"][0] == pytest.approx(1.001 * tables_from_fmu(first)["etc"]["mean"][0])
+    monkeypatch.setattr(cache, "fmu_tables", real)
+
+    # a change in the runtime's sources: a new FMU too
+    monkeypatch.setattr(cache, "runtime_sources_digest", lambda runtime: "edited")
+    third = cached_fmu(pair, RANGE, TORQUES)
+    assert third not in (first, second)
+    # and another pair field (a different bore) is another FMU
+    monkeypatch.undo()
+    monkeypatch.setenv("GEAR_FMU_CACHE", str(tmp_path))
+    other = cached_fmu(load_pair("B-1.37", {"bore_radius": 0.03}), RANGE, TORQUES)
+    assert other not in (first, second, third)
+    assert len(list(tmp_path.glob("*.fmu"))) == 4 and not list(tmp_path.glob("*.tmp"))
