@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["harmonic_amplitudes", "jump_frequencies", "JUMP_FACTOR"]
+__all__ = ["harmonic_amplitudes", "jump_frequencies", "JUMP_FACTOR", "JUMP_WINDOW"]
 
-# An amplitude that changes by more than this factor from one frequency step to the next is a jump.
+# An amplitude that changes by more than this factor within JUMP_WINDOW of the frequency is a jump.
 JUMP_FACTOR = 1.5
+JUMP_WINDOW = 0.01
 
 
 def harmonic_amplitudes(samples: np.ndarray, samples_per_cycle: int, orders: int = 3) -> np.ndarray:
@@ -21,16 +22,30 @@ def harmonic_amplitudes(samples: np.ndarray, samples_per_cycle: int, orders: int
     return 2.0 * np.abs(basis @ samples) / n
 
 
-def jump_frequencies(frequency: np.ndarray, amplitude: np.ndarray, factor: float = JUMP_FACTOR) -> list[float]:
-    """Frequencies [Hz] where a stepped sweep jumps: the amplitude changes by more than ``factor``.
+def jump_frequencies(frequency: np.ndarray, amplitude: np.ndarray, factor: float = JUMP_FACTOR,
+                     window: float = JUMP_WINDOW) -> list[float]:
+    """Frequencies [Hz] where a stepped sweep jumps: the amplitude changes by more than ``factor``
+    within ``window`` (a fraction of the frequency, and at least one step).
 
-    Each jump is reported at the first frequency (in sweep order) that shows the new amplitude.
-    Nonlinear resonances of a mesh with backlash jump up or down there (Section 5.2 of the paper);
-    a linear resonance, however sharp on a fine grid, does not change by a factor per step.
+    Nonlinear resonances of a mesh with backlash jump up or down (Section 5.2 of the paper); on a
+    fine frequency grid a jump can spread over a few steps while the state settles on the new
+    branch, hence the window rather than a per-step test. Each jump is reported once, at the first
+    frequency (in sweep order) that shows the new amplitude. A linear resonance with the paper's
+    damping changes by far less within 1 % of its frequency.
     """
     if factor <= 1.0:
         raise ValueError(f"factor must be > 1 (got {factor})")
-    a = np.asarray(amplitude, dtype=float)
-    ratio = a[1:] / np.maximum(a[:-1], np.finfo(float).tiny)
-    hits = np.nonzero((ratio > factor) | (ratio < 1.0 / factor))[0] + 1
-    return [float(frequency[i]) for i in hits]
+    f = np.asarray(frequency, dtype=float)
+    a = np.maximum(np.asarray(amplitude, dtype=float), np.finfo(float).tiny)
+    jumps: list[float] = []
+    previous_hit = False
+    for i in range(1, len(f)):
+        back = np.nonzero(np.abs(f[:i] - f[i]) <= window * abs(f[i]))[0]
+        back = back if len(back) else np.array([i - 1])
+        back = np.union1d(back, [i - 1])
+        ratio = a[i] / a[back]
+        hit = bool(np.any(ratio > factor) or np.any(ratio < 1.0 / factor))
+        if hit and not previous_hit:
+            jumps.append(float(f[i]))
+        previous_hit = hit
+    return jumps

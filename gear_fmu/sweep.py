@@ -117,7 +117,7 @@ class Branch:
 
     @property
     def jumps(self) -> list[float]:
-        """Frequencies [Hz] where A_rms jumps by more than ``harmonics.JUMP_FACTOR`` (sweep order)."""
+        """Frequencies [Hz] where A_rms jumps (``harmonics.jump_frequencies``: a factor 1.5 within 1 %)."""
         return jump_frequencies(self.mesh_frequency, self.arms)
 
     @classmethod

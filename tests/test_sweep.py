@@ -129,3 +129,18 @@ def test_sweep_cli_errors(capsys):
     assert "FMU not found" in capsys.readouterr().err
     assert main(["sweep", "B-1.37", "--fmin", "-5"]) == 2
     assert "fmin" in capsys.readouterr().err
+
+
+def test_jump_detection_is_grid_independent_and_ignores_a_linear_resonance():
+    from gear_fmu.harmonics import jump_frequencies
+
+    f = np.linspace(2000.0, 3000.0, 201)  # 5 Hz steps
+    stepped = np.where(f < 2600.0, 10.0, 18.0)
+    stepped[f == 2600.0] = 13.8  # the jump spread over two steps, each below the factor
+    assert jump_frequencies(f, stepped) == [2605.0]
+    assert jump_frequencies(f[::-1], stepped[::-1]) == [2595.0]  # stepping down: where it falls
+    # a linear oscillator with zeta = 0.04 around f_n = 2500 Hz, on a coarse and a fine grid: no jump
+    for grid in (np.linspace(2000.0, 3000.0, 41), np.linspace(2000.0, 3000.0, 2001)):
+        r = grid / 2500.0
+        linear = 1.0 / np.sqrt((1 - r**2) ** 2 + (2 * 0.04 * r) ** 2)
+        assert jump_frequencies(grid, linear) == []
