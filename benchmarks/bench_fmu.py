@@ -24,7 +24,6 @@ import argparse
 import gc
 import json
 import math
-import os
 import subprocess
 import sys
 import sysconfig
@@ -136,8 +135,6 @@ fmu.exitInitializationMode()
 fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-4)
 t2 = time.perf_counter()
 print(t1 - t0, t2 - t1, flush=True)
-import os
-os._exit(0)  # the PythonFMU wrapper may abort at exit (FMI-NOTES); the timing is printed already
 """
 
 
@@ -255,5 +252,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     main()

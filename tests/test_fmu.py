@@ -226,3 +226,12 @@ print("ok", flush=True)
 """
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and out.stdout.strip().endswith("ok"), out.stderr[-2000:]
+
+
+def test_exporter_template_markers_are_substituted_exactly_once():
+    from gear_fmu.build import substitute
+
+    assert substitute("a MARK b", "MARK", "x") == "a x b"
+    for template in ("no marker here", "MARK twice MARK"):
+        with pytest.raises(RuntimeError, match="expected exactly one 'MARK'"):
+            substitute(template, "MARK", "x")

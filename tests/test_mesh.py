@@ -218,3 +218,12 @@ def test_unequal_pairs(overrides):
     # the adjacent-tooth coupling stays reciprocal with unequal bodies
     c11, c22, c12, c21 = model.compliances(res.mesh_position)
     assert np.allclose(c12, c21, rtol=1e-10)
+
+
+def test_mesh_stiffness_takes_numpy_scalars_but_not_bool(model_b137):
+    plain = mesh_stiffness(model_b137, 170.0, points=20).mean_stiffness
+    assert mesh_stiffness(model_b137, np.float32(170.0), points=20).mean_stiffness == pytest.approx(plain, rel=1e-12)
+    assert mesh_stiffness(model_b137, np.int64(170), points=20).mean_stiffness == pytest.approx(plain, rel=1e-12)
+    for bad in (True, np.bool_(True), "170"):
+        with pytest.raises(ValueError, match="torque must be a finite number"):
+            mesh_stiffness(model_b137, bad, points=20)
