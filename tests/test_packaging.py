@@ -35,7 +35,6 @@ def test_built_fmus_run_in_a_fresh_venv_with_only_fmpy(tmp_path, fmus):
     sys.path and not the working directory. The PythonFMU FMU carries all its run-time code (its
     kernel runs interpreted without numba there); the native one needs no Python at all."""
     import subprocess
-    import sys
     import venv
 
     from gear_fmu.build import build_fmu
