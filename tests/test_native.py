@@ -79,8 +79,8 @@ def _host(exe, *args, timeout=120) -> subprocess.CompletedProcess:
     return subprocess.run(["env", "-i", str(exe), *map(str, args)], capture_output=True, text=True, timeout=timeout)
 
 
-def _python_trajectory(path, fm, torque, zeta, steps=STEPS, h=STEP) -> np.ndarray:
-    """Outputs (and contact state) after each step, through fmpy: the reference trajectory."""
+def _trajectory(path, fm, torque, zeta, steps=STEPS, h=STEP) -> np.ndarray:
+    """Outputs (and contact state) after each step through fmpy, of either runtime and FMI version."""
     params = {"gear_speed": 2 * math.pi * fm / 50, "pinion_torque": torque, "damping_ratio": zeta}
     out = np.empty((steps, len(OUTPUTS) + 1))
     with MeshFMU(path, parameters=params) as fmu:
@@ -109,7 +109,7 @@ def _compare_with_python(c_host, libs, fmus, tmp_path, fm, zeta, tolerance):
     done = _host(c_host, "trajectory", lib, guid, fm, 170.0, zeta, STEPS, STEP, out_file)
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr
     native = np.fromfile(out_file).reshape(STEPS, len(OUTPUTS) + 1)
-    python = _python_trajectory(fmus["B-1.37"].path, fm, 170.0, zeta)
+    python = _trajectory(fmus["B-1.37"].path, fm, 170.0, zeta)
     scale = _scales(fmus["B-1.37"].tables, 170.0, fm)
     error = np.abs(native[:, :-1] - python[:, :-1]) / scale
     assert np.array_equal(native[:, -1], python[:, -1]), "contact states differ"
@@ -377,24 +377,12 @@ def test_python_runtime_refuses_fmi3_and_source_only(tmp_path):
 # ------------------------------------------------------------------ FMI 3.0 under fmpy
 
 
-def _fmi3_trajectory(path, fm, torque, zeta, steps=STEPS, h=STEP) -> np.ndarray:
-    params = {"gear_speed": 2 * math.pi * fm / 50, "pinion_torque": torque, "damping_ratio": zeta}
-    out = np.empty((steps, len(OUTPUTS) + 1))
-    with MeshFMU(path, parameters=params) as fmu:
-        assert fmu.fmi_version == 3
-        vrs = [fmu.vr(n) for n in OUTPUTS]
-        contact = [fmu.vr("contact_state")]
-        for i in range(steps):
-            fmu.step(h)
-            out[i, :-1] = fmu.get_reals_vr(vrs)
-            out[i, -1] = fmu.get_integers_vr(contact)[0]
-    return out
-
-
 @pytest.mark.parametrize("fm, zeta, tolerance", [(2000.0, 0.04, 1e-9), (2650.0, 0.02, 1e-6)])
 def test_fmi3_trajectory_matches_python_fmu(native, fmus, fm, zeta, tolerance):
-    ours = _fmi3_trajectory(native[("B-1.37", 3)].path, fm, 170.0, zeta)
-    reference = _python_trajectory(fmus["B-1.37"].path, fm, 170.0, zeta)
+    with MeshFMU(native[("B-1.37", 3)].path) as probe:
+        assert probe.fmi_version == 3
+    ours = _trajectory(native[("B-1.37", 3)].path, fm, 170.0, zeta)
+    reference = _trajectory(fmus["B-1.37"].path, fm, 170.0, zeta)
     scale = _scales(fmus["B-1.37"].tables, 170.0, fm)
     assert np.array_equal(ours[:, -1], reference[:, -1])
     assert (np.abs(ours[:, :-1] - reference[:, :-1]) / scale).max() <= tolerance

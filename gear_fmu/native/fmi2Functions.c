@@ -11,8 +11,6 @@
 #include "fmi2Functions.h"
 #include "gearmesh.h"
 
-#define STATE_MAGIC "GMSTATE"
-
 typedef struct {
     gm_model model;
     fmi2CallbackFunctions functions;
@@ -22,11 +20,6 @@ typedef struct {
     double setup_start_time;
     double last_successful_time;
 } Instance;
-
-typedef struct {
-    char magic[8];
-    gm_data data;
-} SavedState;
 
 static const char *const CATEGORY_NAMES[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
                                              "logStatusFatal"};
@@ -239,40 +232,25 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return nvr == 0 ? fmi2OK : refuse(inst, "fmi2SetString: this FMU has no String variables");
 }
 
-/* ------------------------------------------------------------------ FMU state */
+/* ------------------------------------------------------------------ FMU state (gearmesh.c) */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
-    SavedState *saved;
     CHECK_INSTANCE(c);
-    if (FMUstate == NULL) return refuse(inst, "fmi2GetFMUstate: FMUstate is NULL");
-    saved = (SavedState *)*FMUstate;
-    if (saved == NULL) {
-        saved = (SavedState *)calloc(1, sizeof(SavedState));
-        if (saved == NULL) return refuse(inst, "fmi2GetFMUstate: out of memory");
-    } else if (memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
-        return refuse(inst, "fmi2GetFMUstate: *FMUstate is not a state of this FMU (pass NULL for a new one)");
-    }
-    memcpy(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC);
-    saved->data = inst->model.d;
-    *FMUstate = saved;
-    return fmi2OK;
+    return to_fmi2(gm_state_save(&inst->model, (void **)FMUstate));
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
-    const SavedState *saved = (const SavedState *)FMUstate;
+    fmi2Status status;
     CHECK_INSTANCE(c);
-    if (saved == NULL || memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
-        return refuse(inst, "fmi2SetFMUstate: not a state of this FMU");
-    }
-    inst->model.d = saved->data;
-    inst->last_successful_time = inst->model.d.state[GM_TIME];
-    return fmi2OK;
+    status = to_fmi2(gm_state_restore(&inst->model, FMUstate));
+    if (status == fmi2OK) inst->last_successful_time = inst->model.d.state[GM_TIME];
+    return status;
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     CHECK_INSTANCE(c);
     if (FMUstate == NULL) return fmi2OK;
-    free(*FMUstate);
+    gm_state_free(*FMUstate);
     *FMUstate = NULL;
     return fmi2OK;
 }
@@ -286,33 +264,13 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, si
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
-    const SavedState *saved = (const SavedState *)FMUstate;
     CHECK_INSTANCE(c);
-    if (saved == NULL || memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
-        return refuse(inst, "fmi2SerializeFMUstate: not a state of this FMU");
-    }
-    if (serializedState == NULL || size < gm_serialized_size()) {
-        gm_log(&inst->model, GM_ERROR, "fmi2SerializeFMUstate: the buffer must hold %lu bytes (got %lu)",
-               (unsigned long)gm_serialized_size(), (unsigned long)size);
-        return fmi2Error;
-    }
-    gm_serialize(&saved->data, (unsigned char *)serializedState);
-    return fmi2OK;
+    return to_fmi2(gm_state_serialize(&inst->model, FMUstate, (unsigned char *)serializedState, size));
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size, fmi2FMUstate *FMUstate) {
-    gm_data data;
-    fmi2Status status;
     CHECK_INSTANCE(c);
-    if (FMUstate == NULL) return refuse(inst, "fmi2DeSerializeFMUstate: FMUstate is NULL");
-    if (gm_deserialize(&inst->model, (const unsigned char *)serializedState, size, &data) != GM_OK) return fmi2Error;
-    if (*FMUstate != NULL && memcmp(((SavedState *)*FMUstate)->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
-        return refuse(inst, "fmi2DeSerializeFMUstate: *FMUstate is not a state of this FMU (pass NULL for a new one)");
-    }
-    status = fmi2GetFMUstate(c, FMUstate); /* allocates or reuses the state, then takes the data */
-    if (status != fmi2OK) return status;
-    ((SavedState *)*FMUstate)->data = data;
-    return fmi2OK;
+    return to_fmi2(gm_state_deserialize(&inst->model, (const unsigned char *)serializedState, size, (void **)FMUstate));
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,

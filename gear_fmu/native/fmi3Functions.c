@@ -12,8 +12,6 @@
 #include "fmi3Functions.h"
 #include "gearmesh.h"
 
-#define STATE_MAGIC "GMSTATE"
-
 typedef struct {
     gm_model model;
     fmi3InstanceEnvironment environment;
@@ -22,11 +20,6 @@ typedef struct {
     int logging_on;
     unsigned int categories; /* bit per status: OK (logAll), warning, discard, error */
 } Instance;
-
-typedef struct {
-    char magic[8];
-    gm_data data;
-} SavedState;
 
 static const char *const CATEGORY_NAMES[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
                                              "logStatusFatal"};
@@ -296,39 +289,24 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueRef
     return nValueReferences == 0 ? fmi3OK : refuse(inst, "fmi3SetClock: this FMU has no clocks");
 }
 
-/* ------------------------------------------------------------------ FMU state */
+/* ------------------------------------------------------------------ FMU state (gearmesh.c) */
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-    SavedState *saved;
     CHECK_INSTANCE(instance);
-    if (FMUState == NULL) return refuse(inst, "fmi3GetFMUState: FMUState is NULL");
-    saved = (SavedState *)*FMUState;
-    if (saved == NULL) {
-        saved = (SavedState *)calloc(1, sizeof(SavedState));
-        if (saved == NULL) return refuse(inst, "fmi3GetFMUState: out of memory");
-    } else if (memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
-        return refuse(inst, "fmi3GetFMUState: *FMUState is not a state of this FMU (pass NULL for a new one)");
-    }
-    memcpy(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC);
-    saved->data = inst->model.d;
-    *FMUState = saved;
-    return fmi3OK;
+    return to_fmi3(gm_state_save(&inst->model, (void **)FMUState));
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
-    const SavedState *saved = (const SavedState *)FMUState;
+    fmi3Status status;
     CHECK_INSTANCE(instance);
-    if (saved == NULL || memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
-        return refuse(inst, "fmi3SetFMUState: not a state of this FMU");
-    }
-    inst->model.d = saved->data;
-    return fmi3OK;
+    status = to_fmi3(gm_state_restore(&inst->model, FMUState));
+    return status;
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     CHECK_INSTANCE(instance);
     if (FMUState == NULL) return fmi3OK;
-    free(*FMUState);
+    gm_state_free(*FMUState);
     *FMUState = NULL;
     return fmi3OK;
 }
@@ -342,31 +320,13 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUSta
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t size) {
-    const SavedState *saved = (const SavedState *)FMUState;
     CHECK_INSTANCE(instance);
-    if (saved == NULL || memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) {
-        return refuse(inst, "fmi3SerializeFMUState: not a state of this FMU");
-    }
-    if (serializedState == NULL || size < gm_serialized_size()) {
-        gm_log(&inst->model, GM_ERROR, "fmi3SerializeFMUState: the buffer must hold %lu bytes (got %lu)",
-               (unsigned long)gm_serialized_size(), (unsigned long)size);
-        return fmi3Error;
-    }
-    gm_serialize(&saved->data, (unsigned char *)serializedState);
-    return fmi3OK;
+    return to_fmi3(gm_state_serialize(&inst->model, FMUState, (unsigned char *)serializedState, size));
 }
 
-fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
-                                   fmi3FMUState *FMUState) {
-    gm_data data;
-    fmi3Status status;
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size, fmi3FMUState *FMUState) {
     CHECK_INSTANCE(instance);
-    if (FMUState == NULL) return refuse(inst, "fmi3DeserializeFMUState: FMUState is NULL");
-    if (gm_deserialize(&inst->model, (const unsigned char *)serializedState, size, &data) != GM_OK) return fmi3Error;
-    status = fmi3GetFMUState(instance, FMUState); /* allocates or reuses the state, then takes the data */
-    if (status != fmi3OK) return status;
-    ((SavedState *)*FMUState)->data = data;
-    return fmi3OK;
+    return to_fmi3(gm_state_deserialize(&inst->model, (const unsigned char *)serializedState, size, (void **)FMUState));
 }
 
 /* ------------------------------------------------------------------ co-simulation */

@@ -19,6 +19,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "tables.h"
@@ -663,7 +664,7 @@ gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value) {
 
 size_t gm_serialized_size(void) { return GM_HEADER_SIZE + sizeof(gm_data); }
 
-void gm_serialize(const gm_data *d, unsigned char *out) {
+static void serialize(const gm_data *d, unsigned char *out) {
     unsigned int version = GM_SERIAL_VERSION, size = (unsigned int)sizeof(gm_data);
     char token[GM_TOKEN_SIZE];
     memset(out, 0, GM_HEADER_SIZE);
@@ -676,7 +677,7 @@ void gm_serialize(const gm_data *d, unsigned char *out) {
     memcpy(out + GM_HEADER_SIZE, d, sizeof *d);
 }
 
-gm_status gm_deserialize(gm_model *m, const unsigned char *in, size_t size, gm_data *out) {
+static gm_status deserialize(const gm_model *m, const unsigned char *in, size_t size, gm_data *out) {
     unsigned int version, payload;
     char token[GM_TOKEN_SIZE];
     gm_data d;
@@ -706,4 +707,76 @@ gm_status gm_deserialize(gm_model *m, const unsigned char *in, size_t size, gm_d
     }
     *out = d;
     return GM_OK;
+}
+
+/* A saved state: a magic to recognise ours, then the instance data. */
+#define GM_STATE_MAGIC "GMSTATE"
+
+typedef struct {
+    char magic[8];
+    gm_data data;
+} saved_state;
+
+static int ours(const void *state) {
+    return state != NULL && memcmp(((const saved_state *)state)->magic, GM_STATE_MAGIC, sizeof GM_STATE_MAGIC) == 0;
+}
+
+gm_status gm_state_save(const gm_model *m, void **state) {
+    saved_state *saved;
+    if (state == NULL) {
+        gm_log(m, GM_ERROR, "getFMUState: the FMU state pointer is NULL");
+        return GM_ERROR;
+    }
+    if (*state != NULL && !ours(*state)) {
+        gm_log(m, GM_ERROR, "getFMUState: the given FMU state is not one of this FMU (pass NULL for a new one)");
+        return GM_ERROR;
+    }
+    saved = *state != NULL ? (saved_state *)*state : (saved_state *)calloc(1, sizeof(saved_state));
+    if (saved == NULL) {
+        gm_log(m, GM_ERROR, "getFMUState: out of memory");
+        return GM_ERROR;
+    }
+    memcpy(saved->magic, GM_STATE_MAGIC, sizeof GM_STATE_MAGIC);
+    saved->data = m->d;
+    *state = saved;
+    return GM_OK;
+}
+
+gm_status gm_state_restore(gm_model *m, const void *state) {
+    if (!ours(state)) {
+        gm_log(m, GM_ERROR, "setFMUState: not a state of this FMU");
+        return GM_ERROR;
+    }
+    m->d = ((const saved_state *)state)->data;
+    return GM_OK;
+}
+
+void gm_state_free(void *state) { free(state); }
+
+gm_status gm_state_serialize(const gm_model *m, const void *state, unsigned char *out, size_t size) {
+    if (!ours(state)) {
+        gm_log(m, GM_ERROR, "serializeFMUState: not a state of this FMU");
+        return GM_ERROR;
+    }
+    if (out == NULL || size < gm_serialized_size()) {
+        gm_log(m, GM_ERROR, "serializeFMUState: the buffer must hold %lu bytes (got %lu)",
+               (unsigned long)gm_serialized_size(), (unsigned long)size);
+        return GM_ERROR;
+    }
+    serialize(&((const saved_state *)state)->data, out);
+    return GM_OK;
+}
+
+gm_status gm_state_deserialize(gm_model *m, const unsigned char *in, size_t size, void **state) {
+    gm_data data;
+    gm_model reader;
+    if (state == NULL) {
+        gm_log(m, GM_ERROR, "deserializeFMUState: the FMU state pointer is NULL");
+        return GM_ERROR;
+    }
+    if (deserialize(m, in, size, &data) != GM_OK) return GM_ERROR;
+    /* Save into the given (or a new) state, then put the deserialised data there. */
+    reader = *m;
+    reader.d = data;
+    return gm_state_save(&reader, state);
 }

@@ -92,10 +92,17 @@ gm_status gm_set_real(gm_model *m, unsigned int vr, double value);
 gm_status gm_set_integer(gm_model *m, unsigned int vr, int value);
 gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value);
 
-/* FMU state: a versioned, size-checked byte string tied to this build's instantiation token. */
+/* FMU states, the same for every FMI version: an opaque, checked copy of gm_data.
+   gm_state_save stores the instance into *state (allocating it when NULL; an existing one must be
+   ours); gm_state_restore copies one back; gm_state_free releases one. */
+gm_status gm_state_save(const gm_model *m, void **state);
+gm_status gm_state_restore(gm_model *m, const void *state);
+void gm_state_free(void *state);
+
+/* Serialised FMU state: a versioned, size-checked byte string tied to this build's instantiation token. */
 size_t gm_serialized_size(void);
-void gm_serialize(const gm_data *d, unsigned char *out);
-gm_status gm_deserialize(gm_model *m, const unsigned char *in, size_t size, gm_data *out);
+gm_status gm_state_serialize(const gm_model *m, const void *state, unsigned char *out, size_t size);
+gm_status gm_state_deserialize(gm_model *m, const unsigned char *in, size_t size, void **state);
 
 /* Log a formatted message with a status through the model's logger. */
 void gm_log(const gm_model *m, gm_status status, const char *format, ...);
