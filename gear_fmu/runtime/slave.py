@@ -233,6 +233,8 @@ class GearMeshSlave(Fmi2Slave):
         reg(UnitReal("torque_table_min", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Lowest |T| of the stiffness table"))
         reg(UnitReal("torque_table_max", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Highest |T| of the stiffness table"))
         self._fixed_refs = frozenset(vr for vr, v in self.vars.items() if v.causality == P)
+        # The inputs a master sets every step: always settable, so setReal skips the checks for them.
+        self._real_inputs = frozenset(vr for vr, v in self.vars.items() if v.causality == I and isinstance(v, Real))
         try:
             hold_library_until_exit(self.resources, self.modelName)
         except OSError as exc:  # the FMU still runs; only the exit-time safeguard is missing
@@ -265,7 +267,10 @@ class GearMeshSlave(Fmi2Slave):
 
     @never_raises(_nothing)
     def set_real(self, vrs, values):
-        super().set_real(*self._accepted(vrs, values, Real, "a Real"))
+        if self._real_inputs.issuperset(vrs):  # the per-step case: inputs only
+            super().set_real(vrs, values)
+        else:
+            super().set_real(*self._accepted(vrs, values, Real, "a Real"))
 
     @never_raises(_nothing)
     def set_integer(self, vrs, values):
