@@ -3,7 +3,7 @@
  * that does nothing. Compiled with the native runtime's own fmi2Functions.c, config.h and flags in
  * place of gearmesh.c, so the difference to the real FMU is the physics alone.
  */
-#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "gearmesh.h"
@@ -74,11 +74,32 @@ gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value) { return set(m
 
 size_t gm_serialized_size(void) { return sizeof(gm_data); }
 
-void gm_serialize(const gm_data *d, unsigned char *out) { memcpy(out, d, sizeof *d); }
-
-gm_status gm_deserialize(gm_model *m, const unsigned char *in, size_t size, gm_data *out) {
-    (void)m;
-    if (size != sizeof *out) return GM_ERROR;
-    memcpy(out, in, sizeof *out);
+gm_status gm_state_save(const gm_model *m, void **state) {
+    if (state == NULL) return GM_ERROR;
+    if (*state == NULL) *state = malloc(sizeof(gm_data));
+    if (*state == NULL) return GM_ERROR;
+    memcpy(*state, &m->d, sizeof m->d);
     return GM_OK;
+}
+
+gm_status gm_state_restore(gm_model *m, const void *state) {
+    if (state == NULL) return GM_ERROR;
+    memcpy(&m->d, state, sizeof m->d);
+    return GM_OK;
+}
+
+void gm_state_free(void *state) { free(state); }
+
+gm_status gm_state_serialize(const gm_model *m, const void *state, unsigned char *out, size_t size) {
+    (void)m;
+    if (state == NULL || size < sizeof(gm_data)) return GM_ERROR;
+    memcpy(out, state, sizeof(gm_data));
+    return GM_OK;
+}
+
+gm_status gm_state_deserialize(gm_model *m, const unsigned char *in, size_t size, void **state) {
+    gm_model reader = *m;
+    if (size != sizeof(gm_data)) return GM_ERROR;
+    memcpy(&reader.d, in, sizeof reader.d);
+    return gm_state_save(&reader, state);
 }
