@@ -7,6 +7,7 @@ versions and both runtimes (PythonFMU or native). Used by the tests, the sweeps 
 
 from __future__ import annotations
 
+import numbers
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,6 +15,7 @@ from typing import Iterable
 
 from ctypes import byref
 
+import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -60,14 +62,17 @@ def coerce_start_values(declared: dict[str, tuple[str, str]], values: dict) -> d
         if causality not in ("parameter", "input"):
             raise ParameterError(f"{name} is {'an output' if causality == 'output' else 'not settable'} ({causality}); "
                             f"settable: {', '.join(settable)}")
+        is_bool = isinstance(value, (bool, np.bool_))
         if kind == "Boolean":
-            if not isinstance(value, bool):
+            if not is_bool:
                 raise ParameterError(f"{name} must be true or false (got {value!r})")
+            value = bool(value)
         elif kind == "Integer":
-            if isinstance(value, bool) or not isinstance(value, int):
+            if is_bool or not isinstance(value, numbers.Integral):
                 raise ParameterError(f"{name} must be a whole number (got {value!r})")
+            value = int(value)
         elif kind == "Real":
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
+            if is_bool or not isinstance(value, numbers.Real):
                 raise ParameterError(f"{name} must be a number (got {value!r})")
             value = float(value)
         else:

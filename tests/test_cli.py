@@ -229,3 +229,19 @@ def test_cache_location_is_in_the_help(cache, capsys):
     with pytest.raises(SystemExit):
         main(["--help"])
     assert str(cache) in "".join(capsys.readouterr().out.split())  # argparse wraps lines at hyphens
+
+
+def test_start_values_accept_numpy_scalars_but_not_bool_for_numbers():
+    import numpy as np
+
+    from gear_fmu.host import ParameterError, coerce_start_values
+
+    declared = {"harmonics": ("Integer", "parameter"), "damping_ratio": ("Float64", "parameter"),
+                "etc_enabled": ("Boolean", "parameter")}
+    out = coerce_start_values(declared, {"harmonics": np.int64(8), "damping_ratio": np.float32(0.05),
+                                         "etc_enabled": np.bool_(False)})
+    assert out == {"harmonics": 8, "damping_ratio": pytest.approx(0.05), "etc_enabled": False}
+    assert type(out["harmonics"]) is int and type(out["etc_enabled"]) is bool
+    for name, bad in (("harmonics", True), ("damping_ratio", False), ("etc_enabled", 1), ("harmonics", 8.0)):
+        with pytest.raises(ParameterError):
+            coerce_start_values(declared, {name: bad})
