@@ -5,10 +5,9 @@ import sys
 import numpy as np
 
 from _common import output_path
-from gear_fmu.sweep import write_csv
 from gear_fmu.plots import plot_contour
 from gear_fmu.study import StudyCase, run_study, study_rows
-from gear_fmu.sweep import SweepSettings
+from gear_fmu.sweep import SweepSettings, write_csv
 
 
 def main(argv=None):

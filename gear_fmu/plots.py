@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from model.plots import save
 
@@ -90,7 +91,7 @@ def plot_contour(results: list[SweepResult], path: str | Path, direction: str = 
         z = np.array([b.arms[order] for b in branches]) * 1e6
         panels.append((etc, group, freq[order], z))
     top = max(float(z.max()) for *_, z in panels)
-    levels = np.linspace(0.0, top if top > 0 else 1.0, 31)
+    levels = MaxNLocator(nbins=30).tick_values(0.0, top if top > 0 else 1.0)  # round values, one set for all
     fig = Figure(figsize=(6.2 * len(panels) + 1.0, 4.6), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(panels)))
     for ax, (etc, group, freq, z) in zip(axes, panels):
