@@ -235,6 +235,9 @@ class GearMeshSlave(Fmi2Slave):
         self._fixed_refs = frozenset(vr for vr, v in self.vars.items() if v.causality == P)
         # The inputs a master sets every step: always settable, so setReal skips the checks for them.
         self._real_inputs = frozenset(vr for vr, v in self.vars.items() if v.causality == I and isinstance(v, Real))
+        # Getters by type, for the per-step reads of the outputs (an unknown reference takes the checked path).
+        self._getters = {kind: {vr: v.getter for vr, v in self.vars.items() if isinstance(v, kind)}
+                         for kind in (Real, Integer, Boolean)}
         try:
             hold_library_until_exit(self.resources, self.modelName)
         except OSError as exc:  # the FMU still runs; only the exit-time safeguard is missing
@@ -286,6 +289,11 @@ class GearMeshSlave(Fmi2Slave):
             self.log("this FMU has no String variables; the values are refused", Fmi2Status.error)
 
     def _values(self, vrs, kind, type_name, convert):
+        getters = self._getters[kind]
+        try:  # the per-step case: every reference is of this type
+            return [convert(getters[vr]()) for vr in vrs]
+        except KeyError:
+            pass
         out = []
         for vr in vrs:
             var = self.vars.get(vr)
