@@ -23,7 +23,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from gear_fmu.build import build_fmu
-from gear_fmu.sweep import SweepSettings, harmonic_amplitudes, run_sweep, tables_from_fmu
+from gear_fmu.fmu_info import tables_from_fmu
+from gear_fmu.harmonics import harmonic_amplitudes
+from gear_fmu.sweep import SweepSettings, run_sweep
 from model import load_pair
 
 

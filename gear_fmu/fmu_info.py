@@ -21,14 +21,14 @@ def tables_from_fmu(path) -> dict:
     try:
         with zipfile.ZipFile(path) as z:
             names = [n for n in z.namelist() if n.startswith("resources/") and n.endswith("_tables.json")]
-            if len(names) != 1:
-                raise NotAnFmuError(f"{path} is not a gear-fmu FMU (no resources/*_tables.json)")
-            return json.loads(z.read(names[0]))
+            text = z.read(names[0]) if len(names) == 1 else None
     except (zipfile.BadZipFile, EOFError, OSError) as exc:
         raise NotAnFmuError(f"{path} is not a readable FMU: not a zip archive, or a truncated one ({exc})") from None
+    if text is None:
+        raise NotAnFmuError(f"{path} is not a gear-fmu FMU (no resources/*_tables.json)")
+    try:
+        return json.loads(text)
     except (ValueError, UnicodeDecodeError) as exc:
-        if isinstance(exc, NotAnFmuError):
-            raise
         raise NotAnFmuError(f"{path}: its tables are damaged ({exc})") from None
 
 
@@ -36,9 +36,9 @@ def describe_fmu(path) -> dict:
     """What a gear-mesh FMU is: pair, runtime, FMI version, torque range, and its variables.
 
     Returns a JSON-serialisable dict with keys ``path``, ``pair``, ``model_name``, ``runtime``,
-    ``fmi_version``, ``torque_range`` [N m], ``natural_frequency_range`` is not given (it depends
-    on the torque), ``parameters``, ``inputs``, ``outputs`` (each a list of {name, type, unit,
-    start, min, max, description}).
+    ``fmi_version``, ``generation_tool``, ``torque_range`` [N m], ``torque_points``, ``teeth``
+    (pinion, gear), ``equivalent_mass`` [kg], and ``parameters``, ``inputs``, ``outputs`` (each a
+    list of {name, type, unit, start, min, max, description}).
     """
     from fmpy import read_model_description
 

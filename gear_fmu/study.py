@@ -13,7 +13,8 @@ import os
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 
-from .sweep import SweepResult, SweepSettings, run_sweep, tables_from_fmu
+from .fmu_info import tables_from_fmu
+from .sweep import SweepResult, SweepSettings, run_sweep
 
 __all__ = ["StudyCase", "run_study", "study_rows"]
 

@@ -47,11 +47,6 @@ __all__ = [
     "sweep_branch",
     "steady_orbit",
     "write_csv",
-    # re-exported for existing callers
-    "FmuStepper",
-    "DirectStepper",
-    "tables_from_fmu",
-    "harmonic_amplitudes",
 ]
 
 

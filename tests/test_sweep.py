@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from gear_fmu.cli import main
-from gear_fmu.sweep import SweepSettings, harmonic_amplitudes, run_sweep, tables_from_fmu
+from gear_fmu.fmu_info import tables_from_fmu
+from gear_fmu.harmonics import harmonic_amplitudes
+from gear_fmu.sweep import SweepSettings, run_sweep
 
 COARSE = dict(fmin=500.0, fmax=3500.0, steps=121)
 
