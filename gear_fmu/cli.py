@@ -206,16 +206,20 @@ def _sweep_source(args):
     if args.runtime == "native" and args.via == "direct":
         raise UsageError("--via direct runs the Python slave in this process; sweep the native FMU with --via fmu")
     pair = load_pair(args.source, overrides)
-    torque = args.torque
+    torque, torque_range = args.torque, None
     if torque is None:
         from .build import default_torque_range
 
-        top = default_torque_range(pair)[1]
+        default_range = default_torque_range(pair)
+        top = default_range[1]
         torque = min(DEFAULT_TORQUE, top)
         if torque < DEFAULT_TORQUE:
             warnings.warn(f"pair {pair.name}: a third tooth pair comes into contact just above {top:g} N.m (the model "
                           f"covers two): sweeping at {torque:g} N.m instead of {DEFAULT_TORQUE:g} (choose with --torque)")
-    torque_range = _table_range(pair, args.torque_range, torque)
+        if args.torque_range is None:
+            torque_range = default_range  # it holds the default torque already
+    if torque_range is None:
+        torque_range = _table_range(pair, args.torque_range, torque)
     return cached_fmu(pair, torque_range, runtime=args.runtime, fmi_version=args.fmi), torque, {}
 
 

@@ -114,7 +114,8 @@ def test_a_closed_stdout_is_quiet():
     proc = subprocess.Popen([sys.executable, "-m", "gear_fmu.cli", "pairs"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     proc.stdout.close()
     err = proc.stderr.read().decode()
-    assert proc.wait(timeout=120) in (0, 141) and "Traceback" not in err and err == ""
+    # the write meets the closed pipe (the process starts long after the close): quiet, status 141
+    assert proc.wait(timeout=120) == 141 and err == ""
 
 
 @pytest.mark.parametrize("setting, message", [
