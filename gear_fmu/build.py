@@ -115,6 +115,12 @@ def fmu_tables(
     return out
 
 
+def round_down(value: float, digits: int = 3) -> float:
+    """``value`` > 0 cut (never rounded up) to ``digits`` significant digits: 50.247 -> 50.2, 100.6 -> 100."""
+    scale = 10.0 ** (math.floor(math.log10(value)) - digits + 1)
+    return math.floor(value / scale) * scale
+
+
 def default_torque_range(pair: GearPair, covering: float | None = None) -> tuple[float, float]:
     """The stiffness-table range [N m] a pair's FMU is built with when none is asked for.
 
@@ -138,7 +144,7 @@ def default_torque_range(pair: GearPair, covering: float | None = None) -> tuple
                 f"pair {pair.name!r} at torque {t:g} N.m: a third tooth pair comes into contact above "
                 f"{t3:.4g} N.m (triple contact is not modelled); choose --torque below {t3:.4g}")
         lo, hi = min(lo, t), max(hi, t)
-    top = float(f"{t3 * (1 - 1e-3):.3g}") if math.isfinite(t3) else math.inf
+    top = round_down(t3 * (1 - 1e-3)) if math.isfinite(t3) else math.inf
     if hi > top:
         hi = max(top, abs(covering) if covering is not None else 0.0)
     if lo >= hi:

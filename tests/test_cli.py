@@ -246,3 +246,17 @@ def test_start_values_accept_numpy_scalars_but_not_bool_for_numbers():
     for name, bad in (("harmonics", True), ("damping_ratio", False), ("etc_enabled", 1), ("harmonics", 8.0)):
         with pytest.raises(ParameterError):
             coerce_start_values(declared, {name: bad})
+
+
+def test_the_default_table_top_stays_below_the_triple_contact_torque():
+    from gear_fmu.build import default_torque_range, round_down
+    from model import build_model, load_pair, triple_contact_torque
+
+    # cut, never rounded up: 0.999 x 100.7 = 100.6 must not become 101 (above T3)
+    assert round_down(100.5993) == 100.0 and round_down(50.2474) == 50.2 and round_down(0.0123456) == 0.0123
+    for x in (100.5993, 99.96, 1.0049, 7.777e4):
+        assert round_down(x) <= x
+    pair = load_pair("A")
+    t3 = triple_contact_torque(build_model(pair))
+    lo, hi = default_torque_range(pair)
+    assert lo == 10.0 and t3 * 0.99 < hi < t3
