@@ -99,15 +99,13 @@ def config_header(tables: dict, model_identifier: str, token: str, fmi_version: 
         f"#define GM_TEETH_GEAR {int(tables['teeth_gear'])}                       /* z_g */",
         f"#define GM_MODULE {_c_double(tables['module'])}                /* m [m] */",
         "",
-        "/* Default start values */",
-        f"#define GM_DEFAULT_PINION_TORQUE {_c_double(tables['nominal_torque'])}",
-        "#define GM_DEFAULT_GEAR_SPEED 100.0",
-        f"#define GM_DEFAULT_DAMPING_RATIO {_c_double(tables['damping_ratio'])}",
-        f"#define GM_DEFAULT_HALF_BACKLASH {_c_double(tables['half_backlash'])}",
-        f"#define GM_DEFAULT_HARMONICS {min(4, int(tables['harmonics']))}",
-        "",
-        "/* Value references (modelDescription.xml) */",
+        "/* Start values of the inputs and parameters (the same as in modelDescription.xml) */",
     ]
+    for var in variables(tables):
+        if var.causality in ("input", "parameter"):
+            value = int(var.start) if var.type in ("Integer", "Boolean") else _c_double(var.start)
+            lines.append(f"#define GM_START_{var.name.upper()} {value}")
+    lines += ["", "/* Value references (modelDescription.xml) */"]
     for var in variables(tables):
         lines.append(f"#define {var.macro} {var.value_reference}u")
     if fmi_version == 3:

@@ -268,6 +268,17 @@ def test_calculated_initial_outputs_equal_the_python_runtimes_start_values(nativ
 
 
 @pytest.mark.parametrize("version", [2, 3])
+def test_parameters_and_inputs_start_at_their_declared_start_values(native, version):
+    path = native[("B-1.37", version)].path
+    with MeshFMU(path) as fmu:
+        declared = {v.name: v for v in fmu.description.modelVariables if v.causality in ("parameter", "input")}
+        assert len(declared) == 12
+        for name, v in declared.items():
+            start = v.start in ("true", True) if v.type == "Boolean" else float(v.start)
+            assert fmu.get(name) == start, name
+
+
+@pytest.mark.parametrize("version", [2, 3])
 def test_model_description_is_complete(native, version):
     spec = native[("B-1.37", version)]
     root = _xml(spec.path)
