@@ -21,7 +21,7 @@ def main(argv=None):
         model = build_model(load_pair(name, over))
         rows = [mesh_stiffness(model, t, points=200) for t in torques]
         alpha = rows[0].mesh_position * 180 / math.pi
-        c = ax.contourf(alpha, torques, np.array([r.load_share[1] for r in rows]), levels=21, cmap="magma")
+        c = ax.contourf(alpha, torques, np.array([r.share_of(1) for r in rows]), levels=21, cmap="magma")
         fig.colorbar(c, ax=ax, label="rho2")
         ax.set_xlabel("mesh position alpha [deg]")
         ax.set_ylabel("torque T [N.m]")

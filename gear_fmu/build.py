@@ -124,29 +124,35 @@ def round_down(value: float, digits: int = 3) -> float:
 def default_torque_range(pair: GearPair, covering: float | None = None) -> tuple[float, float]:
     """The stiffness-table range [N m] a pair's FMU is built with when none is asked for.
 
-    ``DEFAULT_TORQUE_RANGE``, with its top capped just below the pair's triple-contact torque T3
-    (the model refuses ECR >= 2; pair A reaches it at 50.3 N m) and widened to include
-    ``covering`` (a sweep torque) when given.
+    ``DEFAULT_TORQUE_RANGE``, widened to include ``covering`` (a sweep torque) when given, with its
+    top capped just below the torque at which the extended contact ratio reaches
+    ``MAX_LOADED_PAIRS`` (the model supports up to three loaded pairs; pair B-1.37 gets there only
+    at about 2.1 kN m).
 
     Raises
     ------
-    TripleContactError
-        When ``covering`` itself lies at or above T3.
+    ContactRatioError
+        When ``covering`` itself lies at or above that torque.
     """
-    from model import TripleContactError, triple_contact_torque
+    from model import MAX_LOADED_PAIRS, ContactRatioError, contact_ratio_torque
 
     lo, hi = DEFAULT_TORQUE_RANGE
-    t3 = triple_contact_torque(build_model(pair))
     if covering is not None:
         t = abs(float(covering))
-        if t >= t3:
-            raise TripleContactError(
-                f"pair {pair.name!r} at torque {t:g} N.m: a third tooth pair comes into contact above "
-                f"{t3:.4g} N.m (triple contact is not modelled); choose --torque below {t3:.4g}")
         lo, hi = min(lo, t), max(hi, t)
-    top = round_down(t3 * (1 - 1e-3)) if math.isfinite(t3) else math.inf
-    if hi > top:
-        hi = max(top, abs(covering) if covering is not None else 0.0)
+    model = build_model(pair)
+    try:
+        model.contact_interval(hi / model.mesh.pinion.base_radius)
+        return lo, hi
+    except ContactRatioError:
+        pass
+    limit = contact_ratio_torque(model, MAX_LOADED_PAIRS)
+    if covering is not None and abs(float(covering)) >= limit:
+        raise ContactRatioError(
+            f"pair {pair.name!r} at torque {abs(float(covering)):g} N.m: above {limit:.4g} N.m the extended contact "
+            f"ratio reaches {MAX_LOADED_PAIRS} ({MAX_LOADED_PAIRS + 1} loaded tooth pairs, not modelled); "
+            f"choose --torque below {limit:.4g}")
+    hi = round_down(limit * (1 - 1e-3))
     if lo >= hi:
         lo = hi / 20.0
     return lo, hi

@@ -142,6 +142,8 @@ def cmd_stiffness(args) -> int:
     print(f"foundation / plane        {result.foundation} / plane {result.plane}")
     print(f"involute contact ratio    {result.involute_contact_ratio:.4f}")
     print(f"extended contact ratio    {result.extended_contact_ratio:.4f}")
+    print(f"loaded pairs              {result.max_pairs_in_contact} at most (tooth offsets {list(result.tooth_offset)})")
+    print(f"loaded STE peak-to-peak   {result.ste_peak_to_peak * 1e6:.4f} um")
     print(f"mean mesh stiffness K0    {result.mean_stiffness:.5e} N/m")
     for n, (a, ph) in enumerate(zip(result.harmonic_amplitude, result.harmonic_phase), start=1):
         print(f"  K{n} / psi{n}               {a:.4e} N/m  {ph:+.4f} rad")
@@ -214,8 +216,8 @@ def _sweep_source(args):
         top = default_range[1]
         torque = min(DEFAULT_TORQUE, top)
         if torque < DEFAULT_TORQUE:
-            warnings.warn(f"pair {pair.name}: a third tooth pair comes into contact just above {top:g} N.m (the model "
-                          f"covers two): sweeping at {torque:g} N.m instead of {DEFAULT_TORQUE:g} (choose with --torque)")
+            warnings.warn(f"pair {pair.name}: four tooth pairs would share the load just above {top:g} N.m (the model "
+                          f"covers up to three): sweeping at {torque:g} N.m instead of {DEFAULT_TORQUE:g} (choose with --torque)")
         if args.torque_range is None:
             torque_range = default_range  # it holds the default torque already
     if torque_range is None:
@@ -374,13 +376,13 @@ def _errors():
     """The exceptions that are a user's input problem: reported in one line, exit status 2."""
     from fmpy.fmi1 import FMICallException
 
-    from model import PairError, TripleContactError
+    from model import ContactRatioError, PairError
 
     from .cache import CacheError
     from .host import FMUInitializationError
     from .native_export import NativeBuildError
 
-    return (PairError, TripleContactError, ValueError, FileNotFoundError, KeyError, NativeBuildError, CacheError,
+    return (PairError, ContactRatioError, ValueError, FileNotFoundError, KeyError, NativeBuildError, CacheError,
             FMUInitializationError, FMICallException, OSError)
 
 

@@ -13,7 +13,15 @@ SI units throughout (N, m, N.m, rad, Hz).
 """
 
 from .geometry import MeshGeometry, mesh_geometry
-from .loadshare import ModelOptions, PairModel, TripleContactError, build_model, triple_contact_torque
+from .loadshare import (
+    MAX_LOADED_PAIRS,
+    ContactRatioError,
+    ModelOptions,
+    PairModel,
+    build_model,
+    contact_ratio_torque,
+    triple_contact_torque,
+)
 from .mesh import MeshStiffness, StiffnessTable, mesh_stiffness, stiffness_table
 from .pair import GearBody, GearPair, PairError
 from .pairfile import builtin_pairs, load_pair
@@ -27,7 +35,9 @@ __all__ = [
     "PairError",
     "PairModel",
     "StiffnessTable",
-    "TripleContactError",
+    "ContactRatioError",
+    "MAX_LOADED_PAIRS",
+    "contact_ratio_torque",
     "triple_contact_torque",
     "build_model",
     "builtin_pairs",

@@ -272,14 +272,14 @@ def _work_matrix(n: np.ndarray, transfer: np.ndarray, shapes, shift: float) -> n
 class RingCompliance:
     """Work matrices of one gear body's fillet foundation.
 
-    ``local`` is G(0), ``ahead`` G(+2 pi/z) and ``behind`` G(-2 pi/z), dimensionless: the compliance
-    of tooth a loaded through tooth b is qhat_a^T G qhat_b / (2 mu L F_a F_b), with
-    qhat = (F_x, F_y, M_J / R_f).
+    ``shifted[s + coupling_range]`` is G(s 2 pi/z) for s = -coupling_range..coupling_range,
+    dimensionless: the compliance of tooth a loaded through tooth b, s pitches away towards +theta,
+    is qhat_a^T G(s) qhat_b / (2 mu L F_a F_b), with qhat = (F_x, F_y, M_J / R_f). ``local`` is
+    G(0); ``ahead`` and ``behind`` are the adjacent-tooth G(+1) and G(-1); G(+-2) couples a tooth
+    with its second neighbour (needed once three pairs share the load).
     """
 
-    local: np.ndarray
-    ahead: np.ndarray
-    behind: np.ndarray
+    shifted: np.ndarray
     shear_modulus: float
     face_width: float
     root_radius: float
@@ -287,9 +287,28 @@ class RingCompliance:
     terms: int
     change: float
 
+    @property
+    def coupling_range(self) -> int:
+        """Largest tooth distance (in pitches) whose coupling was summed."""
+        return (len(self.shifted) - 1) // 2
+
+    @property
+    def local(self) -> np.ndarray:
+        return self.shifted[self.coupling_range]
+
+    @property
+    def ahead(self) -> np.ndarray:
+        return self.shifted[self.coupling_range + 1]
+
+    @property
+    def behind(self) -> np.ndarray:
+        return self.shifted[self.coupling_range - 1]
+
     def matrix(self, shift_teeth: int) -> np.ndarray:
-        """G for a load ``shift_teeth`` pitches away (0 or +-1) in the tooth frame."""
-        return {0: self.local, 1: self.ahead, -1: self.behind}[shift_teeth]
+        """G for a load ``shift_teeth`` pitches away in the tooth frame; zero beyond the coupling range."""
+        if abs(shift_teeth) > self.coupling_range:
+            return np.zeros((3, 3))
+        return self.shifted[shift_teeth + self.coupling_range]
 
     def compliance(self, alpha_a, arm_a, alpha_b, arm_b, shift_teeth: int):
         """Foundation compliance [m/N] of tooth a (load F_a) due to a unit load on tooth b.
@@ -306,6 +325,30 @@ class RingCompliance:
         g = self.matrix(shift_teeth)
         return np.einsum("...i,ij,...j->...", qa, g, qb) / (2.0 * self.shear_modulus * self.face_width)
 
+    def compliance_matrix(self, alpha, arm, shifts) -> np.ndarray:
+        """Foundation compliances [m/N] between every two of several teeth, all at once.
+
+        Parameters
+        ----------
+        alpha, arm : array_like, shape (..., n)
+            Action angle [rad] and moment arm [m] of n teeth.
+        shifts : sequence of int, length n
+            Position of each tooth in pitches towards +theta of this body's loaded-flank frame.
+
+        Returns
+        -------
+        ndarray, shape (..., n, n)
+            Entry [j, k]: deflection of tooth j per unit load on tooth k (zero beyond the coupling
+            range); symmetric by Maxwell-Betti, since G(-s) = G(s)^T.
+        """
+        q = _unit_load(alpha, arm, self.root_radius)
+        shifts = np.asarray(shifts, dtype=int)
+        distance = shifts[None, :] - shifts[:, None]
+        reach = self.coupling_range
+        g = self.shifted[np.clip(distance, -reach, reach) + reach]
+        g = np.where((np.abs(distance) <= reach)[:, :, None, None], g, 0.0)
+        return np.einsum("...ji,jkil,...kl->...jk", q, g, q) / (2.0 * self.shear_modulus * self.face_width)
+
 
 def _unit_load(alpha_f, arm, radius: float) -> np.ndarray:
     alpha_f = np.asarray(alpha_f, dtype=float)
@@ -321,6 +364,7 @@ def ring_compliance(
     plane: str,
     tolerance: float = 1e-6,
     max_terms: int = 1 << 18,
+    coupling_range: int = 2,
 ) -> RingCompliance:
     """Fillet-foundation work matrices of one body by the elastic-ring series (Eqs. 2.9-2.14).
 
@@ -337,6 +381,9 @@ def ring_compliance(
     tolerance : float
         Stop when the largest change of a dimensionless coefficient over the last block of
         harmonics is below this (Section 4, Eq. 4.3: 1e-6).
+    coupling_range : int
+        Sum the coupling of teeth up to this many pitches apart (default 2: adjacent teeth and
+        second neighbours, enough for three loaded pairs).
 
     Returns
     -------
@@ -345,6 +392,9 @@ def ring_compliance(
     kappa = kolosov_constant(poisson_ratio, plane)
     h = body.root_to_bore_ratio
     pitch = 2.0 * math.pi / body.teeth
+    if not 1 <= coupling_range < body.teeth // 2:
+        raise ValueError(f"coupling_range must be in [1, z/2) = [1, {body.teeth // 2}) (got {coupling_range})")
+    shift_list = range(-coupling_range, coupling_range + 1)
     start, total = 0, None
     block = 64
     change = math.inf
@@ -352,12 +402,12 @@ def ring_compliance(
         n = np.arange(start, start + block)
         transfer = ring_transfer(n, kappa, h)
         shapes = _shape_coefficients(n, body.fillet_half_angle)
-        part = np.stack([_work_matrix(n, transfer, shapes, s) for s in (0.0, pitch, -pitch)])
+        part = np.stack([_work_matrix(n, transfer, shapes, s * pitch) for s in shift_list])
         if total is None:
             total = part
         else:
             total = total + part
-            scale = np.max(np.abs(total[0]))
+            scale = np.max(np.abs(total[coupling_range]))
             change = float(np.max(np.abs(part)) / scale)
         start += block
         if (change < tolerance and start >= 256) or start >= max_terms:
@@ -367,9 +417,7 @@ def ring_compliance(
         warnings.warn(f"fillet-foundation series not converged: change {change:.2e} after {start} terms", RuntimeWarning)
     shear = youngs_modulus / (2.0 * (1.0 + poisson_ratio))
     return RingCompliance(
-        local=total[0],
-        ahead=total[1],
-        behind=total[2],
+        shifted=total,
         shear_modulus=shear,
         face_width=face_width,
         root_radius=body.root_radius,

@@ -1,28 +1,46 @@
-r"""Load sharing in single, double and extended tooth contact (Zheng et al. 2022, Eqs. 2.15-2.22).
+r"""Load sharing among any number of loaded tooth pairs, with extended tooth contact and relief.
 
-Two pinion teeth are modelled at a time: tooth 1 with action angle a and tooth 2 one base pitch
-behind it (a - 2 pi / z_p). With the load W = T / R_bp, the deflection of tooth pair j along the
-line of action is (Eq. 2.15)
+Zheng et al. (2022), Eqs. 2.15-2.22, written for n pairs (the paper stops at two). The pinion teeth
+near the mesh are labelled by an offset j: tooth j has the action angle alpha - j 2 pi / z_p, so
+j = 0 is the paper's tooth pair 1 and j = 1 its pair 2.
 
-    delta_j = F_j c_jj + delta_h(F_j) + F_k c_jk,
+Deflection of tooth pair j along the line of action (Eq. 2.15 for n pairs):
 
-where c_jj sums the beam and local foundation compliances of pinion and gear, delta_h is the Hertz
-approach of the pair and c_jk the adjacent-tooth foundation couplings of both bodies.
+    delta_j = sum_k C_jk F_k + delta_h(F_j),
 
-Deformation compatibility (Eqs. 2.19-2.20, written for any contact state): both loaded pairs see
-the same mesh approach, delta_1 + g_1 = delta_2 + g_2, where g_j >= 0 is the rigid-body normal gap
-of pair j (zero on its theoretical path, :mod:`model.separation` outside). With F_1 + F_2 = W, the
-residual r(F_2) = (delta_1 + g_1) - (delta_2 + g_2) is strictly decreasing in F_2, since
--dr/dF_2 = c_11 + c_22 - 2 c_12 + delta_h'(F_1) + delta_h'(F_2) > 0. Hence: r(0) <= 0 means tooth
-2 is not in contact, r(W) >= 0 means tooth 1 is not, and otherwise the root in (0, W) is found by
-bisection (vectorised over all mesh positions, to machine precision).
+with C_jj the beam and local foundation compliances of pinion and gear and C_jk (j != k) the
+fillet-foundation coupling of both bodies between teeth |k - j| pitches apart (the ring series of
+:mod:`model.foundation` gives it for adjacent teeth and for second neighbours; C is symmetric by
+Maxwell-Betti). delta_h is the Hertz approach of the pair (Eq. 2.5).
 
-Extended-contact bounds (Eq. 2.21): the approach start phi_1 is where the incoming pair touches
-with zero force, r(F_2 = 0) = 0 before beta2; the recess end phi_2 is where the outgoing pair lets
-go, r(F_2 = W) = 0 after beta3. Both are found by bracketed root finding (vectorised bracket refinement) with the exact gap.
-(The extracted Eq. 2.21 labels these with the force of the other pair; the mechanics above
-decides.) The explicit Eq. 2.22 is linear in T and would give extensions about a hundred times
-too small (MODEL.md section 4); it is not used.
+Compatibility (Eqs. 2.19-2.20 for n pairs): every loaded pair sees the same mesh approach Delta,
+and a pair carries load only where its unloaded normal gap g_j closes:
+
+    delta_j + g_j = Delta   if F_j > 0,      delta_j + g_j >= Delta   if F_j = 0,
+    F_j >= 0,               sum_j F_j = W = T / R_bp.
+
+g_j is the rigid-body separation of :mod:`model.separation` outside the theoretical path (zero on
+it) plus the tip and root relief of both bodies (:mod:`model.modification`). This is the
+complementarity (KKT) system of the strictly convex problem
+
+    min  1/2 F^T C F + sum_j H(F_j) + g^T F     subject to  F >= 0,  sum_j F_j = W,
+
+with H' = delta_h and Delta its multiplier, so the solution exists and is unique. It is solved by a
+primal-dual active-set iteration with a Newton solve of the active equations (vectorised over all
+mesh positions); the set is final when no loaded pair has F_j < 0 and no unloaded pair is pressed
+into contact. With two candidate pairs it reduces to the paper's two-pair bisection.
+
+Contact bounds (Eq. 2.21 for n pairs): a tooth is in contact where it would be pressed in if it
+were left out: r(a) = Delta' - sum_k C_jk F'_k - g_j(a) > 0, with (F', Delta') the solution
+without tooth j. Its entry a_in and exit a_out are the sign changes of r, found on a grid over
+its search window (1.5 pitches beyond each end of the theoretical path) and refined by the
+Illinois method to machine precision. The paper's bounds are phi_1 = a_in + 2 pi / z_p (where
+pair 2 touches) and phi_2 = a_out, and the extended contact ratio is ECR = (a_out - a_in) z_p / 2 pi.
+The explicit Eq. 2.22 is linear in T and would give extensions about a hundred times too small
+(MODEL.md section 4); it is not used.
+
+Up to ``MAX_LOADED_PAIRS`` = 3 pairs may share the load (ECR < 3): the foundation coupling is
+summed up to second neighbours. A higher ECR is refused with :class:`ContactRatioError`.
 
 In the extended zones the contact is the mating tip corner, so the stiffness parts of the extended
 pair are evaluated at the ends of its theoretical path (the paper's remark that
@@ -38,15 +56,29 @@ import numpy as np
 
 from .foundation import RingCompliance, check_sainsot_range, cornell_plane, ring_compliance, sainsot_compliance
 from .geometry import MeshGeometry, mesh_geometry, moment_arm, rolls_at
+from .modification import Relief, pair_reliefs, relief_at, roll_length
 from .pair import GearPair
-from .separation import approach_gap, recess_gap
-from .stiffness import constant_hertz_stiffness, hertz_deflection, tooth_compliance
+from .separation import approach_contact, recess_contact
+from .stiffness import _hertz_scale, constant_hertz_stiffness, tooth_compliance
 
-__all__ = ["ModelOptions", "PairModel", "build_model", "TripleContactError", "LoadSharing", "triple_contact_torque"]
+__all__ = [
+    "ModelOptions",
+    "PairModel",
+    "build_model",
+    "ContactRatioError",
+    "LoadSharing",
+    "MAX_LOADED_PAIRS",
+    "contact_ratio_torque",
+    "triple_contact_torque",
+]
+
+MAX_LOADED_PAIRS = 3
+SEARCH_PITCHES = 1.5  # how far beyond each end of the theoretical path a tooth may touch [pitches]
+_GRID = 65  # samples of the contact residual over one tooth's search window
 
 
-class TripleContactError(ValueError):
-    """A third tooth pair would come into contact (extended contact ratio >= 2); not modelled."""
+class ContactRatioError(ValueError):
+    """More tooth pairs would share the load than the model supports (ECR >= MAX_LOADED_PAIRS)."""
 
 
 @dataclass(frozen=True)
@@ -68,6 +100,9 @@ class ModelOptions:
         Eq. 3.1, sum of F_j / delta_j (default), or (T / R_bp) / loaded approach.
     series_tolerance : float
         Convergence tolerance of the ring series (1e-6, Section 4).
+    coupling_range : int
+        Foundation coupling between teeth up to this many pitches apart: 2 (default) couples
+        adjacent teeth and second neighbours; 1 drops the second-neighbour term (for comparison).
     """
 
     etc: bool = True
@@ -76,6 +111,7 @@ class ModelOptions:
     plane: str | None = None
     stiffness_definition: str = "paper"
     series_tolerance: float = 1e-6
+    coupling_range: int = MAX_LOADED_PAIRS - 1
 
     def __post_init__(self):
         if self.foundation not in ("series", "sainsot"):
@@ -90,15 +126,29 @@ class ModelOptions:
             )
         if not 0.0 < self.series_tolerance < 1e-2:
             raise ValueError(f"series_tolerance must be in (0, 1e-2) (got {self.series_tolerance})")
+        if self.coupling_range not in range(1, MAX_LOADED_PAIRS):
+            raise ValueError(f"coupling_range must be in [1, {MAX_LOADED_PAIRS - 1}] (got {self.coupling_range!r})")
 
 
 @dataclass(frozen=True)
 class LoadSharing:
-    """Solution of the load sharing at a set of mesh positions (arrays of one shape)."""
+    """Solution of the load sharing at a set of mesh positions.
 
-    force: tuple[np.ndarray, np.ndarray]  # F_1, F_2 [N]
-    deflection: tuple[np.ndarray, np.ndarray]  # delta_1, delta_2 [m]
-    approach: np.ndarray  # loaded mesh approach delta_j + g_j of the loaded pairs [m]
+    Arrays of shape (..., n) run over the candidate teeth ``offsets`` (tooth j has the action angle
+    alpha - j 2 pi / z_p); ``approach`` has the shape of the positions.
+    """
+
+    offsets: tuple[int, ...]
+    force: np.ndarray  # F_j [N]
+    deflection: np.ndarray  # delta_j, elastic deflection of pair j [m]
+    gap: np.ndarray  # g_j, unloaded normal gap (rigid separation + relief) [m]; inf: cannot touch
+    approach: np.ndarray  # Delta, the loaded mesh approach (static transmission error) [m]
+    compliance: np.ndarray | None = None  # C_jk (..., n, n) [m/N]
+
+    @property
+    def pairs_in_contact(self) -> np.ndarray:
+        """Number of loaded tooth pairs at each position."""
+        return np.count_nonzero(self.force > 0.0, axis=-1)
 
 
 @dataclass(frozen=True)
@@ -111,18 +161,33 @@ class PairModel:
     plane: str
     ring_pinion: RingCompliance | None
     ring_gear: RingCompliance | None
+    relief_pinion: Relief = Relief()
+    relief_gear: Relief = Relief()
 
     @property
     def pitch(self) -> float:
         """Mesh cycle 2 pi / z_p [rad]."""
         return self.mesh.cycle
 
+    @property
+    def modified(self) -> bool:
+        """True when either body carries a tip or root relief."""
+        return self.relief_pinion.active or self.relief_gear.active
+
     def _hertz(self, force):
+        """Hertz approach delta_h(F) [m], extended as an odd function to F < 0 (for the Newton steps)."""
+        p = self.pair
+        force = np.asarray(force, dtype=float)
+        if self.options.hertz == "constant":
+            return force / constant_hertz_stiffness(p.youngs_modulus, p.poisson_ratio, p.face_width)
+        return _hertz_scale(p.youngs_modulus, p.face_width) * np.sign(force) * np.abs(force) ** 0.9
+
+    def _hertz_slope(self, force, floor: float):
+        """d delta_h / dF [m/N]; |F| is floored at ``floor`` where the 0.9 power law is singular."""
         p = self.pair
         if self.options.hertz == "constant":
-            k = constant_hertz_stiffness(p.youngs_modulus, p.poisson_ratio, p.face_width)
-            return np.maximum(force, 0.0) / k
-        return hertz_deflection(force, p.youngs_modulus, p.face_width)
+            return np.full(np.shape(force), 1.0 / constant_hertz_stiffness(p.youngs_modulus, p.poisson_ratio, p.face_width))
+        return 0.9 * _hertz_scale(p.youngs_modulus, p.face_width) * np.maximum(np.abs(force), floor) ** -0.1
 
     def _points(self, pinion_action):
         """Action angles and moment arms on pinion and gear, clamped to the theoretical path."""
@@ -132,165 +197,328 @@ class PairModel:
         a_g = roll_g - self.mesh.gear.base_half_angle
         return (a_p, moment_arm(self.mesh.pinion, a_p)), (a_g, moment_arm(self.mesh.gear, a_g))
 
-    def compliances(self, alpha):
-        """Linear compliances [m/N] of the two tooth pairs at mesh positions ``alpha``.
+    def search_window(self) -> tuple[float, float]:
+        """Action angles [rad] between which a pinion tooth may touch (beyond them its gap is inf)."""
+        lo, hi = self.mesh.pinion_tooth_range
+        if not self.options.etc:
+            return lo, hi
+        return lo - SEARCH_PITCHES * self.pitch, hi + SEARCH_PITCHES * self.pitch
 
-        Returns c11, c22 (beam + local foundation of pinion and gear, without Hertz) and c12, c21
-        (foundation coupling: deflection of pair 1 per unit F_2, and of pair 2 per unit F_1).
+    def candidate_offsets(self, alpha_min: float, alpha_max: float) -> tuple[int, ...]:
+        """Offsets j of every tooth whose action angle alpha - j pitch enters the search window."""
+        lo, hi = self.search_window()
+        first = math.ceil((alpha_min - hi) / self.pitch - 1e-12)
+        last = math.floor((alpha_max - lo) / self.pitch + 1e-12)
+        return tuple(range(first, last + 1))
+
+    def compliance_matrix(self, alpha, offsets) -> np.ndarray:
+        """Linear compliances C_jk [m/N] of the teeth ``offsets`` at mesh positions ``alpha``.
+
+        Returns an array of shape alpha.shape + (n, n): C_jj is the beam and local foundation
+        compliance of pinion and gear (without Hertz), C_jk the foundation coupling (deflection of
+        pair j per unit load on pair k). Pinion tooth j sits j pitches towards +theta of the pinion's
+        loaded-flank frame, its mate j pitches towards -theta of the gear's (see model.foundation).
         """
         p = self.pair
-        alpha = np.asarray(alpha, dtype=float)
-        (p1, u1), (g1, v1) = self._points(alpha)
-        (p2, u2), (g2, v2) = self._points(alpha - self.pitch)
+        offsets = np.asarray(offsets, dtype=int)
+        actions = np.asarray(alpha, dtype=float)[..., None] - offsets * self.pitch
+        (ap, up), (ag, ug) = self._points(actions)
         mg = self.mesh
-        beam = lambda body, a: tooth_compliance(body, a, p.youngs_modulus, p.poisson_ratio, p.face_width)
-        c11 = beam(mg.pinion, p1) + beam(mg.gear, g1)
-        c22 = beam(mg.pinion, p2) + beam(mg.gear, g2)
+        diag = tooth_compliance(mg.pinion, ap, p.youngs_modulus, p.poisson_ratio, p.face_width)
+        diag = diag + tooth_compliance(mg.gear, ag, p.youngs_modulus, p.poisson_ratio, p.face_width)
         if self.options.foundation == "sainsot":
-            sf = lambda body, a, u: sainsot_compliance(body, a, u, p.youngs_modulus, p.face_width, warn=False)
-            c11 = c11 + sf(mg.pinion, p1, u1) + sf(mg.gear, g1, v1)
-            c22 = c22 + sf(mg.pinion, p2, u2) + sf(mg.gear, g2, v2)
-            zero = np.zeros_like(c11)
-            return c11, c22, zero, zero
-        rp, rg = self.ring_pinion, self.ring_gear
-        c11 = c11 + rp.compliance(p1, u1, p1, u1, 0) + rg.compliance(g1, v1, g1, v1, 0)
-        c22 = c22 + rp.compliance(p2, u2, p2, u2, 0) + rg.compliance(g2, v2, g2, v2, 0)
-        # Pinion: tooth 2 trails tooth 1, one pitch towards +theta of the loaded-flank frame; gear:
-        # its tooth of pair 2 is one pitch towards -theta (see model.foundation for the frame).
-        c12 = rp.compliance(p1, u1, p2, u2, +1) + rg.compliance(g1, v1, g2, v2, -1)
-        c21 = rp.compliance(p2, u2, p1, u1, -1) + rg.compliance(g2, v2, g1, v1, +1)
-        return c11, c22, c12, c21
+            diag = diag + sainsot_compliance(mg.pinion, ap, up, p.youngs_modulus, p.face_width, warn=False)
+            diag = diag + sainsot_compliance(mg.gear, ag, ug, p.youngs_modulus, p.face_width, warn=False)
+            return diag[..., None] * np.eye(len(offsets))
+        c = self.ring_pinion.compliance_matrix(ap, up, offsets) + self.ring_gear.compliance_matrix(ag, ug, -offsets)
+        return c + diag[..., None] * np.eye(len(offsets))
 
-    def gaps(self, alpha):
-        """Rigid gaps g_1 (recess of pair 1) and g_2 (approach of pair 2) [m]; inf without ETC."""
-        alpha = np.asarray(alpha, dtype=float)
+    def tooth_gap(self, action) -> np.ndarray:
+        """Unloaded normal gap g [m] of the tooth pair whose pinion tooth has action angle ``action``.
+
+        Zero on the theoretical path, the exact rigid separation of :mod:`model.separation` outside
+        it (with ETC), plus the relief of both bodies at their contact points. ``inf`` where the pair
+        cannot touch: outside the search window, or off the theoretical path without ETC.
+        """
+        a = np.asarray(action, dtype=float)
+        mg = self.mesh
+        lo, hi = mg.pinion_tooth_range
+        w_lo, w_hi = self.search_window()
+        before, after = a < lo, a > hi
         if self.options.etc:
-            return recess_gap(self.mesh, alpha), approach_gap(self.mesh, alpha)
-        g1 = np.where(alpha <= self.mesh.beta3, 0.0, np.inf)
-        g2 = np.where(alpha >= self.mesh.beta2, 0.0, np.inf)
-        return g1, g2
+            g_app, r_app = approach_contact(mg, a + self.pitch)
+            g_rec, r_rec = recess_contact(mg, a)
+            gap = np.where(before, g_app, np.where(after, g_rec, 0.0))
+        else:
+            gap = np.where(before | after, np.inf, 0.0)
+        gap = np.where((a < w_lo) | (a > w_hi), np.inf, gap)
+        if self.modified:
+            gp, gg = mg.pinion, mg.gear
+            roll_p, roll_g = rolls_at(mg, a)
+            s_p, s_g = gp.base_radius * roll_p, gg.base_radius * roll_g
+            if self.options.etc:
+                # extended zones: the mating tip corner touches the flank at the corner's radius
+                s_p = np.where(before, roll_length(gp.base_radius, r_app), s_p)
+                s_g = np.where(after, roll_length(gg.base_radius, r_rec), s_g)
+            gap = gap + relief_at(self.relief_pinion, s_p) + relief_at(self.relief_gear, s_g)
+        return gap
 
-    def share(self, alpha, load: float, iterations: int = 64) -> LoadSharing:
-        """Solve the load sharing of teeth 1 and 2 at ``alpha`` for a line-of-action load W [N] > 0."""
+    def share(self, alpha, load: float, offsets=None, exclude: int | None = None) -> LoadSharing:
+        """Solve the load sharing at mesh positions ``alpha`` for a line-of-action load W [N] > 0.
+
+        Parameters
+        ----------
+        alpha : array_like
+            Mesh positions [rad].
+        load : float
+            W = T / R_bp [N], > 0.
+        offsets : sequence of int, optional
+            Candidate teeth; by default every tooth that can touch at these positions.
+        exclude : int, optional
+            An offset held out of contact (its force is zero), for the contact-bound residual.
+        """
+        if not load > 0.0:
+            raise ValueError(f"load W must be > 0 N (got {load})")
         alpha = np.asarray(alpha, dtype=float)
-        c11, c22, c12, c21 = self.compliances(alpha)
-        g1, g2 = self.gaps(alpha)
+        if offsets is None:
+            offsets = self.candidate_offsets(float(alpha.min()), float(alpha.max()))
+        offsets = tuple(int(j) for j in offsets)
+        off = np.asarray(offsets)
+        c = self.compliance_matrix(alpha, off)
+        gap = self.tooth_gap(alpha[..., None] - off * self.pitch)
+        allowed = np.isfinite(gap)
+        if exclude is not None:
+            allowed = allowed & (off != exclude)
+        force, approach = self._solve(c, np.where(allowed, gap, np.inf), load)
+        deflection = np.einsum("...jk,...k->...j", c, force) + self._hertz(force)
+        return LoadSharing(offsets=offsets, force=force, deflection=deflection, gap=gap, approach=approach, compliance=c)
 
-        def residual(f2):
-            f1 = load - f2
-            d1 = f1 * c11 + self._hertz(f1) + f2 * c12
-            d2 = f2 * c22 + self._hertz(f2) + f1 * c21
-            with np.errstate(invalid="ignore"):
-                return (d1 + g1) - (d2 + g2)
+    def _solve(self, c, gap, load: float):
+        """Primal-dual active-set solution of the n-pair compatibility system (module docstring).
 
-        r0 = residual(np.zeros_like(alpha))
-        rw = residual(np.full_like(alpha, load))
-        lo, hi = np.zeros_like(alpha), np.full_like(alpha, load)
-        for _ in range(iterations):
-            mid = 0.5 * (lo + hi)
-            pos = residual(mid) > 0.0
-            lo, hi = np.where(pos, mid, lo), np.where(pos, hi, mid)
-        f2 = 0.5 * (lo + hi)
-        f2 = np.where(r0 <= 0.0, 0.0, np.where(rw >= 0.0, load, f2))
-        f1 = load - f2
-        d1 = f1 * c11 + self._hertz(f1) + f2 * c12
-        d2 = f2 * c22 + self._hertz(f2) + f1 * c21
-        approach = np.where(f1 > 0.0, d1 + np.where(np.isfinite(g1), g1, 0.0), d2 + np.where(np.isfinite(g2), g2, 0.0))
-        return LoadSharing(force=(f1, f2), deflection=(d1, d2), approach=approach)
+        Returns the forces (..., n) [N] and the approach Delta (...) [m]; Delta is nan where no
+        tooth can touch.
+        """
+        shape = gap.shape
+        n = shape[-1]
+        c = c.reshape(-1, n, n)
+        gap = gap.reshape(-1, n)
+        m = len(gap)
+        finite = np.isfinite(gap)
+        g = np.where(finite, gap, 0.0)
+        any_finite = finite.any(axis=1)
+        g_min = np.min(np.where(finite, gap, np.inf), axis=1, keepdims=True)
+        active = finite & (gap <= g_min)
+        force = np.where(active, load / np.maximum(active.sum(axis=1, keepdims=True), 1), 0.0)
+        approach = np.zeros(m)
+        eye = np.eye(n, dtype=bool)
+        floor = 1e-9 * load
+        scale = None
+        for _ in range(4 * n + 8):
+            # Newton on the active equations: sum_k C_jk F_k + delta_h(F_j) + g_j - Delta = 0 (j active),
+            # F_j = 0 (j inactive), sum_j F_j = W.
+            both = active[:, :, None] & active[:, None, :]
+            jac0 = np.zeros((m, n + 1, n + 1))
+            jac0[:, :n, :n] = np.where(both, c, 0.0) + np.where(eye & ~active[:, :, None], 1.0, 0.0)
+            jac0[:, :n, n] = np.where(active, -1.0, 0.0)
+            jac0[:, n, :n] = np.where(active, 1.0, 0.0)
+            jac0[~any_finite, n, n] = 1.0
+            diag = np.arange(n)
+            res = np.empty((m, n + 1, 1))
+            for _ in range(60):
+                jac = jac0.copy()
+                jac[:, diag, diag] += np.where(active, self._hertz_slope(force, floor), 0.0)
+                elastic = np.einsum("ijk,ik->ij", c, force) + self._hertz(force)
+                res[:, :n, 0] = np.where(active, elastic + g - approach[:, None], force)
+                res[:, n, 0] = np.where(any_finite, force.sum(axis=1) - load, approach)
+                step = np.linalg.solve(jac, res)[..., 0]
+                force = force - step[:, :n]
+                approach = approach - step[:, n]
+                if np.max(np.abs(step[:, :n])) <= 4e-16 * load:
+                    break
+            elastic = np.einsum("ijk,ik->ij", c, force) + self._hertz(force)
+            if scale is None:
+                spread = np.where(any_finite, np.abs(approach - np.where(any_finite, g_min[:, 0], 0.0)), 0.0)
+                scale = max(float(np.max(spread, initial=0.0)), 1e-300)
+            pressed = approach[:, None] - (elastic + g) > 1e-12 * scale
+            new = (active & (force > 0.0)) | (~active & finite & pressed)
+            if np.array_equal(new, active):
+                break
+            active = new
+            force = np.where(active, force, 0.0)
+        else:
+            raise RuntimeError("load sharing: the active-set iteration did not settle")
+        force = np.where(active, np.maximum(force, 0.0), 0.0)
+        approach = np.where(any_finite, approach, np.nan)
+        return force.reshape(shape), approach.reshape(shape[:-1])
+
+    def _contact_residual(self, action, load: float) -> np.ndarray:
+        """r(a) of the module docstring [m] for a tooth at action angles ``action``: > 0 in contact.
+
+        At W = 0 it is min_k g_k - g_j over the other teeth (the limit T -> 0+): >= 0 in contact.
+        """
+        action = np.asarray(action, dtype=float)
+        offs = self.candidate_offsets(float(action.min()), float(action.max()))
+        off = np.asarray(offs)
+        if load <= 0.0:
+            gap = self.tooth_gap(action[..., None] - off * self.pitch)
+            others = np.where(off != 0, gap, np.inf)
+            return np.min(others, axis=-1) - gap[..., offs.index(0)]
+        sol = self.share(action, load, offs, exclude=0)
+        own = offs.index(0)
+        c_row = sol.compliance[..., own, :]
+        pushed = np.einsum("...k,...k->...", c_row, sol.force)
+        r = sol.approach - pushed - sol.gap[..., own]
+        return np.where(np.isnan(sol.approach), np.inf, r)
+
+    def contact_interval(self, load: float) -> tuple[float, float]:
+        """Action angles (a_in, a_out) [rad] of one pinion tooth where it enters and leaves contact.
+
+        Raises
+        ------
+        ContactRatioError
+            If the extended contact ratio reaches ``MAX_LOADED_PAIRS``.
+        """
+        mg = self.mesh
+        lo, hi = mg.pinion_tooth_range
+        if not self.modified and (not self.options.etc or load <= 0.0):
+            return lo, hi
+        w_lo, w_hi = self.search_window()
+        x = np.linspace(w_lo, w_hi, _GRID)
+        if not self.options.etc:  # the theoretical ends must be grid points
+            x[0], x[-1] = lo, hi
+        r = self._contact_residual(x, load)
+        inside = r >= 0.0 if load <= 0.0 else r > 0.0
+        hits = np.nonzero(inside)[0]
+        if len(hits) == 0:
+            raise ValueError(f"pair {self.pair.name!r}: no tooth pair comes into contact; check the relief amounts")
+        i0, i1 = int(hits[0]), int(hits[-1])
+        if not inside[i0 : i1 + 1].all():
+            raise ValueError(
+                f"pair {self.pair.name!r}: a tooth pair loses contact in mid-path; "
+                "the relief amounts are too large for this torque"
+            )
+        if self.options.etc and (i0 == 0 or i1 == len(x) - 1):
+            raise self._too_many(load)
+        a_in = x[i0] if i0 == 0 else None
+        a_out = x[i1] if i1 == len(x) - 1 else None
+        brackets = []
+        if a_in is None:
+            brackets.append((x[i0 - 1], x[i0], r[i0 - 1], r[i0]))
+        if a_out is None:
+            brackets.append((x[i1 + 1], x[i1], r[i1 + 1], r[i1]))
+        if brackets:
+            lo_b, hi_b, f_lo, f_hi = (np.array(v) for v in zip(*brackets))
+            if load <= 0.0:
+                roots = _bisect_predicate(lambda a: self._contact_residual(a, 0.0) >= 0.0, lo_b, hi_b)
+            else:
+                roots = _illinois(lambda a: self._contact_residual(a, load), lo_b, hi_b, f_lo, f_hi)
+            roots = list(roots)
+            if a_in is None:
+                a_in = roots.pop(0)
+            if a_out is None:
+                a_out = roots.pop(0)
+        a_in, a_out = float(a_in), float(a_out)
+        if (a_out - a_in) / self.pitch >= MAX_LOADED_PAIRS:
+            raise self._too_many(load)
+        return a_in, a_out
 
     def contact_bounds(self, load: float) -> tuple[float, float]:
         """Ends of the extended contact (phi_1, phi_2) [rad] for a line-of-action load W [N] (Eq. 2.21).
 
-        phi_1 < beta2 is where the incoming pair 2 touches with zero force; phi_2 > beta3 is where
-        the outgoing pair 1 lets go. Without ETC or at W = 0 they are beta2 and beta3.
+        phi_1 is the mesh position at which pair 2 (the tooth one pitch behind) touches, phi_2
+        where pair 1 lets go; ECR = 1 + (phi_2 - phi_1) z_p / 2 pi. Without ETC or relief, or at
+        W = 0 without relief, they are beta2 and beta3.
 
         Raises
         ------
-        TripleContactError
-            If the extended contact ratio reaches 2 (a third pair would touch).
+        ContactRatioError
+            If the extended contact ratio reaches ``MAX_LOADED_PAIRS``.
         """
-        mg = self.mesh
-        if not self.options.etc or load <= 0.0:
-            return mg.beta2, mg.beta3
+        a_in, a_out = self.contact_interval(load)
+        if not self.modified and (not self.options.etc or load <= 0.0):
+            return self.mesh.beta2, self.mesh.beta3
+        return a_in + self.pitch, a_out
 
-        def start_residual(a):  # r(F2 = 0): positive where pair 2 is pressed into contact
-            c11, _, _, c21 = self.compliances(a)
-            _, g2 = self.gaps(a)
-            return load * (c11 - c21) + self._hertz(load) - g2
-
-        def end_residual(a):  # -r(F2 = W): positive where pair 1 is still pressed into contact
-            _, c22, c12, _ = self.compliances(a)
-            g1, _ = self.gaps(a)
-            return load * (c22 - c12) + self._hertz(load) - g1
-
-        lo1 = mg.beta3 - self.pitch  # before this, the previous tooth is still on its theoretical path
-        hi2 = mg.beta2 + self.pitch
-        if start_residual(lo1) > 0.0 or end_residual(hi2) > 0.0:
-            raise self._triple(load)
-        phi1 = _bracketed_root(start_residual, lo1, mg.beta2)
-        phi2 = _bracketed_root(end_residual, mg.beta3, hi2)
-        if phi2 - phi1 >= self.pitch:
-            raise self._triple(load)
-        return phi1, phi2
-
-    def _triple(self, load: float) -> TripleContactError:
+    def _too_many(self, load: float) -> ContactRatioError:
         torque = load * self.mesh.pinion.base_radius
-        return TripleContactError(
-            f"pair {self.pair.name!r} at torque {torque:.6g} N.m: the extended contact ratio reaches 2, so a third "
-            f"tooth pair would come into contact (triple contact is not modelled, as in the paper); "
-            f"lower the torque or run with ETC off"
+        return ContactRatioError(
+            f"pair {self.pair.name!r} at torque {torque:.6g} N.m: the extended contact ratio reaches "
+            f"{MAX_LOADED_PAIRS}, so {MAX_LOADED_PAIRS + 1} tooth pairs would share the load (the model "
+            f"supports up to {MAX_LOADED_PAIRS}); lower the torque or run with ETC off"
         )
 
 
-def triple_contact_torque(model: PairModel, upper: float = 1e5, rtol: float = 1e-6) -> float:
-    """Lowest pinion torque T3 [N m] at which a third tooth pair would come into contact.
+def contact_ratio_torque(model: PairModel, ratio: float, upper: float = 1e5, rtol: float = 1e-6) -> float:
+    """Lowest pinion torque [N m] at which the extended contact ratio reaches ``ratio``.
 
-    The extended contact ratio grows monotonically with the load (Section 6.1, Fig. 6.3), so T3 is
-    found by bisection on whether :meth:`PairModel.contact_bounds` reports triple contact, to a
-    relative width ``rtol``. Without ETC the contact ratio is the involute one and does not depend
-    on the load: T3 is infinite. Returns ``inf`` when T3 lies above ``upper``.
+    The ECR grows monotonically with the load (Section 6.1, Fig. 6.3), so the torque is found by
+    bisection to a relative width ``rtol``; a torque at which the model refuses the contact
+    (:class:`ContactRatioError`) counts as above. Without ETC the ECR does not depend on the load:
+    the result is 0 if the involute ratio already reaches ``ratio`` and inf otherwise. Returns
+    ``inf`` when the torque lies above ``upper``.
     """
-    if not model.options.etc:
-        return math.inf
     rbp = model.mesh.pinion.base_radius
 
-    def triple(torque: float) -> bool:
+    def reached(torque: float) -> bool:
         try:
-            model.contact_bounds(torque / rbp)
-        except TripleContactError:
+            a_in, a_out = model.contact_interval(torque / rbp)
+        except ContactRatioError:
             return True
-        return False
+        return (a_out - a_in) / model.pitch >= ratio
 
-    if not triple(upper):
+    if reached(0.0):
+        return 0.0
+    if not model.options.etc or not reached(upper):
         return math.inf
     lo, hi = 0.0, upper
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if triple(mid) else (mid, hi)
+        lo, hi = (lo, mid) if reached(mid) else (mid, hi)
     return hi
 
 
-def _bracketed_root(fn, lo: float, hi: float, samples: int = 33, levels: int = 4) -> float:
-    """Root of a smooth vectorised scalar function with one sign change in [lo, hi].
+def triple_contact_torque(model: PairModel, upper: float = 1e5, rtol: float = 1e-6) -> float:
+    """Lowest pinion torque T3 [N m] at which a third tooth pair comes into contact (ECR = 2)."""
+    return contact_ratio_torque(model, 2.0, upper, rtol)
 
-    Each level evaluates ``samples`` points at once and keeps the sub-interval holding the sign
-    change, shrinking the bracket 32-fold; after four levels (about 1e-7 of the start width) linear
-    interpolation leaves an error of order (width)^2, far below 1e-12 rad.
+
+def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iterations: int = 60):
+    """Roots of a vectorised function with one sign change in each bracket [a_i, b_i] (Illinois).
+
+    Regula falsi that halves the residual of an end kept twice: superlinear, and the bracket always
+    holds the root. Stops when every bracket is narrower than ``xtol`` (absolute) or every
+    residual is below ``ftol`` times the larger end residual of its starting bracket (with the
+    residual's slope, ``ftol`` = 1e-10 places the root to about 1e-10 of the bracket width).
     """
-    f_lo = f_hi = None
-    for _ in range(levels):
-        x = np.linspace(lo, hi, samples)
-        f = fn(x)
-        change = np.nonzero(np.sign(f[:-1]) != np.sign(f[1:]))[0]
-        if len(change) == 0:
-            raise RuntimeError("no sign change in the extended-contact bracket")
-        i = change[0]
-        lo, hi, f_lo, f_hi = float(x[i]), float(x[i + 1]), float(f[i]), float(f[i + 1])
-    return lo - f_lo * (hi - lo) / (f_hi - f_lo)
+    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+    f_a, f_b = np.array(f_a, dtype=float), np.array(f_b, dtype=float)
+    f_scale = ftol * np.maximum(np.abs(np.where(np.isfinite(f_a), f_a, 0.0)), np.abs(f_b))
+    for _ in range(iterations):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c = b - f_b * (b - a) / (f_b - f_a)
+        c = np.where(np.isfinite(c) & (c > np.minimum(a, b)) & (c < np.maximum(a, b)), c, 0.5 * (a + b))
+        f_c = fn(c)
+        cross = np.sign(f_c) != np.sign(f_b)  # the root lies between b and c
+        a, f_a = np.where(cross, b, a), np.where(cross, f_b, 0.5 * f_a)
+        b, f_b = c, f_c
+        if np.all((np.abs(b - a) <= xtol) | (np.abs(f_b) <= f_scale)):
+            break
+    return b
+
+
+def _bisect_predicate(pred, outside, inside, iterations: int = 64):
+    """Boundaries between ``outside`` (pred False) and ``inside`` (pred True) points, by bisection."""
+    outside, inside = np.array(outside, dtype=float), np.array(inside, dtype=float)
+    for _ in range(iterations):
+        mid = 0.5 * (outside + inside)
+        ok = pred(mid)
+        inside, outside = np.where(ok, mid, inside), np.where(ok, outside, mid)
+    return inside
 
 
 def build_model(pair: GearPair, options: ModelOptions | None = None) -> PairModel:
-    """Precompute geometry and fillet-foundation series of a pair (everything torque-independent)."""
+    """Precompute geometry, reliefs and fillet-foundation series of a pair (everything torque-independent)."""
     options = options or ModelOptions()
     mesh = mesh_geometry(pair)
     plane = options.plane or pair.plane
@@ -301,6 +529,10 @@ def build_model(pair: GearPair, options: ModelOptions | None = None) -> PairMode
         check_sainsot_range(mesh, plane)
     if options.foundation == "series":
         args = (pair.youngs_modulus, pair.poisson_ratio, pair.face_width, plane, options.series_tolerance)
-        ring_p = ring_compliance(mesh.pinion, *args)
-        ring_g = ring_p if mesh.gear == mesh.pinion else ring_compliance(mesh.gear, *args)
-    return PairModel(pair=pair, options=options, mesh=mesh, plane=plane, ring_pinion=ring_p, ring_gear=ring_g)
+        ring_p = ring_compliance(mesh.pinion, *args, coupling_range=options.coupling_range)
+        ring_g = ring_p if mesh.gear == mesh.pinion else ring_compliance(mesh.gear, *args, coupling_range=options.coupling_range)
+    relief_p, relief_g = pair_reliefs(pair, mesh)
+    return PairModel(
+        pair=pair, options=options, mesh=mesh, plane=plane, ring_pinion=ring_p, ring_gear=ring_g,
+        relief_pinion=relief_p, relief_gear=relief_g,
+    )

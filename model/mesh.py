@@ -64,7 +64,13 @@ def natural_frequency(mean_stiffness: float, mass: float) -> float:
 
 @dataclass(frozen=True)
 class MeshStiffness:
-    """Mesh stiffness of one pair at one torque over one mesh cycle (SI units)."""
+    """Mesh stiffness of one pair at one torque over one mesh cycle (SI units).
+
+    ``load_share`` has one array per tooth pair that carries load somewhere in the cycle, in the
+    order of ``tooth_offset``: offset j is the pair whose pinion tooth has the action angle
+    alpha - j 2 pi / z_p (0 is the paper's pair 1, 1 its pair 2; 2 is a third pair, -1 the pair
+    ahead of pair 1).
+    """
 
     pair: str
     torque: float
@@ -76,8 +82,8 @@ class MeshStiffness:
     contact_bounds: tuple[float, float]  # phi_1, phi_2 [rad]
     mesh_position: np.ndarray  # alpha [rad]
     mesh_stiffness: np.ndarray  # K_m0(alpha, T) [N/m]
-    load_share: tuple[np.ndarray, np.ndarray]  # rho_1, rho_2
-    approach: np.ndarray  # loaded mesh approach (static transmission error) [m]
+    load_share: tuple[np.ndarray, ...]  # rho_j, one per entry of tooth_offset
+    approach: np.ndarray  # loaded mesh approach Delta (static transmission error) [m]
     mean_stiffness: float
     harmonic_amplitude: np.ndarray
     harmonic_phase: np.ndarray
@@ -85,6 +91,28 @@ class MeshStiffness:
     natural_frequency: float
     elapsed_seconds: float = 0.0
     beta: tuple[float, float, float, float] = field(default=(0.0, 0.0, 0.0, 0.0))
+    tooth_offset: tuple[int, ...] = (0, 1)
+    pairs_in_contact: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+
+    def share_of(self, offset: int) -> np.ndarray:
+        """Load share of the tooth pair with ``offset`` (zeros if it carries no load in the cycle)."""
+        if offset in self.tooth_offset:
+            return self.load_share[self.tooth_offset.index(offset)]
+        return np.zeros_like(self.mesh_position)
+
+    @property
+    def static_transmission_error(self) -> np.ndarray:
+        """Loaded static transmission error along the line of action [m]: the approach Delta."""
+        return self.approach
+
+    @property
+    def ste_peak_to_peak(self) -> float:
+        """Peak-to-peak of the loaded static transmission error over the cycle [m]."""
+        return float(np.max(self.approach) - np.min(self.approach))
+
+    @property
+    def max_pairs_in_contact(self) -> int:
+        return int(np.max(self.pairs_in_contact)) if len(self.pairs_in_contact) else 0
 
     def to_dict(self) -> dict:
         """JSON-ready mapping (the CLI contract of ``gear-fmu stiffness --json``)."""
@@ -107,8 +135,11 @@ class MeshStiffness:
             "natural_frequency": self.natural_frequency,
             "mesh_position": self.mesh_position.tolist(),
             "mesh_stiffness": self.mesh_stiffness.tolist(),
-            "load_share": [self.load_share[0].tolist(), self.load_share[1].tolist()],
+            "tooth_offset": list(self.tooth_offset),
+            "load_share": [r.tolist() for r in self.load_share],
+            "pairs_in_contact": self.pairs_in_contact.tolist(),
             "static_transmission_error": self.approach.tolist(),
+            "ste_peak_to_peak": self.ste_peak_to_peak,
             "elapsed_seconds": self.elapsed_seconds,
         }
 
@@ -122,43 +153,50 @@ def _as_model(pair_or_model: GearPair | PairModel, options: ModelOptions | None)
 
 
 def _evaluate(model: PairModel, alpha: np.ndarray, torque: float):
-    """Stiffness, load shares and approach at mesh positions alpha for a torque T >= 0 [N m]."""
-    mg = model.mesh
-    pitch = model.pitch
-    load = torque / mg.pinion.base_radius
-    phi1, phi2 = model.contact_bounds(load)
-    # Represent each position by the pair of adjacent teeth that carries it: the two-tooth model is
-    # valid for a in (phi2 - pitch, phi1 + pitch), at least one pitch long while ECR < 2.
-    shift = np.zeros(alpha.shape, dtype=int)
-    shift[alpha >= phi1 + pitch] = 1
-    shift[alpha <= phi2 - pitch] = -1
-    a = alpha - shift * pitch
-    if load > 0.0 or model.options.hertz == "constant":
-        # T = 0 with the constant Hertz law: the problem is linear, so any load (1 N) gives the limit.
-        w = load if load > 0.0 else 1.0
-        sol = model.share(a, w)
-        f1, f2 = sol.force
-        d1, d2 = sol.deflection
-        if model.options.stiffness_definition == "paper":
-            with np.errstate(invalid="ignore", divide="ignore"):
-                k = np.where(f1 > 0, f1 / d1, 0.0) + np.where(f2 > 0, f2 / d2, 0.0)
-        else:
-            k = w / sol.approach
-        rho_a, rho_b = f1 / w, f2 / w
-        approach = sol.approach if load > 0.0 else np.zeros_like(a)
+    """Stiffness, load shares, pairs in contact and approach at positions alpha for T >= 0 [N m].
+
+    Returns (k, offsets, shares (n, P), pairs_in_contact, approach, bounds).
+    """
+    load = torque / model.mesh.pinion.base_radius
+    bounds = model.contact_bounds(load)
+    offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()))
+    off = np.asarray(offsets)
+    if load > 0.0:
+        sol = model.share(alpha, load, offsets)
+        force, deflection, approach = sol.force, sol.deflection, sol.approach
+        w = load
     else:
-        # T = 0, load-dependent Hertz: the exact limit T -> 0+. Contact intervals are the theoretical
-        # ones; delta_h ~ F^0.9 dominates the linear terms as F -> 0, so pairs in double contact share
-        # equally, and the secant stiffness tends to zero (K_h ~ F^0.1).
-        double = (a >= mg.beta2) & (a <= mg.beta3)
-        rho_a = np.where(double, 0.5, np.where(a < mg.beta2, 1.0, 0.0))
-        rho_b = 1.0 - rho_a
-        k = np.zeros_like(a)
-        approach = np.zeros_like(a)
-    # Map the shares back to the labels of the cycle: pair 1 has action angle alpha, pair 2 alpha - pitch.
-    rho1 = np.where(shift == 0, rho_a, np.where(shift == -1, rho_b, 0.0))
-    rho2 = np.where(shift == 0, rho_b, np.where(shift == 1, rho_a, 0.0))
-    return k, (rho1, rho2), approach, (phi1, phi2)
+        # T = 0, the limit T -> 0+: only the teeth with the smallest gap touch (all teeth on the
+        # theoretical path without relief), and the approach is that gap (the unloaded transmission
+        # error of the relief). With the constant Hertz law the problem is then linear, so any load
+        # (1 N) among those teeth gives the limiting shares; with the load-dependent law
+        # delta_h ~ F^0.9 dominates the linear terms as F -> 0, so they share equally and the secant
+        # stiffness tends to zero (K_h ~ F^0.1).
+        gap = model.tooth_gap(alpha[..., None] - off * model.pitch)
+        approach = np.min(gap, axis=-1)
+        touching = gap <= approach[..., None]
+        w = 1.0
+        if model.options.hertz == "constant":
+            c = model.compliance_matrix(alpha, off)
+            force, _ = model._solve(c, np.where(touching, 0.0, np.inf), w)
+            deflection = np.einsum("...jk,...k->...j", c, force) + model._hertz(force)
+        else:
+            force = touching / np.count_nonzero(touching, axis=-1, keepdims=True)
+            deflection = None
+    if deflection is None:
+        k = np.zeros_like(alpha)
+    elif model.options.stiffness_definition == "paper":
+        with np.errstate(invalid="ignore", divide="ignore"):
+            k = np.sum(np.where(force > 0, force / deflection, 0.0), axis=-1)
+    elif load > 0.0:
+        k = w / approach
+    else:  # the loaded teeth deflect alike; the gap they share is not an elastic approach
+        k = w / np.max(np.where(force > 0, deflection, -np.inf), axis=-1)
+    shares = force / w
+    loaded = np.any(shares > 0.0, axis=0)
+    report = tuple(int(j) for j in off[loaded])
+    pairs = np.count_nonzero(shares > 0.0, axis=-1)
+    return k, report, tuple(shares[:, i] for i in np.nonzero(loaded)[0]), pairs, approach, bounds
 
 
 def mesh_stiffness(
@@ -192,7 +230,7 @@ def mesh_stiffness(
     model = _as_model(pair_or_model, options)
     started = time.perf_counter()
     alpha = mesh_positions(model, points)
-    k, rho, approach, bounds = _evaluate(model, alpha, float(torque))
+    k, offsets, rho, pairs, approach, bounds = _evaluate(model, alpha, float(torque))
     k0, amp, phase = fourier_content(k, harmonics)
     me = equivalent_mass(model.mesh, model.pair.density, model.pair.face_width)
     mg = model.mesh
@@ -218,6 +256,8 @@ def mesh_stiffness(
         natural_frequency=natural_frequency(k0, me),
         elapsed_seconds=elapsed,
         beta=(mg.beta1, mg.beta2, mg.beta3, mg.beta4),
+        tooth_offset=offsets,
+        pairs_in_contact=pairs,
     )
 
 

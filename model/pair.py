@@ -35,12 +35,37 @@ class GearBody:
     fillet_half_angle : float or None
         Half tooth angle at the root circle theta_f [rad]. ``None`` derives it from the generating
         rack (see :func:`model.geometry.fillet_half_angle`).
+    tip_relief : float
+        Tip relief C_a [m] (ISO 21771): material removed normal to the involute at the tip circle.
+        0 (the default) is an unmodified tip.
+    tip_relief_start_diameter : float or None
+        Diameter d_Ca [m] above which the tip relief acts; required when ``tip_relief`` > 0.
+    tip_relief_shape : {"linear", "parabolic"}
+        The relief grows with the roll length above d_Ca, linearly or with its square.
+    root_relief : float
+        Root relief C_f [m]: material removed at the start of the active profile (the lowest point
+        the mating tip reaches on the theoretical path of contact). 0 is unmodified.
+    root_relief_start_diameter : float or None
+        Diameter d_Cf [m] below which the root relief acts; required when ``root_relief`` > 0.
+    root_relief_shape : {"linear", "parabolic"}
+        As ``tip_relief_shape``, growing towards the root.
     """
 
     teeth: int
     addendum: float = 1.0
     bore_radius: float = 0.01
     fillet_half_angle: float | None = None
+    tip_relief: float = 0.0
+    tip_relief_start_diameter: float | None = None
+    tip_relief_shape: str = "linear"
+    root_relief: float = 0.0
+    root_relief_start_diameter: float | None = None
+    root_relief_shape: str = "linear"
+
+    @property
+    def modified(self) -> bool:
+        """True when the body carries a tip or root relief."""
+        return self.tip_relief > 0.0 or self.root_relief > 0.0
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,18 @@ _TOP_KEYS = {
     "damping_ratio": float,
     "plane": str,
 }
-_BODY_KEYS = {"teeth": int, "addendum": float, "bore_radius": float, "fillet_half_angle": float}
+_BODY_KEYS = {
+    "teeth": int,
+    "addendum": float,
+    "bore_radius": float,
+    "fillet_half_angle": float,
+    "tip_relief": float,
+    "tip_relief_start_diameter": float,
+    "tip_relief_shape": str,
+    "root_relief": float,
+    "root_relief_start_diameter": float,
+    "root_relief_shape": str,
+}
 _BODY_NAMES = ("pinion", "gear")
 
 

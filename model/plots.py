@@ -13,7 +13,14 @@ from matplotlib.figure import Figure
 
 from .mesh import MeshStiffness
 
-__all__ = ["plot_stiffness", "save"]
+__all__ = ["plot_stiffness", "save", "pair_colour"]
+
+_PAIR_COLOURS = {-1: "C2", 0: "C0", 1: "C3", 2: "C1", 3: "C4"}
+
+
+def pair_colour(offset: int) -> str:
+    """One colour per tooth pair across figures: pair 1 (offset 0) blue, pair 2 red, pair 3 orange."""
+    return _PAIR_COLOURS.get(offset, "C7")
 
 
 def save(fig, path: str | Path) -> Path:
@@ -37,8 +44,8 @@ def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: st
     deg = 180.0 / math.pi
     for res, style, label in ((without_etc, "--", "ETC off (theoretical intervals)"), (with_etc, "-", "ETC on")):
         ax1.plot(res.mesh_position * deg, res.mesh_stiffness / 1e8, style, label=f"{label}, K0 = {res.mean_stiffness / 1e8:.3f}e8 N/m")
-        ax2.plot(res.mesh_position * deg, res.load_share[0], style, color="C0", label=f"rho1, {label}")
-        ax2.plot(res.mesh_position * deg, res.load_share[1], style, color="C3", label=f"rho2, {label}")
+        for offset, share in zip(res.tooth_offset, res.load_share):
+            ax2.plot(res.mesh_position * deg, share, style, color=pair_colour(offset), label=f"rho{offset + 1}, {label}")
     for b in with_etc.beta[1:3]:
         for ax in (ax1, ax2):
             ax.axvline(b * deg, color="0.6", lw=0.8)

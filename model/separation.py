@@ -34,7 +34,7 @@ import numpy as np
 
 from .geometry import MeshGeometry, inv
 
-__all__ = ["approach_gap", "recess_gap"]
+__all__ = ["approach_gap", "recess_gap", "approach_contact", "recess_contact"]
 
 
 def _flank_base_angles(mesh: MeshGeometry, pinion_roll):
@@ -51,6 +51,15 @@ def approach_gap(mesh: MeshGeometry, alpha):
     R_bp times the pinion rotation that brings the pinion flank onto the corner with the gear
     held. ``inf`` where the corner lies inside the pinion base circle.
     """
+    return approach_contact(mesh, alpha)[0]
+
+
+def approach_contact(mesh: MeshGeometry, alpha):
+    """:func:`approach_gap` [m] and the radius [m] of the gear tip corner about the pinion centre.
+
+    The radius locates the point of the pinion flank the corner would touch (the pinion's root
+    relief is evaluated there).
+    """
     alpha = np.asarray(alpha, dtype=float)
     gp, gg = mesh.pinion, mesh.gear
     roll2 = alpha + gp.base_half_angle - 2 * math.pi / gp.teeth
@@ -64,7 +73,7 @@ def approach_gap(mesh: MeshGeometry, alpha):
     phi = np.arctan2(y, x) + inv(alpha_r) - theta_p
     gap = gp.base_radius * phi
     gap = np.where(r < gp.base_radius, np.inf, gap)
-    return np.where(alpha >= mesh.beta2, 0.0, np.maximum(gap, 0.0))
+    return np.where(alpha >= mesh.beta2, 0.0, np.maximum(gap, 0.0)), r
 
 
 def recess_gap(mesh: MeshGeometry, alpha):
@@ -73,6 +82,11 @@ def recess_gap(mesh: MeshGeometry, alpha):
     Zero inside the theoretical contact (alpha <= beta3), positive after it: R_bg times the gear
     rotation that brings the gear flank onto the pinion tip corner with the pinion held.
     """
+    return recess_contact(mesh, alpha)[0]
+
+
+def recess_contact(mesh: MeshGeometry, alpha):
+    """:func:`recess_gap` [m] and the radius [m] of the pinion tip corner about the gear centre."""
     alpha = np.asarray(alpha, dtype=float)
     gp, gg = mesh.pinion, mesh.gear
     roll1 = alpha + gp.base_half_angle
@@ -88,4 +102,4 @@ def recess_gap(mesh: MeshGeometry, alpha):
     phi = (phi + math.pi) % (2 * math.pi) - math.pi
     gap = gg.base_radius * phi
     gap = np.where(r < gg.base_radius, np.inf, gap)
-    return np.where(alpha <= mesh.beta3, 0.0, np.maximum(gap, 0.0))
+    return np.where(alpha <= mesh.beta3, 0.0, np.maximum(gap, 0.0)), r

@@ -11,6 +11,7 @@ import re
 import warnings
 
 from . import geometry
+from .modification import RELIEF_SHAPES, active_start_diameters
 from .pair import GearPair, PairError, PlausibilityWarning
 
 __all__ = ["validate_pair", "PLAIN_NAME"]
@@ -108,4 +109,39 @@ def validate_pair(pair: GearPair) -> None:
         raise PairError(
             f"involute contact ratio must be >= 1 for continuous drive (got {mesh.contact_ratio:.4f}); "
             "increase the addenda or the tooth numbers"
+        )
+    for label, body, mate in (("pinion", pair.pinion, pair.gear), ("gear", pair.gear, pair.pinion)):
+        if mate.addendum >= 1.0 + pair.tip_clearance:
+            raise PairError(
+                f"{'gear' if label == 'pinion' else 'pinion'}.addendum ha* = {mate.addendum} must be below "
+                f"1 + tip_clearance = {1.0 + pair.tip_clearance:g}: the mating tip would reach the {label}'s root circle"
+            )
+    sap = dict(zip(("pinion", "gear"), active_start_diameters(mesh)))
+    for label, body, g in (("pinion", pair.pinion, mesh.pinion), ("gear", pair.gear, mesh.gear)):
+        _validate_relief(pair, label, body, g, sap[label])
+
+
+def _validate_relief(pair: GearPair, label: str, body, g, sap_diameter: float) -> None:
+    """Tip and root relief of one body: amounts, start diameters and shapes (ISO 21771 notation)."""
+    limit = 0.25 * pair.module
+    db, da = 2 * g.base_radius, 2 * g.tip_radius
+    for kind, low, low_name in (("tip", db, "base diameter"), ("root", sap_diameter, "start of active profile")):
+        amount = getattr(body, f"{kind}_relief")
+        start = getattr(body, f"{kind}_relief_start_diameter")
+        shape = getattr(body, f"{kind}_relief_shape")
+        if not 0.0 <= amount <= limit:
+            raise PairError(f"{label}.{kind}_relief must be in [0, 0.25 module = {limit:g}] m (got {amount})")
+        if shape not in RELIEF_SHAPES:
+            raise PairError(f"{label}.{kind}_relief_shape must be one of {sorted(RELIEF_SHAPES)} (got {shape!r})")
+        if amount > 0.0 and start is None:
+            raise PairError(f"{label}.{kind}_relief = {amount:g} m needs {label}.{kind}_relief_start_diameter [m]")
+        if start is not None and not low < start < da:
+            raise PairError(
+                f"{label}.{kind}_relief_start_diameter must be in ({low_name} {low:.6g}, tip diameter {da:.6g}) m "
+                f"(got {start:g})"
+            )
+    if body.tip_relief > 0.0 and body.root_relief > 0.0 and body.root_relief_start_diameter > body.tip_relief_start_diameter:
+        raise PairError(
+            f"{label}.root_relief_start_diameter ({body.root_relief_start_diameter:g} m) must not lie above "
+            f"{label}.tip_relief_start_diameter ({body.tip_relief_start_diameter:g} m): the reliefs would overlap"
         )

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from model import ModelOptions, TripleContactError, build_model, load_pair, mesh_stiffness, stiffness_table
+from model import ContactRatioError, ModelOptions, build_model, load_pair, mesh_stiffness, stiffness_table
 from model.mesh import fourier_content
 from model.stiffness import constant_hertz_stiffness, hertz_deflection
 
@@ -23,6 +23,7 @@ def test_without_etc_the_theoretical_intervals_hold(model_b137_no_etc):
     assert res.contact_bounds == (b2, b3)
     assert res.extended_contact_ratio == pytest.approx(res.involute_contact_ratio, abs=1e-12)
     a = res.mesh_position
+    assert res.tooth_offset == (0, 1)
     rho1, rho2 = res.load_share
     assert np.all(rho2[a < b2] == 0.0) and np.all(rho1[a > b3] == 0.0)
     double = (a > b2) & (a < b3)
@@ -34,14 +35,19 @@ def test_load_shares_satisfy_compatibility(model_b137):
     """Where both pairs carry load, their loaded approaches (deflection + gap) are equal (Eq. 2.20)."""
     load = 170.0 / model_b137.mesh.pinion.base_radius
     alpha = np.linspace(model_b137.mesh.beta1, model_b137.mesh.beta4, 41)
-    sol = model_b137.share(alpha, load)
-    g1, g2 = model_b137.gaps(alpha)
-    both = (sol.force[0] > 0) & (sol.force[1] > 0)
+    sol = model_b137.share(alpha, load, offsets=(0, 1))
+    f1, f2 = sol.force[:, 0], sol.force[:, 1]
+    both = (f1 > 0) & (f2 > 0)
     assert both.sum() > 10
-    lhs = sol.deflection[0][both] + g1[both]
-    rhs = sol.deflection[1][both] + g2[both]
-    assert np.allclose(lhs, rhs, rtol=1e-10)
-    assert np.allclose(sol.force[0] + sol.force[1], load)
+    loaded = sol.deflection + sol.gap
+    assert np.allclose(loaded[both, 0], loaded[both, 1], rtol=1e-10)
+    assert np.allclose(loaded[both, 0], sol.approach[both], rtol=1e-12)
+    # an unloaded pair is not pressed into contact: its deflection by the coupling plus its gap
+    # stays at or above the approach
+    for j in (0, 1):
+        free = sol.force[:, j] == 0
+        assert np.all(loaded[free, j] >= sol.approach[free] * (1 - 1e-12))
+    assert np.allclose(f1 + f2, load)
 
 
 def test_ecr_tends_to_icr_at_zero_torque_and_grows_with_torque(model_b137):
@@ -61,7 +67,7 @@ def test_zero_torque_is_the_documented_limit(model_b137):
     assert np.all(np.isfinite(res.mesh_stiffness)) and np.all(res.mesh_stiffness == 0.0)
     b1, b2, b3, b4 = res.beta
     double = (res.mesh_position > b2) & (res.mesh_position < b3)
-    assert np.allclose(res.load_share[0][double], 0.5)
+    assert np.allclose(res.share_of(0)[double], 0.5)
 
 
 def test_tiny_torque_is_finite(model_b137):
@@ -149,10 +155,12 @@ def test_transmission_error_definition_agrees_in_double_contact(model_b137):
     assert np.all(a.mesh_stiffness[etc] >= b.mesh_stiffness[etc] * (1 - 1e-12))
 
 
-def test_triple_contact_is_a_clear_error():
+def test_four_loaded_pairs_are_a_clear_error():
+    """Triple contact is modelled; an ECR of 3 (four pairs sharing the load) is refused by name."""
     model = build_model(load_pair("B-1.77"))
-    with pytest.raises(TripleContactError, match="third"):
-        mesh_stiffness(model, 600.0)
+    assert mesh_stiffness(model, 600.0, points=40).max_pairs_in_contact == 3
+    with pytest.raises(ContactRatioError, match="extended contact ratio reaches 3"):
+        mesh_stiffness(model, 20000.0)
 
 
 def test_sainsot_foundation_option(model_b137):
@@ -208,16 +216,16 @@ def test_unequal_pairs(overrides):
     model = build_model(load_pair("B-1.75", overrides))
     res = mesh_stiffness(model, 60.0)
     assert res.involute_contact_ratio < res.extended_contact_ratio < 2.0
-    assert np.allclose(res.load_share[0] + res.load_share[1], 1.0)
+    assert np.allclose(sum(res.load_share), 1.0)
     assert np.all(res.mesh_stiffness > 0)
     load = 60.0 / model.mesh.pinion.base_radius
     sol = model.share(res.mesh_position, load)
-    both = (sol.force[0] > 0) & (sol.force[1] > 0)
-    g1, g2 = model.gaps(res.mesh_position)
-    assert np.allclose((sol.deflection[0] + g1)[both], (sol.deflection[1] + g2)[both], rtol=1e-10)
-    # the adjacent-tooth coupling stays reciprocal with unequal bodies
-    c11, c22, c12, c21 = model.compliances(res.mesh_position)
-    assert np.allclose(c12, c21, rtol=1e-10)
+    loaded = sol.force > 0
+    assert np.allclose((sol.deflection + sol.gap)[loaded], np.broadcast_to(sol.approach[:, None], loaded.shape)[loaded], rtol=1e-10)
+    # the foundation coupling (adjacent and second neighbours) stays reciprocal with unequal bodies
+    c = model.compliance_matrix(res.mesh_position, (-1, 0, 1, 2))
+    assert np.allclose(c, np.swapaxes(c, -1, -2), rtol=1e-10, atol=1e-10 * np.abs(c).max())
+    assert np.all(np.abs(c[:, 0, 3]) == 0.0)  # three pitches apart: beyond the coupling range
 
 
 def test_mesh_stiffness_takes_numpy_scalars_but_not_bool(model_b137):
