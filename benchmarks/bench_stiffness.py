@@ -29,14 +29,20 @@ def best_of(fn, repeat=5):
     return min(times), statistics.median(times)
 
 
+def _two_pair_parts(model, alpha):
+    """c11, c22, c12, c21 and g1, g2 of teeth 0 and 1 at mesh positions alpha (the model's own functions)."""
+    c = model.compliance_matrix(alpha, (0, 1))
+    g = model.tooth_gap(np.asarray(alpha)[..., None] - np.array([0, 1]) * model.pitch)
+    return (c[..., 0, 0], c[..., 1, 1], c[..., 0, 1], c[..., 1, 0]), (g[..., 0], g[..., 1])
+
+
 def baseline_cycle(model, torque, points):
-    """Per-point loop: same compliance, gap and Hertz functions, one position at a time."""
+    """Per-point loop: same compliance, gap and Hertz functions, one position at a time (two pairs)."""
     load = torque / model.mesh.pinion.base_radius
-    phi1, phi2 = model.contact_bounds(load)
+    model.contact_bounds(load)
     out = np.empty(points)
     for i, a in enumerate(mesh_positions(model, points)):
-        c11, c22, c12, c21 = (float(x[0]) for x in model.compliances(np.array([a])))
-        g1, g2 = (float(x[0]) for x in model.gaps(np.array([a])))
+        (c11, c22, c12, c21), (g1, g2) = (tuple(float(x[0]) for x in part) for part in _two_pair_parts(model, np.array([a])))
 
         def residual(f2):
             f1 = load - f2
@@ -60,6 +66,57 @@ def baseline_cycle(model, torque, points):
     return out
 
 
+def previous_two_pair_cycle(model, torque, points):
+    """The two-pair solver this model used before it took n pairs, vectorised as it was.
+
+    Contact bounds from the two-pair zero-force residuals by 4 levels of 33-point bracket
+    refinement each, then 64 vectorised bisections of r(F_2) at all positions. Valid only while at
+    most two pairs are loaded; it is here to report what the general solver costs.
+    """
+    load = torque / model.mesh.pinion.base_radius
+    mg, pitch = model.mesh, model.pitch
+
+    def start(a):
+        (c11, _, _, c21), (_, g2) = _two_pair_parts(model, a)
+        return load * (c11 - c21) + model._hertz(load) - g2
+
+    def end(a):
+        (_, c22, c12, _), (g1, _) = _two_pair_parts(model, a)
+        return load * (c22 - c12) + model._hertz(load) - g1
+
+    def root(fn, lo, hi):
+        for _ in range(4):
+            x = np.linspace(lo, hi, 33)
+            f = fn(x)
+            i = np.nonzero(np.sign(f[:-1]) != np.sign(f[1:]))[0][0]
+            lo, hi, f_lo, f_hi = x[i], x[i + 1], f[i], f[i + 1]
+        return lo - f_lo * (hi - lo) / (f_hi - f_lo)
+
+    phi1 = root(start, mg.beta3 - pitch, mg.beta2)
+    phi2 = root(end, mg.beta3, mg.beta2 + pitch)
+    alpha = mesh_positions(model, points)
+    shift = np.where(alpha >= phi1 + pitch, 1, np.where(alpha <= phi2 - pitch, -1, 0))
+    a = alpha - shift * pitch
+    (c11, c22, c12, c21), (g1, g2) = _two_pair_parts(model, a)
+
+    def residual(f2):
+        f1 = load - f2
+        return (f1 * c11 + model._hertz(f1) + f2 * c12 + g1) - (f2 * c22 + model._hertz(f2) + f1 * c21 + g2)
+
+    lo, hi = np.zeros_like(a), np.full_like(a, load)
+    r0, rw = residual(lo), residual(hi)
+    for _ in range(64):
+        mid = 0.5 * (lo + hi)
+        pos = residual(mid) > 0.0
+        lo, hi = np.where(pos, mid, lo), np.where(pos, hi, mid)
+    f2 = np.where(r0 <= 0.0, 0.0, np.where(rw >= 0.0, load, 0.5 * (lo + hi)))
+    f1 = load - f2
+    d1 = f1 * c11 + model._hertz(f1) + f2 * c12
+    d2 = f2 * c22 + model._hertz(f2) + f1 * c21
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(f1 > 0, f1 / d1, 0.0) + np.where(f2 > 0, f2 / d2, 0.0)
+
+
 def main():
     pair = load_pair("B-1.37")
     torque = 170.0
@@ -68,6 +125,7 @@ def main():
     ours = mesh_stiffness(model, torque).mesh_stiffness
     base = baseline_cycle(model, torque, 100)
     assert np.allclose(ours, base, rtol=1e-8), "baseline and vectorised model disagree"
+    assert np.allclose(ours, previous_two_pair_cycle(model, torque, 100), rtol=1e-12), "previous solver disagrees"
 
     rows = []
     t_ours, _ = best_of(lambda: mesh_stiffness(model, torque, points=100))
@@ -80,9 +138,9 @@ def main():
     rows.append(("cycle, P = 1000, ETC", t_ours, t_base))
     t_cold_1000, _ = best_of(lambda: mesh_stiffness(build_model(pair), torque, points=1000), repeat=3)
     torques = np.linspace(20.0, 200.0, 20)
-    t_ours, _ = best_of(lambda: stiffness_table(build_model(pair), torques), repeat=3)
+    t_table, _ = best_of(lambda: stiffness_table(build_model(pair), torques), repeat=3)
     t_base, _ = best_of(lambda: [baseline_cycle(model, t, 100) for t in torques], repeat=1)
-    rows.append(("table, 20 torques x P = 100 (cold)", t_ours, t_base + t_build))
+    rows.append(("table, 20 torques x P = 100 (cold)", t_table, t_base + t_build))
 
     print(f"gear pair B-1.37, T = {torque} N.m; ring series built in {t_build * 1e3:.1f} ms (once per pair)")
     print(f"{'case':42s} {'ours [ms]':>10s} {'baseline [ms]':>14s} {'ratio':>8s}")
@@ -90,7 +148,26 @@ def main():
         print(f"{name:42s} {a * 1e3:10.2f} {b * 1e3:14.1f} {b / a:8.1f}x")
     print("paper (Matlab, 4 GHz): 1.33 s per 100-point cycle -> ratio "
           f"{1.33 / rows[1][1]:.0f}x (cold) / {1.33 / rows[0][1]:.0f}x (warm), different machine")
-    print("targets: < 20 ms per 100-point cycle, < 0.5 s for the 20-torque table")
+    print("targets: <= 20 ms per 100-point cycle, <= 0.5 s for the 20-torque table")
+
+    # The n-pair solver against the two-pair solver it replaced, on two-pair cases (same results).
+    print("\nn-pair solver vs the previous two-pair solver (two-pair cases, model built, same numbers):")
+    for name, t in (("B-1.37", 170.0), ("B-1.75", 100.0)):
+        m = build_model(load_pair(name))
+        t_new, _ = best_of(lambda: mesh_stiffness(m, t, points=100))
+        t_old, _ = best_of(lambda: previous_two_pair_cycle(m, t, 100))
+        print(f"  {name} at {t:g} N.m, P = 100: n-pair {t_new * 1e3:.2f} ms, two-pair {t_old * 1e3:.2f} ms "
+              f"(the general solver costs {t_new / t_old:.1f}x)")
+    m = build_model(pair)
+    t_new, _ = best_of(lambda: stiffness_table(m, torques), repeat=3)
+    t_old, _ = best_of(lambda: [previous_two_pair_cycle(m, t, 100) for t in torques], repeat=3)
+    print(f"  B-1.37 20-torque table (model built): n-pair {t_new:.3f} s, two-pair {t_old:.3f} s ({t_new / t_old:.1f}x)")
+    print("three loaded pairs (the previous solver cannot do these):")
+    for name, t in (("A", 100.0), ("B-1.75", 340.0)):
+        m = build_model(load_pair(name))
+        t_new, _ = best_of(lambda: mesh_stiffness(m, t, points=100))
+        t_tab, _ = best_of(lambda: stiffness_table(m, np.linspace(10.0, t, 20)), repeat=3)
+        print(f"  {name} at {t:g} N.m: P = 100 cycle {t_new * 1e3:.2f} ms; 20-torque table 10-{t:g} N.m {t_tab:.3f} s")
     ross_peer(t_cold_1000, rows[2][1])
 
 

@@ -16,7 +16,7 @@ from model.plots import save
 
 def main(argv=None):
     path = output_path(__doc__, "stiffness_torque.png", argv)
-    cases = (("A", {}, np.linspace(10, 50, 9)), ("B-1.75", {"bore_radius": 0.03}, np.linspace(50, 200, 7)), ("B-1.37", {}, np.linspace(20, 200, 10)))
+    cases = (("A", {}, np.linspace(10, 130, 13)), ("B-1.75", {"bore_radius": 0.03}, np.linspace(50, 200, 7)), ("B-1.37", {}, np.linspace(20, 200, 10)))
     fig, axes = plt.subplots(3, 3, figsize=(15, 11))
     for row, (name, over, torques) in enumerate(cases):
         pair = load_pair(name, over)

@@ -142,8 +142,9 @@ class LoadSharing:
     force: np.ndarray  # F_j [N]
     deflection: np.ndarray  # delta_j, elastic deflection of pair j [m]
     gap: np.ndarray  # g_j, unloaded normal gap (rigid separation + relief) [m]; inf: cannot touch
+    #   (off the search window, or outside the contact interval when one was given)
     approach: np.ndarray  # Delta, the loaded mesh approach (static transmission error) [m]
-    compliance: np.ndarray | None = None  # C_jk (..., n, n) [m/N]
+    compliance: np.ndarray | None = None  # C_jk (..., n, n) [m/N]; beam part zero where gap is inf
 
     @property
     def pairs_in_contact(self) -> np.ndarray:
@@ -211,21 +212,31 @@ class PairModel:
         last = math.floor((alpha_max - lo) / self.pitch + 1e-12)
         return tuple(range(first, last + 1))
 
-    def compliance_matrix(self, alpha, offsets) -> np.ndarray:
+    def compliance_matrix(self, alpha, offsets, needed=None) -> np.ndarray:
         """Linear compliances C_jk [m/N] of the teeth ``offsets`` at mesh positions ``alpha``.
 
         Returns an array of shape alpha.shape + (n, n): C_jj is the beam and local foundation
         compliance of pinion and gear (without Hertz), C_jk the foundation coupling (deflection of
         pair j per unit load on pair k). Pinion tooth j sits j pitches towards +theta of the pinion's
         loaded-flank frame, its mate j pitches towards -theta of the gear's (see model.foundation).
+
+        ``needed`` (..., n), optional, marks the teeth that can carry load; the beam compliance (the
+        costly quadrature) of the others is left at zero, which is exact for what it multiplies:
+        their zero force.
         """
         p = self.pair
         offsets = np.asarray(offsets, dtype=int)
         actions = np.asarray(alpha, dtype=float)[..., None] - offsets * self.pitch
         (ap, up), (ag, ug) = self._points(actions)
         mg = self.mesh
-        diag = tooth_compliance(mg.pinion, ap, p.youngs_modulus, p.poisson_ratio, p.face_width)
-        diag = diag + tooth_compliance(mg.gear, ag, p.youngs_modulus, p.poisson_ratio, p.face_width)
+        if needed is None:
+            diag = tooth_compliance(mg.pinion, ap, p.youngs_modulus, p.poisson_ratio, p.face_width)
+            diag = diag + tooth_compliance(mg.gear, ag, p.youngs_modulus, p.poisson_ratio, p.face_width)
+        else:
+            needed = np.broadcast_to(needed, ap.shape)
+            diag = np.zeros(ap.shape)
+            diag[needed] = tooth_compliance(mg.pinion, ap[needed], p.youngs_modulus, p.poisson_ratio, p.face_width) + \
+                tooth_compliance(mg.gear, ag[needed], p.youngs_modulus, p.poisson_ratio, p.face_width)
         if self.options.foundation == "sainsot":
             diag = diag + sainsot_compliance(mg.pinion, ap, up, p.youngs_modulus, p.face_width, warn=False)
             diag = diag + sainsot_compliance(mg.gear, ag, ug, p.youngs_modulus, p.face_width, warn=False)
@@ -263,7 +274,8 @@ class PairModel:
             gap = gap + relief_at(self.relief_pinion, s_p) + relief_at(self.relief_gear, s_g)
         return gap
 
-    def share(self, alpha, load: float, offsets=None, exclude: int | None = None) -> LoadSharing:
+    def share(self, alpha, load: float, offsets=None, exclude: int | None = None,
+              interval: tuple[float, float] | None = None) -> LoadSharing:
         """Solve the load sharing at mesh positions ``alpha`` for a line-of-action load W [N] > 0.
 
         Parameters
@@ -276,28 +288,43 @@ class PairModel:
             Candidate teeth; by default every tooth that can touch at these positions.
         exclude : int, optional
             An offset held out of contact (its force is zero), for the contact-bound residual.
+        interval : (a_in, a_out), optional
+            The contact interval of one tooth (:meth:`contact_interval`) when already known: teeth
+            outside it are left out and those inside start loaded, so the active set is right from
+            the first Newton solve (the result is the same, only faster).
         """
         if not load > 0.0:
             raise ValueError(f"load W must be > 0 N (got {load})")
         alpha = np.asarray(alpha, dtype=float)
         if offsets is None:
-            offsets = self.candidate_offsets(float(alpha.min()), float(alpha.max()))
+            lo, hi = self.search_window() if interval is None else interval
+            first = math.ceil((float(alpha.min()) - hi) / self.pitch - 1e-9)
+            last = math.floor((float(alpha.max()) - lo) / self.pitch + 1e-9)
+            offsets = range(first, last + 1)
         offsets = tuple(int(j) for j in offsets)
         off = np.asarray(offsets)
-        c = self.compliance_matrix(alpha, off)
-        gap = self.tooth_gap(alpha[..., None] - off * self.pitch)
+        action = alpha[..., None] - off * self.pitch
+        gap = self.tooth_gap(action)
+        start = None
+        if interval is not None:
+            margin = 1e-9 * self.pitch
+            gap = np.where((action >= interval[0] - margin) & (action <= interval[1] + margin), gap, np.inf)
+            start = np.isfinite(gap) & (action > interval[0]) & (action < interval[1])
+        c = self.compliance_matrix(alpha, off, needed=np.isfinite(gap))
         allowed = np.isfinite(gap)
         if exclude is not None:
             allowed = allowed & (off != exclude)
-        force, approach = self._solve(c, np.where(allowed, gap, np.inf), load)
+            start = None if start is None else start & allowed
+        force, approach = self._solve(c, np.where(allowed, gap, np.inf), load, start)
         deflection = np.einsum("...jk,...k->...j", c, force) + self._hertz(force)
         return LoadSharing(offsets=offsets, force=force, deflection=deflection, gap=gap, approach=approach, compliance=c)
 
-    def _solve(self, c, gap, load: float):
+    def _solve(self, c, gap, load: float, start=None):
         """Primal-dual active-set solution of the n-pair compatibility system (module docstring).
 
-        Returns the forces (..., n) [N] and the approach Delta (...) [m]; Delta is nan where no
-        tooth can touch.
+        ``start`` is an optional first guess of the loaded teeth (..., n); by default the teeth with
+        the smallest gap. Returns the forces (..., n) [N] and the approach Delta (...) [m]; Delta is
+        nan where no tooth can touch.
         """
         shape = gap.shape
         n = shape[-1]
@@ -309,6 +336,9 @@ class PairModel:
         any_finite = finite.any(axis=1)
         g_min = np.min(np.where(finite, gap, np.inf), axis=1, keepdims=True)
         active = finite & (gap <= g_min)
+        if start is not None:
+            guess = start.reshape(-1, n) & finite
+            active = np.where(guess.any(axis=1, keepdims=True), guess, active)
         force = np.where(active, load / np.maximum(active.sum(axis=1, keepdims=True), 1), 0.0)
         approach = np.zeros(m)
         eye = np.eye(n, dtype=bool)
@@ -435,10 +465,13 @@ class PairModel:
         ContactRatioError
             If the extended contact ratio reaches ``MAX_LOADED_PAIRS``.
         """
-        a_in, a_out = self.contact_interval(load)
-        if not self.modified and (not self.options.etc or load <= 0.0):
-            return self.mesh.beta2, self.mesh.beta3
-        return a_in + self.pitch, a_out
+        return self.bounds_of(self.contact_interval(load))
+
+    def bounds_of(self, interval: tuple[float, float]) -> tuple[float, float]:
+        """(phi_1, phi_2) [rad] of a contact interval (a_in, a_out) of one tooth."""
+        if not self.modified and interval == self.mesh.pinion_tooth_range:
+            return self.mesh.beta2, self.mesh.beta3  # exactly, not beta2 - pitch + pitch
+        return interval[0] + self.pitch, interval[1]
 
     def _too_many(self, load: float) -> ContactRatioError:
         torque = load * self.mesh.pinion.base_radius

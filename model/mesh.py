@@ -158,11 +158,12 @@ def _evaluate(model: PairModel, alpha: np.ndarray, torque: float):
     Returns (k, offsets, shares (n, P), pairs_in_contact, approach, bounds).
     """
     load = torque / model.mesh.pinion.base_radius
-    bounds = model.contact_bounds(load)
+    interval = model.contact_interval(load)
+    bounds = model.bounds_of(interval)
     offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()))
     off = np.asarray(offsets)
     if load > 0.0:
-        sol = model.share(alpha, load, offsets)
+        sol = model.share(alpha, load, offsets, interval=interval)
         force, deflection, approach = sol.force, sol.deflection, sol.approach
         w = load
     else:

@@ -35,7 +35,16 @@ import numpy as np
 from .geometry import BodyGeometry, MeshGeometry
 from .pair import GearBody, GearPair
 
-__all__ = ["Relief", "RELIEF_SHAPES", "body_relief", "pair_reliefs", "active_start_diameters", "relief_at", "roll_length"]
+__all__ = [
+    "Relief",
+    "RELIEF_SHAPES",
+    "body_relief",
+    "pair_reliefs",
+    "active_start_diameters",
+    "highest_single_contact_diameters",
+    "relief_at",
+    "roll_length",
+]
 
 RELIEF_SHAPES = {"linear": 1, "parabolic": 2}
 
@@ -121,3 +130,17 @@ def pair_reliefs(pair: GearPair, mesh: MeshGeometry) -> tuple[Relief, Relief]:
         body_relief(pair.pinion, mesh.pinion, mesh.start_roll_pinion),
         body_relief(pair.gear, mesh.gear, mesh.start_roll_gear_end),
     )
+
+
+def highest_single_contact_diameters(mesh: MeshGeometry) -> tuple[float, float]:
+    """Diameters [m] of the highest point of single-tooth contact (HPSTC) on the pinion and the gear.
+
+    On the theoretical path a body's tooth touches first at the start of its active profile
+    (roll length s_N) and is alone from one base pitch p_b = 2 pi R_b / z later: the HPSTC roll
+    length is s_N + p_b (as long as the contact ratio is below 2). A "long" tip relief starts there.
+    """
+    out = []
+    for body, start_roll in ((mesh.pinion, mesh.start_roll_pinion), (mesh.gear, mesh.start_roll_gear_end)):
+        s = body.base_radius * start_roll + 2 * math.pi * body.base_radius / body.teeth
+        out.append(2 * math.hypot(body.base_radius, s))
+    return out[0], out[1]

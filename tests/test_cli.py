@@ -1,8 +1,15 @@
 """The CLI contract: keys, units and error messages of ``gear-fmu``."""
 
 import json
+from pathlib import Path
+
+import numpy as np
+import pytest
 
 from gear_fmu.cli import main
+
+
+HCR = str(Path(__file__).resolve().parents[1] / "examples" / "pairs" / "hcr-40-60.toml")
 
 
 def test_pairs(capsys):
@@ -42,8 +49,9 @@ def test_errors_are_messages_not_tracebacks(capsys):
     assert "poisson_ratio must be in (0, 0.5)" in capsys.readouterr().err
     assert main(["stiffness", "nope.toml"]) == 2
     assert "not found" in capsys.readouterr().err
-    assert main(["stiffness", "B-1.77", "--torque", "700"]) == 2
-    assert "third" in capsys.readouterr().err
+    assert main(["stiffness", "B-1.77", "--torque", "20000"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("gear-fmu: error: ") and "extended contact ratio reaches 3" in err and err.count("\n") == 1
 
 
 def test_build_command_and_script(tmp_path, capsys):
@@ -205,14 +213,21 @@ def test_a_pair_sweep_builds_a_table_that_covers_its_torque(cache, capsys):
     _one_error_line(capsys, "--torque 250 N.m lies outside --torque-range 10 200")
 
 
-def test_sweep_of_pair_a_works_below_its_triple_contact(cache, capsys):
+def test_sweep_of_pair_a_runs_in_triple_contact(cache, capsys):
+    """Pair A has three loaded pairs above T3 = 50.3 N.m: its default sweep runs at 170 N.m, no warning."""
     assert main(["sweep", "A", "--steps", "3", "--fmin", "1000", "--fmax", "1200", "--direction", "up",
                  "--transient-cycles", "2", "--recorded-cycles", "1", "--json"]) == 0
     captured = capsys.readouterr()
     out = json.loads(captured.out)
-    assert 45.0 < out["torque"] < 50.3  # just below T3 = 50.3 N.m, not the 170 N.m it cannot take
-    assert captured.err.startswith("gear-fmu: warning: pair A: a third tooth pair comes into contact")
+    assert out["torque"] == 170.0 and captured.err == ""
     assert out["down"] == {k: [] for k in out["down"]} and out["jump_down"] == []
+    (fmu,) = cache.glob("A*.fmu")
+    from gear_fmu.fmu_info import tables_from_fmu
+
+    tables = tables_from_fmu(fmu)
+    assert tables["torque"][0] == 10.0 and tables["torque"][-1] == 200.0
+    ecr = np.array(tables["etc"]["extended_contact_ratio"])
+    assert ecr[0] < 2.0 < ecr[-1] and np.all(np.diff(ecr) > 0)  # one table across ECR = 2
 
 
 def test_cache_list_and_clear(cache, capsys):
@@ -248,15 +263,20 @@ def test_start_values_accept_numpy_scalars_but_not_bool_for_numbers():
             coerce_start_values(declared, {name: bad})
 
 
-def test_the_default_table_top_stays_below_the_triple_contact_torque():
+def test_the_default_table_top_stays_below_four_loaded_pairs():
+    """The table's top is cut below the torque where the ECR reaches 3 (the model's limit), never above."""
     from gear_fmu.build import default_torque_range, round_down
-    from model import build_model, load_pair, triple_contact_torque
+    from model import ContactRatioError, build_model, contact_ratio_torque, load_pair
 
-    # cut, never rounded up: 0.999 x 100.7 = 100.6 must not become 101 (above T3)
+    # cut, never rounded up: 0.999 x 100.7 = 100.6 must not become 101 (above the limit)
     assert round_down(100.5993) == 100.0 and round_down(50.2474) == 50.2 and round_down(0.0123456) == 0.0123
     for x in (100.5993, 99.96, 1.0049, 7.777e4):
         assert round_down(x) <= x
-    pair = load_pair("A")
-    t3 = triple_contact_torque(build_model(pair))
+    assert default_torque_range(load_pair("A")) == (10.0, 200.0)  # across ECR = 2 at 50.3 N.m
+    # the high-contact-ratio pair in acetal (E = 3 GPa) reaches ECR 3 below 200 N.m
+    pair = load_pair(HCR, {"youngs_modulus": 3.0e9, "poisson_ratio": 0.35, "density": 1410.0})
+    limit = contact_ratio_torque(build_model(pair), 3.0)
     lo, hi = default_torque_range(pair)
-    assert lo == 10.0 and t3 * 0.99 < hi < t3
+    assert limit < 200.0 and lo == 10.0 and limit * 0.99 < hi < limit
+    with pytest.raises(ContactRatioError, match="reaches 3"):
+        default_torque_range(pair, covering=limit * 1.01)
