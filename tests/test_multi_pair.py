@@ -137,6 +137,12 @@ def test_the_high_contact_ratio_pair(models):
     ecr = [r.extended_contact_ratio for r in res]
     assert np.all(np.diff(ecr) > 0) and 2.187 < ecr[0] < ecr[-1] < 3.0
     assert np.all(np.diff([r.mean_stiffness for r in res]) > 0)
+    # no jump anywhere on a uniform grid: consecutive increments of K0 and the ECR stay within a
+    # factor 3 of each other (both are smooth and concave in T; a step would stand out by far more)
+    grid = [mesh_stiffness(model, float(t), points=60) for t in np.linspace(50.0, 1000.0, 20)]
+    for values in ([r.mean_stiffness for r in grid], [r.extended_contact_ratio for r in grid]):
+        steps = np.diff(values)
+        assert np.all(steps > 0) and np.all(steps[1:] / steps[:-1] < 3.0) and np.all(steps[1:] / steps[:-1] > 1 / 3)
 
 
 def test_second_neighbour_coupling(models):
