@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from model import GearPair, ModelOptions, build_model, stiffness_table
+from model.geometry import body_inertia
 
 __all__ = ["FmuSpec", "fmu_tables", "build_fmu", "default_torque_range", "substitute", "DEFAULT_TORQUE_RANGE",
            "DEFAULT_TORQUES", "RUNTIMES"]
@@ -45,7 +46,7 @@ __all__ = ["FmuSpec", "fmu_tables", "build_fmu", "default_torque_range", "substi
 DEFAULT_TORQUE_RANGE = (10.0, 200.0)
 DEFAULT_TORQUES = 20
 TABLE_HARMONICS = 8
-FORMAT = 1
+FORMAT = 2  # 2: the body inertias J_p, J_g (the pinion mass model)
 RUNTIMES = ("python", "native")
 
 
@@ -102,6 +103,8 @@ def fmu_tables(
     mesh = model.mesh
     out.update(
         equivalent_mass=table.equivalent_mass,
+        pinion_inertia=body_inertia(mesh.pinion, pair.density, pair.face_width),
+        gear_inertia=body_inertia(mesh.gear, pair.density, pair.face_width),
         base_radius_pinion=mesh.pinion.base_radius,
         base_radius_gear=mesh.gear.base_radius,
         teeth_pinion=pair.pinion.teeth,

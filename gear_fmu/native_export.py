@@ -98,6 +98,8 @@ def config_header(tables: dict, model_identifier: str, token: str, fmi_version: 
         f"#define GM_BASE_RADIUS_GEAR {_c_double(tables['base_radius_gear'])}    /* R_bg [m] */",
         f"#define GM_TEETH_GEAR {int(tables['teeth_gear'])}                       /* z_g */",
         f"#define GM_MODULE {_c_double(tables['module'])}                /* m [m] */",
+        f"#define GM_PINION_INERTIA {_c_double(tables['pinion_inertia'])}  /* J_p [kg m^2] */",
+        f"#define GM_GEAR_INERTIA {_c_double(tables['gear_inertia'])}    /* J_g [kg m^2] */",
         "",
         "/* Start values of the inputs and parameters (the same as in modelDescription.xml) */",
     ]
@@ -197,8 +199,8 @@ def _type_attributes(var: Variable) -> dict[str, str]:
 
 
 def _depends_on_gear_speed(var: Variable) -> bool:
-    """pinion_speed and mesh_frequency read the gear_speed input directly; the others are states."""
-    return var.name in ("pinion_speed", "mesh_frequency")
+    """pinion_speed, its kinetic energy and mesh_frequency read the gear_speed input directly (paper mass model)."""
+    return var.name in ("pinion_speed", "mesh_frequency", "pinion_kinetic_energy")
 
 
 def _root(fmi_version: int, model_name: str, token: str, description: str) -> Element:

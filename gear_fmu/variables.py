@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["Variable", "UNITS", "DISPLAY_UNITS", "variables", "TIME_VALUE_REFERENCE"]
+__all__ = ["Variable", "UNITS", "DISPLAY_UNITS", "variables", "TIME_VALUE_REFERENCE", "MASS_MODELS", "DAMPING_REFERENCES"]
 
 # Base-unit exponents of each unit (FMI <BaseUnit>).
 UNITS: dict[str, dict[str, int]] = {
@@ -30,6 +30,9 @@ UNITS: dict[str, dict[str, int]] = {
     "Hz": {"s": -1},
     "kg": {"kg": 1},
     "s": {"s": 1},
+    "J": {"kg": 1, "m": 2, "s": -2},
+    "kg.m2": {"kg": 1, "m": 2},
+    "N.s/m": {"kg": 1, "s": -1},
 }
 
 # Display units per unit: name -> factor (display = factor * value in the unit).
@@ -42,10 +45,15 @@ DISPLAY_UNITS: dict[str, dict[str, float]] = {
     "N/m": {"N/um": 1e-6},
     "N.m": {"kN.m": 1e-3},
     "Hz": {"kHz": 1e-3},
+    "J": {"mJ": 1e3},
 }
 
 # FMI 3.0 requires an independent variable; it gets the first free value reference.
-TIME_VALUE_REFERENCE = 23
+TIME_VALUE_REFERENCE = 34
+
+# mass_model and damping_reference values.
+MASS_MODELS = {"paper": 0, "pinion": 1}
+DAMPING_REFERENCES = {"pair": 0, "integrated": 1}
 
 # The largest double below 1: damping_ratio must be < 1, and FMI's max is inclusive.
 _BELOW_ONE = math.nextafter(1.0, 0.0)
@@ -137,4 +145,31 @@ def variables(tables: dict) -> tuple[Variable, ...]:
           start=float(grid[0])),
         V("torque_table_max", 22, "Real", "local", "constant", "Highest |T| of the stiffness table", unit="N.m",
           start=float(grid[-1])),
+        V("mass_model", 23, "Integer", "parameter", "fixed",
+          "0 paper: m_e q'' + c q' + K_m N(q) = T/R_bp, gear speed sets the mean motion (Eq. 3.7); "
+          "1 pinion: the FMU holds the pinion, J_p w_p' = T - R_bp F, the gear inertia is the connected model's",
+          start=0, min=0, max=1),
+        V("damping_reference", 24, "Integer", "parameter", "fixed",
+          "Mass m of c = 2 zeta sqrt(m K0): 0 the pair's m_e (the same c in both mass models), "
+          "1 the mass the FMU integrates (m_e with the extra pinion inertia, or J_p / R_bp^2)",
+          start=0, min=0, max=1),
+        V("extra_pinion_inertia", 25, "Real", "parameter", "fixed",
+          "Inertia added to the pinion body (a motor rotor on a torque-only motor model), >= 0",
+          unit="kg.m2", start=0.0, min=0.0, max=1000.0),
+        V("pinion_inertia", 26, "Real", "local", "constant", "Polar inertia J_p of the pinion body", unit="kg.m2",
+          start=float(tables["pinion_inertia"])),
+        V("gear_inertia", 27, "Real", "local", "constant", "Polar inertia J_g of the gear body", unit="kg.m2",
+          start=float(tables["gear_inertia"])),
+        V("mesh_dissipated_energy", 28, "Real", "output", "continuous",
+          "Energy the mesh damping has dissipated since t = 0, int c dq/dt^2 dt (also apart when damping_when_apart)",
+          unit="J"),
+        V("mesh_potential_energy", 29, "Real", "output", "continuous", "Elastic energy of the mesh, K_m N(q)^2 / 2",
+          unit="J", display_unit="mJ"),
+        V("input_work", 30, "Real", "output", "continuous", "Work of the pinion torque since t = 0, int T w_p dt",
+          unit="J"),
+        V("output_work", 31, "Real", "output", "continuous",
+          "Work the mesh has done on the gear shaft since t = 0, int R_bg F w_g dt", unit="J"),
+        V("pinion_kinetic_energy", 32, "Real", "output", "continuous",
+          "Kinetic energy of the pinion (body and extra inertia), J_p w_p^2 / 2", unit="J"),
+        V("mesh_damping", 33, "Real", "output", "continuous", "Mesh damping coefficient c in use", unit="N.s/m"),
     )

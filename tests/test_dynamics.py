@@ -67,7 +67,7 @@ def test_kernel_matches_dop853_reference_with_separation(tables_b137):
     load = torque / rbp
     static = load / coef[0]
     p = kernel.new_params()
-    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 1.0, 1.0 / (64 * fm)]
+    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 1.0, 1.0 / (64 * fm), 0.0]
     state = kernel.new_state()
     q0 = b + load / kernel.stiffness(coef, n, 0.0)
     state[:5] = [0.0, q0, 0.0, 0.0, 1.0]
@@ -92,7 +92,7 @@ def test_compiled_and_python_kernels_agree(tables_b137):
     coef = coefficients(tables_b137, 120.0, 4)
     p = kernel.new_params()
     mass = tables_b137["equivalent_mass"]
-    p[:] = [mass, 2 * 0.04 * math.sqrt(mass * coef[0]), 1700.0, 2 * math.pi * 2500.0, 1e-5, 1.0, 1 / (64 * 2500.0)]
+    p[:] = [mass, 2 * 0.04 * math.sqrt(mass * coef[0]), 1700.0, 2 * math.pi * 2500.0, 1e-5, 1.0, 1 / (64 * 2500.0), 0.0]
     a, b = kernel.new_state(), kernel.new_state()
     a[:5] = b[:5] = [0.0, 1.5e-5, 0.0, 0.3, 1.0]
     for _ in range(300):
@@ -274,7 +274,7 @@ def _constant_stiffness_run(q0, v0, load, b, k=2.5e8, m=0.75, periods=20, subste
     period = 2 * math.pi / w
     coef = np.array([k, 0.0, 0.0])
     p = kernel.new_params()
-    p[:] = [m, 0.0, load, 0.0, b, 1.0, period / substeps]
+    p[:] = [m, 0.0, load, 0.0, b, 1.0, period / substeps, 0.0]
     s = kernel.new_state()
     s[:5] = [0.0, q0, v0, 0.0, float(kernel.contact_state(q0, b))]
     t, q, modes, events = [], [], [], 0
@@ -313,7 +313,7 @@ def test_kernel_matches_dop853_reference_without_damping_when_apart(tables_b137)
     fm = 0.9 * math.sqrt(coef[0] / mass) / (2 * math.pi)
     load = torque / rbp
     p = kernel.new_params()
-    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 0.0, 1.0 / (64 * fm)]
+    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 0.0, 1.0 / (64 * fm), 0.0]
     q0 = b + load / kernel.stiffness(coef, n, 0.0)
     state = kernel.new_state()
     state[:5] = [0.0, 1.6 * q0, 0.0, 0.0, 1.0]  # kicked: it separates in the first cycles

@@ -8,8 +8,11 @@
  *
  * Equation (Zheng et al. 2022, Eqs. 3.6-3.8), SI units:
  *
- *     m_e q'' + c q' + K_m(x) N(q) = W,   W = T / R_bp,   x' = z_g omega_g,
- *     K_m(x) = K0 + sum_n (a_n cos n x + b_n sin n x),    c = 2 zeta sqrt(m_e K0),
+ *     m q'' + c q' + K_m(x) N(q) = W,   W = T / R_bp,   x' = z_g omega_g,
+ *     K_m(x) = K0 + sum_n (a_n cos n x + b_n sin n x),    c = 2 zeta sqrt(m_c K0),
+ *
+ * m = m_e (mass_model 0, the paper's) or J_p / R_bp^2 (mass_model 1, the FMU holds the pinion; see
+ * slave.py for the port semantics), m_c = m_e of the bodies or m (damping_reference 0 or 1),
  *
  * with N the dead zone of half-width b: q - b (drive flank, contact +1), 0 (apart, 0), q + b (back
  * flank, -1). K0, a_n, b_n are interpolated linearly in |T| on the build's torque grid.
@@ -28,7 +31,7 @@
 #define GM_MAX_EVENTS_PER_STEP 16
 #define GM_MAX_SUBSTEPS_PER_CALL 2000000.0
 #define GM_SERIAL_MAGIC "GEARFMU"
-#define GM_SERIAL_VERSION 1u
+#define GM_SERIAL_VERSION 2u
 
 /* ------------------------------------------------------------------ logging */
 
@@ -75,9 +78,10 @@ static double acceleration(double q, double v, double k, int mode, const double 
     return (p[GM_LOAD] - damping * v) / p[GM_MASS];
 }
 
-/* One classical RK4 step of length h, given K_m at the start, middle and end of the step. */
+/* One classical RK4 step of length h, given K_m at the start, middle and end of the step; *square_out
+   is the RK4 quadrature of the integral of q'^2 over it. */
 static void rk4(double q, double v, double h, double k_start, double k_mid, double k_end, int mode,
-                const double *p, double *q_out, double *v_out) {
+                const double *p, double *q_out, double *v_out, double *square_out) {
     double a1 = acceleration(q, v, k_start, mode, p);
     double v2 = v + 0.5 * h * a1;
     double a2 = acceleration(q + 0.5 * h * v, v2, k_mid, mode, p);
@@ -85,8 +89,15 @@ static void rk4(double q, double v, double h, double k_start, double k_mid, doub
     double a3 = acceleration(q + 0.5 * h * v2, v3, k_mid, mode, p);
     double v4 = v + h * a3;
     double a4 = acceleration(q + h * v3, v4, k_end, mode, p);
+    *square_out = h / 6.0 * (v * v + 2.0 * v2 * v2 + 2.0 * v3 * v3 + v4 * v4);
     *q_out = q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
     *v_out = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+}
+
+/* The damping coefficient acting in contact state mode [N s/m]. */
+static double damping_of(int mode, const double *p) {
+    if (mode != 0 || p[GM_DAMP_APART] > 0.0) return p[GM_DAMPING];
+    return 0.0;
 }
 
 /* Contact state of a DTE q [m] with half backlash b [m]: 1 drive flank, 0 apart, -1 back flank. */
@@ -145,6 +156,13 @@ static void outputs(double *state, const double *coef, int harmonics, const doub
     }
     state[GM_STIFFNESS] = k;
     state[GM_FORCE] = force;
+    if (mode == 1) {
+        state[GM_POTENTIAL] = 0.5 * k * (q - b) * (q - b);
+    } else if (mode == -1) {
+        state[GM_POTENTIAL] = 0.5 * k * (q + b) * (q + b);
+    } else {
+        state[GM_POTENTIAL] = 0.0;
+    }
 }
 
 /* Integrate duration [s] in place; returns the number of contact events, -1 if not finite.
@@ -153,12 +171,14 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     double b = p[GM_HALF_BACKLASH];
     double rate = p[GM_PHASE_RATE];
     int steps = (int)ceil(duration / p[GM_MAX_STEP] - 1e-9);
-    double h_nominal, q, v, x0, ch, sh, c0, s0, k0, x;
+    double h_nominal, q, v, x0, ch, sh, c0, s0, k0, x, q_start, v_start, dissipated = 0.0, load, line;
     int mode, events = 0, i;
     if (steps < 1) steps = 1;
     h_nominal = duration / steps;
     q = state[GM_DTE];
     v = state[GM_DTE_RATE];
+    q_start = q;
+    v_start = v;
     x0 = state[GM_PHASE];
     mode = (int)state[GM_CONTACT];
     /* The phase at the sub-step ends is x0 + i rate h; its cosine and sine follow by rotation. */
@@ -172,7 +192,7 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
         double sm = s0 * ch + c0 * sh;
         double c1 = cm * ch - sm * sh;
         double s1 = sm * ch + cm * sh;
-        double km, k1, qn, vn;
+        double km, k1, qn, vn, sq;
         int new_mode;
         if ((i & 63) == 63) { /* re-anchor the rotation on the exact phase against round-off drift */
             double x1 = x0 + (i + 1) * rate * h_nominal;
@@ -181,7 +201,7 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
         }
         km = stiffness_cs(coef, harmonics, cm, sm);
         k1 = stiffness_cs(coef, harmonics, c1, s1);
-        rk4(q, v, h_nominal, k0, km, k1, mode, p, &qn, &vn);
+        rk4(q, v, h_nominal, k0, km, k1, mode, p, &qn, &vn, &sq);
         new_mode = contact_state(qn, b);
         if (new_mode != mode) {
             /* Locate the edge crossings inside this sub-step, each on a smooth right-hand side. */
@@ -189,7 +209,7 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
             double t_in = 0.0;
             int guard = 0;
             while (new_mode != mode && guard < GM_MAX_EVENTS_PER_STEP) {
-                double level, h, tau, xa, ka, qe, ve;
+                double level, h, tau, xa, ka, qe, ve, sq_e;
                 if (mode == 1) {
                     level = b;
                 } else if (mode == -1) {
@@ -202,7 +222,8 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                 xa = xs + rate * t_in;
                 ka = stiffness(coef, harmonics, xa);
                 rk4(q, v, tau, ka, stiffness(coef, harmonics, xa + 0.5 * rate * tau),
-                    stiffness(coef, harmonics, xa + rate * tau), mode, p, &qe, &ve);
+                    stiffness(coef, harmonics, xa + rate * tau), mode, p, &qe, &ve, &sq_e);
+                dissipated += damping_of(mode, p) * sq_e;
                 q = level;
                 v = ve;
                 mode = entered(level, ve, b);
@@ -213,14 +234,18 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                 if (h <= 1e-12 * h_nominal) {
                     qn = q;
                     vn = v;
+                    sq = 0.0;
                     break;
                 }
                 xa = xs + rate * t_in;
                 rk4(q, v, h, stiffness(coef, harmonics, xa), stiffness(coef, harmonics, xa + 0.5 * rate * h),
-                    k1, mode, p, &qn, &vn);
+                    k1, mode, p, &qn, &vn, &sq);
                 new_mode = contact_state(qn, b);
             }
+            dissipated += damping_of(mode, p) * sq; /* the last piece, integrated in this state */
             mode = new_mode;
+        } else {
+            dissipated += damping_of(mode, p) * sq;
         }
         q = qn;
         v = vn;
@@ -230,7 +255,12 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
         if (!(isfinite(q) && isfinite(v))) return -1;
     }
     x = x0 + rate * duration;
+    load = p[GM_LOAD];
+    line = p[GM_LINE_SPEED];
     state[GM_TIME] = state[GM_TIME] + duration;
+    state[GM_DISSIPATED] = state[GM_DISSIPATED] + dissipated;
+    state[GM_INPUT_WORK] = state[GM_INPUT_WORK] + load * ((q - q_start) + line * duration);
+    state[GM_OUTPUT_WORK] = state[GM_OUTPUT_WORK] + line * (load * duration - p[GM_MASS] * (v - v_start));
     state[GM_DTE] = q;
     state[GM_DTE_RATE] = v;
     state[GM_PHASE] = x - GM_TWO_PI * floor(x / GM_TWO_PI);
@@ -282,6 +312,21 @@ static double python_mod(double x, double y) {
     return r;
 }
 
+/* The mass the kernel integrates [kg]: m_e (paper) or J_p / R_bp^2 (pinion), J_p with the extra inertia. */
+static double integrated_mass(const gm_data *d) {
+    double jp = GM_PINION_INERTIA + d->extra_pinion_inertia;
+    double rp = GM_BASE_RADIUS_PINION, rg = GM_BASE_RADIUS_GEAR, jg = GM_GEAR_INERTIA;
+    if (d->mass_model == 1) return jp / (rp * rp);
+    if (d->extra_pinion_inertia == 0.0) return GM_EQUIVALENT_MASS; /* the table's m_e, bit for bit */
+    return jp * jg / (jg * rp * rp + jp * rg * rg);
+}
+
+/* w_p = (R_bg w_g + q') / R_bp [rad/s]; the pinion model uses the gear speed its state was integrated with. */
+static double pinion_speed(const gm_data *d) {
+    double speed = d->mass_model == 1 ? d->state[GM_GEAR_SPEED] : d->gear_speed;
+    return (GM_BASE_RADIUS_GEAR * speed + d->state[GM_DTE_RATE]) / GM_BASE_RADIUS_PINION;
+}
+
 /* Interpolate K0, a_n, b_n at |T| and set damping and load; returns the clamp flag. */
 static int load_coefficients(gm_data *d, double torque) {
     double buffer[GM_COEF_SIZE];
@@ -293,8 +338,12 @@ static int load_coefficients(gm_data *d, double torque) {
         d->coef[j] = buffer[j];
         d->coef[n + j] = buffer[GM_TABLE_HARMONICS + j];
     }
-    p[GM_MASS] = GM_EQUIVALENT_MASS;
-    p[GM_DAMPING] = 2.0 * d->damping_ratio * sqrt(GM_EQUIVALENT_MASS * python_fmax(d->coef[0], 0.0));
+    {
+        double mass = integrated_mass(d);
+        double reference = d->damping_reference == 1 ? mass : GM_EQUIVALENT_MASS;
+        p[GM_MASS] = mass;
+        p[GM_DAMPING] = 2.0 * d->damping_ratio * sqrt(reference * python_fmax(d->coef[0], 0.0));
+    }
     p[GM_LOAD] = torque / GM_BASE_RADIUS_PINION;
     p[GM_HALF_BACKLASH] = d->half_backlash;
     p[GM_DAMP_APART] = d->damping_when_apart ? 1.0 : 0.0;
@@ -304,7 +353,7 @@ static int load_coefficients(gm_data *d, double torque) {
 
 /* Sub-step limit from the natural frequency, 1 / (steps_per_cycle f_n) [s]. */
 static double fn_limited_step(const gm_data *d) {
-    double fn = sqrt(python_fmax(d->coef[0], 1.0) / GM_EQUIVALENT_MASS) / GM_TWO_PI;
+    double fn = sqrt(python_fmax(d->coef[0], 1.0) / d->params[GM_MASS]) / GM_TWO_PI;
     return 1.0 / (d->steps_per_cycle * fn);
 }
 
@@ -319,6 +368,12 @@ static int parameter_problem(const gm_data *d, char *message, size_t size) {
         snprintf(message, size, "harmonics must be in [1, %d] (got %d)", GM_TABLE_HARMONICS, d->harmonics);
     } else if (!(8 <= d->steps_per_cycle && d->steps_per_cycle <= 4096)) {
         snprintf(message, size, "steps_per_cycle must be in [8, 4096] (got %d)", d->steps_per_cycle);
+    } else if (!(d->mass_model == 0 || d->mass_model == 1)) {
+        snprintf(message, size, "mass_model must be 0 (paper) or 1 (pinion) (got %d)", d->mass_model);
+    } else if (!(d->damping_reference == 0 || d->damping_reference == 1)) {
+        snprintf(message, size, "damping_reference must be 0 (pair) or 1 (integrated mass) (got %d)", d->damping_reference);
+    } else if (!(isfinite(d->extra_pinion_inertia) && 0.0 <= d->extra_pinion_inertia && d->extra_pinion_inertia <= 1000.0)) {
+        snprintf(message, size, "extra_pinion_inertia must be in [0, 1000] kg.m2 (got %.17g)", d->extra_pinion_inertia);
     } else if (!isfinite(d->initial_dte)) {
         snprintf(message, size, "initial_dte must be finite (got %g)", d->initial_dte);
     } else if (!isfinite(d->initial_dte_rate)) {
@@ -355,6 +410,7 @@ static void initialize_state(gm_data *d) {
         s[GM_DTE_RATE] = d->initial_dte_rate;
     }
     s[GM_CONTACT] = (double)contact_state(s[GM_DTE], b);
+    s[GM_GEAR_SPEED] = d->gear_speed;
     outputs(s, d->coef, n, d->params);
 }
 
@@ -383,6 +439,9 @@ void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
     d->initial_dte = GM_START_INITIAL_DTE;
     d->initial_dte_rate = GM_START_INITIAL_DTE_RATE;
     d->initial_mesh_phase = GM_START_INITIAL_MESH_PHASE;
+    d->mass_model = GM_START_MASS_MODEL;
+    d->damping_reference = GM_START_DAMPING_REFERENCE;
+    d->extra_pinion_inertia = GM_START_EXTRA_PINION_INERTIA;
     initialize_state(d);
     d->fn_step = fn_limited_step(d);
 }
@@ -477,6 +536,7 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     }
     rate = GM_TEETH_GEAR * speed;
     p[GM_PHASE_RATE] = rate;
+    p[GM_LINE_SPEED] = GM_BASE_RADIUS_GEAR * speed;
     fm_step = rate != 0.0 ? GM_TWO_PI / (d->steps_per_cycle * fabs(rate)) : HUGE_VAL;
     p[GM_MAX_STEP] = python_fmin(fm_step, d->fn_step);
     if (step_size / p[GM_MAX_STEP] > GM_MAX_SUBSTEPS_PER_CALL) {
@@ -487,10 +547,17 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     }
     {
         /* The kernel writes the state back only when the step ended finite. */
-        double saved_time = d->state[GM_TIME];
+        double saved_time = d->state[GM_TIME], saved_rate = d->state[GM_DTE_RATE], saved_speed = d->state[GM_GEAR_SPEED];
         d->state[GM_TIME] = current_time;
+        if (d->mass_model == 1 && speed != d->state[GM_GEAR_SPEED]) {
+            /* w_p is the state: a new gear speed changes q' = R_bp w_p - R_bg w_g at once. */
+            d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (speed - d->state[GM_GEAR_SPEED]);
+        }
+        d->state[GM_GEAR_SPEED] = speed;
         if (advance(d->state, d->coef, d->active_harmonics, p, step_size) < 0) {
             d->state[GM_TIME] = saved_time;
+            d->state[GM_DTE_RATE] = saved_rate;
+            d->state[GM_GEAR_SPEED] = saved_speed;
             gm_log(m, GM_DISCARD, "the integration diverged in the step at t = %g s; step refused, state kept", current_time);
             return GM_DISCARD;
         }
@@ -533,6 +600,9 @@ gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) {
     case VR_TORQUE_TABLE_MIN: *value = GM_TORQUE_GRID[0]; return GM_OK;
     case VR_TORQUE_TABLE_MAX: *value = GM_TORQUE_GRID[GM_TORQUE_POINTS - 1]; return GM_OK;
     case VR_MESH_FREQUENCY: *value = GM_TEETH_GEAR * d->gear_speed / GM_TWO_PI; return GM_OK;
+    case VR_EXTRA_PINION_INERTIA: *value = d->extra_pinion_inertia; return GM_OK;
+    case VR_PINION_INERTIA: *value = GM_PINION_INERTIA; return GM_OK;
+    case VR_GEAR_INERTIA: *value = GM_GEAR_INERTIA; return GM_OK;
 #ifdef VR_TIME
     case VR_TIME: *value = d->phase >= GM_STEPPING ? d->state[GM_TIME] : d->start_time; return GM_OK;
 #endif
@@ -541,13 +611,27 @@ gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) {
     case VR_DTE:
     case VR_DTE_RATE:
     case VR_MESH_FORCE:
-    case VR_MESH_STIFFNESS: {
+    case VR_MESH_STIFFNESS:
+    case VR_MESH_DISSIPATED_ENERGY:
+    case VR_MESH_POTENTIAL_ENERGY:
+    case VR_INPUT_WORK:
+    case VR_OUTPUT_WORK:
+    case VR_PINION_KINETIC_ENERGY:
+    case VR_MESH_DAMPING: {
         gm_status status = refresh_calculated(m);
         if (status != GM_OK) return status;
         switch (vr) {
-        case VR_PINION_SPEED:
-            *value = (GM_BASE_RADIUS_GEAR * d->gear_speed + d->state[GM_DTE_RATE]) / GM_BASE_RADIUS_PINION;
+        case VR_PINION_SPEED: *value = pinion_speed(d); break;
+        case VR_MESH_DISSIPATED_ENERGY: *value = d->state[GM_DISSIPATED]; break;
+        case VR_MESH_POTENTIAL_ENERGY: *value = d->state[GM_POTENTIAL]; break;
+        case VR_INPUT_WORK: *value = d->state[GM_INPUT_WORK]; break;
+        case VR_OUTPUT_WORK: *value = d->state[GM_OUTPUT_WORK]; break;
+        case VR_PINION_KINETIC_ENERGY: {
+            double w = pinion_speed(d);
+            *value = 0.5 * (GM_PINION_INERTIA + d->extra_pinion_inertia) * w * w;
             break;
+        }
+        case VR_MESH_DAMPING: *value = d->params[GM_DAMPING]; break;
         case VR_GEAR_TORQUE: *value = GM_BASE_RADIUS_GEAR * d->state[GM_FORCE]; break;
         case VR_DTE: *value = d->state[GM_DTE]; break;
         case VR_DTE_RATE: *value = d->state[GM_DTE_RATE]; break;
@@ -564,6 +648,8 @@ gm_status gm_get_integer(gm_model *m, unsigned int vr, int *value) {
     switch (vr) {
     case VR_HARMONICS: *value = m->d.harmonics; return GM_OK;
     case VR_STEPS_PER_CYCLE: *value = m->d.steps_per_cycle; return GM_OK;
+    case VR_MASS_MODEL: *value = m->d.mass_model; return GM_OK;
+    case VR_DAMPING_REFERENCE: *value = m->d.damping_reference; return GM_OK;
     case VR_CONTACT_STATE: {
         gm_status status = refresh_calculated(m);
         if (status != GM_OK) return status;
@@ -618,7 +704,16 @@ gm_status gm_set_real(gm_model *m, unsigned int vr, double value) {
     case VR_INITIAL_DTE: GM_SET(initial_dte, "initial_dte", 1);
     case VR_INITIAL_DTE_RATE: GM_SET(initial_dte_rate, "initial_dte_rate", 1);
     case VR_INITIAL_MESH_PHASE: GM_SET(initial_mesh_phase, "initial_mesh_phase", 1);
+    case VR_EXTRA_PINION_INERTIA: GM_SET(extra_pinion_inertia, "extra_pinion_inertia", 1);
     case VR_PINION_SPEED: return not_settable(m, "pinion_speed", "an output");
+    case VR_MESH_DISSIPATED_ENERGY: return not_settable(m, "mesh_dissipated_energy", "an output");
+    case VR_MESH_POTENTIAL_ENERGY: return not_settable(m, "mesh_potential_energy", "an output");
+    case VR_INPUT_WORK: return not_settable(m, "input_work", "an output");
+    case VR_OUTPUT_WORK: return not_settable(m, "output_work", "an output");
+    case VR_PINION_KINETIC_ENERGY: return not_settable(m, "pinion_kinetic_energy", "an output");
+    case VR_MESH_DAMPING: return not_settable(m, "mesh_damping", "an output");
+    case VR_PINION_INERTIA: return not_settable(m, "pinion_inertia", "a constant");
+    case VR_GEAR_INERTIA: return not_settable(m, "gear_inertia", "a constant");
     case VR_GEAR_TORQUE: return not_settable(m, "gear_torque", "an output");
     case VR_DTE: return not_settable(m, "dte", "an output");
     case VR_DTE_RATE: return not_settable(m, "dte_rate", "an output");
@@ -639,6 +734,8 @@ gm_status gm_set_integer(gm_model *m, unsigned int vr, int value) {
     switch (vr) {
     case VR_HARMONICS: GM_SET(harmonics, "harmonics", 1);
     case VR_STEPS_PER_CYCLE: GM_SET(steps_per_cycle, "steps_per_cycle", 1);
+    case VR_MASS_MODEL: GM_SET(mass_model, "mass_model", 1);
+    case VR_DAMPING_REFERENCE: GM_SET(damping_reference, "damping_reference", 1);
     case VR_CONTACT_STATE: return not_settable(m, "contact_state", "an output");
     default: return unknown(m, "an Integer", vr);
     }

@@ -3,8 +3,10 @@
  *
  * The backlash gear equation of Zheng et al. 2022 (Eqs. 3.6-3.8),
  *
- *     m_e q'' + c q' + K_m(x) N(q) = T / R_bp,    x' = z_g omega_g,
+ *     m q'' + c q' + K_m(x) N(q) = T / R_bp,    x' = z_g omega_g,
  *
+ * with m = m_e (mass_model 0, the paper's) or J_p / R_bp^2 (mass_model 1: the FMU holds the pinion,
+ * the gear speed is held over a communication step and q' jumps with it, omega_p continuous),
  * integrated by the same algorithm as gear_fmu/runtime/kernel.py (RK4 sub-steps that tile the
  * communication step, contact edges |q| = b located on the step's cubic Hermite interpolant), with
  * the instance's variables, their value references and the instance's state machine.
@@ -32,9 +34,11 @@ typedef enum { GM_INSTANTIATED = 0, GM_INITIALIZATION = 1, GM_STEPPING = 2, GM_T
 typedef void (*gm_logger)(void *context, gm_status status, const char *message);
 
 /* Layout of the integrator state vector, as in kernel.py. */
-enum { GM_TIME = 0, GM_DTE, GM_DTE_RATE, GM_PHASE, GM_CONTACT, GM_STIFFNESS, GM_FORCE, GM_STATE_SIZE };
+enum { GM_TIME = 0, GM_DTE, GM_DTE_RATE, GM_PHASE, GM_CONTACT, GM_STIFFNESS, GM_FORCE,
+       GM_DISSIPATED, GM_INPUT_WORK, GM_OUTPUT_WORK, GM_POTENTIAL, GM_GEAR_SPEED, GM_STATE_SIZE };
 /* Layout of the integrator parameter vector, as in kernel.py. */
-enum { GM_MASS = 0, GM_DAMPING, GM_LOAD, GM_PHASE_RATE, GM_HALF_BACKLASH, GM_DAMP_APART, GM_MAX_STEP, GM_PARAM_SIZE };
+enum { GM_MASS = 0, GM_DAMPING, GM_LOAD, GM_PHASE_RATE, GM_HALF_BACKLASH, GM_DAMP_APART, GM_MAX_STEP,
+       GM_LINE_SPEED, GM_PARAM_SIZE };
 
 #define GM_COEF_SIZE (2 * GM_TABLE_HARMONICS + 1)
 
@@ -55,6 +59,9 @@ typedef struct {
     double initial_dte;            /* [m] */
     double initial_dte_rate;       /* [m/s] */
     double initial_mesh_phase;     /* [rad] */
+    int mass_model;                /* 0 paper (m_e), 1 pinion (J_p / R_bp^2, the FMU holds the pinion) */
+    int damping_reference;         /* 0 the pair's m_e, 1 the integrated mass */
+    double extra_pinion_inertia;   /* [kg m^2] */
     /* integrator */
     double start_time;             /* [s] */
     double state[GM_STATE_SIZE];

@@ -8,7 +8,17 @@ dead zone of half-width b: N = q - b (drive flank, contact state +1), 0 (apart, 
 flank, -1).
 
 Method: classical fourth-order Runge-Kutta on a fixed sub-step that tiles the communication step,
-with each contact edge |q| = b located as an event. A trial step is taken with the right-hand side
+with each contact edge |q| = b located as an event.
+
+Energy bookkeeping (for the energy audit of a drivetrain), per communication step with the load W
+and the gear's line speed u_g = R_bg omega_g held:
+
+* dissipated energy, int c q'^2 dt, by the RK4 quadrature of each accepted sub-step,
+  h/6 (v1^2 + 2 v2^2 + 2 v3^2 + v4^2) with c of its contact state;
+* input work int T omega_p dt = W int (q' + u_g) dt = W (Delta q + u_g h), and output work
+  int R_bg F omega_g dt = u_g int F dt = u_g (W h - m Delta q'): the RK4 update
+  m (v_new - v) = h/6 sum (W - F_i) makes both the integrator's own quadrature of the force;
+* potential energy 1/2 K_m(x) N(q)^2 at the step end. A trial step is taken with the right-hand side
 of the current contact state (a smooth, linear extension across the edge). If it ends in another
 state, the crossing time is found on the step's cubic Hermite interpolant by bisection, the step is
 repeated up to that time, q is put exactly on the edge, and integration continues in the state the
@@ -40,12 +50,15 @@ except ImportError:  # pragma: no cover
         return fn
 
 
-# Layout of the state vector; the last two entries are the outputs K_m and the mesh force at its time.
+# Layout of the state vector: K_m, the mesh force and the potential energy are outputs at its time;
+# the dissipated energy and the input and output work accumulate from t = 0; GEAR_SPEED is the gear
+# speed the last step held (the pinion mass model keeps omega_p across a change of it).
 TIME, DTE, DTE_RATE, PHASE, CONTACT, STIFFNESS, FORCE = 0, 1, 2, 3, 4, 5, 6
-STATE_SIZE = 7
-# Layout of the parameter vector.
-MASS, DAMPING, LOAD, PHASE_RATE, HALF_BACKLASH, DAMP_APART, MAX_STEP = 0, 1, 2, 3, 4, 5, 6
-PARAM_SIZE = 7
+DISSIPATED, INPUT_WORK, OUTPUT_WORK, POTENTIAL, GEAR_SPEED = 7, 8, 9, 10, 11
+STATE_SIZE = 12
+# Layout of the parameter vector; LINE_SPEED is u_g = R_bg omega_g [m/s].
+MASS, DAMPING, LOAD, PHASE_RATE, HALF_BACKLASH, DAMP_APART, MAX_STEP, LINE_SPEED = 0, 1, 2, 3, 4, 5, 6, 7
+PARAM_SIZE = 8
 
 TWO_PI = 2.0 * math.pi
 MAX_EVENTS_PER_STEP = 16
@@ -82,7 +95,10 @@ def _build(jit):
 
     @jit
     def _rk4(q, v, h, k_start, k_mid, k_end, mode, p):
-        """One classical RK4 step of length h, given K_m at the start, middle and end of the step."""
+        """One classical RK4 step of length h, given K_m at the start, middle and end of the step.
+
+        Returns q, q' at its end and the RK4 quadrature of int q'^2 dt over it.
+        """
         a1 = _acceleration(q, v, k_start, mode, p)
         v2 = v + 0.5 * h * a1
         a2 = _acceleration(q + 0.5 * h * v, v2, k_mid, mode, p)
@@ -90,7 +106,15 @@ def _build(jit):
         a3 = _acceleration(q + 0.5 * h * v2, v3, k_mid, mode, p)
         v4 = v + h * a3
         a4 = _acceleration(q + h * v3, v4, k_end, mode, p)
-        return q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        square = h / 6.0 * (v * v + 2.0 * v2 * v2 + 2.0 * v3 * v3 + v4 * v4)
+        return q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4), square
+
+    @jit
+    def _damping_of(mode, p):
+        """The damping coefficient acting in contact state ``mode`` [N s/m]."""
+        if mode != 0 or p[DAMP_APART] > 0.0:
+            return p[DAMPING]
+        return 0.0
 
     @jit
     def _contact(q, b):
@@ -149,6 +173,12 @@ def _build(jit):
             force = p[DAMPING] * v if p[DAMP_APART] > 0.0 else 0.0
         state[STIFFNESS] = k
         state[FORCE] = force
+        if mode == 1:
+            state[POTENTIAL] = 0.5 * k * (q - b) * (q - b)
+        elif mode == -1:
+            state[POTENTIAL] = 0.5 * k * (q + b) * (q + b)
+        else:
+            state[POTENTIAL] = 0.0
 
     @jit
     def _advance(state, coef, harmonics, p, duration):
@@ -164,6 +194,9 @@ def _build(jit):
         h_nominal = duration / steps
         q = state[DTE]
         v = state[DTE_RATE]
+        q_start = q
+        v_start = v
+        dissipated = 0.0
         x0 = state[PHASE]
         mode = int(state[CONTACT])
         # The phase at the sub-step ends is x0 + i rate h, its cosine and sine follow by rotation.
@@ -184,7 +217,7 @@ def _build(jit):
                 s1 = math.sin(x1)
             km = _stiffness_cs(coef, harmonics, cm, sm)
             k1 = _stiffness_cs(coef, harmonics, c1, s1)
-            qn, vn = _rk4(q, v, h_nominal, k0, km, k1, mode, p)
+            qn, vn, sq = _rk4(q, v, h_nominal, k0, km, k1, mode, p)
             new_mode = _contact(qn, b)
             if new_mode != mode:
                 # Locate the edge crossings inside this sub-step, each on a smooth right-hand side.
@@ -202,8 +235,9 @@ def _build(jit):
                     tau = _crossing(q, v, qn, vn, h, level)
                     xa = xs + rate * t_in
                     ka = _stiffness(coef, harmonics, xa)
-                    qe, ve = _rk4(q, v, tau, ka, _stiffness(coef, harmonics, xa + 0.5 * rate * tau),
-                                  _stiffness(coef, harmonics, xa + rate * tau), mode, p)
+                    qe, ve, sq_e = _rk4(q, v, tau, ka, _stiffness(coef, harmonics, xa + 0.5 * rate * tau),
+                                        _stiffness(coef, harmonics, xa + rate * tau), mode, p)
+                    dissipated += _damping_of(mode, p) * sq_e
                     q = level
                     v = ve
                     mode = _entered(level, ve, b)
@@ -212,13 +246,16 @@ def _build(jit):
                     guard += 1
                     h = h_nominal - t_in
                     if h <= 1e-12 * h_nominal:
-                        qn, vn = q, v
+                        qn, vn, sq = q, v, 0.0
                         break
                     xa = xs + rate * t_in
-                    qn, vn = _rk4(q, v, h, _stiffness(coef, harmonics, xa), _stiffness(coef, harmonics, xa + 0.5 * rate * h),
-                                  k1, mode, p)
+                    qn, vn, sq = _rk4(q, v, h, _stiffness(coef, harmonics, xa), _stiffness(coef, harmonics, xa + 0.5 * rate * h),
+                                      k1, mode, p)
                     new_mode = _contact(qn, b)
+                dissipated += _damping_of(mode, p) * sq  # the last piece, integrated in this state
                 mode = new_mode
+            else:
+                dissipated += _damping_of(mode, p) * sq
             q = qn
             v = vn
             c0 = c1
@@ -227,7 +264,12 @@ def _build(jit):
             if not (math.isfinite(q) and math.isfinite(v)):
                 return -1
         x = x0 + rate * duration
+        load = p[LOAD]
+        line = p[LINE_SPEED]
         state[TIME] = state[TIME] + duration
+        state[DISSIPATED] = state[DISSIPATED] + dissipated
+        state[INPUT_WORK] = state[INPUT_WORK] + load * ((q - q_start) + line * duration)
+        state[OUTPUT_WORK] = state[OUTPUT_WORK] + line * (load * duration - p[MASS] * (v - v_start))
         state[DTE] = q
         state[DTE_RATE] = v
         state[PHASE] = x - TWO_PI * math.floor(x / TWO_PI)
@@ -274,11 +316,11 @@ advance_python, stiffness_python, interpolate_python, outputs_python, contact_st
 
 
 def new_state():
-    """A zeroed state vector (time, q, q', phase, contact state, K_m, mesh force)."""
+    """A zeroed state vector (time, q, q', phase, contact state, K_m, mesh force, energies, held gear speed)."""
     return np.zeros(STATE_SIZE)
 
 
 def new_params():
-    """A zeroed parameter vector (mass, damping, load, phase rate, b, damp-apart flag, max step)."""
+    """A zeroed parameter vector (mass, damping, load, phase rate, b, damp-apart flag, max step, line speed)."""
     return np.zeros(PARAM_SIZE)
 

@@ -13,7 +13,23 @@ Port semantics (SI units):
 * outputs: ``dte`` q = R_bp theta_p - R_bg theta_g [m], ``dte_rate`` [m/s], ``mesh_force``
   K_m N(q) + c q' [N], ``gear_torque`` R_bg times the mesh force [N.m] (the torque the mesh puts on
   the gear shaft), ``pinion_speed`` (R_bg omega_g + q') / R_bp [rad/s], ``mesh_stiffness`` K_m(t)
-  [N/m], ``contact_state`` (1 drive flank, 0 apart, -1 back flank) and ``mesh_frequency`` [Hz].
+  [N/m], ``contact_state`` (1 drive flank, 0 apart, -1 back flank) and ``mesh_frequency`` [Hz];
+  the energy audit's ``mesh_dissipated_energy``, ``mesh_potential_energy``, ``input_work``,
+  ``output_work``, ``pinion_kinetic_energy`` [J] and ``mesh_damping`` c [N.s/m].
+
+Mass models (parameter ``mass_model``):
+
+* 0, ``paper``: m q'' + c q' + K_m(x) N(q) = T / R_bp with m = m_e = J_p J_g / (J_g R_bp^2 + J_p R_bg^2)
+  (J_p including ``extra_pinion_inertia``); the gear speed only sets the mesh phase. Right for the
+  paper's sweeps at a steady mean speed.
+* 1, ``pinion``: the FMU holds the pinion. J_p w_p' = T - R_bp F with q' = R_bp w_p - R_bg w_g, so
+  with the gear speed held over each communication step (zero-order hold, as the master delivers
+  it) (J_p / R_bp^2) q'' + c q' + K_m N(q) = T / R_bp inside a step, and at the start of a step with
+  a new gear speed q' jumps by -R_bg (w_g,new - w_g,old) while w_p stays continuous. The gear
+  inertia belongs to the connected model, which receives ``gear_torque``.
+
+``damping_reference`` picks the mass of c = 2 zeta sqrt(m K0): 0 the pair's m_e (bodies only, so the
+same mesh has the same c in either mass model), 1 the mass the FMU integrates.
 """
 
 from __future__ import annotations
@@ -47,9 +63,14 @@ UNITS = {
     "Hz": {"s": -1},
     "kg": {"kg": 1},
     "s": {"s": 1},
+    "J": {"kg": 1, "m": 2, "s": -2},
+    "kg.m2": {"kg": 1, "m": 2},
+    "N.s/m": {"kg": 1, "s": -1},
 }
 
 MAX_SUBSTEPS_PER_CALL = 2_000_000
+# Outputs that read the gear_speed input directly (in the paper mass model).
+DIRECT_FEEDTHROUGH = ("pinion_speed", "mesh_frequency", "pinion_kinetic_energy")
 
 # PythonFMU 0.7.0's shared library keeps a global std::shared_ptr to its interpreter state and also
 # resets it from an __attribute__((destructor)) that runs after the C++ static destructor has freed
@@ -160,6 +181,8 @@ class GearMeshSlave(Fmi2Slave):
         self._base_g = float(data["base_radius_gear"])
         self._teeth_g = int(data["teeth_gear"])
         self._mass = float(data["equivalent_mass"])
+        self._pinion_inertia = float(data["pinion_inertia"])
+        self._gear_inertia = float(data["gear_inertia"])
         self._grid = np.asarray(data["torque"], dtype=float)
         self._tables = {}
         for key in ("etc", "no_etc"):
@@ -178,15 +201,21 @@ class GearMeshSlave(Fmi2Slave):
         self.initial_dte = 0.0
         self.initial_dte_rate = 0.0
         self.initial_mesh_phase = 0.0
+        self.mass_model = 0
+        self.damping_reference = 0
+        self.extra_pinion_inertia = 0.0
         self.pinion_torque = float(data["nominal_torque"])
         self.gear_speed = 100.0
         self.equivalent_mass = self._mass
         self.torque_table_min = float(self._grid[0])
         self.torque_table_max = float(self._grid[-1])
+        self.pinion_inertia = self._pinion_inertia
+        self.gear_inertia = self._gear_inertia
 
         self._state = kernel.new_state()
         self._params = kernel.new_params()
         self._initialized = False
+        self._pinion_model = False
         self._refusal = None  # why the instance refuses to step (invalid parameters), or None
         self._clamp = 0
         self._warned_reverse = False
@@ -204,7 +233,7 @@ class GearMeshSlave(Fmi2Slave):
         reg(UnitReal("gear_speed", unit="rad/s", causality=I, variability=cont,
                      description="Angular speed of the gear shaft, positive in the driven direction; sets fm = z_g w_g / 2pi"))
         reg(UnitReal("pinion_speed", unit="rad/s", causality=O, variability=cont, initial=exact,
-                     description="Pinion shaft speed (R_bg w_g + dq/dt) / R_bp", getter=lambda: (self._base_g * self.gear_speed + self._state[kernel.DTE_RATE]) / self._base_p))
+                     description="Pinion shaft speed (R_bg w_g + dq/dt) / R_bp", getter=self._pinion_speed))
         reg(UnitReal("gear_torque", unit="N.m", causality=O, variability=cont, initial=exact,
                      description="Torque the mesh puts on the gear shaft, R_bg x mesh force", getter=lambda: self._base_g * self._state[kernel.FORCE]))
         reg(UnitReal("dte", unit="m", causality=O, variability=cont, initial=exact,
@@ -232,6 +261,31 @@ class GearMeshSlave(Fmi2Slave):
         reg(UnitReal("equivalent_mass", unit="kg", causality=Fmi2Causality.local, variability=const, description="Equivalent mass m_e of the pair"))
         reg(UnitReal("torque_table_min", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Lowest |T| of the stiffness table"))
         reg(UnitReal("torque_table_max", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Highest |T| of the stiffness table"))
+        reg(Integer("mass_model", causality=P, variability=fixed,
+                    description="0 paper: m_e q'' + c q' + K_m N(q) = T/R_bp, gear speed sets the mean motion (Eq. 3.7); "
+                                "1 pinion: the FMU holds the pinion, J_p w_p' = T - R_bp F, the gear inertia is the connected model's"))
+        reg(Integer("damping_reference", causality=P, variability=fixed,
+                    description="Mass m of c = 2 zeta sqrt(m K0): 0 the pair's m_e (the same c in both mass models), "
+                                "1 the mass the FMU integrates (m_e with the extra pinion inertia, or J_p / R_bp^2)"))
+        reg(UnitReal("extra_pinion_inertia", unit="kg.m2", causality=P, variability=fixed,
+                     description="Inertia added to the pinion body (a motor rotor on a torque-only motor model), >= 0"))
+        reg(UnitReal("pinion_inertia", unit="kg.m2", causality=Fmi2Causality.local, variability=const, description="Polar inertia J_p of the pinion body"))
+        reg(UnitReal("gear_inertia", unit="kg.m2", causality=Fmi2Causality.local, variability=const, description="Polar inertia J_g of the gear body"))
+        reg(UnitReal("mesh_dissipated_energy", unit="J", causality=O, variability=cont, initial=exact,
+                     description="Energy the mesh damping has dissipated since t = 0, int c dq/dt^2 dt (also apart when damping_when_apart)",
+                     getter=lambda: self._state[kernel.DISSIPATED]))
+        reg(UnitReal("mesh_potential_energy", unit="J", causality=O, variability=cont, initial=exact,
+                     description="Elastic energy of the mesh, K_m N(q)^2 / 2", getter=lambda: self._state[kernel.POTENTIAL]))
+        reg(UnitReal("input_work", unit="J", causality=O, variability=cont, initial=exact,
+                     description="Work of the pinion torque since t = 0, int T w_p dt", getter=lambda: self._state[kernel.INPUT_WORK]))
+        reg(UnitReal("output_work", unit="J", causality=O, variability=cont, initial=exact,
+                     description="Work the mesh has done on the gear shaft since t = 0, int R_bg F w_g dt",
+                     getter=lambda: self._state[kernel.OUTPUT_WORK]))
+        reg(UnitReal("pinion_kinetic_energy", unit="J", causality=O, variability=cont, initial=exact,
+                     description="Kinetic energy of the pinion (body and extra inertia), J_p w_p^2 / 2",
+                     getter=lambda: 0.5 * (self._pinion_inertia + self.extra_pinion_inertia) * self._pinion_speed() ** 2))
+        reg(UnitReal("mesh_damping", unit="N.s/m", causality=O, variability=cont, initial=exact,
+                     description="Mesh damping coefficient c in use", getter=lambda: self._params[kernel.DAMPING]))
         self._fixed_refs = frozenset(vr for vr, v in self.vars.items() if v.causality == P)
         # The inputs a master sets every step: always settable, so setReal skips the checks for them.
         self._real_inputs = frozenset(vr for vr, v in self.vars.items() if v.causality == I and isinstance(v, Real))
@@ -339,7 +393,7 @@ class GearMeshSlave(Fmi2Slave):
         index = {v.name: i + 1 for i, v in enumerate(self.vars.values())}
         for unknown in root.find("ModelStructure").find("Outputs"):
             name = list(self.vars.values())[int(unknown.get("index")) - 1].name
-            unknown.set("dependencies", str(index["gear_speed"]) if name in ("pinion_speed", "mesh_frequency") else "")
+            unknown.set("dependencies", str(index["gear_speed"]) if name in DIRECT_FEEDTHROUGH else "")
         return root
 
     # ---------------------------------------------------------------- helpers
@@ -357,6 +411,12 @@ class GearMeshSlave(Fmi2Slave):
             problems.append(f"harmonics must be in [1, {self._hmax}] (got {self.harmonics})")
         if not (8 <= int(self.steps_per_cycle) <= 4096):
             problems.append(f"steps_per_cycle must be in [8, 4096] (got {self.steps_per_cycle})")
+        if int(self.mass_model) not in (0, 1):
+            problems.append(f"mass_model must be 0 (paper) or 1 (pinion) (got {self.mass_model})")
+        if int(self.damping_reference) not in (0, 1):
+            problems.append(f"damping_reference must be 0 (pair) or 1 (integrated mass) (got {self.damping_reference})")
+        if not (math.isfinite(self.extra_pinion_inertia) and 0.0 <= self.extra_pinion_inertia <= 1000.0):
+            problems.append(f"extra_pinion_inertia must be in [0, 1000] kg.m2 (got {self.extra_pinion_inertia})")
         for name in ("initial_dte", "initial_dte_rate", "initial_mesh_phase", "pinion_torque", "gear_speed"):
             value = getattr(self, name)
             if not math.isfinite(value):
@@ -373,13 +433,31 @@ class GearMeshSlave(Fmi2Slave):
         coef[1 : n + 1] = self._coef_buffer[1 : n + 1]
         coef[n + 1 :] = self._coef_buffer[hmax + 1 : hmax + 1 + n]
         p = self._params
-        p[kernel.MASS] = self._mass
-        p[kernel.DAMPING] = 2.0 * self.damping_ratio * math.sqrt(self._mass * max(coef[0], 0.0))
+        mass = self._integrated_mass()
+        reference = mass if int(self.damping_reference) == 1 else self._mass
+        p[kernel.MASS] = mass
+        p[kernel.DAMPING] = 2.0 * self.damping_ratio * math.sqrt(reference * max(coef[0], 0.0))
         p[kernel.LOAD] = torque / self._base_p
         p[kernel.HALF_BACKLASH] = self.half_backlash
         p[kernel.DAMP_APART] = 1.0 if self.damping_when_apart else 0.0
         self._last_torque = torque
         return flag
+
+    def _integrated_mass(self):
+        """The mass the kernel integrates [kg]: m_e (paper) or J_p / R_bp^2 (pinion), J_p with the extra inertia."""
+        jp = self._pinion_inertia + self.extra_pinion_inertia
+        rp, rg = self._base_p, self._base_g
+        if int(self.mass_model) == 1:
+            return jp / (rp * rp)
+        if self.extra_pinion_inertia == 0.0:
+            return self._mass  # the table's m_e, bit for bit
+        jg = self._gear_inertia
+        return jp * jg / (jg * rp * rp + jp * rg * rg)
+
+    def _pinion_speed(self):
+        """w_p = (R_bg w_g + q') / R_bp [rad/s]; the pinion model uses the gear speed its state was integrated with."""
+        speed = self._state[kernel.GEAR_SPEED] if int(self.mass_model) == 1 else self.gear_speed
+        return (self._base_g * speed + self._state[kernel.DTE_RATE]) / self._base_p
 
     def _update_outputs(self):
         kernel.outputs(self._state, self._coef, int(self.harmonics), self._params)
@@ -400,6 +478,7 @@ class GearMeshSlave(Fmi2Slave):
         else:
             s[kernel.DTE], s[kernel.DTE_RATE] = self.initial_dte, self.initial_dte_rate
         s[kernel.CONTACT] = float(kernel.contact_state(s[kernel.DTE], b))
+        s[kernel.GEAR_SPEED] = self.gear_speed
         self._update_outputs()
 
     # ---------------------------------------------------------------- FMI calls
@@ -423,6 +502,7 @@ class GearMeshSlave(Fmi2Slave):
         self._state[kernel.TIME] = getattr(self, "_start_time", 0.0)
         self._harmonics = int(self.harmonics)
         self.steps_per_cycle = int(self.steps_per_cycle)
+        self._pinion_model = int(self.mass_model) == 1
         self._fn_step = self._fn_limited_step()
         self._initialized = True
         if self._clamp:
@@ -461,6 +541,7 @@ class GearMeshSlave(Fmi2Slave):
         p = self._params
         rate = self._teeth_g * speed
         p[kernel.PHASE_RATE] = rate
+        p[kernel.LINE_SPEED] = self._base_g * speed
         fm_step = 2 * math.pi / (self.steps_per_cycle * abs(rate)) if rate else math.inf
         p[kernel.MAX_STEP] = min(fm_step, self._fn_step)
         if step_size / p[kernel.MAX_STEP] > MAX_SUBSTEPS_PER_CALL:
@@ -468,9 +549,16 @@ class GearMeshSlave(Fmi2Slave):
                 f"communication step {step_size:g} s needs more than {MAX_SUBSTEPS_PER_CALL} sub-steps "
                 f"(sub-step {p[kernel.MAX_STEP]:.3g} s); use a step below {MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:.3g} s"
             )
-        self._state[kernel.TIME] = current_time
+        state = self._state
+        saved = state[kernel.TIME], state[kernel.DTE_RATE], state[kernel.GEAR_SPEED]
+        state[kernel.TIME] = current_time
+        if self._pinion_model and speed != state[kernel.GEAR_SPEED]:
+            # w_p is the state: a new gear speed changes q' = R_bp w_p - R_bg w_g at once.
+            state[kernel.DTE_RATE] = state[kernel.DTE_RATE] - self._base_g * (speed - state[kernel.GEAR_SPEED])
+        state[kernel.GEAR_SPEED] = speed
         # The kernel writes the state back only when the step ended finite.
-        if kernel.advance(self._state, self._coef, self._harmonics, p, step_size) < 0:
+        if kernel.advance(state, self._coef, self._harmonics, p, step_size) < 0:
+            state[kernel.TIME], state[kernel.DTE_RATE], state[kernel.GEAR_SPEED] = saved
             return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
         return True
 
@@ -481,7 +569,7 @@ class GearMeshSlave(Fmi2Slave):
 
     def _fn_limited_step(self):
         """Sub-step limit from the natural frequency: 1 / (steps_per_cycle f_n) [s]."""
-        fn = math.sqrt(max(self._coef[0], 1.0) / self._mass) / (2 * math.pi)
+        fn = math.sqrt(max(self._coef[0], 1.0) / self._params[kernel.MASS]) / (2 * math.pi)
         return 1.0 / (int(self.steps_per_cycle) * fn)
 
     # ---------------------------------------------------------------- state
@@ -493,7 +581,8 @@ class GearMeshSlave(Fmi2Slave):
             "parameters": [
                 self.damping_ratio, self.half_backlash, bool(self.etc_enabled), bool(self.damping_when_apart),
                 int(self.harmonics), int(self.steps_per_cycle), bool(self.static_start), self.initial_dte,
-                self.initial_dte_rate, self.initial_mesh_phase,
+                self.initial_dte_rate, self.initial_mesh_phase, int(self.mass_model), int(self.damping_reference),
+                self.extra_pinion_inertia,
             ],
             "state": self._state.tolist(),
             "params": self._params.tolist(),
@@ -520,10 +609,11 @@ class GearMeshSlave(Fmi2Slave):
         self.pinion_torque, self.gear_speed = state["inputs"]
         (self.damping_ratio, self.half_backlash, self.etc_enabled, self.damping_when_apart, self.harmonics,
          self.steps_per_cycle, self.static_start, self.initial_dte, self.initial_dte_rate,
-         self.initial_mesh_phase) = state["parameters"]
+         self.initial_mesh_phase, self.mass_model, self.damping_reference, self.extra_pinion_inertia) = state["parameters"]
         self._state[:] = state["state"]
         self._params[:] = state["params"]
         self._coef = np.array(state["coef"], dtype=float)
         self._initialized, self._clamp, self._warned_reverse, self._last_torque, self._refusal = state["flags"]
         self._harmonics = int(self.harmonics)
+        self._pinion_model = int(self.mass_model) == 1
         self._fn_step = self._fn_limited_step()
