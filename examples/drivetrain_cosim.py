@@ -1,63 +1,82 @@
-"""A motor - gear mesh - load drivetrain co-simulated from FMUs, under libcosimpy or fmpy.
+"""A motor - gear mesh - load drivetrain co-simulated from FMUs, under libcosimpy or fmpy, with an
+energy audit over a transient and the system's mesh mode.
 
-    python examples/drivetrain_cosim.py [--master libcosim|fmpy] [--runtime python|native] [--json] [--plot FILE.png]
+    python examples/drivetrain_cosim.py [--master libcosim|fmpy|both] [--mass-model paper|pinion]
+                                        [--runtime python|native] [--step 1e-5] [--json] [--plot FILE.png]
 
 Three FMUs make up the machine:
 
-* ``Motor`` (examples/companions/motor.py, PythonFMU): T_m = T_stall (1 - w_p / w_0), T_stall = 200 N.m,
-  w_0 = 400 rad/s;
-* the gear mesh of the 2:1 reducer ``examples/pairs/reducer-25-50.toml`` (our FMU, with either
-  runtime: the PythonFMU slave or the native C one, which give the same trajectory);
-* ``Load`` (examples/companions/load.py, PythonFMU): J w_g' = T_g - c w_g - T_c, J = 0.05 kg.m2, c = 0.5 N.m.s, T_c = 100 N.m.
+* ``motor`` (examples/companions/motor.py, PythonFMU): T_m = T_stall (1 - w_p / w_0), T_stall = 200 N.m,
+  w_0 = 400 rad/s, a torque-only model whose rotor inertia (0.001 kg.m2) the mesh FMU adds to the
+  pinion (``extra_pinion_inertia``);
+* ``mesh``, the 2:1 reducer ``examples/pairs/reducer-25-50.toml`` (our FMU, either runtime);
+* ``load`` (examples/companions/load.py, PythonFMU): J w_g' = T_g - c w_g - T_c with J = 0.05 kg.m2
+  (gear body and driven machine), c = 0.5 N.m.s, T_c = 100 N.m stepping to 150 N.m at 0.15 s.
 
 Connections: motor.torque -> mesh.pinion_torque, mesh.pinion_speed -> motor.speed,
-mesh.gear_torque -> load.torque, load.speed -> mesh.gear_speed. Both masters use the same fixed-step
-Jacobi scheme (every FMU steps with the inputs of the previous communication point).
+mesh.gear_torque -> load.torque, load.speed -> mesh.gear_speed, fixed-step Jacobi under both masters.
 
-At steady state the speed ratio is z_g / z_p = 2, and the closed form of the coupled steady state,
-2 T_stall (1 - 2 w_g / w_0) = c w_g + T_c, gives w_g = 120 rad/s, w_p = 240 rad/s and T_m = 80 N.m
-(19.2 kW). (A power balance of these ports is no test: the mesh's mean power loss is zero in any
-periodic steady state whatever its damping, and the load's balance is an identity of the load FMU.)
+The run is a transient: a start-up from rest and the load step. Steady states (closed form of
+2 T_stall (1 - 2 w_g / w_0) = c w_g + T_c): w_g = 120 rad/s before the step, 100 rad/s after it
+(T_m w_p = 100 N.m x 200 rad/s = 20 kW).
+
+Energy audit over the whole run, each term from the FMU that owns it:
+motor work (the mesh's ``input_work``, int T_m w_p dt) = load work (the load's int (c w^2 + T_c w) dt)
++ mesh dissipation (``mesh_dissipated_energy``) + kinetic change (pinion with rotor, and load)
++ potential change (``mesh_potential_energy``); ``balance_error`` is the remainder over the motor
+work. It closes with ``--mass-model pinion`` (the FMU holds the pinion, the load the gear); with
+``paper`` the gear inertia sits in m_e and in the load, the pinion's in neither rigid motion, and
+it does not.
+
+Mesh mode: a ring-down at standstill (balanced torques, the DTE released from half its static
+deflection, the mesh phase where K_m = K0) gives the simulated frequency; the two-inertia lumped
+model with K0, f = sqrt(K0 (R_bp^2 / J_p + R_bg^2 / J_L)) / 2 pi, the predicted one.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
+import hashlib
 import json
-import os
+import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing
 COMPANIONS = HERE / "companions"
 PAIR_FILE = HERE / "pairs" / "reducer-25-50.toml"
 
+from gear_fmu.system import Component, Connection, System, libcosim_available, run_fmpy, run_libcosim  # noqa: E402
+
 MOTOR = {"stall_torque": 200.0, "no_load_speed": 400.0}
-LOAD = {"inertia": 0.05, "viscous": 0.5, "load_torque": 100.0, "initial_speed": 0.0}
-STOP_TIME = 0.2
-STEP = 5e-5
-STEADY_FROM = 0.15
-# The closed-form steady state: 2 T_stall (1 - 2 w_g / w_0) = c w_g + T_c.
-CLOSED_FORM_GEAR_SPEED = (2 * MOTOR["stall_torque"] - LOAD["load_torque"]) / (
-    LOAD["viscous"] + 4 * MOTOR["stall_torque"] / MOTOR["no_load_speed"])  # 120 rad/s
-CLOSED_FORM_MOTOR_POWER = MOTOR["stall_torque"] * (1 - 2 * CLOSED_FORM_GEAR_SPEED / MOTOR["no_load_speed"]) * \
-    2 * CLOSED_FORM_GEAR_SPEED  # 80 N.m x 240 rad/s = 19.2 kW
+ROTOR_INERTIA = 0.001  # kg.m2, the motor rotor, carried by the pinion
+LOAD = {"inertia": 0.05, "viscous": 0.5, "load_torque": 100.0, "initial_speed": 0.0,
+        "load_step_time": 0.15, "load_step_torque": 150.0}
+STOP_TIME = 0.35
+STEP = 1e-5
+STEADY = {"before": (0.13, 0.15), "after": (0.32, 0.35)}
+MASS_MODELS = {"paper": 0, "pinion": 1}
+TORQUE_RANGE = (10.0, 250.0)
+
+
+def closed_form_gear_speed(load_torque: float) -> float:
+    """w_g [rad/s] of 2 T_stall (1 - 2 w_g / w_0) = c w_g + T_c."""
+    return (2 * MOTOR["stall_torque"] - load_torque) / (LOAD["viscous"] + 4 * MOTOR["stall_torque"] / MOTOR["no_load_speed"])
 
 
 def build_fmus(folder: Path, runtime: str = "python") -> dict[str, Path]:
     """Build (or reuse) the three FMUs in ``folder``; ``runtime`` is the mesh FMU's."""
-    import hashlib
-
     from pythonfmu.builder import FmuBuilder
 
     from gear_fmu.cache import cached_fmu
     from model import load_pair
 
     folder.mkdir(parents=True, exist_ok=True)
-    paths = {"mesh": cached_fmu(load_pair(PAIR_FILE), runtime=runtime)}
+    # the table reaches above the motor's stall torque (200 N.m), which the ring-down applies
+    paths = {"mesh": cached_fmu(load_pair(PAIR_FILE), torque_range=TORQUE_RANGE, runtime=runtime)}
     for name in ("motor", "load"):
         source = COMPANIONS / f"{name}.py"
         digest = hashlib.sha256(source.read_bytes()).hexdigest()[:12]
@@ -69,127 +88,134 @@ def build_fmus(folder: Path, runtime: str = "python") -> dict[str, Path]:
     return paths
 
 
-SIGNALS = ("time", "motor_torque", "pinion_speed", "gear_torque", "gear_speed", "dte", "dte_rate", "mesh_force")
+def drivetrain(paths: dict[str, Path], mass_model: str = "pinion", mesh=None, motor=None, load=None) -> System:
+    """The motor - mesh - load system (start values may be overridden per component)."""
+    mesh_start = {"mass_model": MASS_MODELS[mass_model], "extra_pinion_inertia": ROTOR_INERTIA, **(mesh or {})}
+    return System(
+        name="drivetrain",
+        components=(Component("motor", paths["motor"], {**MOTOR, **(motor or {})}),
+                    Component("load", paths["load"], {**LOAD, **(load or {})}),
+                    Component("mesh", paths["mesh"], mesh_start)),
+        connections=(Connection("motor", "torque", "mesh", "pinion_torque"),
+                     Connection("mesh", "pinion_speed", "motor", "speed"),
+                     Connection("mesh", "gear_torque", "load", "torque"),
+                     Connection("load", "speed", "mesh", "gear_speed")),
+    )
 
 
-def run_fmpy(paths: dict[str, Path], stop_time: float = STOP_TIME, step: float = STEP) -> dict[str, np.ndarray]:
-    """Fixed-step Jacobi co-simulation with fmpy as the master."""
-    from gear_fmu.host import MeshFMU
-
-    motor = MeshFMU(paths["motor"], "motor", parameters=MOTOR)
-    load = MeshFMU(paths["load"], "load", parameters=LOAD)
-    mesh = MeshFMU(paths["mesh"], "mesh", parameters={"pinion_torque": motor.get("torque"), "gear_speed": load.get("speed")})
-    rows = []
-    try:
-        for i in range(int(round(stop_time / step)) + 1):
-            out_m = motor.get("torque")
-            out_l = load.get("speed")
-            ws, tg, q, v, f = mesh.get_reals(["pinion_speed", "gear_torque", "dte", "dte_rate", "mesh_force"])
-            rows.append((i * step, out_m, ws, tg, out_l, q, v, f))
-            if i * step >= stop_time - 1e-12:
-                break
-            motor.set("speed", ws)
-            mesh.set("pinion_torque", out_m)
-            mesh.set("gear_speed", out_l)
-            load.set("torque", tg)
-            for fmu in (motor, mesh, load):
-                fmu.step(step)
-    finally:
-        for fmu in (motor, mesh, load):
-            fmu.close()
-    data = np.array(rows)
-    return {name: data[:, k] for k, name in enumerate(SIGNALS)}
+RECORD = {
+    "motor": ["torque"],
+    "mesh": ["pinion_speed", "gear_torque", "dte", "dte_rate", "mesh_force", "input_work", "output_work",
+             "mesh_dissipated_energy", "mesh_potential_energy", "pinion_kinetic_energy", "mesh_damping"],
+    "load": ["speed", "work", "input_work", "kinetic_energy"],
+}
 
 
-def libcosim_available() -> bool:
-    """True when libcosimpy imports (it is the optional 'cosim' extra: pip install '.[cosim]')."""
-    try:
-        import libcosimpy.CosimExecution  # noqa: F401
-    except (ImportError, OSError):
-        return False
-    return True
+def simulate(system: System, master: str, stop_time: float = STOP_TIME, step: float = STEP, record=RECORD):
+    run = run_libcosim if master == "libcosim" else run_fmpy
+    return run(system, stop_time, step, record)
 
 
-@contextlib.contextmanager
-def _c_stdout_to_stderr():
-    """Send what C libraries write to file descriptor 1 to stderr, so stdout keeps only our output."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    os.dup2(2, 1)
-    try:
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
-def run_libcosim(paths: dict[str, Path], stop_time: float = STOP_TIME, step: float = STEP) -> dict[str, np.ndarray]:
-    """The same system under libcosimpy (the Open Simulation Platform's libcosim); its log goes to
-    stderr at warning level."""
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-
-    log_output_level(CosimLogLevel.WARNING)
-    with _c_stdout_to_stderr():
-        return _run_libcosim(paths, stop_time, step)
-
-
-def _run_libcosim(paths: dict[str, Path], stop_time: float, step: float) -> dict[str, np.ndarray]:
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy.CosimSlave import CosimLocalSlave
-
-    step_ns = int(round(step * 1e9))
-    ex = CosimExecution.from_step_size(step_ns)
-    idx = {name: ex.add_local_slave(CosimLocalSlave(fmu_path=str(path), instance_name=name)) for name, path in paths.items()}
-    refs = {name: {v.name.decode(): v.reference for v in ex.slave_variables(i)} for name, i in idx.items()}
-    for key, value in MOTOR.items():
-        ex.real_initial_value(idx["motor"], refs["motor"][key], value)
-    for key, value in LOAD.items():
-        ex.real_initial_value(idx["load"], refs["load"][key], value)
-    connect = [("motor", "torque", "mesh", "pinion_torque"), ("mesh", "pinion_speed", "motor", "speed"),
-               ("mesh", "gear_torque", "load", "torque"), ("load", "speed", "mesh", "gear_speed")]
-    for src, out, dst, inp in connect:
-        ex.connect_real_variables(idx[src], refs[src][out], idx[dst], refs[dst][inp])
-    observer = CosimObserver.create_last_value()
-    ex.add_observer(observer)
-    mesh_refs = [refs["mesh"][n] for n in ("pinion_speed", "gear_torque", "dte", "dte_rate", "mesh_force")]
-    rows = []
-    steps = int(round(stop_time / step))
-    for i in range(steps + 1):
-        if i:
-            ex.step(1)
-        (tm,) = observer.last_real_values(idx["motor"], [refs["motor"]["torque"]])
-        (wl,) = observer.last_real_values(idx["load"], [refs["load"]["speed"]])
-        ws, tg, q, v, f = observer.last_real_values(idx["mesh"], mesh_refs)
-        rows.append((i * step, tm, ws, tg, wl, q, v, f))
-    data = np.array(rows)
-    return {name: data[:, k] for k, name in enumerate(SIGNALS)}
-
-
-def summarize(series: dict[str, np.ndarray], master: str, teeth=(25, 50), steady_from: float = STEADY_FROM) -> dict:
-    """Means over the steady state and the power balance."""
-    s = series["time"] >= steady_from
-    wp, wg = series["pinion_speed"][s], series["gear_speed"][s]
-    tm, tg = series["motor_torque"][s], series["gear_torque"][s]
-    motor_power = float(np.mean(tm * wp))
-    load_power = float(np.mean(LOAD["viscous"] * wg**2 + LOAD["load_torque"] * wg))
+def energy_audit(s: dict[str, np.ndarray], start: int = 1) -> dict:
+    """The energy terms [J] from the communication point ``start`` to the end, and the balance error
+    (the remainder over the motor work). ``start`` = 1 (t = one step) because libcosim observes
+    nothing at t = 0."""
+    d = {k: float(v[-1] - v[start]) for k, v in s.items() if k != "time"}
+    motor, load, dissipation = d["mesh.input_work"], d["load.work"], d["mesh.mesh_dissipated_energy"]
+    kinetic = d["mesh.pinion_kinetic_energy"] + d["load.kinetic_energy"]
+    potential = d["mesh.mesh_potential_energy"]
+    remainder = motor - load - dissipation - kinetic - potential
+    # c <q'^2> from the recorded DTE rate (trapezoid over the communication points)
+    rate, c, t = s["mesh.dte_rate"][start:], s["mesh.mesh_damping"][start:], s["time"][start:]
+    sampled = float(np.trapezoid(c * rate**2, t))
     return {
+        "motor_work": motor,
+        "load_work": load,
+        "mesh_dissipation": dissipation,
+        "kinetic_change": kinetic,
+        "potential_change": potential,
+        "balance_error": remainder / motor,
+        "interface_work": d["mesh.output_work"] - d["load.input_work"],
+        "sampled_dissipation": sampled,
+    }
+
+
+def steady(s: dict[str, np.ndarray], window: tuple[float, float]) -> dict:
+    m = (s["time"] >= window[0]) & (s["time"] <= window[1])
+    wp, wg = s["mesh.pinion_speed"][m], s["load.speed"][m]
+    return {"pinion_speed": float(np.mean(wp)), "gear_speed": float(np.mean(wg)),
+            "speed_ratio": float(np.mean(wp) / np.mean(wg)),
+            "motor_power": float(np.mean(s["motor.torque"][m] * wp)),
+            "gear_torque": float(np.mean(s["mesh.gear_torque"][m])),
+            "dte_mean": float(np.mean(s["mesh.dte"][m]))}
+
+
+def k0_phase(fmu: Path, torque: float) -> tuple[float, float]:
+    """(K0, a mesh phase x0 with K_m(x0) = K0) of an FMU's table at |T|, for a ring-down at K0."""
+    from gear_fmu.fmu_info import tables_from_fmu
+
+    tables = tables_from_fmu(fmu)
+    grid = np.asarray(tables["torque"])
+    k0 = float(np.interp(torque, grid, tables["etc"]["mean"]))
+    cos = np.array([np.interp(torque, grid, col) for col in np.asarray(tables["etc"]["cos"]).T])
+    sin = np.array([np.interp(torque, grid, col) for col in np.asarray(tables["etc"]["sin"]).T])
+    n = np.arange(1, 5)  # the FMU's default 4 harmonics
+    x = np.linspace(0, 2 * math.pi, 4001)
+    dk = (cos[:4, None] * np.cos(np.outer(n, x)) + sin[:4, None] * np.sin(np.outer(n, x))).sum(axis=0)
+    i = int(np.nonzero(np.sign(dk[:-1]) != np.sign(dk[1:]))[0][0])
+    x0 = x[i] - dk[i] * (x[i + 1] - x[i]) / (dk[i + 1] - dk[i])
+    return k0, float(x0)
+
+
+def ring_frequency(time: np.ndarray, q: np.ndarray) -> float:
+    """Mean frequency [Hz] of a decaying oscillation from its upward crossings of the final mean."""
+    level = np.mean(q[len(q) // 2:])
+    d = q - level
+    up = np.nonzero((d[:-1] < 0) & (d[1:] >= 0))[0]
+    times = time[up] - d[up] * (time[up + 1] - time[up]) / (d[up + 1] - d[up])
+    return float((len(times) - 1) / (times[-1] - times[0]))
+
+
+def mesh_mode(paths: dict[str, Path], master: str, mass_model: str, step: float = STEP,
+              load_inertia: float = LOAD["inertia"], duration: float = 0.006) -> dict:
+    """Ring-down at standstill: simulated mesh-mode frequency and the two-inertia prediction [Hz]."""
+    from gear_fmu.fmu_info import tables_from_fmu
+
+    tables = tables_from_fmu(paths["mesh"])
+    torque = MOTOR["stall_torque"]  # the motor at rest
+    rbp, rbg = tables["base_radius_pinion"], tables["base_radius_gear"]
+    k0, x0 = k0_phase(paths["mesh"], torque)
+    static = tables["half_backlash"] + torque / rbp / k0
+    system = drivetrain(paths, mass_model,
+                        mesh={"static_start": False, "initial_dte": tables["half_backlash"] + 0.5 * (static - tables["half_backlash"]),
+                              "initial_mesh_phase": x0},
+                        load={"inertia": load_inertia, "viscous": 0.0, "load_torque": torque * rbg / rbp,
+                              "load_step_torque": torque * rbg / rbp})
+    s = simulate(system, master, duration, step, {"mesh": ["dte"]})
+    jp = tables["pinion_inertia"] + ROTOR_INERTIA
+    lumped = math.sqrt(k0 * (rbp**2 / jp + rbg**2 / load_inertia)) / (2 * math.pi)
+    return {"simulated": ring_frequency(s["time"], s["mesh.dte"]), "lumped": lumped}
+
+
+def run(paths: dict[str, Path], master: str, mass_model: str, step: float = STEP, stop_time: float = STOP_TIME,
+        mesh=None) -> tuple[dict, dict]:
+    """The transient (series) and its summary: steady states, energy audit, mesh mode."""
+    series = simulate(drivetrain(paths, mass_model, mesh=mesh), master, stop_time, step)
+    mode = mesh_mode(paths, master, mass_model, step)
+    summary = {
         "master": master,
-        "speed_ratio": float(np.mean(wp) / np.mean(wg)),
-        "expected_speed_ratio": teeth[1] / teeth[0],
-        "motor_power": motor_power,
-        "load_power": load_power,
-        "closed_form_gear_speed": CLOSED_FORM_GEAR_SPEED,
-        "closed_form_motor_power": CLOSED_FORM_MOTOR_POWER,
-        "pinion_speed": float(np.mean(wp)),
-        "gear_speed": float(np.mean(wg)),
-        "motor_torque": float(np.mean(tm)),
-        "gear_torque": float(np.mean(tg)),
-        "dte_mean": float(np.mean(series["dte"][s])),
-        "dte_peak_to_peak": float(np.ptp(series["dte"][s])),
-        "steady_state_from": steady_from,
+        "mass_model": mass_model,
+        "step": step,
+        "expected_speed_ratio": 2.0,
+        **{f"{phase}_step": steady(series, window) for phase, window in STEADY.items() if stop_time >= window[1]},
+        "closed_form_gear_speed": {"before": closed_form_gear_speed(LOAD["load_torque"]),
+                                   "after": closed_form_gear_speed(LOAD["load_step_torque"])},
+        "energy": energy_audit(series),
+        "mesh_mode_frequency": mode["simulated"],
+        "lumped_mode_frequency": mode["lumped"],
         "stop_time": float(series["time"][-1]),
     }
+    return series, summary
 
 
 def plot(series_by_master: dict[str, dict], path: Path) -> Path:
@@ -200,51 +226,70 @@ def plot(series_by_master: dict[str, dict], path: Path) -> Path:
 
     from model.plots import save
 
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    for k, (master, s) in enumerate(series_by_master.items()):
+    fig, axes = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
+    for k, (label, s) in enumerate(series_by_master.items()):
         style = "-" if k == 0 else "--"
         t = s["time"] * 1e3
-        axes[0].plot(t, s["pinion_speed"], style, label=f"pinion speed ({master})")
-        axes[0].plot(t, s["gear_speed"], style, label=f"gear speed ({master})")
-        axes[1].plot(t, s["motor_torque"], style, label=f"motor torque ({master})")
-        axes[1].plot(t, s["gear_torque"], style, lw=0.6, label=f"gear torque ({master})")
-        axes[2].plot(t, s["dte"] * 1e6, style, lw=0.6, label=f"DTE ({master})")
+        axes[0].plot(t, s["mesh.pinion_speed"], style, label=f"pinion speed ({label})")
+        axes[0].plot(t, s["load.speed"], style, label=f"gear speed ({label})")
+        axes[1].plot(t, s["motor.torque"], style, label=f"motor torque ({label})")
+        axes[1].plot(t, s["mesh.gear_torque"], style, lw=0.6, label=f"gear torque ({label})")
+        axes[2].plot(t, s["mesh.dte"] * 1e6, style, lw=0.6, label=f"DTE ({label})")
+        axes[3].plot(t, s["mesh.input_work"] / 1e3, style, label=f"motor work ({label})")
+        axes[3].plot(t, (s["load.work"] + s["load.kinetic_energy"] + s["mesh.pinion_kinetic_energy"]) / 1e3, style,
+                     lw=0.8, label=f"load work + kinetic energy ({label})")
     axes[0].set_ylabel("speed [rad/s]")
     axes[1].set_ylabel("torque [N.m]")
     axes[2].set_ylabel("DTE q [um]")
-    axes[2].set_xlabel("time [ms]")
+    axes[3].set_ylabel("energy [kJ]")
+    axes[3].set_xlabel("time [ms]")
     for ax in axes:
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
-    axes[0].set_title("Motor - 2:1 gear mesh (z 25/50) - load, co-simulated from three FMUs")
+    axes[0].set_title("Motor - 2:1 gear mesh (z 25/50) - load: start-up and a load step at 150 ms")
     return save(fig, path)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--master", choices=["libcosim", "fmpy", "both"], default="libcosim")
-    ap.add_argument("--json", action="store_true", help="print the steady-state summary as JSON")
-    ap.add_argument("--plot", metavar="FILE.png", help="plot speeds, torques and DTE")
+    ap.add_argument("--mass-model", choices=list(MASS_MODELS), default="pinion",
+                    help="the mesh FMU's mass model (default pinion: the FMU holds the pinion, the load the gear)")
     ap.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of the mesh FMU")
+    ap.add_argument("--step", type=float, default=STEP, help=f"communication step [s] (default {STEP:g})")
+    ap.add_argument("--stop-time", type=float, default=STOP_TIME,
+                    help=f"end of the transient [s] (default {STOP_TIME:g}; the steady states need all of it)")
+    ap.add_argument("--json", action="store_true", help="print the summary as JSON")
+    ap.add_argument("--plot", metavar="FILE.png", help="plot speeds, torques, DTE and energies")
     ap.add_argument("--out", default="out/drivetrain", help="folder for the companion FMUs")
     args = ap.parse_args(argv)
+    if not (math.isfinite(args.step) and 0 < args.step <= 1e-3):
+        ap.error(f"--step must be in (0, 1e-3] s (got {args.step:g})")
+    if not (math.isfinite(args.stop_time) and 10 * args.step <= args.stop_time <= 10.0):
+        ap.error(f"--stop-time must be in [10 steps, 10 s] (got {args.stop_time:g})")
     paths = build_fmus(Path(args.out), args.runtime)
     masters = ["libcosim", "fmpy"] if args.master == "both" else [args.master]
     if "libcosim" in masters and not libcosim_available():
         print("drivetrain: libcosimpy is not installed (pip install '.[cosim]'); running the fmpy master instead",
               file=sys.stderr)
         masters = ["fmpy"]
-    series = {m: (run_libcosim if m == "libcosim" else run_fmpy)(paths) for m in masters}
-    summaries = [summarize(series[m], m) for m in masters]
+    results = {m: run(paths, m, args.mass_model, args.step, args.stop_time) for m in masters}
+    summaries = [results[m][1] for m in masters]
     if args.plot:
-        plot(series, Path(args.plot))
+        plot({m: results[m][0] for m in masters}, Path(args.plot))
     if args.json:
         print(json.dumps(summaries[0] if len(summaries) == 1 else summaries))
     else:
         for s in summaries:
-            print(f"{s['master']:9s} speed ratio {s['speed_ratio']:.5f} (z_g/z_p = {s['expected_speed_ratio']:g}); "
-                  f"gear speed {s['gear_speed']:.2f} rad/s (closed form {s['closed_form_gear_speed']:g}); "
-                  f"motor power {s['motor_power']:.1f} W (closed form {s['closed_form_motor_power']:.0f} W)")
+            e = s["energy"]
+            speeds = ""
+            if "after_step" in s:
+                speeds = (f"gear speed {s['before_step']['gear_speed']:.2f} / {s['after_step']['gear_speed']:.2f} rad/s "
+                          "before / after the load step (closed form 120 / 100); ")
+            print(f"{s['master']:9s} ({s['mass_model']} mass model): {speeds}motor work {e['motor_work']:.1f} J = load {e['load_work']:.1f} + mesh loss {e['mesh_dissipation']:.3f} "
+                  f"+ kinetic {e['kinetic_change']:.2f} + potential {e['potential_change']:.4f} J, "
+                  f"balance error {e['balance_error']:.2e}; mesh mode {s['mesh_mode_frequency']:.0f} Hz "
+                  f"(two-inertia model {s['lumped_mode_frequency']:.0f} Hz)")
     return 0
 
 

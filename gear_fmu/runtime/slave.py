@@ -343,6 +343,8 @@ class GearMeshSlave(Fmi2Slave):
             self.log("this FMU has no String variables; the values are refused", Fmi2Status.error)
 
     def _values(self, vrs, kind, type_name, convert):
+        if not self._initialized:
+            self._refresh_calculated()
         getters = self._getters[kind]
         try:  # the per-step case: every reference is of this type
             return [convert(getters[vr]()) for vr in vrs]
@@ -442,6 +444,15 @@ class GearMeshSlave(Fmi2Slave):
         p[kernel.DAMP_APART] = 1.0 if self.damping_when_apart else 0.0
         self._last_torque = torque
         return flag
+
+    def _refresh_calculated(self):
+        """Before initialization, outputs are calculated from the current parameters and inputs (as
+        the native runtime does): a master may read them while it sets start values."""
+        problems = self._check_parameters()
+        if problems:
+            self.log("outputs cannot be calculated: invalid parameter: " + "; ".join(problems), Fmi2Status.error)
+            return
+        self._initialize_state()
 
     def _integrated_mass(self):
         """The mass the kernel integrates [kg]: m_e (paper) or J_p / R_bp^2 (pinion), J_p with the extra inertia."""
