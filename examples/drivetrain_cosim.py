@@ -150,23 +150,6 @@ def steady(s: dict[str, np.ndarray], window: tuple[float, float]) -> dict:
             "dte_mean": float(np.mean(s["mesh.dte"][m]))}
 
 
-def k0_phase(fmu: Path, torque: float) -> tuple[float, float]:
-    """(K0, a mesh phase x0 with K_m(x0) = K0) of an FMU's table at |T|, for a ring-down at K0."""
-    from gear_fmu.fmu_info import tables_from_fmu
-
-    tables = tables_from_fmu(fmu)
-    grid = np.asarray(tables["torque"])
-    k0 = float(np.interp(torque, grid, tables["etc"]["mean"]))
-    cos = np.array([np.interp(torque, grid, col) for col in np.asarray(tables["etc"]["cos"]).T])
-    sin = np.array([np.interp(torque, grid, col) for col in np.asarray(tables["etc"]["sin"]).T])
-    n = np.arange(1, 5)  # the FMU's default 4 harmonics
-    x = np.linspace(0, 2 * math.pi, 4001)
-    dk = (cos[:4, None] * np.cos(np.outer(n, x)) + sin[:4, None] * np.sin(np.outer(n, x))).sum(axis=0)
-    i = int(np.nonzero(np.sign(dk[:-1]) != np.sign(dk[1:]))[0][0])
-    x0 = x[i] - dk[i] * (x[i + 1] - x[i]) / (dk[i + 1] - dk[i])
-    return k0, float(x0)
-
-
 def ring_frequency(time: np.ndarray, q: np.ndarray) -> float:
     """Mean frequency [Hz] of a decaying oscillation from its upward crossings of the final mean."""
     level = np.mean(q[len(q) // 2:])
@@ -179,12 +162,12 @@ def ring_frequency(time: np.ndarray, q: np.ndarray) -> float:
 def mesh_mode(paths: dict[str, Path], master: str, mass_model: str, step: float = STEP,
               load_inertia: float = LOAD["inertia"], duration: float = 0.006) -> dict:
     """Ring-down at standstill: simulated mesh-mode frequency and the two-inertia prediction [Hz]."""
-    from gear_fmu.fmu_info import tables_from_fmu
+    from gear_fmu.fmu_info import mean_stiffness_phase, tables_from_fmu
 
     tables = tables_from_fmu(paths["mesh"])
     torque = MOTOR["stall_torque"]  # the motor at rest
     rbp, rbg = tables["base_radius_pinion"], tables["base_radius_gear"]
-    k0, x0 = k0_phase(paths["mesh"], torque)
+    k0, x0 = mean_stiffness_phase(paths["mesh"], torque)
     static = tables["half_backlash"] + torque / rbp / k0
     system = drivetrain(paths, mass_model,
                         mesh={"static_start": False, "initial_dte": tables["half_backlash"] + 0.5 * (static - tables["half_backlash"]),

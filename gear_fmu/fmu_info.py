@@ -6,7 +6,7 @@ import json
 import zipfile
 from pathlib import Path
 
-__all__ = ["NotAnFmuError", "tables_from_fmu", "describe_fmu"]
+__all__ = ["mean_stiffness_phase", "NotAnFmuError", "tables_from_fmu", "describe_fmu"]
 
 
 class NotAnFmuError(ValueError):
@@ -66,3 +66,28 @@ def describe_fmu(path) -> dict:
         "inputs": groups["input"],
         "outputs": groups["output"],
     }
+
+
+def mean_stiffness_phase(fmu, torque: float, harmonics: int = 4, etc: bool = True) -> tuple[float, float]:
+    """(K0 [N/m], a mesh phase x0 [rad] where K_m(x0) = K0) of an FMU's table at |T| = ``torque``.
+
+    With the mesh phase held there (a ring-down at standstill), the FMU's stiffness is its mean:
+    the lumped models that use K0 then apply without the waveform's ripple. ``harmonics`` is the
+    FMU's parameter of that name (4 by default); the table is interpolated linearly in |T| like the
+    FMU does.
+    """
+    import numpy as np
+
+    tables = tables_from_fmu(fmu)
+    grid = np.asarray(tables["torque"], dtype=float)
+    t = tables["etc" if etc else "no_etc"]
+    value = abs(float(torque))
+    k0 = float(np.interp(value, grid, t["mean"]))
+    cos = np.array([np.interp(value, grid, col) for col in np.asarray(t["cos"]).T])[:harmonics]
+    sin = np.array([np.interp(value, grid, col) for col in np.asarray(t["sin"]).T])[:harmonics]
+    n = np.arange(1, harmonics + 1)
+    x = np.linspace(0.0, 2.0 * np.pi, 4001)
+    ripple = cos @ np.cos(np.outer(n, x)) + sin @ np.sin(np.outer(n, x))
+    i = int(np.nonzero(np.sign(ripple[:-1]) != np.sign(ripple[1:]))[0][0])
+    x0 = x[i] - ripple[i] * (x[i + 1] - x[i]) / (ripple[i + 1] - ripple[i])
+    return k0, float(x0)

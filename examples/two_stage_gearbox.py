@@ -1,0 +1,257 @@
+"""A two-stage reducer co-simulated from five FMUs under libcosim (or fmpy): both mesh frequencies
+and their sidebands in the DTE and shaft-torque spectra, and the system's modes against the
+eigenvalues of the linearised lumped model.
+
+    python examples/two_stage_gearbox.py [--master libcosim|fmpy] [--runtime python|native] [--json] [--plot FILE.png]
+
+motor -> stage 1 (examples/pairs/reducer-25-50.toml, 2:1) -> intermediate shaft (gear 1 body and a
+torsional spring, examples/companions/shaft.py) -> stage 2 (examples/pairs/hcr-40-60.toml, 1.5:1)
+-> load. Both meshes run the pinion mass model: each mesh FMU holds its pinion (stage 1 with the
+motor rotor), the shaft FMU holds gear 1, the load FMU gear 2 and the machine.
+
+Operating point: 3 T_stall (1 - 3 w_L / w_0) = c w_L + T_c gives w_L = 100 rad/s, so
+f_m1 = z_p1 w_p1 / 2 pi = 1194 Hz and f_m2 = z_p2 w_p2 / 2 pi = 955 Hz. Each DTE carries its own mesh
+frequency and, through the shaft, the other stage's, and the time-varying stiffness mixes them into
+sidebands f_m1 +- f_m2.
+
+Modes: the DOFs theta_p1, theta_g1, theta_p2, theta_L with inertias J_p1 + J_rotor, J_g1, J_p2, J_L
+and springs K0_1 (R_bp1 theta_p1 - R_bg1 theta_g1), k_s (theta_g1 - theta_p2), K0_2 (R_bp2
+theta_p2 - R_bg2 theta_L); the eigenvalues of K x = w^2 M x give a rigid mode and three others. The
+simulated ones are the spectral peaks of a ring-down at standstill (balanced torques, both meshes
+released from half their static deflection at a mesh phase where K_m = K0, the shaft at its
+static twist: a mesh FMU follows its input torque, so a swinging shaft torque would move K0).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+
+from gear_fmu.system import Component, Connection, System, libcosim_available, run_fmpy, run_libcosim  # noqa: E402
+
+STAGE1 = HERE / "pairs" / "reducer-25-50.toml"
+STAGE2 = HERE / "pairs" / "hcr-40-60.toml"
+MOTOR = {"stall_torque": 200.0, "no_load_speed": 400.0}
+ROTOR_INERTIA = 0.001  # kg.m2
+SHAFT = {"stiffness": 2.0e4, "damping": 1.0}
+LOAD = {"inertia": 0.05, "viscous": 0.5, "load_torque": 100.0, "initial_speed": 0.0, "load_step_time": 1e9,
+        "load_step_torque": 100.0}
+OPERATING = {"stop_time": 0.15, "step": 5e-6, "window": 0.05}  # 1e-5 s: the stage-2 coupling diverges
+RING = {"stop_time": 0.04, "step": 2e-6}
+
+
+def build_fmus(folder: Path, runtime: str = "python") -> dict[str, Path]:
+    from pythonfmu.builder import FmuBuilder
+
+    from gear_fmu.cache import cached_fmu
+    from model import load_pair
+
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = {"mesh1": cached_fmu(load_pair(STAGE1), torque_range=(10.0, 250.0), runtime=runtime),
+             "mesh2": cached_fmu(load_pair(STAGE2), torque_range=(10.0, 450.0), runtime=runtime)}
+    for name in ("motor", "shaft", "load"):
+        source = HERE / "companions" / f"{name}.py"
+        digest = hashlib.sha256(source.read_bytes()).hexdigest()[:12]
+        target = folder / f"{name}-{digest}.fmu"
+        if not target.is_file():
+            FmuBuilder.build_FMU(source, dest=folder).replace(target)
+        paths[name] = target
+    return paths
+
+
+def tables(paths):
+    from gear_fmu.fmu_info import tables_from_fmu
+
+    return {k: tables_from_fmu(paths[k]) for k in ("mesh1", "mesh2")}
+
+
+def gearbox(paths: dict[str, Path], mesh1=None, mesh2=None, shaft=None, load=None, motor=None) -> System:
+    t = tables(paths)
+    return System(
+        name="two_stage_gearbox",
+        components=(
+            Component("motor", paths["motor"], {**MOTOR, **(motor or {})}),
+            Component("shaft", paths["shaft"], {"inertia": t["mesh1"]["gear_inertia"], **SHAFT, **(shaft or {})}),
+            Component("load", paths["load"], {**LOAD, **(load or {})}),
+            Component("mesh1", paths["mesh1"], {"mass_model": 1, "extra_pinion_inertia": ROTOR_INERTIA, **(mesh1 or {})}),
+            Component("mesh2", paths["mesh2"], {"mass_model": 1, **(mesh2 or {})}),
+        ),
+        connections=(
+            Connection("motor", "torque", "mesh1", "pinion_torque"),
+            Connection("mesh1", "pinion_speed", "motor", "speed"),
+            Connection("mesh1", "gear_torque", "shaft", "torque"),
+            Connection("shaft", "speed", "mesh1", "gear_speed"),
+            Connection("shaft", "shaft_torque", "mesh2", "pinion_torque"),
+            Connection("mesh2", "pinion_speed", "shaft", "output_speed"),
+            Connection("mesh2", "gear_torque", "load", "torque"),
+            Connection("load", "speed", "mesh2", "gear_speed"),
+        ),
+    )
+
+
+RECORD = {"mesh1": ["dte", "pinion_speed"], "mesh2": ["dte", "pinion_speed"], "shaft": ["shaft_torque", "speed"],
+          "load": ["speed"]}
+
+
+def simulate(system, master, stop_time, step, record=RECORD):
+    return (run_libcosim if master == "libcosim" else run_fmpy)(system, stop_time, step, record)
+
+
+def lumped_modes(paths, torque1: float, torque2: float) -> tuple[list[float], dict]:
+    """Non-rigid natural frequencies [Hz] of the linearised system (K0 of each stage at its torque)."""
+    from scipy.linalg import eigh
+
+    from gear_fmu.fmu_info import mean_stiffness_phase as k0_phase
+
+    t = tables(paths)
+    k1, x1 = k0_phase(paths["mesh1"], torque1)
+    k2, x2 = k0_phase(paths["mesh2"], torque2)
+    a1, b1 = t["mesh1"]["base_radius_pinion"], t["mesh1"]["base_radius_gear"]
+    a2, b2 = t["mesh2"]["base_radius_pinion"], t["mesh2"]["base_radius_gear"]
+    m = np.diag([t["mesh1"]["pinion_inertia"] + ROTOR_INERTIA, t["mesh1"]["gear_inertia"], t["mesh2"]["pinion_inertia"],
+                 LOAD["inertia"]])
+    k = np.zeros((4, 4))
+    for stiffness, v in ((k1, [a1, -b1, 0, 0]), (SHAFT["stiffness"], [0, 1, -1, 0]), (k2, [0, 0, a2, -b2])):
+        v = np.array(v, dtype=float)
+        k += stiffness * np.outer(v, v)
+    w2 = eigh(k, m, eigvals_only=True)
+    return sorted(float(math.sqrt(w)) / (2 * math.pi) for w in w2 if w > 1e-6 * w2.max()), {"k0": (k1, k2), "phase": (x1, x2)}
+
+
+def spectrum(signal: np.ndarray, step: float, pad: int = 16) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided amplitude spectrum (Hann window, zero-padded) of a signal sampled every ``step``."""
+    x = signal - np.mean(signal)
+    n = len(x)
+    window = np.hanning(n)
+    amp = 2.0 * np.abs(np.fft.rfft(x * window, pad * n)) / window.sum()
+    return np.fft.rfftfreq(pad * n, step), amp
+
+
+def peak_near(freq, amp, f0: float, width: float = 0.1) -> float:
+    """The largest spectral peak within f0 (1 +- width) [Hz], refined by a parabola through its bins."""
+    band = np.nonzero((freq > f0 * (1 - width)) & (freq < f0 * (1 + width)))[0]
+    i = band[np.argmax(amp[band])]
+    if i in (band[0], band[-1]):
+        return float(freq[i])
+    a, b, c = np.log(amp[i - 1:i + 2])
+    return float(freq[i] + 0.5 * (a - c) / (a - 2 * b + c) * (freq[1] - freq[0]))
+
+
+def modes(paths, master: str) -> dict:
+    """Simulated (ring-down peaks) and lumped natural frequencies [Hz]."""
+    t = tables(paths)
+    torque1 = MOTOR["stall_torque"]
+    ratio1 = t["mesh1"]["base_radius_gear"] / t["mesh1"]["base_radius_pinion"]
+    torque2 = torque1 * ratio1
+    ratio2 = t["mesh2"]["base_radius_gear"] / t["mesh2"]["base_radius_pinion"]
+    lumped, k = lumped_modes(paths, torque1, torque2)
+
+    def half_static(key, torque, k0):
+        b = t[key]["half_backlash"]
+        return b + 0.5 * torque / t[key]["base_radius_pinion"] / k0
+
+    system = gearbox(paths,
+                     mesh1={"static_start": False, "initial_dte": half_static("mesh1", torque1, k["k0"][0]),
+                            "initial_mesh_phase": k["phase"][0]},
+                     mesh2={"static_start": False, "initial_dte": half_static("mesh2", torque2, k["k0"][1]),
+                            "initial_mesh_phase": k["phase"][1]},
+                     shaft={"initial_twist": torque2 / SHAFT["stiffness"]},
+                     load={"viscous": 0.0, "load_torque": torque2 * ratio2, "load_step_torque": torque2 * ratio2})
+    s = simulate(system, master, RING["stop_time"], RING["step"], {"mesh1": ["dte"], "mesh2": ["dte"], "shaft": ["shaft_torque"]})
+    simulated = []
+    spectra = {}
+    for name in ("mesh1.dte", "mesh2.dte", "shaft.shaft_torque"):
+        f, a = spectrum(s[name][1:], RING["step"])
+        spectra[name] = (f, a / a.max())
+    total = sum(a for _, a in spectra.values())
+    freq = spectra["mesh1.dte"][0]
+    for f0 in lumped:
+        simulated.append(peak_near(freq, total, f0))
+    return {"simulated": simulated, "lumped": lumped}
+
+
+def operating(paths, master: str) -> dict:
+    """The running gearbox: mesh frequencies and the spectra of the DTEs and the shaft torque."""
+    t = tables(paths)
+    s = simulate(gearbox(paths), master, OPERATING["stop_time"], OPERATING["step"])
+    window = s["time"] >= OPERATING["stop_time"] - OPERATING["window"]
+    wp1, wp2 = float(np.mean(s["mesh1.pinion_speed"][window])), float(np.mean(s["mesh2.pinion_speed"][window]))
+    fm1 = t["mesh1"]["teeth_pinion"] * wp1 / (2 * math.pi)
+    fm2 = t["mesh2"]["teeth_pinion"] * wp2 / (2 * math.pi)
+    spectra = {name: spectrum(s[name][window], OPERATING["step"], pad=4)
+               for name in ("mesh1.dte", "mesh2.dte", "shaft.shaft_torque")}
+    return {"series": s, "spectra": spectra, "mesh_frequencies": [fm1, fm2],
+            "load_speed": float(np.mean(s["load.speed"][window]))}
+
+
+def plot(run: dict, mode: dict, path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from model.plots import save
+
+    fm1, fm2 = run["mesh_frequencies"]
+    fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+    labels = {"mesh1.dte": "stage-1 DTE [um]", "mesh2.dte": "stage-2 DTE [um]", "shaft.shaft_torque": "shaft torque [N.m]"}
+    for ax, (name, (f, a)) in zip(axes, run["spectra"].items()):
+        scale = 1e6 if "dte" in name else 1.0
+        ax.semilogy(f, a * scale, lw=0.7, color="k")
+        marks = [(fm1, "f_m1", "C0"), (2 * fm1, "2 f_m1", "C0"), (fm2, "f_m2", "C3"), (2 * fm2, "2 f_m2", "C3"),
+                 (fm1 + fm2, "f_m1 + f_m2", "C2"), (fm1 - fm2, "f_m1 - f_m2", "C2")]
+        for f0, label, colour in marks:
+            ax.axvline(f0, color=colour, lw=0.8, ls="--")
+            ax.text(f0, 0.98, label, rotation=90, va="top", ha="right", fontsize=7, color=colour,
+                    transform=ax.get_xaxis_transform())
+        for f0 in mode["lumped"]:
+            ax.axvline(f0, color="0.5", lw=0.8, ls=":")
+        ax.set_ylabel(labels[name])
+        ax.set_xlim(0, 6000)
+        ax.set_ylim(a.max() * scale * 1e-6, a.max() * scale * 3)
+        ax.grid(alpha=0.3)
+    axes[0].set_title(f"Two-stage reducer at w_L = {run['load_speed']:.1f} rad/s: f_m1 = {fm1:.0f} Hz, f_m2 = {fm2:.0f} Hz "
+                      f"(dotted: lumped modes {', '.join(f'{f:.0f}' for f in mode['lumped'])} Hz)", fontsize=9)
+    axes[-1].set_xlabel("frequency [Hz]")
+    return save(fig, path)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--master", choices=["libcosim", "fmpy"], default="libcosim")
+    ap.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of both mesh FMUs")
+    ap.add_argument("--json", action="store_true", help="print modes and mesh frequencies as JSON")
+    ap.add_argument("--plot", metavar="FILE.png", help="plot the spectra")
+    ap.add_argument("--out", default="out/two_stage", help="folder for the companion FMUs")
+    args = ap.parse_args(argv)
+    master = args.master
+    if master == "libcosim" and not libcosim_available():
+        print("two_stage_gearbox: libcosimpy is not installed (pip install '.[cosim]'); running the fmpy master instead",
+              file=sys.stderr)
+        master = "fmpy"
+    paths = build_fmus(Path(args.out), args.runtime)
+    mode = modes(paths, master)
+    run = operating(paths, master)
+    if args.plot:
+        plot(run, mode, Path(args.plot))
+    summary = {"master": master, "modes": mode, "mesh_frequencies": run["mesh_frequencies"], "load_speed": run["load_speed"]}
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{master}: mesh frequencies {run['mesh_frequencies'][0]:.1f} / {run['mesh_frequencies'][1]:.1f} Hz at "
+              f"w_L = {run['load_speed']:.2f} rad/s; modes simulated "
+              f"{', '.join(f'{f:.0f}' for f in mode['simulated'])} Hz, lumped {', '.join(f'{f:.0f}' for f in mode['lumped'])} Hz")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
