@@ -6,11 +6,11 @@ energy audit over a transient and the system's mesh mode.
 
 Three FMUs make up the machine:
 
-* ``motor`` (examples/companions/motor.py, PythonFMU): T_m = T_stall (1 - w_p / w_0), T_stall = 200 N.m,
+* ``motor`` (gear_fmu/companions/motor.py, PythonFMU): T_m = T_stall (1 - w_p / w_0), T_stall = 200 N.m,
   w_0 = 400 rad/s, a torque-only model whose rotor inertia (0.001 kg.m2) the mesh FMU adds to the
   pinion (``extra_pinion_inertia``);
-* ``mesh``, the 2:1 reducer ``examples/pairs/reducer-25-50.toml`` (our FMU, either runtime);
-* ``load`` (examples/companions/load.py, PythonFMU): J w_g' = T_g - c w_g - T_c with J = 0.05 kg.m2
+* ``mesh``, the 2:1 reducer, built-in pair ``reducer-25-50`` (our FMU, either runtime);
+* ``load`` (gear_fmu/companions/load.py, PythonFMU): J w_g' = T_g - c w_g - T_c with J = 0.05 kg.m2
   (gear body and driven machine), c = 0.5 N.m.s, T_c = 100 N.m stepping to 150 N.m at 0.15 s.
 
 Connections: motor.torque -> mesh.pinion_torque, mesh.pinion_speed -> motor.speed,
@@ -28,6 +28,9 @@ work. It closes with ``--mass-model pinion`` (the FMU holds the pinion, the load
 ``paper`` the gear inertia sits in m_e and in the load, the pinion's in neither rigid motion, and
 it does not.
 
+The system itself is ``gear_fmu.systems.drivetrain_system`` (``gear-fmu ssp drivetrain`` writes it
+as an SSP archive).
+
 Mesh mode: a ring-down at standstill (balanced torques, the DTE released from half its static
 deflection, the mesh phase where K_m = K0) gives the simulated frequency; the two-inertia lumped
 model with K0, f = sqrt(K0 (R_bp^2 / J_p + R_bg^2 / J_L)) / 2 pi, the predicted one.
@@ -36,7 +39,6 @@ model with K0, f = sqrt(K0 (R_bp^2 / J_p + R_bg^2 / J_L)) / 2 pi, the predicted 
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import math
 import sys
@@ -46,20 +48,14 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing
-COMPANIONS = HERE / "companions"
-PAIR_FILE = HERE / "pairs" / "reducer-25-50.toml"
 
-from gear_fmu.system import Component, Connection, System, libcosim_available, run_fmpy, run_libcosim  # noqa: E402
+from gear_fmu.system import libcosim_available, run_fmpy, run_libcosim  # noqa: E402
+from gear_fmu.systems import LOAD, MASS_MODELS, MOTOR, ROTOR_INERTIA, drivetrain_fmus  # noqa: E402
+from gear_fmu.systems import drivetrain_system as drivetrain  # noqa: E402
 
-MOTOR = {"stall_torque": 200.0, "no_load_speed": 400.0}
-ROTOR_INERTIA = 0.001  # kg.m2, the motor rotor, carried by the pinion
-LOAD = {"inertia": 0.05, "viscous": 0.5, "load_torque": 100.0, "initial_speed": 0.0,
-        "load_step_time": 0.15, "load_step_torque": 150.0}
 STOP_TIME = 0.35
 STEP = 1e-5
 STEADY = {"before": (0.13, 0.15), "after": (0.32, 0.35)}
-MASS_MODELS = {"paper": 0, "pinion": 1}
-TORQUE_RANGE = (10.0, 250.0)
 
 
 def closed_form_gear_speed(load_torque: float) -> float:
@@ -67,40 +63,9 @@ def closed_form_gear_speed(load_torque: float) -> float:
     return (2 * MOTOR["stall_torque"] - load_torque) / (LOAD["viscous"] + 4 * MOTOR["stall_torque"] / MOTOR["no_load_speed"])
 
 
-def build_fmus(folder: Path, runtime: str = "python") -> dict[str, Path]:
-    """Build (or reuse) the three FMUs in ``folder``; ``runtime`` is the mesh FMU's."""
-    from pythonfmu.builder import FmuBuilder
-
-    from gear_fmu.cache import cached_fmu
-    from model import load_pair
-
-    folder.mkdir(parents=True, exist_ok=True)
-    # the table reaches above the motor's stall torque (200 N.m), which the ring-down applies
-    paths = {"mesh": cached_fmu(load_pair(PAIR_FILE), torque_range=TORQUE_RANGE, runtime=runtime)}
-    for name in ("motor", "load"):
-        source = COMPANIONS / f"{name}.py"
-        digest = hashlib.sha256(source.read_bytes()).hexdigest()[:12]
-        target = folder / f"{name}-{digest}.fmu"
-        if not target.is_file():
-            built = FmuBuilder.build_FMU(source, dest=folder)
-            built.replace(target)
-        paths[name] = target
-    return paths
-
-
-def drivetrain(paths: dict[str, Path], mass_model: str = "pinion", mesh=None, motor=None, load=None) -> System:
-    """The motor - mesh - load system (start values may be overridden per component)."""
-    mesh_start = {"mass_model": MASS_MODELS[mass_model], "extra_pinion_inertia": ROTOR_INERTIA, **(mesh or {})}
-    return System(
-        name="drivetrain",
-        components=(Component("motor", paths["motor"], {**MOTOR, **(motor or {})}),
-                    Component("load", paths["load"], {**LOAD, **(load or {})}),
-                    Component("mesh", paths["mesh"], mesh_start)),
-        connections=(Connection("motor", "torque", "mesh", "pinion_torque"),
-                     Connection("mesh", "pinion_speed", "motor", "speed"),
-                     Connection("mesh", "gear_torque", "load", "torque"),
-                     Connection("load", "speed", "mesh", "gear_speed")),
-    )
+def build_fmus(folder: Path | None = None, runtime: str = "python") -> dict[str, Path]:
+    """The three FMUs (companions built into ``folder``, by default the cache)."""
+    return drivetrain_fmus(runtime, folder)
 
 
 RECORD = {
@@ -244,13 +209,13 @@ def main(argv=None) -> int:
                     help=f"end of the transient [s] (default {STOP_TIME:g}; the steady states need all of it)")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
     ap.add_argument("--plot", metavar="FILE.png", help="plot speeds, torques, DTE and energies")
-    ap.add_argument("--out", default="out/drivetrain", help="folder for the companion FMUs")
+    ap.add_argument("--out", default=None, help="folder for the companion FMUs (default: the gear-fmu cache)")
     args = ap.parse_args(argv)
     if not (math.isfinite(args.step) and 0 < args.step <= 1e-3):
         ap.error(f"--step must be in (0, 1e-3] s (got {args.step:g})")
     if not (math.isfinite(args.stop_time) and 10 * args.step <= args.stop_time <= 10.0):
         ap.error(f"--stop-time must be in [10 steps, 10 s] (got {args.stop_time:g})")
-    paths = build_fmus(Path(args.out), args.runtime)
+    paths = build_fmus(Path(args.out) if args.out else None, args.runtime)
     masters = ["libcosim", "fmpy"] if args.master == "both" else [args.master]
     if "libcosim" in masters and not libcosim_available():
         print("drivetrain: libcosimpy is not installed (pip install '.[cosim]'); running the fmpy master instead",

@@ -12,7 +12,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from pathlib import Path
 
 from _common import output_path
 from model import build_model, load_pair, mesh_stiffness
@@ -22,7 +21,7 @@ from model.plots import save
 def main(argv=None):
     path = output_path(__doc__, "contact_ratio.png", argv)
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    hcr = str(Path(__file__).resolve().parent / "pairs" / "hcr-40-60.toml")
+    hcr = "hcr-40-60"
     for name, over, torques in (("A", {}, np.linspace(1, 150, 30)), ("B-1.75", {"bore_radius": 0.03}, np.linspace(5, 400, 30)),
                                 ("B-1.37", {}, np.linspace(5, 400, 25)), (hcr, {}, np.linspace(5, 400, 25))):
         model = build_model(load_pair(name, over))

@@ -4,9 +4,9 @@ eigenvalues of the linearised lumped model.
 
     python examples/two_stage_gearbox.py [--master libcosim|fmpy] [--runtime python|native] [--json] [--plot FILE.png]
 
-motor -> stage 1 (examples/pairs/reducer-25-50.toml, 2:1) -> intermediate shaft (gear 1 body and a
-torsional spring, examples/companions/shaft.py) -> stage 2 (examples/pairs/hcr-40-60.toml, 1.5:1)
--> load. Both meshes run the pinion mass model: each mesh FMU holds its pinion (stage 1 with the
+motor -> stage 1 (built-in pair reducer-25-50, 2:1) -> intermediate shaft (gear 1 body and a
+torsional spring, gear_fmu/companions/shaft.py) -> stage 2 (built-in pair hcr-40-60, 1.5:1) -> load:
+``gear_fmu.systems.two_stage_system`` (``gear-fmu ssp two-stage`` writes it as an SSP archive). Both meshes run the pinion mass model: each mesh FMU holds its pinion (stage 1 with the
 motor rotor), the shaft FMU holds gear 1, the load FMU gear 2 and the machine.
 
 Operating point: 3 T_stall (1 - 3 w_L / w_0) = c w_L + T_c gives w_L = 100 rad/s, so
@@ -25,7 +25,6 @@ static twist: a mesh FMU follows its input torque, so a swinging shaft torque wo
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import math
 import sys
@@ -36,66 +35,22 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from gear_fmu.system import Component, Connection, System, libcosim_available, run_fmpy, run_libcosim  # noqa: E402
+from gear_fmu.system import libcosim_available, run_fmpy, run_libcosim  # noqa: E402
+from gear_fmu.systems import LOAD, MOTOR, ROTOR_INERTIA, SHAFT, two_stage_fmus  # noqa: E402
+from gear_fmu.systems import two_stage_system as gearbox  # noqa: E402
 
-STAGE1 = HERE / "pairs" / "reducer-25-50.toml"
-STAGE2 = HERE / "pairs" / "hcr-40-60.toml"
-MOTOR = {"stall_torque": 200.0, "no_load_speed": 400.0}
-ROTOR_INERTIA = 0.001  # kg.m2
-SHAFT = {"stiffness": 2.0e4, "damping": 1.0}
-LOAD = {"inertia": 0.05, "viscous": 0.5, "load_torque": 100.0, "initial_speed": 0.0, "load_step_time": 1e9,
-        "load_step_torque": 100.0}
 OPERATING = {"stop_time": 0.15, "step": 5e-6, "window": 0.05}  # 1e-5 s: the stage-2 coupling diverges
 RING = {"stop_time": 0.04, "step": 2e-6}
 
 
-def build_fmus(folder: Path, runtime: str = "python") -> dict[str, Path]:
-    from pythonfmu.builder import FmuBuilder
-
-    from gear_fmu.cache import cached_fmu
-    from model import load_pair
-
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = {"mesh1": cached_fmu(load_pair(STAGE1), torque_range=(10.0, 250.0), runtime=runtime),
-             "mesh2": cached_fmu(load_pair(STAGE2), torque_range=(10.0, 450.0), runtime=runtime)}
-    for name in ("motor", "shaft", "load"):
-        source = HERE / "companions" / f"{name}.py"
-        digest = hashlib.sha256(source.read_bytes()).hexdigest()[:12]
-        target = folder / f"{name}-{digest}.fmu"
-        if not target.is_file():
-            FmuBuilder.build_FMU(source, dest=folder).replace(target)
-        paths[name] = target
-    return paths
+def build_fmus(folder: Path | None = None, runtime: str = "python") -> dict[str, Path]:
+    return two_stage_fmus(runtime, folder)
 
 
 def tables(paths):
     from gear_fmu.fmu_info import tables_from_fmu
 
     return {k: tables_from_fmu(paths[k]) for k in ("mesh1", "mesh2")}
-
-
-def gearbox(paths: dict[str, Path], mesh1=None, mesh2=None, shaft=None, load=None, motor=None) -> System:
-    t = tables(paths)
-    return System(
-        name="two_stage_gearbox",
-        components=(
-            Component("motor", paths["motor"], {**MOTOR, **(motor or {})}),
-            Component("shaft", paths["shaft"], {"inertia": t["mesh1"]["gear_inertia"], **SHAFT, **(shaft or {})}),
-            Component("load", paths["load"], {**LOAD, **(load or {})}),
-            Component("mesh1", paths["mesh1"], {"mass_model": 1, "extra_pinion_inertia": ROTOR_INERTIA, **(mesh1 or {})}),
-            Component("mesh2", paths["mesh2"], {"mass_model": 1, **(mesh2 or {})}),
-        ),
-        connections=(
-            Connection("motor", "torque", "mesh1", "pinion_torque"),
-            Connection("mesh1", "pinion_speed", "motor", "speed"),
-            Connection("mesh1", "gear_torque", "shaft", "torque"),
-            Connection("shaft", "speed", "mesh1", "gear_speed"),
-            Connection("shaft", "shaft_torque", "mesh2", "pinion_torque"),
-            Connection("mesh2", "pinion_speed", "shaft", "output_speed"),
-            Connection("mesh2", "gear_torque", "load", "torque"),
-            Connection("load", "speed", "mesh2", "gear_speed"),
-        ),
-    )
 
 
 RECORD = {"mesh1": ["dte", "pinion_speed"], "mesh2": ["dte", "pinion_speed"], "shaft": ["shaft_torque", "speed"],
@@ -231,14 +186,14 @@ def main(argv=None) -> int:
     ap.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of both mesh FMUs")
     ap.add_argument("--json", action="store_true", help="print modes and mesh frequencies as JSON")
     ap.add_argument("--plot", metavar="FILE.png", help="plot the spectra")
-    ap.add_argument("--out", default="out/two_stage", help="folder for the companion FMUs")
+    ap.add_argument("--out", default=None, help="folder for the companion FMUs (default: the gear-fmu cache)")
     args = ap.parse_args(argv)
     master = args.master
     if master == "libcosim" and not libcosim_available():
         print("two_stage_gearbox: libcosimpy is not installed (pip install '.[cosim]'); running the fmpy master instead",
               file=sys.stderr)
         master = "fmpy"
-    paths = build_fmus(Path(args.out), args.runtime)
+    paths = build_fmus(Path(args.out) if args.out else None, args.runtime)
     mode = modes(paths, master)
     run = operating(paths, master)
     if args.plot:

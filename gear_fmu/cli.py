@@ -300,6 +300,20 @@ def cmd_cache(args) -> int:
     return 0
 
 
+def cmd_ssp(args) -> int:
+    from .ssp import write_ssp
+    from .systems import DEFAULT_EXPERIMENTS, system_by_name
+
+    output = _output_file(args.output, "-o")
+    if output.suffix != ".ssp":
+        raise UsageError(f"-o {output} must end in .ssp")
+    stop, step = DEFAULT_EXPERIMENTS[args.system]
+    path = write_ssp(system_by_name(args.system, args.runtime), output, stop, step)
+    print(f"wrote {path} (system {args.system}, mesh runtime {args.runtime}; run it with a {step:g} s step, "
+          f"default experiment 0-{stop:g} s)")
+    return 0
+
+
 # ------------------------------------------------------------------ parser and entry point
 
 
@@ -365,6 +379,12 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     p.add_argument("fmu", metavar="FILE.fmu")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("ssp", help="write the drivetrain or the two-stage reducer as an SSP 1.0 archive (FMUs, structure, parameters)")
+    p.add_argument("system", choices=["drivetrain", "two-stage"])
+    p.add_argument("-o", "--output", required=True, metavar="FILE.ssp", help="the archive to write")
+    p.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of the mesh FMUs")
+    p.set_defaults(func=cmd_ssp)
 
     p = sub.add_parser("cache", help=f"list or clear the FMU cache (now {cache_dir()}; set GEAR_FMU_CACHE to move it)")
     p.add_argument("action", choices=["list", "clear"])

@@ -84,7 +84,7 @@ def run_fmpy(system: System, stop_time: float, step: float, record: Mapping[str,
         for comp in system.components:
             start = dict(comp.parameters)
             for k in incoming[comp.name]:
-                if k.source in fmus and k.input not in start:
+                if k.source in fmus:  # a connected input starts at its source's value, as libcosim does
                     start[k.input] = fmus[k.source].get(k.output)
             fmus[comp.name] = MeshFMU(comp.fmu, comp.name, parameters=start)
         keys = [(name, var) for name, variables in record.items() for var in variables]

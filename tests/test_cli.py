@@ -9,13 +9,13 @@ import pytest
 from gear_fmu.cli import main
 
 
-HCR = str(Path(__file__).resolve().parents[1] / "examples" / "pairs" / "hcr-40-60.toml")
+HCR = "hcr-40-60"
 
 
 def test_pairs(capsys):
     assert main(["pairs", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert {r["name"] for r in rows} == {"A", "B-1.37", "B-1.75", "B-1.77"}
+    assert {r["name"] for r in rows} == {"A", "B-1.37", "B-1.75", "B-1.77", "hcr-40-60", "reducer-25-50"}
 
 
 def test_stiffness_json_contract(capsys, tmp_path):

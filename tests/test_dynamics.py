@@ -367,7 +367,7 @@ def unequal_tables():
     """The 2:1 reducer (z 25/50) with a torque grid that holds 100 N.m exactly."""
     from pathlib import Path
 
-    pair = load_pair(Path(__file__).resolve().parents[1] / "examples" / "pairs" / "reducer-25-50.toml")
+    pair = load_pair("reducer-25-50")
     tables = fmu_tables(pair, (20.0, 180.0), 9)
     tables["model_name"] = "GearMeshSlave"
     tables["guid"] = str(uuid.uuid4())

@@ -7,7 +7,6 @@ zero, and far larger than any deflection (a contact shortened by exactly the rel
 """
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,7 +16,7 @@ from model.modification import active_start_diameters, highest_single_contact_di
 from model.stiffness import _hertz_scale
 from multi_pair_reference import nnls_share, two_pair_bisection
 
-HCR = str(Path(__file__).resolve().parents[1] / "examples" / "pairs" / "hcr-40-60.toml")
+HCR = "hcr-40-60"
 
 
 @pytest.fixture(scope="module")

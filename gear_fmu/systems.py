@@ -1,0 +1,134 @@
+"""The two machines the examples and ``gear-fmu ssp`` build: a drivetrain and a two-stage reducer.
+
+Their companion FMUs (motor, load, shaft) are PythonFMU slaves whose sources ship in
+``gear_fmu/companions``; they are built once into the cache folder, keyed by their source. The
+mesh FMUs come from the FMU cache (:func:`gear_fmu.cache.cached_fmu`).
+
+* ``drivetrain``: motor -> mesh (built-in pair reducer-25-50, 2:1) -> load. Motor
+  T_m = T_stall (1 - w_p / w_0), T_stall = 200 N.m, w_0 = 400 rad/s, with a rotor of 0.001 kg.m2
+  that the mesh carries (``extra_pinion_inertia``); load J = 0.05 kg.m2, c = 0.5 N.m.s,
+  T_c = 100 N.m stepping to 150 N.m at 0.15 s.
+* ``two-stage``: motor -> stage 1 (reducer-25-50) -> shaft (gear 1 body, k_s = 2e4 N.m/rad) ->
+  stage 2 (hcr-40-60, 1.5:1) -> load (no load step).
+
+Both run every mesh in the pinion mass model: each mesh FMU holds its pinion, the next FMU its gear.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from importlib import resources
+from pathlib import Path
+
+from .system import Component, Connection, System
+
+__all__ = ["MOTOR", "ROTOR_INERTIA", "LOAD", "SHAFT", "DEFAULT_EXPERIMENTS", "companion_fmu", "drivetrain_fmus",
+           "drivetrain_system", "two_stage_fmus", "two_stage_system", "system_by_name", "SYSTEM_NAMES"]
+
+MOTOR = {"stall_torque": 200.0, "no_load_speed": 400.0}
+ROTOR_INERTIA = 0.001  # kg.m2, the motor rotor, carried by the first pinion
+LOAD = {"inertia": 0.05, "viscous": 0.5, "load_torque": 100.0, "initial_speed": 0.0,
+        "load_step_time": 0.15, "load_step_torque": 150.0}
+SHAFT = {"stiffness": 2.0e4, "damping": 1.0}
+MASS_MODELS = {"paper": 0, "pinion": 1}
+# (stop time, communication step) [s]: the drivetrain's coupling needs about 1e-5 s at its 2.7 kHz
+# mesh mode, the two-stage reducer's 5e-6 s at its 5.2 kHz stage-2 mode (1e-5 s diverges).
+DEFAULT_EXPERIMENTS = {"drivetrain": (0.35, 1e-5), "two-stage": (0.15, 5e-6)}
+SYSTEM_NAMES = tuple(DEFAULT_EXPERIMENTS)
+
+
+def companion_fmu(name: str, folder: Path | None = None) -> Path:
+    """The FMU of a companion (``motor``, ``load`` or ``shaft``), built once per source version."""
+    from pythonfmu.builder import FmuBuilder
+
+    from .cache import cache_dir
+
+    source = resources.files("gear_fmu").joinpath("companions", f"{name}.py")
+    text = source.read_bytes()
+    folder = Path(folder) if folder is not None else cache_dir() / "companions"
+    folder.mkdir(parents=True, exist_ok=True)
+    target = folder / f"{name}-{hashlib.sha256(text).hexdigest()[:12]}.fmu"
+    if not target.is_file():
+        with resources.as_file(source) as path:
+            FmuBuilder.build_FMU(path, dest=folder).replace(target)
+    return target
+
+
+def _mesh(pair_name: str, torque_range, runtime: str) -> Path:
+    from model import load_pair
+
+    from .cache import cached_fmu
+
+    return cached_fmu(load_pair(pair_name), torque_range=torque_range, runtime=runtime)
+
+
+def drivetrain_fmus(runtime: str = "python", folder: Path | None = None) -> dict[str, Path]:
+    """motor, load and mesh FMUs of the drivetrain (the mesh table reaches above the stall torque)."""
+    return {"mesh": _mesh("reducer-25-50", (10.0, 250.0), runtime),
+            "motor": companion_fmu("motor", folder), "load": companion_fmu("load", folder)}
+
+
+def drivetrain_system(paths: dict[str, Path], mass_model: str = "pinion", mesh=None, motor=None, load=None) -> System:
+    """The motor - mesh - load system (start values may be overridden per component)."""
+    motor_start, load_start = {**MOTOR, **(motor or {})}, {**LOAD, **(load or {})}
+    # The mesh's inputs start at what the motor and the load give at t = 0 (the pinion mass model
+    # takes its initial pinion speed from the initial gear speed; a master that starts every input
+    # at its start value then begins in a consistent state).
+    mesh_start = {"mass_model": MASS_MODELS[mass_model], "extra_pinion_inertia": ROTOR_INERTIA,
+                  "gear_speed": load_start["initial_speed"], "pinion_torque": motor_start["stall_torque"],
+                  **(mesh or {})}
+    return System(
+        name="drivetrain",
+        components=(Component("motor", paths["motor"], motor_start),
+                    Component("load", paths["load"], load_start),
+                    Component("mesh", paths["mesh"], mesh_start)),
+        connections=(Connection("motor", "torque", "mesh", "pinion_torque"),
+                     Connection("mesh", "pinion_speed", "motor", "speed"),
+                     Connection("mesh", "gear_torque", "load", "torque"),
+                     Connection("load", "speed", "mesh", "gear_speed")),
+    )
+
+
+def two_stage_fmus(runtime: str = "python", folder: Path | None = None) -> dict[str, Path]:
+    """motor, shaft, load and both mesh FMUs of the two-stage reducer."""
+    return {"mesh1": _mesh("reducer-25-50", (10.0, 250.0), runtime), "mesh2": _mesh("hcr-40-60", (10.0, 450.0), runtime),
+            "motor": companion_fmu("motor", folder), "shaft": companion_fmu("shaft", folder),
+            "load": companion_fmu("load", folder)}
+
+
+def two_stage_system(paths: dict[str, Path], mesh1=None, mesh2=None, shaft=None, load=None, motor=None) -> System:
+    """motor -> stage 1 -> shaft -> stage 2 -> load; the shaft holds the stage-1 gear body."""
+    from .fmu_info import tables_from_fmu
+
+    gear1 = tables_from_fmu(paths["mesh1"])["gear_inertia"]
+    return System(
+        name="two_stage_gearbox",
+        components=(
+            Component("motor", paths["motor"], {**MOTOR, **(motor or {})}),
+            Component("shaft", paths["shaft"], {"inertia": gear1, **SHAFT, **(shaft or {})}),
+            Component("load", paths["load"], {**LOAD, "load_step_time": 1e9, "load_step_torque": LOAD["load_torque"],
+                                              **(load or {})}),
+            Component("mesh1", paths["mesh1"], {"mass_model": 1, "extra_pinion_inertia": ROTOR_INERTIA, "gear_speed": 0.0,
+                                                "pinion_torque": MOTOR["stall_torque"], **(mesh1 or {})}),
+            Component("mesh2", paths["mesh2"], {"mass_model": 1, "gear_speed": 0.0, "pinion_torque": 0.0, **(mesh2 or {})}),
+        ),
+        connections=(
+            Connection("motor", "torque", "mesh1", "pinion_torque"),
+            Connection("mesh1", "pinion_speed", "motor", "speed"),
+            Connection("mesh1", "gear_torque", "shaft", "torque"),
+            Connection("shaft", "speed", "mesh1", "gear_speed"),
+            Connection("shaft", "shaft_torque", "mesh2", "pinion_torque"),
+            Connection("mesh2", "pinion_speed", "shaft", "output_speed"),
+            Connection("mesh2", "gear_torque", "load", "torque"),
+            Connection("load", "speed", "mesh2", "gear_speed"),
+        ),
+    )
+
+
+def system_by_name(name: str, runtime: str = "python") -> System:
+    """``drivetrain`` or ``two-stage``, with its FMUs built."""
+    if name == "drivetrain":
+        return drivetrain_system(drivetrain_fmus(runtime))
+    if name == "two-stage":
+        return two_stage_system(two_stage_fmus(runtime))
+    raise ValueError(f"unknown system {name!r}; choose one of {', '.join(SYSTEM_NAMES)}")

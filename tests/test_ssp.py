@@ -1,0 +1,82 @@
+"""SSP archives of the drivetrain and the two-stage reducer: valid, loaded and run by libcosim and fmpy."""
+
+import zipfile
+
+import numpy as np
+import pytest
+
+from gear_fmu.cli import main
+from gear_fmu.ssp import fmpy_parameter_set, run_fmpy_ssp, write_ssp
+from gear_fmu.system import run_fmpy, run_libcosim
+from gear_fmu.systems import drivetrain_fmus, drivetrain_system, two_stage_fmus, two_stage_system
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    mp = pytest.MonkeyPatch()
+    mp.setenv("GEAR_FMU_CACHE", str(tmp_path_factory.mktemp("cache")))
+    yield
+    mp.undo()
+
+
+@pytest.fixture(scope="module")
+def archives(cache, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("ssp")
+    dt = drivetrain_system(drivetrain_fmus())
+    ts = two_stage_system(two_stage_fmus())
+    return {"drivetrain": (dt, write_ssp(dt, folder / "drivetrain.ssp", 0.35, 1e-5), 1e-5),
+            "two-stage": (ts, write_ssp(ts, folder / "two-stage.ssp", 0.15, 5e-6), 5e-6)}
+
+
+@pytest.mark.parametrize("name", ["drivetrain", "two-stage"])
+def test_archive_is_valid_ssp(archives, name):
+    """The SSD validates against the SSP 1.0 schema (fmpy's reader validates), and every FMU and
+    parameter set it names is in the archive."""
+    from fmpy.ssp.ssd import read_ssd
+
+    system, path, _ = archives[name]
+    ssd = read_ssd(str(path), validate=True)
+    names = set(zipfile.ZipFile(path).namelist())
+    assert {c.name for c in ssd.system.elements} == {c.name for c in system.components}
+    for comp in system.components:
+        assert f"resources/{comp.name}.fmu" in names and f"resources/{comp.name}.ssv" in names
+    assert len(ssd.system.connections) == len(system.connections)
+    params = {p.name: p.value for p in fmpy_parameter_set(path).parameters}
+    mesh = "mesh" if name == "drivetrain" else "mesh1"
+    assert params[f"{mesh}.mass_model"] == "1" and float(params["motor.stall_torque"]) == 200.0
+
+
+@pytest.mark.parametrize("name", ["drivetrain", "two-stage"])
+def test_libcosim_runs_the_archive_exactly_like_the_hand_wired_system(archives, name):
+    system, path, step = archives[name]
+    record = {c.name: [k.output for k in system.connections if k.source == c.name] for c in system.components}
+    a = run_libcosim(None, 200 * step, step, record, ssp=path)
+    b = run_libcosim(system, 200 * step, step, record)
+    for key in a:
+        assert np.array_equal(a[key], b[key], equal_nan=True), key
+    assert np.nanmax(np.abs(a[f"{'load'}.speed"])) > 0  # it moved
+
+
+def test_fmpy_runs_the_drivetrain_archive(archives):
+    """fmpy's SSP master against our fmpy master on the hand-wired system: fmpy starts every
+    connection at 0 for the first step (ours from the source's initial value) and records after
+    each step, so the two agree once the first step's transient has passed: the mean start-up
+    speeds over 30-40 ms within 0.2 %."""
+    system, path, step = archives["drivetrain"]
+    stop = 0.04
+    theirs = run_fmpy_ssp(path, stop, step)
+    ours = run_fmpy(system, stop, step, {"load": ["speed"], "mesh": ["pinion_speed"]})
+    t_theirs = theirs["time"] + step  # fmpy's row at t holds the outputs after the step from t
+    for key in ("load.speed", "mesh.pinion_speed"):
+        value = np.mean(theirs[key][(t_theirs >= 0.03) & (t_theirs <= stop)])
+        reference = np.mean(ours[key][(ours["time"] >= 0.03) & (ours["time"] <= stop)])
+        assert reference > 10.0 and value == pytest.approx(reference, rel=2e-3)
+
+
+def test_cli_writes_an_archive(cache, tmp_path, capsys):
+    out = tmp_path / "dt.ssp"
+    assert main(["ssp", "drivetrain", "-o", str(out)]) == 0
+    assert out.is_file() and "SystemStructure.ssd" in zipfile.ZipFile(out).namelist()
+    assert "wrote" in capsys.readouterr().out
+    assert main(["ssp", "drivetrain", "-o", str(tmp_path / "dt.zip")]) == 2
+    assert "must end in .ssp" in capsys.readouterr().err
