@@ -46,6 +46,8 @@ __all__ = ["FmuSpec", "fmu_tables", "build_fmu", "default_torque_range", "substi
 DEFAULT_TORQUE_RANGE = (10.0, 200.0)
 DEFAULT_TORQUES = 20
 TABLE_HARMONICS = 8
+# The exit guard's module name inside an FMU: the same code in every FMU, so one shared name is right.
+EXIT_GUARD = "pythonfmu_exit_guard"
 FORMAT = 2  # 2: the body inertias J_p, J_g (the pinion mass model)
 RUNTIMES = ("python", "native")
 
@@ -276,16 +278,20 @@ def build_fmu(
         tables_file = f"{module_name}_tables.json"
         source = runtime.joinpath("slave.py").read_text(encoding="utf-8")
         source = substitute(source, "from gear_fmu.runtime import kernel  # @kernel-import", f"import {kernel_module} as kernel")
+        source = substitute(source, "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
+                            f"from {EXIT_GUARD} import hold_library_until_exit")
         source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
         source = substitute(source, "class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
         script = tmp / f"{module_name}.py"
         script.write_text(source, encoding="utf-8")
         (tmp / f"{kernel_module}.py").write_text(runtime.joinpath("kernel.py").read_text(encoding="utf-8"), encoding="utf-8")
         (tmp / tables_file).write_text(json.dumps(tables, sort_keys=True, indent=1), encoding="utf-8")
+        guard = tmp / f"{EXIT_GUARD}.py"
+        guard.write_text(runtime.joinpath("exit_guard.py").read_text(encoding="utf-8"), encoding="utf-8")
         built = FmuBuilder.build_FMU(
             script,
             dest=tmp / "out",
-            project_files=[tmp / f"{kernel_module}.py", tmp / tables_file],
+            project_files=[tmp / f"{kernel_module}.py", tmp / tables_file, guard],
             canGetAndSetFMUstate=True,
             canSerializeFMUstate=True,
         )

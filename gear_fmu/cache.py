@@ -32,14 +32,14 @@ def cache_dir() -> Path:
 
 
 def runtime_sources_digest(runtime: str) -> str:
-    """SHA-256 of the source files that make a runtime (the slave and kernel, or the C sources)."""
+    """SHA-256 of the source files that make a runtime (slave, kernel and exit guard, or the C sources)."""
     if runtime == "native":
         from .native_export import runtime_digest
 
         return runtime_digest()
     files = resources.files("gear_fmu.runtime")
     h = hashlib.sha256()
-    for name in ("slave.py", "kernel.py"):
+    for name in ("slave.py", "kernel.py", "exit_guard.py"):
         h.update(name.encode() + b"\0" + files.joinpath(name).read_bytes())
     return h.hexdigest()
 

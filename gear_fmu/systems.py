@@ -17,6 +17,9 @@ Both run every mesh in the pinion mass model: each mesh FMU holds its pinion, th
 from __future__ import annotations
 
 import hashlib
+import shutil
+import sys
+import tempfile
 from importlib import resources
 from pathlib import Path
 
@@ -43,14 +46,26 @@ def companion_fmu(name: str, folder: Path | None = None) -> Path:
 
     from .cache import cache_dir
 
-    source = resources.files("gear_fmu").joinpath("companions", f"{name}.py")
-    text = source.read_bytes()
+    from .build import EXIT_GUARD
+
+    text = resources.files("gear_fmu").joinpath("companions", f"{name}.py").read_bytes()
+    guard = resources.files("gear_fmu").joinpath("runtime", "exit_guard.py").read_bytes()
     folder = Path(folder) if folder is not None else cache_dir() / "companions"
     folder.mkdir(parents=True, exist_ok=True)
-    target = folder / f"{name}-{hashlib.sha256(text).hexdigest()[:12]}.fmu"
+    target = folder / f"{name}-{hashlib.sha256(text + guard).hexdigest()[:12]}.fmu"
     if not target.is_file():
-        with resources.as_file(source) as path:
-            FmuBuilder.build_FMU(path, dest=folder).replace(target)
+        with tempfile.TemporaryDirectory(prefix="gear_fmu_companion_") as tmp:
+            script, module = Path(tmp) / f"{name}.py", Path(tmp) / f"{EXIT_GUARD}.py"
+            script.write_bytes(text)
+            module.write_bytes(guard)
+            sys.path.insert(0, tmp)  # the builder imports the script, which imports the guard
+            try:
+                built = FmuBuilder.build_FMU(script, dest=Path(tmp) / "out", project_files=[module])
+            finally:
+                sys.path.remove(tmp)
+                sys.modules.pop(EXIT_GUARD, None)
+                sys.modules.pop(name, None)
+            shutil.copyfile(built, target)
     return target
 
 

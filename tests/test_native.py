@@ -537,3 +537,32 @@ def test_run_study_on_native_fmus(tmp_path, monkeypatch):
         assert np.array_equal(a.up.arms, b.up.arms)
     with pytest.raises(ValueError, match="via='fmu'"):
         run_study(cases, settings, runtime="native", via="direct")
+
+
+ENERGY_OUTPUTS = ["pinion_speed", "dte", "dte_rate", "mesh_force", "input_work", "output_work",
+                  "mesh_dissipated_energy", "mesh_potential_energy", "pinion_kinetic_energy", "mesh_damping"]
+
+
+def _pinion_trace(path, steps=400, h=1e-5):
+    """The pinion mass model with a moving gear speed and torque: every output after each step."""
+    params = {"mass_model": 1, "extra_pinion_inertia": 2e-3, "damping_reference": 1, "pinion_torque": 150.0,
+              "gear_speed": 20.0}
+    rows = []
+    with MeshFMU(path, parameters=params) as fmu:
+        for i in range(steps):
+            fmu.set("gear_speed", 20.0 + 8.0 * math.sin(0.05 * i))
+            fmu.set("pinion_torque", 150.0 + 30.0 * math.cos(0.03 * i))
+            fmu.step(h)
+            rows.append(fmu.get_reals(ENERGY_OUTPUTS))
+    return np.array(rows)
+
+
+@needs_compiler
+@pytest.mark.parametrize("version", [2, 3])
+def test_pinion_mass_model_and_energies_are_bit_identical_across_runtimes(native, fmus, version):
+    """mass_model 1, damping_reference 1 and the energy outputs: the C model file and the Python
+    slave give the same bits under fmpy, FMI 2.0 and 3.0."""
+    ours = _pinion_trace(native[("B-1.37", version)].path)
+    reference = _pinion_trace(fmus["B-1.37"].path)
+    assert np.array_equal(ours, reference)
+    assert reference[-1, ENERGY_OUTPUTS.index("input_work")] != 0.0  # the energies do move

@@ -8,7 +8,7 @@ from model.pairfile import parse_overrides
 
 def test_builtin_pairs_listed_and_loadable():
     names = builtin_pairs()
-    assert set(names) == {"A", "B-1.37", "B-1.75", "B-1.77"}
+    assert set(names) == {"A", "B-1.37", "B-1.75", "B-1.77", "reducer-25-50", "hcr-40-60"}
     for name in names:
         pair = load_pair(name)
         assert pair.name == name

@@ -80,3 +80,26 @@ def test_cli_writes_an_archive(cache, tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
     assert main(["ssp", "drivetrain", "-o", str(tmp_path / "dt.zip")]) == 2
     assert "must end in .ssp" in capsys.readouterr().err
+
+
+def test_companion_fmus_exit_cleanly(cache):
+    """The companions are PythonFMU 0.7 FMUs too: without the exit guard copied into them, about
+    one host exit in eight aborted (heap corruption in PythonFMU's library destructor). 20 hosts
+    that load, step and free all three must all exit with status 0."""
+    import subprocess
+    import sys
+
+    from gear_fmu.systems import companion_fmu
+
+    paths = [str(companion_fmu(n)) for n in ("motor", "load", "shaft")]
+    child = (
+        "import sys\n"
+        "from gear_fmu.host import MeshFMU\n"
+        "for i, p in enumerate(sys.argv[1:]):\n"
+        "    f = MeshFMU(p, f'c{i}')\n"
+        "    f.step(1e-4)\n"
+        "    f.close()\n"
+    )
+    codes = [subprocess.run([sys.executable, "-c", child, *paths], capture_output=True, timeout=120).returncode
+             for _ in range(20)]
+    assert codes == [0] * 20

@@ -11,6 +11,7 @@ the drivetrain audit checks the energy across the FMUs). The resisting torque st
 
 import math
 
+from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
 
 
@@ -46,6 +47,8 @@ class Load(Fmi2Slave):
                                     description="Work of the driving torque since t = 0, int T w dt [J]"))
         self.register_variable(Real("kinetic_energy", causality=O, variability=C, initial=Fmi2Initial.exact,
                                     description="J w^2 / 2 [J]", getter=lambda: 0.5 * self.inertia * self.speed ** 2))
+
+        hold_library_until_exit(self.resources, "Load")  # PythonFMU 0.7 aborts hosts at exit without it
 
     def exit_initialization_mode(self):
         self.speed = self.initial_speed

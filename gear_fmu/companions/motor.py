@@ -1,5 +1,6 @@
 """Companion FMU: a motor with a linear speed-torque curve, T = T_stall (1 - w / w_0)."""
 
+from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
 
 
@@ -20,6 +21,8 @@ class Motor(Fmi2Slave):
         self.register_variable(Real("torque", causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
                                     initial=Fmi2Initial.exact, description="Shaft torque [N.m]",
                                     getter=lambda: self.stall_torque * (1.0 - self.speed / self.no_load_speed)))
+
+        hold_library_until_exit(self.resources, "Motor")  # PythonFMU 0.7 aborts hosts at exit without it
 
     def do_step(self, current_time, step_size):
         return True

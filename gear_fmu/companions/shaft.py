@@ -8,6 +8,7 @@ each communication step for the held inputs (the system is linear: RK4 is accura
 
 import math
 
+from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
 
 SUBSTEPS = 16
@@ -41,6 +42,8 @@ class Shaft(Fmi2Slave):
         self.register_variable(Real("shaft_torque", causality=O, variability=C, initial=Fmi2Initial.exact,
                                     description="Torque the shaft passes to the output end, k phi + c phi' [N.m]",
                                     getter=lambda: self.stiffness * self.twist + self.damping * (self.speed - self.output_speed)))
+
+        hold_library_until_exit(self.resources, "Shaft")  # PythonFMU 0.7 aborts hosts at exit without it
 
     def exit_initialization_mode(self):
         self.speed = self.initial_speed

@@ -34,8 +34,6 @@ same mesh has the same c in either mass model), 1 the mass the FMU integrates.
 
 from __future__ import annotations
 
-import atexit
-import ctypes
 import functools
 import json
 import math
@@ -49,6 +47,7 @@ from pythonfmu.enums import Fmi2Status
 from pythonfmu.default_experiment import DefaultExperiment
 
 from gear_fmu.runtime import kernel  # @kernel-import
+from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import
 
 TABLES_FILE = "tables.json"  # @tables-file
 
@@ -71,47 +70,6 @@ UNITS = {
 MAX_SUBSTEPS_PER_CALL = 2_000_000
 # Outputs that read the gear_speed input directly (in the paper mass model).
 DIRECT_FEEDTHROUGH = ("pinion_speed", "mesh_frequency", "pinion_kinetic_energy")
-
-# PythonFMU 0.7.0's shared library keeps a global std::shared_ptr to its interpreter state and also
-# resets it from an __attribute__((destructor)) that runs after the C++ static destructor has freed
-# it: a use-after-free at process exit (or at dlclose) that corrupts the heap and aborts the process
-# in a few per cent of exits. Calling the library's exported finalizePythonInterpreter() first
-# leaves a null pointer for both to release, which is harmless; in a Python host the wrapper did not
-# initialise Python, so that call only drops the wrapper's reference. Each FMU library gets one hook,
-# registered with Python's atexit (which runs before the C-level exit handlers) and holding its own
-# handle on the library, so an early unload by the host cannot run the faulty destructor and the
-# hook never calls into an unloaded library. This registry is process-wide on purpose: it mirrors
-# the library's own process-wide state.
-_EXIT_HOOKS: dict[str, ctypes.CDLL] = {}
-
-
-def _library_path(resources: str, model_identifier: str) -> str | None:
-    """The FMU's own shared library, next to its resources folder; None outside an extracted FMU."""
-    folder, suffix = ("win64", ".dll") if sys.platform == "win32" else ("linux64", ".so")
-    path = os.path.realpath(os.path.join(resources, os.pardir, "binaries", folder, model_identifier + suffix))
-    return path if os.path.isfile(path) else None
-
-
-def _finalize_at_exit(library: ctypes.CDLL) -> None:
-    try:
-        library.finalizePythonInterpreter()
-    except (AttributeError, OSError):  # pragma: no cover - not a PythonFMU 0.7 library
-        pass
-
-
-def hold_library_until_exit(resources: str, model_identifier: str) -> bool:
-    """Register the exit hook of this FMU's library once; True when the library was found."""
-    path = _library_path(resources, model_identifier)
-    if path is None:
-        return False
-    if path not in _EXIT_HOOKS:
-        library = ctypes.CDLL(path)  # our own reference: the library stays loaded until the hook ran
-        if not hasattr(library, "finalizePythonInterpreter"):
-            return False
-        _EXIT_HOOKS[path] = library
-        atexit.register(_finalize_at_exit, library)
-    return True
-
 
 def never_raises(fallback):
     """Decorate an FMI entry point: an exception is logged as an error and ``fallback(self, *args)`` returned.
@@ -283,7 +241,7 @@ class GearMeshSlave(Fmi2Slave):
                      getter=lambda: self._state[kernel.OUTPUT_WORK]))
         reg(UnitReal("pinion_kinetic_energy", unit="J", causality=O, variability=cont, initial=exact,
                      description="Kinetic energy of the pinion (body and extra inertia), J_p w_p^2 / 2",
-                     getter=lambda: 0.5 * (self._pinion_inertia + self.extra_pinion_inertia) * self._pinion_speed() ** 2))
+                     getter=self._pinion_kinetic_energy))
         reg(UnitReal("mesh_damping", unit="N.s/m", causality=O, variability=cont, initial=exact,
                      description="Mesh damping coefficient c in use", getter=lambda: self._params[kernel.DAMPING]))
         self._fixed_refs = frozenset(vr for vr, v in self.vars.items() if v.causality == P)
@@ -469,6 +427,11 @@ class GearMeshSlave(Fmi2Slave):
         """w_p = (R_bg w_g + q') / R_bp [rad/s]; the pinion model uses the gear speed its state was integrated with."""
         speed = self._state[kernel.GEAR_SPEED] if int(self.mass_model) == 1 else self.gear_speed
         return (self._base_g * speed + self._state[kernel.DTE_RATE]) / self._base_p
+
+    def _pinion_kinetic_energy(self):
+        """J_p w_p^2 / 2 [J], J_p with the extra inertia (w * w, as the native runtime computes it)."""
+        w = self._pinion_speed()
+        return 0.5 * (self._pinion_inertia + self.extra_pinion_inertia) * w * w
 
     def _update_outputs(self):
         kernel.outputs(self._state, self._coef, int(self.harmonics), self._params)
