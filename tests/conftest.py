@@ -24,3 +24,12 @@ def fmus(tmp_path_factory):
 
     folder = tmp_path_factory.mktemp("fmus")
     return {name: build_fmu(load_pair(name), folder / f"{name}.fmu") for name in ("B-1.37", "B-1.77")}
+
+
+@pytest.fixture(scope="module")
+def module_cache(tmp_path_factory):
+    """A fresh FMU cache (GEAR_FMU_CACHE) for the tests of one module."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("GEAR_FMU_CACHE", str(tmp_path_factory.mktemp("cache")))
+    yield
+    mp.undo()

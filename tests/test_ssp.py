@@ -12,11 +12,8 @@ from gear_fmu.systems import drivetrain_fmus, drivetrain_system, two_stage_fmus,
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("GEAR_FMU_CACHE", str(tmp_path_factory.mktemp("cache")))
-    yield
-    mp.undo()
+def cache(module_cache):
+    return module_cache
 
 
 @pytest.fixture(scope="module")

@@ -15,11 +15,8 @@ CASES = [StudyCase("B-1.37", 100.0, True), StudyCase("B-1.37", 170.0, True), Stu
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("GEAR_FMU_CACHE", str(tmp_path_factory.mktemp("cache")))
-    yield
-    mp.undo()
+def cache(module_cache):
+    return module_cache
 
 
 def _serial(results):
