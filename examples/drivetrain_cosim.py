@@ -49,7 +49,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing
 
-from gear_fmu.system import libcosim_available, run_fmpy, run_libcosim  # noqa: E402
+from gear_fmu.system import System, libcosim_available, run_fmpy, run_libcosim  # noqa: E402
 from gear_fmu.systems import LOAD, MASS_MODELS, MOTOR, ROTOR_INERTIA, drivetrain_fmus  # noqa: E402
 from gear_fmu.systems import drivetrain_system as drivetrain  # noqa: E402
 

@@ -31,8 +31,6 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from _common import output_path  # noqa: E402
-
 TORQUE = 170.0
 STEP = 1e-5
 ORDERS = (1, 2, 3)

@@ -1,7 +1,6 @@
 """The CLI contract: keys, units and error messages of ``gear-fmu``."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -76,7 +75,6 @@ def test_build_command_and_script(tmp_path, capsys):
 import subprocess
 import sys
 
-import pytest
 
 
 def _one_error_line(capsys, *fragments):

@@ -365,7 +365,6 @@ def test_initial_values_and_phase_without_static_start(tmp_path, tables_b137):
 @pytest.fixture(scope="module")
 def unequal_tables():
     """The 2:1 reducer (z 25/50) with a torque grid that holds 100 N.m exactly."""
-    from pathlib import Path
 
     pair = load_pair("reducer-25-50")
     tables = fmu_tables(pair, (20.0, 180.0), 9)

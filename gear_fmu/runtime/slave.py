@@ -38,7 +38,6 @@ import functools
 import json
 import math
 import os
-import sys
 import uuid
 
 import numpy as np
