@@ -30,7 +30,8 @@ and Appendices A-B, so the pieces are derived here from the mechanics they state
    tooth b, delta_a = q_a^T G(Delta_ab) q_b / F_a with
    G_ij(Delta) = int t_i(theta) . u[t_j centred at Delta](theta) R L d theta,
    summed over harmonics by Parseval. Delta = 0 gives the local compliance 1/K_f, Delta = +-2 pi/z
-   the adjacent-tooth couplings 1/K_f12 and 1/K_f21 of Eq. 2.15.
+   the adjacent-tooth couplings 1/K_f12 and 1/K_f21 of Eq. 2.15, and Delta = +-4 pi/z the coupling
+   of second neighbours, which three loaded pairs need.
 
 The paper evaluates the displacement at the junction centre (Eq. 2.12) instead of averaging it
 with the traction shape. The two agree for a rigid junction; the work form is chosen because
