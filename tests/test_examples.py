@@ -11,9 +11,12 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def run_example(name, tmp_path):
+    import os
+
     png = tmp_path / f"{name}.png"
+    env = dict(os.environ, GEAR_FMU_CACHE=str(tmp_path / "cache"), MPLBACKEND="Agg")
     done = subprocess.run([sys.executable, str(EXAMPLES / f"{name}.py"), "-o", str(png)], capture_output=True,
-                          text=True, timeout=300, cwd=EXAMPLES)
+                          text=True, timeout=300, cwd=EXAMPLES, env=env)
     assert done.returncode == 0, done.stderr
     assert png.stat().st_size > 20_000
     return done.stdout
