@@ -24,6 +24,7 @@ from importlib import resources
 from pathlib import Path
 
 from .system import Component, Connection, System
+from .variables import MASS_MODELS
 
 __all__ = ["MOTOR", "ROTOR_INERTIA", "LOAD", "SHAFT", "DEFAULT_EXPERIMENTS", "companion_fmu", "drivetrain_fmus",
            "drivetrain_system", "two_stage_fmus", "two_stage_system", "system_by_name", "SYSTEM_NAMES"]
@@ -33,7 +34,6 @@ ROTOR_INERTIA = 0.001  # kg.m2, the motor rotor, carried by the first pinion
 LOAD = {"inertia": 0.05, "viscous": 0.5, "load_torque": 100.0, "initial_speed": 0.0,
         "load_step_time": 0.15, "load_step_torque": 150.0}
 SHAFT = {"stiffness": 2.0e4, "damping": 1.0}
-MASS_MODELS = {"paper": 0, "pinion": 1}
 # (stop time, communication step) [s]: the drivetrain's coupling needs about 1e-5 s at its 2.7 kHz
 # mesh mode, the two-stage reducer's 5e-6 s at its 5.2 kHz stage-2 mode (1e-5 s diverges).
 DEFAULT_EXPERIMENTS = {"drivetrain": (0.35, 1e-5), "two-stage": (0.15, 5e-6)}

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["Variable", "UNITS", "DISPLAY_UNITS", "variables", "TIME_VALUE_REFERENCE", "MASS_MODELS", "DAMPING_REFERENCES"]
+__all__ = ["Variable", "UNITS", "DISPLAY_UNITS", "variables", "TIME_VALUE_REFERENCE", "MASS_MODELS"]
 
 # Base-unit exponents of each unit (FMI <BaseUnit>).
 UNITS: dict[str, dict[str, int]] = {
@@ -51,9 +51,8 @@ DISPLAY_UNITS: dict[str, dict[str, float]] = {
 # FMI 3.0 requires an independent variable; it gets the first free value reference.
 TIME_VALUE_REFERENCE = 34
 
-# mass_model and damping_reference values.
+# The values of the mass_model parameter.
 MASS_MODELS = {"paper": 0, "pinion": 1}
-DAMPING_REFERENCES = {"pair": 0, "integrated": 1}
 
 # The largest double below 1: damping_ratio must be < 1, and FMI's max is inclusive.
 _BELOW_ONE = math.nextafter(1.0, 0.0)

@@ -183,6 +183,10 @@ class PairModel:
             return force / constant_hertz_stiffness(p.youngs_modulus, p.poisson_ratio, p.face_width)
         return _hertz_scale(p.youngs_modulus, p.face_width) * np.sign(force) * np.abs(force) ** 0.9
 
+    def deflection(self, c, force) -> np.ndarray:
+        """delta_j = sum_k C_jk F_k + delta_h(F_j) [m] for compliances c (..., n, n) and forces (..., n) [N]."""
+        return np.einsum("...jk,...k->...j", c, force) + self._hertz(force)
+
     def _hertz_slope(self, force, floor: float):
         """d delta_h / dF [m/N]; |F| is floored at ``floor`` where the 0.9 power law is singular."""
         p = self.pair
@@ -205,11 +209,12 @@ class PairModel:
             return lo, hi
         return lo - SEARCH_PITCHES * self.pitch, hi + SEARCH_PITCHES * self.pitch
 
-    def candidate_offsets(self, alpha_min: float, alpha_max: float) -> tuple[int, ...]:
-        """Offsets j of every tooth whose action angle alpha - j pitch enters the search window."""
-        lo, hi = self.search_window()
-        first = math.ceil((alpha_min - hi) / self.pitch - 1e-12)
-        last = math.floor((alpha_max - lo) / self.pitch + 1e-12)
+    def candidate_offsets(self, alpha_min: float, alpha_max: float, span=None) -> tuple[int, ...]:
+        """Offsets j of every tooth whose action angle alpha - j pitch enters ``span`` (action angles
+        [rad]; by default the search window) for some alpha in [alpha_min, alpha_max]."""
+        lo, hi = self.search_window() if span is None else span
+        first = math.ceil((alpha_min - hi) / self.pitch - 1e-9)
+        last = math.floor((alpha_max - lo) / self.pitch + 1e-9)
         return tuple(range(first, last + 1))
 
     def compliance_matrix(self, alpha, offsets, needed=None) -> np.ndarray:
@@ -297,10 +302,7 @@ class PairModel:
             raise ValueError(f"load W must be > 0 N (got {load})")
         alpha = np.asarray(alpha, dtype=float)
         if offsets is None:
-            lo, hi = self.search_window() if interval is None else interval
-            first = math.ceil((float(alpha.min()) - hi) / self.pitch - 1e-9)
-            last = math.floor((float(alpha.max()) - lo) / self.pitch + 1e-9)
-            offsets = range(first, last + 1)
+            offsets = self.candidate_offsets(float(alpha.min()), float(alpha.max()), interval)
         offsets = tuple(int(j) for j in offsets)
         off = np.asarray(offsets)
         action = alpha[..., None] - off * self.pitch
@@ -316,7 +318,7 @@ class PairModel:
             allowed = allowed & (off != exclude)
             start = None if start is None else start & allowed
         force, approach = self._solve(c, np.where(allowed, gap, np.inf), load, start)
-        deflection = np.einsum("...jk,...k->...j", c, force) + self._hertz(force)
+        deflection = self.deflection(c, force)
         return LoadSharing(offsets=offsets, force=force, deflection=deflection, gap=gap, approach=approach, compliance=c)
 
     def _solve(self, c, gap, load: float, start=None):
@@ -358,7 +360,7 @@ class PairModel:
             for _ in range(60):
                 jac = jac0.copy()
                 jac[:, diag, diag] += np.where(active, self._hertz_slope(force, floor), 0.0)
-                elastic = np.einsum("ijk,ik->ij", c, force) + self._hertz(force)
+                elastic = self.deflection(c, force)
                 res[:, :n, 0] = np.where(active, elastic + g - approach[:, None], force)
                 res[:, n, 0] = np.where(any_finite, force.sum(axis=1) - load, approach)
                 step = np.linalg.solve(jac, res)[..., 0]
@@ -366,7 +368,7 @@ class PairModel:
                 approach = approach - step[:, n]
                 if np.max(np.abs(step[:, :n])) <= 4e-16 * load:
                     break
-            elastic = np.einsum("ijk,ik->ij", c, force) + self._hertz(force)
+            elastic = self.deflection(c, force)
             if scale is None:
                 spread = np.where(any_finite, np.abs(approach - np.where(any_finite, g_min[:, 0], 0.0)), 0.0)
                 scale = max(float(np.max(spread, initial=0.0)), 1e-300)

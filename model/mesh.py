@@ -180,7 +180,7 @@ def _evaluate(model: PairModel, alpha: np.ndarray, torque: float):
         if model.options.hertz == "constant":
             c = model.compliance_matrix(alpha, off)
             force, _ = model._solve(c, np.where(touching, 0.0, np.inf), w)
-            deflection = np.einsum("...jk,...k->...j", c, force) + model._hertz(force)
+            deflection = model.deflection(c, force)
         else:
             force = touching / np.count_nonzero(touching, axis=-1, keepdims=True)
             deflection = None
