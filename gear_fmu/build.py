@@ -40,6 +40,8 @@ import numpy as np
 from model import GearPair, ModelOptions, build_model, stiffness_table
 from model.geometry import body_inertia
 
+from .variables import UNITS
+
 __all__ = ["FmuSpec", "fmu_tables", "build_fmu", "default_torque_range", "substitute", "DEFAULT_TORQUE_RANGE",
            "DEFAULT_TORQUES", "RUNTIMES"]
 
@@ -281,6 +283,7 @@ def build_fmu(
         source = substitute(source, "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
                             f"from {EXIT_GUARD} import hold_library_until_exit")
         source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
+        source = substitute(source, "from gear_fmu.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}")
         source = substitute(source, "class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
         script = tmp / f"{module_name}.py"
         script.write_text(source, encoding="utf-8")

@@ -32,7 +32,8 @@ def cache_dir() -> Path:
 
 
 def runtime_sources_digest(runtime: str) -> str:
-    """SHA-256 of the source files that make a runtime (slave, kernel and exit guard, or the C sources)."""
+    """SHA-256 of the source files that make a runtime (slave, kernel and exit guard, or the C sources),
+    with the variable table both are generated from."""
     if runtime == "native":
         from .native_export import runtime_digest
 
@@ -41,6 +42,8 @@ def runtime_sources_digest(runtime: str) -> str:
     h = hashlib.sha256()
     for name in ("slave.py", "kernel.py", "exit_guard.py"):
         h.update(name.encode() + b"\0" + files.joinpath(name).read_bytes())
+    # the variable table's units are written into the slave at build time
+    h.update(b"variables.py\0" + resources.files("gear_fmu").joinpath("variables.py").read_bytes())
     return h.hexdigest()
 
 

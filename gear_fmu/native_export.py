@@ -337,6 +337,8 @@ def runtime_digest() -> str:
     h = hashlib.sha256()
     for name in sorted((*MODEL_SOURCES, *WRAPPERS.values())):
         h.update(name.encode() + b"\0" + native.joinpath(name).read_bytes())
+    # config.h and the model descriptions are generated from the variable table
+    h.update(b"variables.py\0" + resources.files("gear_fmu").joinpath("variables.py").read_bytes())
     return h.hexdigest()
 
 

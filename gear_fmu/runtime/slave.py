@@ -47,24 +47,11 @@ from pythonfmu.default_experiment import DefaultExperiment
 
 from gear_fmu.runtime import kernel  # @kernel-import
 from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import
+# The unit definitions (base-unit exponents): the build writes gear_fmu.variables.UNITS in here as a
+# literal, so the FMU needs no gear_fmu package and both runtimes declare the same units.
+from gear_fmu.variables import UNITS  # @units-import
 
 TABLES_FILE = "tables.json"  # @tables-file
-
-UNITS = {
-    "N.m": {"kg": 1, "m": 2, "s": -2},
-    "rad/s": {"s": -1, "rad": 1},
-    "rad": {"rad": 1},
-    "m": {"m": 1},
-    "m/s": {"m": 1, "s": -1},
-    "N": {"kg": 1, "m": 1, "s": -2},
-    "N/m": {"kg": 1, "s": -2},
-    "Hz": {"s": -1},
-    "kg": {"kg": 1},
-    "s": {"s": 1},
-    "J": {"kg": 1, "m": 2, "s": -2},
-    "kg.m2": {"kg": 1, "m": 2},
-    "N.s/m": {"kg": 1, "s": -1},
-}
 
 MAX_SUBSTEPS_PER_CALL = 2_000_000
 # Outputs that read the gear_speed input directly (in the paper mass model).
