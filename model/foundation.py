@@ -357,6 +357,155 @@ def _unit_load(alpha_f, arm, radius: float) -> np.ndarray:
     return np.stack([-np.sin(alpha_f), np.cos(alpha_f), arm * np.cos(alpha_f) / radius], axis=-1)
 
 
+def _shape_parts(n: np.ndarray, theta_f: float):
+    """The junction-traction coefficients of :func:`_shape_coefficients` split as X = c_X cos(n a) + s_X sin(n a).
+
+    For orders n > 0 (real n allowed: every part is a polynomial in 1/n), a = theta_f. Returns
+    (c_A, s_A, c_B, s_B, c_C, s_C), each of shape (len(n), 3) over the unit loads:
+    A = (2/pi) sin(n a)/n eta2; B = (2/pi) (-a^3 c/n + 3 a^2 s/n^2 + 6 a c/n^3 - 6 s/n^4) eta1;
+    C = (1/pi) (-4 c/(a n^2) + 4 s/(a^2 n^3)) tau0 (the integrals of ``_shape_coefficients`` with
+    s = sin(n a), c = cos(n a)).
+    """
+    a = theta_f
+    i3 = 2 * (-(a**3) * math.cos(a) + 3 * a**2 * math.sin(a) + 6 * a * math.cos(a) - 6 * math.sin(a))
+    ic = 2 * math.sin(a) - 2 * (a**2 * math.sin(a) + 2 * a * math.cos(a) - 2 * math.sin(a)) / a**2
+    eta2 = np.array([1.0 / (2 * math.sin(a)), 0.0, 0.0])
+    tau0 = np.array([0.0, 3.0 / (4 * a), 3.0 / (4 * a)])
+    eta1 = (np.array([0.0, 1.0, 0.0]) - tau0 * ic) / i3
+    nf = np.asarray(n, dtype=float)[:, None]
+    zero = np.zeros((len(nf), 3))
+    s_a = 2.0 / (math.pi * nf) * eta2
+    c_b = 2.0 / math.pi * (-(a**3) / nf + 6 * a / nf**3) * eta1
+    s_b = 2.0 / math.pi * (3 * a**2 / nf**2 - 6 / nf**4) * eta1
+    c_c = -4.0 / (math.pi * a * nf**2) * tau0
+    s_c = 4.0 / (math.pi * a**2 * nf**3) * tau0
+    return zero, s_a, c_b, s_b, c_c, s_c
+
+
+def _term_products(n: np.ndarray, kappa: float, theta_f: float):
+    """Shift-independent parts of the work-matrix term of order n with the bore invisible (``_transfer_outer``).
+
+    The term of ``_work_matrix`` at order n for a load ``shift`` away is S K + N L with
+    S = cos(n shift), N = sin(n shift), K = pi [t11 (A A + B B) - t12 B C - t21 C B + t22 C C] and
+    L = pi [t11 (B A - A B) + t12 A C - t21 C A] (products X Y of the measuring shape i and the
+    load shape j, outer over the loads). Each product of X = c_X cos + s_X sin and Y is
+    (c c + s s)/2 + (c c - s s)/2 cos(2 n a) + (c s + s c)/2 sin(2 n a), a = theta_f.
+
+    Returns K and L, each of shape (3, len(n), 3, 3): the constant, cos(2 n a) and sin(2 n a)
+    parts, all rational in n.
+    """
+    c_a, s_a, c_b, s_b, c_c, s_c = _shape_parts(n, theta_f)
+    t = _transfer_outer(np.asarray(n, dtype=float), kappa)
+    t11, t12, t21, t22 = (t[:, i, j, None, None] for i, j in ((0, 0), (0, 1), (1, 0), (1, 1)))
+    parts = {"A": (c_a, s_a), "B": (c_b, s_b), "C": (c_c, s_c)}
+
+    def product(x, y):
+        (cx, sx), (cy, sy) = parts[x], parts[y]
+        cc = cx[:, :, None] * cy[:, None, :]
+        ss = sx[:, :, None] * sy[:, None, :]
+        cs = cx[:, :, None] * sy[:, None, :] + sx[:, :, None] * cy[:, None, :]
+        return np.stack([0.5 * (cc + ss), 0.5 * (cc - ss), 0.5 * cs])
+
+    k = math.pi * (t11 * (product("A", "A") + product("B", "B")) - t12 * product("B", "C")
+                   - t21 * product("C", "B") + t22 * product("C", "C"))
+    l = math.pi * (t11 * (product("B", "A") - product("A", "B")) + t12 * product("A", "C") - t21 * product("C", "A"))
+    return k, l
+
+
+def _frequency_parts(products, theta_f: float, shift: float):
+    """The term S K + N L of :func:`_term_products` as a sum of sinusoids in n.
+
+    With the products of S, N and cos(2 n a), sin(2 n a) written as sums, the term is
+    sum_w [P_w cos(n w) + Q_w sin(n w)] over w = shift, shift + 2 a and shift - 2 a:
+    P = K0, (Kc - Ls)/2, (Kc + Ls)/2 and Q = L0, (Ks + Lc)/2, (Lc - Ks)/2.
+
+    Returns [(w, P, Q)] for the three frequencies.
+    """
+    (k0, kc, ks), (l0, lc, ls) = products
+    two_a = 2.0 * theta_f
+    return [
+        (shift, k0, l0),
+        (shift + two_a, 0.5 * (kc - ls), 0.5 * (ks + lc)),
+        (shift - two_a, 0.5 * (kc + ls), 0.5 * (lc - ks)),
+    ]
+
+
+def _wrapped(w: float) -> float:
+    """|w| reduced to [0, pi]: the distance of w from the nearest multiple of 2 pi."""
+    return abs(math.remainder(w, 2.0 * math.pi))
+
+
+_TAIL_DIFFERENCES = 10  # most terms of the summation by parts
+_GAUSS_U, _GAUSS_W = np.polynomial.legendre.leggauss(24)
+
+
+def _series_tail(start: int, kappa: float, theta_f: float, shifts):
+    """sum_{n >= start} of the work-matrix terms in closed form, per shift (shape (len(shifts), 3, 3)),
+    and the size of the last correction taken.
+
+    Valid when the bore is invisible from ``start`` on (``_transfer_outer``). Per frequency w of
+    :func:`_frequency_parts`, with G(n) = P(n) - i Q(n) and z = exp(i w):
+
+    * w != 0: summation by parts, sum_{n >= N} G(n) z^n = z^N / (1 - z) sum_j (z / (1 - z))^j
+      Delta^j G(N), with the forward differences Delta^j G(N) of the rational G. Delta^j G falls
+      like n^-(3+j), so the j-th term shrinks like ((3 + j) / (2 N sin(w/2)))^j; terms are added
+      until they stop shrinking (the sum is asymptotic).
+    * w = 0 (the local term's non-oscillating part): Euler-Maclaurin about the midpoints,
+      sum_{n >= N} f(n) = int_{N - 1/2}^inf f(x) dx - f'(N - 1/2) / 24 + O(f'''(N)), the
+      integral by Gauss-Legendre in u = (N - 1/2) / x, on which its integrand is rational and
+      smooth.
+    """
+    n = np.arange(start, start + _TAIL_DIFFERENCES + 1, dtype=float)
+    at_n = _term_products(n, kappa, theta_f)
+    m = start - 0.5
+    u = 0.5 * (_GAUSS_U + 1.0)
+    at_gauss = at_ends = None
+    out = np.zeros((len(shifts), 3, 3))
+    last = 0.0
+    for i, shift in enumerate(shifts):
+        for index, (w, p, q) in enumerate(_frequency_parts(at_n, theta_f, shift)):
+            if _wrapped(w) < 1e-12:  # cos(n w) = 1 and sin(n w) = 0: Euler-Maclaurin on P
+                if at_gauss is None:
+                    at_gauss = _term_products(m / u, kappa, theta_f)
+                    at_ends = _term_products(np.array([start - 1.0, float(start)]), kappa, theta_f)
+                pu = _frequency_parts(at_gauss, theta_f, shift)[index][1]
+                pe = _frequency_parts(at_ends, theta_f, shift)[index][1]
+                correction = -(pe[1] - pe[0]) / 24.0
+                out[i] += np.einsum("k,kij->ij", 0.5 * _GAUSS_W * m / u**2, pu) + correction
+                last = max(last, float(np.max(np.abs(correction))))
+                continue
+            z = complex(math.cos(w), math.sin(w))
+            ratio = z / (1.0 - z)
+            diff = p - 1j * q  # G at start .. start + J
+            factor = complex(math.cos(w * start), math.sin(w * start)) / (1.0 - z)
+            acc = np.zeros((3, 3), dtype=complex)
+            previous = math.inf
+            for _ in range(_TAIL_DIFFERENCES):
+                term = factor * diff[0]
+                size = float(np.max(np.abs(term)))
+                if size >= previous:  # the asymptotic series has started to grow (or reached round-off)
+                    break
+                acc += term
+                previous = size
+                factor *= ratio
+                diff = diff[1:] - diff[:-1]
+            out[i] += acc.real
+            last = max(last, previous)
+    return out, last
+
+
+def _exact_terms(orders: np.ndarray, kappa: float, h: float, theta_f: float, shifts) -> np.ndarray:
+    """Sum over ``orders`` of the work matrices, one per shift angle [rad] (shape (len(shifts), 3, 3))."""
+    transfer = ring_transfer(orders, kappa, h)
+    shapes = _shape_coefficients(orders, theta_f)
+    return np.stack([_work_matrix(orders, transfer, shapes, s) for s in shifts])
+
+
+def _decoupled_order(h: float) -> int:
+    """First order n with 2 n ln h > 18 ln 10, from which ``_transfer_high`` uses ``_transfer_outer``."""
+    return int(math.floor(18.0 * math.log(10.0) / (2.0 * math.log(h)))) + 1
+
+
 def ring_compliance(
     body: BodyGeometry,
     youngs_modulus: float,
@@ -366,6 +515,7 @@ def ring_compliance(
     tolerance: float = 1e-6,
     max_terms: int = 1 << 18,
     coupling_range: int = 2,
+    method: str = "tail",
 ) -> RingCompliance:
     """Fillet-foundation work matrices of one body by the elastic-ring series (Eqs. 2.9-2.14).
 
@@ -380,40 +530,70 @@ def ring_compliance(
     plane : {"strain", "stress"}
         Selects Kolosov's constant.
     tolerance : float
-        Stop when the largest change of a dimensionless coefficient over the last block of
-        harmonics is below this (Section 4, Eq. 4.3: 1e-6).
+        Accuracy of the dimensionless coefficients, relative to the largest local one (Section 4,
+        Eq. 4.3: 1e-6).
+    max_terms : int
+        Most orders summed term by term.
     coupling_range : int
         Sum the coupling of teeth up to this many pitches apart (default 2: adjacent teeth and
         second neighbours, enough for three loaded pairs).
+    method : {"tail", "brute"}
+        "tail" (default): the first N orders term by term and the rest in closed form
+        (:func:`_series_tail`). N is at least 1024, twice the order from which the bore is
+        invisible, and 8 / w_min for the slowest oscillation w_min of the terms (a nearly closed
+        root land makes it small); N doubles until the last tail correction is below
+        ``tolerance``. "brute": harmonics are added in doubling blocks until the largest change
+        over a block is below ``tolerance``. The terms fall like n^-3, so that takes some 65 000
+        orders; it is kept as the reference the tail is tested against.
 
     Returns
     -------
     RingCompliance
+        ``terms`` is the number of orders summed term by term, ``change`` the accuracy estimate
+        (the last tail correction, or the last block's change), relative to the largest local
+        coefficient.
     """
     kappa = kolosov_constant(poisson_ratio, plane)
     h = body.root_to_bore_ratio
     pitch = 2.0 * math.pi / body.teeth
     if not 1 <= coupling_range < body.teeth // 2:
         raise ValueError(f"coupling_range must be in [1, z/2) = [1, {body.teeth // 2}) (got {coupling_range})")
-    shift_list = range(-coupling_range, coupling_range + 1)
-    start, total = 0, None
-    block = 64
+    if method not in ("tail", "brute"):
+        raise ValueError(f"method must be 'tail' or 'brute' (got {method!r})")
+    shifts = [s * pitch for s in range(-coupling_range, coupling_range + 1)]
+    theta_f = body.fillet_half_angle
+    total = None
     change = math.inf
-    while True:
-        n = np.arange(start, start + block)
-        transfer = ring_transfer(n, kappa, h)
-        shapes = _shape_coefficients(n, body.fillet_half_angle)
-        part = np.stack([_work_matrix(n, transfer, shapes, s * pitch) for s in shift_list])
-        if total is None:
-            total = part
-        else:
-            total = total + part
-            scale = np.max(np.abs(total[coupling_range]))
-            change = float(np.max(np.abs(part)) / scale)
-        start += block
-        if (change < tolerance and start >= 256) or start >= max_terms:
-            break
-        block = start  # doubling
+    start = 0
+    if method == "tail":
+        slowest = min(w for s in shifts for w in (_wrapped(s), _wrapped(s + 2 * theta_f), _wrapped(s - 2 * theta_f))
+                      if w > 1e-12)
+        start = max(1024, 2 * _decoupled_order(h), math.ceil(8.0 / slowest))
+        exact, summed = 0.0, 0
+        while start <= max_terms:
+            exact = exact + _exact_terms(np.arange(summed, start), kappa, h, theta_f, shifts)
+            summed = start
+            tail, last = _series_tail(start, kappa, theta_f, shifts)
+            change = last / np.max(np.abs(exact[coupling_range]))
+            total = exact + tail
+            if change < tolerance:
+                break
+            start *= 2
+        else:  # the tail cannot reach the tolerance within max_terms orders: sum them all
+            method, total, start = "brute", None, 0
+    if method == "brute":
+        block = 64
+        while True:
+            part = _exact_terms(np.arange(start, start + block), kappa, h, theta_f, shifts)
+            if total is None:
+                total = part
+            else:
+                total = total + part
+                change = float(np.max(np.abs(part)) / np.max(np.abs(total[coupling_range])))
+            start += block
+            if (change < tolerance and start >= 256) or start >= max_terms:
+                break
+            block = start  # doubling
     if change >= tolerance:
         warnings.warn(f"fillet-foundation series not converged: change {change:.2e} after {start} terms", RuntimeWarning)
     shear = youngs_modulus / (2.0 * (1.0 + poisson_ratio))
