@@ -50,7 +50,7 @@ K(alpha + d alpha) ~ K(alpha) over such small shifts).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -164,6 +164,9 @@ class PairModel:
     ring_gear: RingCompliance | None
     relief_pinion: Relief = Relief()
     relief_gear: Relief = Relief()
+    # Torque-independent parts (gaps, compliances) at the position sets every torque revisits: the
+    # contact-bound grid and the mesh positions of a cycle. Not an input: a copy starts empty.
+    _memo: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def pitch(self) -> float:
@@ -279,16 +282,17 @@ class PairModel:
             gap = gap + relief_at(self.relief_pinion, s_p) + relief_at(self.relief_gear, s_g)
         return gap
 
-    def share(self, alpha, load: float, offsets=None, exclude: int | None = None,
-              interval: tuple[float, float] | None = None) -> LoadSharing:
+    def share(self, alpha, load, offsets=None, exclude: int | None = None,
+              interval=None, keep: bool = False) -> LoadSharing:
         """Solve the load sharing at mesh positions ``alpha`` for a line-of-action load W [N] > 0.
 
         Parameters
         ----------
         alpha : array_like
             Mesh positions [rad].
-        load : float
-            W = T / R_bp [N], > 0.
+        load : float or array_like
+            W = T / R_bp [N], > 0; an array broadcast against ``alpha`` solves several loads at
+            once (for example shape (L, 1) against positions (P,) gives results of shape (L, P)).
         offsets : sequence of int, optional
             Candidate teeth; by default every tooth that can touch at these positions.
         exclude : int, optional
@@ -296,30 +300,60 @@ class PairModel:
         interval : (a_in, a_out), optional
             The contact interval of one tooth (:meth:`contact_interval`) when already known: teeth
             outside it are left out and those inside start loaded, so the active set is right from
-            the first Newton solve (the result is the same, only faster).
+            the first Newton solve (the result is the same, only faster). Each end may be an array
+            broadcast like ``load``.
+        keep : bool
+            Keep the torque-independent parts at these positions for later calls (a position set
+            that every torque of a table revisits).
         """
-        if not load > 0.0:
+        w = np.asarray(load, dtype=float)
+        if not np.all(w > 0.0):
             raise ValueError(f"load W must be > 0 N (got {load})")
         alpha = np.asarray(alpha, dtype=float)
         if offsets is None:
-            offsets = self.candidate_offsets(float(alpha.min()), float(alpha.max()), interval)
+            span = None if interval is None else (float(np.min(interval[0])), float(np.max(interval[1])))
+            offsets = self.candidate_offsets(float(alpha.min()), float(alpha.max()), span)
         offsets = tuple(int(j) for j in offsets)
         off = np.asarray(offsets)
-        action = alpha[..., None] - off * self.pitch
-        gap = self.tooth_gap(action)
+        action, gap, c = self._parts(alpha, offsets, keep)
+        shape = np.broadcast_shapes(alpha.shape, w.shape, *(() if interval is None else (np.shape(interval[0]), np.shape(interval[1]))))
+        n = len(offsets)
+        action = np.broadcast_to(action, shape + (n,))
+        gap = np.broadcast_to(gap, shape + (n,))
+        c = np.broadcast_to(c, shape + (n, n))
         start = None
         if interval is not None:
             margin = 1e-9 * self.pitch
-            gap = np.where((action >= interval[0] - margin) & (action <= interval[1] + margin), gap, np.inf)
-            start = np.isfinite(gap) & (action > interval[0]) & (action < interval[1])
-        c = self.compliance_matrix(alpha, off, needed=np.isfinite(gap))
+            a_in = np.asarray(interval[0], dtype=float)[..., None]
+            a_out = np.asarray(interval[1], dtype=float)[..., None]
+            gap = np.where((action >= a_in - margin) & (action <= a_out + margin), gap, np.inf)
+            start = np.isfinite(gap) & (action > a_in) & (action < a_out)
         allowed = np.isfinite(gap)
         if exclude is not None:
             allowed = allowed & (off != exclude)
             start = None if start is None else start & allowed
-        force, approach = self._solve(c, np.where(allowed, gap, np.inf), load, start)
+        force, approach = self._solve(c, np.where(allowed, gap, np.inf), np.broadcast_to(w, shape), start)
         deflection = self.deflection(c, force)
         return LoadSharing(offsets=offsets, force=force, deflection=deflection, gap=gap, approach=approach, compliance=c)
+
+    def _parts(self, alpha: np.ndarray, offsets: tuple[int, ...], keep: bool = False):
+        """Action angles, gaps and compliances (beam part where the gap is finite) of the teeth ``offsets``.
+
+        They do not depend on the torque. With ``keep`` (the bound grid, a cycle's positions) they
+        are kept, read-only, so a torque table computes them once.
+        """
+        key = (alpha.shape, alpha.tobytes(), offsets)
+        hit = self._memo.get(key)
+        if hit is None:
+            action = alpha[..., None] - np.asarray(offsets) * self.pitch
+            gap = self.tooth_gap(action)
+            c = self.compliance_matrix(alpha, offsets, needed=np.isfinite(gap))
+            hit = (action, gap, c)
+            if keep and len(self._memo) < 16:
+                for array in hit:
+                    array.flags.writeable = False
+                self._memo[key] = hit
+        return hit
 
     def _solve(self, c, gap, load: float, start=None):
         """Primal-dual active-set solution of the n-pair compatibility system (module docstring).
@@ -333,6 +367,10 @@ class PairModel:
         c = c.reshape(-1, n, n)
         gap = gap.reshape(-1, n)
         m = len(gap)
+        # W per position (one load, or several solved at once); the active-set tolerance is scaled
+        # per load, so solving loads together gives what solving them one by one gives.
+        w = np.broadcast_to(np.asarray(load, dtype=float), shape[:-1]).reshape(-1)
+        group = np.unique(w, return_inverse=True)[1].reshape(-1)
         finite = np.isfinite(gap)
         g = np.where(finite, gap, 0.0)
         any_finite = finite.any(axis=1)
@@ -341,62 +379,72 @@ class PairModel:
         if start is not None:
             guess = start.reshape(-1, n) & finite
             active = np.where(guess.any(axis=1, keepdims=True), guess, active)
-        force = np.where(active, load / np.maximum(active.sum(axis=1, keepdims=True), 1), 0.0)
+        force = np.where(active, w[:, None] / np.maximum(active.sum(axis=1, keepdims=True), 1), 0.0)
         approach = np.zeros(m)
         eye = np.eye(n, dtype=bool)
-        floor = 1e-9 * load
+        diag = np.arange(n)
         scale = None
+        rows = np.arange(m)  # the positions whose active set is new: only they are solved again
         for _ in range(4 * n + 8):
             # Newton on the active equations: sum_k C_jk F_k + delta_h(F_j) + g_j - Delta = 0 (j active),
             # F_j = 0 (j inactive), sum_j F_j = W.
-            both = active[:, :, None] & active[:, None, :]
-            jac0 = np.zeros((m, n + 1, n + 1))
-            jac0[:, :n, :n] = np.where(both, c, 0.0) + np.where(eye & ~active[:, :, None], 1.0, 0.0)
-            jac0[:, :n, n] = np.where(active, -1.0, 0.0)
-            jac0[:, n, :n] = np.where(active, 1.0, 0.0)
-            jac0[~any_finite, n, n] = 1.0
-            diag = np.arange(n)
-            res = np.empty((m, n + 1, 1))
+            act, cr, gr, wr, fin = active[rows], c[rows], g[rows], w[rows], any_finite[rows]
+            fr, ar = force[rows], approach[rows]
+            both = act[:, :, None] & act[:, None, :]
+            jac0 = np.zeros((len(rows), n + 1, n + 1))
+            jac0[:, :n, :n] = np.where(both, cr, 0.0) + np.where(eye & ~act[:, :, None], 1.0, 0.0)
+            jac0[:, :n, n] = np.where(act, -1.0, 0.0)
+            jac0[:, n, :n] = np.where(act, 1.0, 0.0)
+            jac0[~fin, n, n] = 1.0
+            live = np.arange(len(rows))  # rows of this round whose Newton steps are not yet at round-off
             for _ in range(60):
-                jac = jac0.copy()
-                jac[:, diag, diag] += np.where(active, self._hertz_slope(force, floor), 0.0)
-                elastic = self.deflection(c, force)
-                res[:, :n, 0] = np.where(active, elastic + g - approach[:, None], force)
-                res[:, n, 0] = np.where(any_finite, force.sum(axis=1) - load, approach)
+                al, fl, wl = act[live], fr[live], wr[live]
+                jac = jac0[live]
+                jac[:, diag, diag] += np.where(al, self._hertz_slope(fl, 1e-9 * wl[:, None]), 0.0)
+                res = np.empty((len(live), n + 1, 1))
+                res[:, :n, 0] = np.where(al, self.deflection(cr[live], fl) + gr[live] - ar[live, None], fl)
+                res[:, n, 0] = np.where(fin[live], fl.sum(axis=1) - wl, ar[live])
                 step = np.linalg.solve(jac, res)[..., 0]
-                force = force - step[:, :n]
-                approach = approach - step[:, n]
-                if np.max(np.abs(step[:, :n])) <= 4e-16 * load:
+                fr[live] = fl - step[:, :n]
+                ar[live] = ar[live] - step[:, n]
+                live = live[np.max(np.abs(step[:, :n]), axis=1) > 4e-16 * wl]
+                if not len(live):
                     break
-            elastic = self.deflection(c, force)
+            force[rows], approach[rows] = fr, ar
+            elastic = self.deflection(cr, fr)
             if scale is None:
                 spread = np.where(any_finite, np.abs(approach - np.where(any_finite, g_min[:, 0], 0.0)), 0.0)
-                scale = max(float(np.max(spread, initial=0.0)), 1e-300)
-            pressed = approach[:, None] - (elastic + g) > 1e-12 * scale
-            new = (active & (force > 0.0)) | (~active & finite & pressed)
-            if np.array_equal(new, active):
+                scale = np.zeros(group.max() + 1 if m else 0)
+                np.maximum.at(scale, group, spread)
+                scale = np.maximum(scale, 1e-300)[group]
+            pressed = ar[:, None] - (elastic + gr) > 1e-12 * scale[rows, None]
+            new = (act & (fr > 0.0)) | (~act & finite[rows] & pressed)
+            changed = np.any(new != act, axis=1)
+            if not changed.any():
                 break
-            active = new
-            force = np.where(active, force, 0.0)
+            rows = rows[changed]
+            active[rows] = new[changed]
+            force[rows] = np.where(active[rows], force[rows], 0.0)
         else:
             raise RuntimeError("load sharing: the active-set iteration did not settle")
         force = np.where(active, np.maximum(force, 0.0), 0.0)
         approach = np.where(any_finite, approach, np.nan)
         return force.reshape(shape), approach.reshape(shape[:-1])
 
-    def _contact_residual(self, action, load: float) -> np.ndarray:
+    def _contact_residual(self, action, load, keep: bool = False) -> np.ndarray:
         """r(a) of the module docstring [m] for a tooth at action angles ``action``: > 0 in contact.
 
-        At W = 0 it is min_k g_k - g_j over the other teeth (the limit T -> 0+): >= 0 in contact.
+        ``load`` is W [N], a float or an array broadcast against ``action``. At W = 0 (a float) it
+        is min_k g_k - g_j over the other teeth (the limit T -> 0+): >= 0 in contact.
         """
         action = np.asarray(action, dtype=float)
         offs = self.candidate_offsets(float(action.min()), float(action.max()))
         off = np.asarray(offs)
-        if load <= 0.0:
+        if np.ndim(load) == 0 and load <= 0.0:
             gap = self.tooth_gap(action[..., None] - off * self.pitch)
             others = np.where(off != 0, gap, np.inf)
             return np.min(others, axis=-1) - gap[..., offs.index(0)]
-        sol = self.share(action, load, offs, exclude=0)
+        sol = self.share(action, load, offs, exclude=0, keep=keep)
         own = offs.index(0)
         c_row = sol.compliance[..., own, :]
         pushed = np.einsum("...k,...k->...", c_row, sol.force)
@@ -411,48 +459,76 @@ class PairModel:
         ContactRatioError
             If the extended contact ratio reaches ``MAX_LOADED_PAIRS``.
         """
+        a_in, a_out = self.contact_intervals([load])
+        return float(a_in[0]), float(a_out[0])
+
+    def contact_intervals(self, loads) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`contact_interval` for several loads W [N] at once (arrays a_in, a_out [rad]).
+
+        The grid residuals of all loads are one vectorised solve on the grid's kept compliances,
+        and the Illinois iterations refine the bounds of all loads together.
+
+        Raises
+        ------
+        ContactRatioError
+            If the extended contact ratio reaches ``MAX_LOADED_PAIRS`` at one of the loads.
+        """
+        loads = np.asarray(loads, dtype=float).reshape(-1)
         mg = self.mesh
         lo, hi = mg.pinion_tooth_range
-        if not self.modified and (not self.options.etc or load <= 0.0):
-            return lo, hi
+        a_in = np.full(len(loads), lo)
+        a_out = np.full(len(loads), hi)
+        if not self.modified and not self.options.etc:
+            return a_in, a_out
         w_lo, w_hi = self.search_window()
         x = np.linspace(w_lo, w_hi, _GRID)
         if not self.options.etc:  # the theoretical ends must be grid points
             x[0], x[-1] = lo, hi
-        r = self._contact_residual(x, load)
-        inside = r >= 0.0 if load <= 0.0 else r > 0.0
-        hits = np.nonzero(inside)[0]
-        if len(hits) == 0:
-            raise ValueError(f"pair {self.pair.name!r}: no tooth pair comes into contact; check the relief amounts")
-        i0, i1 = int(hits[0]), int(hits[-1])
-        if not inside[i0 : i1 + 1].all():
-            raise ValueError(
-                f"pair {self.pair.name!r}: a tooth pair loses contact in mid-path; "
-                "the relief amounts are too large for this torque"
-            )
-        if self.options.etc and (i0 == 0 or i1 == len(x) - 1):
-            raise self._too_many(load)
-        a_in = x[i0] if i0 == 0 else None
-        a_out = x[i1] if i1 == len(x) - 1 else None
-        brackets = []
-        if a_in is None:
-            brackets.append((x[i0 - 1], x[i0], r[i0 - 1], r[i0]))
-        if a_out is None:
-            brackets.append((x[i1 + 1], x[i1], r[i1 + 1], r[i1]))
-        if brackets:
-            lo_b, hi_b, f_lo, f_hi = (np.array(v) for v in zip(*brackets))
-            if load <= 0.0:
+        rows = np.nonzero(loads > 0.0)[0]
+        residual = {}
+        if len(rows):
+            r_all = self._contact_residual(x, loads[rows, None], keep=True)
+            residual = {int(i): r_all[k] for k, i in enumerate(rows)}
+        for i in np.nonzero(loads <= 0.0)[0]:
+            if self.modified:
+                residual[int(i)] = self._contact_residual(x, 0.0)
+        brackets = []  # (row, end, lo, hi, f_lo, f_hi, guess)
+        for i, r in residual.items():
+            load = float(loads[i])
+            inside = r >= 0.0 if load <= 0.0 else r > 0.0
+            hits = np.nonzero(inside)[0]
+            if len(hits) == 0:
+                raise ValueError(f"pair {self.pair.name!r}: no tooth pair comes into contact; check the relief amounts")
+            i0, i1 = int(hits[0]), int(hits[-1])
+            if not inside[i0 : i1 + 1].all():
+                raise ValueError(
+                    f"pair {self.pair.name!r}: a tooth pair loses contact in mid-path; "
+                    "the relief amounts are too large for this torque"
+                )
+            if self.options.etc and (i0 == 0 or i1 == len(x) - 1):
+                raise self._too_many(load)
+            if i0 == 0:
+                a_in[i] = x[i0]
+            else:
+                brackets.append((i, 0, x[i0 - 1], x[i0], r[i0 - 1], r[i0], _inverse_cubic(x, r, i0 - 1)))
+            if i1 == len(x) - 1:
+                a_out[i] = x[i1]
+            else:
+                brackets.append((i, 1, x[i1 + 1], x[i1], r[i1 + 1], r[i1], _inverse_cubic(x, r, i1)))
+        for zero in (True, False):
+            chosen = [b for b in brackets if (loads[b[0]] <= 0.0) == zero]
+            if not chosen:
+                continue
+            row, end, lo_b, hi_b, f_lo, f_hi, guess = (np.array(v) for v in zip(*chosen))
+            if zero:
                 roots = _bisect_predicate(lambda a: self._contact_residual(a, 0.0) >= 0.0, lo_b, hi_b)
             else:
-                roots = _illinois(lambda a: self._contact_residual(a, load), lo_b, hi_b, f_lo, f_hi)
-            roots = list(roots)
-            if a_in is None:
-                a_in = roots.pop(0)
-            if a_out is None:
-                a_out = roots.pop(0)
-        a_in, a_out = float(a_in), float(a_out)
-        if (a_out - a_in) / self.pitch >= MAX_LOADED_PAIRS:
-            raise self._too_many(load)
+                roots = _illinois(lambda a: self._contact_residual(a, loads[row]), lo_b, hi_b, f_lo, f_hi, first=guess)
+            a_in[row[end == 0]] = roots[end == 0]
+            a_out[row[end == 1]] = roots[end == 1]
+        for i in range(len(loads)):
+            if (a_out[i] - a_in[i]) / self.pitch >= MAX_LOADED_PAIRS:
+                raise self._too_many(float(loads[i]))
         return a_in, a_out
 
     def contact_bounds(self, load: float) -> tuple[float, float]:
@@ -518,20 +594,44 @@ def triple_contact_torque(model: PairModel, upper: float = 1e5, rtol: float = 1e
     return contact_ratio_torque(model, 2.0, upper, rtol)
 
 
-def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iterations: int = 60):
+def _inverse_cubic(x, r, i: int) -> float:
+    """Root estimate in [x_i, x_(i+1)] (where r changes sign) by inverse cubic interpolation.
+
+    x as a cubic in r through the four grid points around the bracket (fewer at the grid's ends);
+    nan where r is not monotone over them (the caller then takes the regula falsi point).
+    """
+    lo = max(0, min(i - 1, len(x) - 4))
+    xs, rs = x[lo:lo + 4], r[lo:lo + 4]
+    if not (np.all(np.isfinite(rs)) and (np.all(np.diff(rs) > 0) or np.all(np.diff(rs) < 0))):
+        return math.nan
+    estimate = 0.0
+    for k in range(len(xs)):
+        weight = 1.0
+        for j in range(len(xs)):
+            if j != k:
+                weight *= -rs[j] / (rs[k] - rs[j])
+        estimate += weight * xs[k]
+    return estimate
+
+
+def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iterations: int = 60, first=None):
     """Roots of a vectorised function with one sign change in each bracket [a_i, b_i] (Illinois).
 
     Regula falsi that halves the residual of an end kept twice: superlinear, and the bracket always
     holds the root. Stops when every bracket is narrower than ``xtol`` (absolute) or every
     residual is below ``ftol`` times the larger end residual of its starting bracket (with the
     residual's slope, ``ftol`` = 1e-10 places the root to about 1e-10 of the bracket width).
+    ``first`` optionally gives the first iterate (an interpolated estimate; used where it lies
+    inside its bracket), which saves the steps regula falsi takes to get close.
     """
     a, b = np.array(a, dtype=float), np.array(b, dtype=float)
     f_a, f_b = np.array(f_a, dtype=float), np.array(f_b, dtype=float)
     f_scale = ftol * np.maximum(np.abs(np.where(np.isfinite(f_a), f_a, 0.0)), np.abs(f_b))
-    for _ in range(iterations):
+    for step in range(iterations):
         with np.errstate(invalid="ignore", divide="ignore"):
             c = b - f_b * (b - a) / (f_b - f_a)
+        if step == 0 and first is not None:
+            c = np.where(np.isfinite(first), first, c)
         c = np.where(np.isfinite(c) & (c > np.minimum(a, b)) & (c < np.maximum(a, b)), c, 0.5 * (a + b))
         f_c = fn(c)
         cross = np.sign(f_c) != np.sign(f_b)  # the root lies between b and c

@@ -157,16 +157,29 @@ def _evaluate(model: PairModel, alpha: np.ndarray, torque: float):
 
     Returns (k, offsets, shares (n, P), pairs_in_contact, approach, bounds).
     """
-    load = torque / model.mesh.pinion.base_radius
-    interval = model.contact_interval(load)
-    bounds = model.bounds_of(interval)
-    offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()))
-    off = np.asarray(offsets)
-    if load > 0.0:
-        sol = model.share(alpha, load, offsets, interval=interval)
-        force, deflection, approach = sol.force, sol.deflection, sol.approach
-        w = load
-    else:
+    return _evaluate_many(model, alpha, [torque])[0]
+
+
+def _evaluate_many(model: PairModel, alpha: np.ndarray, torques) -> list:
+    """:func:`_evaluate` at several torques; the loaded ones are solved together (one vectorised
+    bound search and one load-sharing solve over torques x positions)."""
+    rbp = model.mesh.pinion.base_radius
+    torques = [float(t) for t in torques]
+    loads = np.array(torques) / rbp
+    a_in, a_out = model.contact_intervals(loads)
+    out = [None] * len(torques)
+    loaded = np.nonzero(loads > 0.0)[0]
+    if len(loaded):
+        w = loads[loaded]
+        offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()),
+                                          (float(np.min(a_in[loaded])), float(np.max(a_out[loaded]))))
+        sol = model.share(alpha, w[:, None], offsets, interval=(a_in[loaded, None], a_out[loaded, None]), keep=True)
+        for row, i in enumerate(loaded):
+            out[i] = _summarise(model, offsets, sol.force[row], sol.deflection[row], sol.approach[row], w[row],
+                                model.bounds_of((float(a_in[i]), float(a_out[i]))), loaded=True)
+    for i in np.nonzero(loads <= 0.0)[0]:
+        offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()))
+        off = np.asarray(offsets)
         # T = 0, the limit T -> 0+: only the teeth with the smallest gap touch (all teeth on the
         # theoretical path without relief), and the approach is that gap (the unloaded transmission
         # error of the relief). With the constant Hertz law the problem is then linear, so any load
@@ -176,28 +189,35 @@ def _evaluate(model: PairModel, alpha: np.ndarray, torque: float):
         gap = model.tooth_gap(alpha[..., None] - off * model.pitch)
         approach = np.min(gap, axis=-1)
         touching = gap <= approach[..., None]
-        w = 1.0
         if model.options.hertz == "constant":
             c = model.compliance_matrix(alpha, off)
-            force, _ = model._solve(c, np.where(touching, 0.0, np.inf), w)
+            force, _ = model._solve(c, np.where(touching, 0.0, np.inf), 1.0)
             deflection = model.deflection(c, force)
         else:
             force = touching / np.count_nonzero(touching, axis=-1, keepdims=True)
             deflection = None
+        out[i] = _summarise(model, offsets, force, deflection, approach, 1.0,
+                            model.bounds_of((float(a_in[i]), float(a_out[i]))), loaded=False)
+    return out
+
+
+def _summarise(model: PairModel, offsets, force, deflection, approach, w: float, bounds, loaded: bool):
+    """(k, offsets loaded somewhere, shares, pairs in contact, approach, bounds) of one torque's solution."""
+    off = np.asarray(offsets)
     if deflection is None:
-        k = np.zeros_like(alpha)
+        k = np.zeros(force.shape[:-1])
     elif model.options.stiffness_definition == "paper":
         with np.errstate(invalid="ignore", divide="ignore"):
             k = np.sum(np.where(force > 0, force / deflection, 0.0), axis=-1)
-    elif load > 0.0:
+    elif loaded:
         k = w / approach
     else:  # the loaded teeth deflect alike; the gap they share is not an elastic approach
         k = w / np.max(np.where(force > 0, deflection, -np.inf), axis=-1)
     shares = force / w
-    loaded = np.any(shares > 0.0, axis=0)
-    report = tuple(int(j) for j in off[loaded])
+    carries = np.any(shares > 0.0, axis=0)
+    report = tuple(int(j) for j in off[carries])
     pairs = np.count_nonzero(shares > 0.0, axis=-1)
-    return k, report, tuple(shares[:, i] for i in np.nonzero(loaded)[0]), pairs, approach, bounds
+    return k, report, tuple(shares[:, i] for i in np.nonzero(carries)[0]), pairs, approach, bounds
 
 
 def mesh_stiffness(
@@ -231,7 +251,12 @@ def mesh_stiffness(
     model = _as_model(pair_or_model, options)
     started = time.perf_counter()
     alpha = mesh_positions(model, points)
-    k, offsets, rho, pairs, approach, bounds = _evaluate(model, alpha, float(torque))
+    return _result(model, alpha, float(torque), _evaluate(model, alpha, float(torque)), harmonics, started)
+
+
+def _result(model: PairModel, alpha: np.ndarray, torque: float, evaluated, harmonics: int, started: float) -> MeshStiffness:
+    """The MeshStiffness of one torque from its :func:`_evaluate` tuple."""
+    k, offsets, rho, pairs, approach, bounds = evaluated
     k0, amp, phase = fourier_content(k, harmonics)
     me = equivalent_mass(model.mesh, model.pair.density, model.pair.face_width)
     mg = model.mesh
@@ -302,7 +327,11 @@ def stiffness_table(
     if torques.ndim != 1 or len(torques) < 2 or not np.all(np.diff(torques) > 0) or torques[0] < 0:
         raise ValueError("torques must be a strictly increasing grid of at least 2 values >= 0 N.m")
     model = _as_model(pair_or_model, options)
-    results = [mesh_stiffness(model, float(t), points, harmonics) for t in torques]
+    started = time.perf_counter()
+    alpha = mesh_positions(model, points)
+    fourier_content(np.zeros(points), harmonics)  # checks the number of harmonics before any work
+    evaluated = _evaluate_many(model, alpha, torques)
+    results = [_result(model, alpha, float(t), e, harmonics, started) for t, e in zip(torques, evaluated)]
     phase = np.unwrap(np.array([r.harmonic_phase for r in results]), axis=0)
     return StiffnessTable(
         pair=model.pair.name,
