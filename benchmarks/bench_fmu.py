@@ -12,10 +12,13 @@ timed in this run; each ratio is of two numbers measured here:
    and the RK45 slave against ours.
 2. **doStep alone in a C host** (``tests/c_host/fmi2_host.c``): the native FMU against the Python
    one, which a C host can only load with libpython preloaded.
-3. **Start-up**: a fresh process instantiates, initialises and takes the first step (cold), in the
-   C host and under fmpy (fmpy's unzip of the FMU reported apart).
+3. **Start-up**: a fresh process instantiates, initialises and takes the first step, in the C
+   host and under fmpy (fmpy's unzip of the FMU reported apart): the Python FMU with its kernel
+   compiled into it as a C library (the default where a compiler is found), and with the numba
+   kernel, its on-disk cache cold (emptied before each run) and warm.
 4. **The 600-step sweep** (500 -> 3500 Hz, 40 + 10 cycles, 16 samples per cycle, one direction)
-   through fmpy with each runtime.
+   through fmpy with each runtime, and the same fmpy calls on the empty PythonFMU slave (the
+   floor of any PythonFMU sweep).
 """
 
 from __future__ import annotations
@@ -138,13 +141,59 @@ print(t1 - t0, t2 - t1, flush=True)
 """
 
 
-def startup_fmpy(path: Path) -> tuple[float, float]:
-    """(import + unzip, instantiate to first step's end) [s] in a fresh Python process, best of 3."""
+def startup_fmpy(path: Path, kernel_cache: Path | None = None, cold: bool = False) -> tuple[float, float]:
+    """(import + unzip, instantiate to first step's end) [s] in a fresh Python process, best of 3.
+
+    ``kernel_cache`` sets $GEAR_FMU_KERNEL_CACHE (where the numba kernel keeps its machine code);
+    ``cold`` empties it before every run, so each one compiles.
+    """
+    import os
+    import shutil
+
+    env = dict(os.environ)
+    if kernel_cache is not None:
+        env["GEAR_FMU_KERNEL_CACHE"] = str(kernel_cache)
     runs = []
     for _ in range(3):
-        out = subprocess.run([sys.executable, "-c", STARTUP, str(path)], capture_output=True, text=True, timeout=300)
+        if cold and kernel_cache is not None:
+            shutil.rmtree(kernel_cache, ignore_errors=True)
+        out = subprocess.run([sys.executable, "-c", STARTUP, str(path)], capture_output=True, text=True, timeout=300,
+                             env=env)
         runs.append(tuple(float(x) for x in out.stdout.split()))
     return min(r[0] for r in runs), min(r[1] for r in runs)
+
+
+def fmpy_sweep(path: Path, settings: SweepSettings, teeth_gear: int, params: dict) -> float:
+    """Seconds for the calls ``run_sweep(via="fmu")`` makes (set the speed per point, doStep, get q,
+    q' and the contact state per sample), on any FMU with those variables: ours or the empty slave."""
+    fmu = MeshFMU(path, "sweep", parameters=params)
+    try:
+        raw = fmu.raw
+        kinds = {v.name: v.type for v in fmu.description.modelVariables}
+        vr_speed, vr_real = [fmu.vr("gear_speed")], [fmu.vr("dte"), fmu.vr("dte_rate")]
+        vr_contact = [fmu.vr("contact_state")]
+        get_contact = fmu.get_integers_vr if kinds["contact_state"] == "Integer" else fmu.get_reals_vr
+        t = 0.0
+        n = settings.samples_per_cycle * settings.recorded_cycles
+        gc.collect()
+        gc.disable()
+        started = time.perf_counter()
+        for f in settings.frequencies("up"):
+            fmu.set_reals(vr_speed, [2 * math.pi * f / teeth_gear])
+            period = 1.0 / f
+            for _ in range(settings.transient_cycles):
+                raw.doStep(currentCommunicationPoint=t, communicationStepSize=period)
+                t += period
+            h = period / settings.samples_per_cycle
+            for _ in range(n):
+                raw.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                t += h
+                fmu.get_reals_vr(vr_real)
+                get_contact(vr_contact)
+        return time.perf_counter() - started
+    finally:
+        gc.enable()
+        fmu.close()
 
 
 def c_host(folder: Path, compiler: str) -> Path:
@@ -218,11 +267,18 @@ def main(argv=None):
         host_native, host_python = host[1e-4]
         start_native = startup_fmpy(native2)
         start_python = startup_fmpy(python_fmu)
+        numba_fmu = build_fmu(pair, tmp / "python_numba.fmu", compiled_kernel=False).path
+        start_numba_cold = startup_fmpy(numba_fmu, tmp / "kernel-cache", cold=True)
+        start_numba_warm = startup_fmpy(numba_fmu, tmp / "kernel-cache")
 
         settings = SweepSettings(steps=args.sweep_steps, direction="up")
         sweeps = {}
         for key, path in (("python", python_fmu), ("native2", native2), ("native3", native3)):
             sweeps[key] = run_sweep(path, torque, settings).elapsed_seconds
+        loops = {key: math.inf for key in ("python", "empty_python")}
+        for _ in range(2):  # interleaved, best of 2
+            for key, path in (("python", python_fmu), ("empty_python", empty_python)):
+                loops[key] = min(loops[key], fmpy_sweep(path, settings, pair.gear.teeth, {"pinion_torque": torque}))
 
     print(f"B-1.37 at {torque:g} N.m, f_m = f_n = {fn:.0f} Hz, communication step {step:g} s")
     print(f"\n1. per step under fmpy (set + doStep + get), {steps} steps, best of 5 interleaved rounds")
@@ -245,10 +301,15 @@ def main(argv=None):
     print("\n3. start-up in a fresh Python process under fmpy, best of 3 (fmpy import + unzip | instantiate .. first step)")
     print(f"   native FMU   {start_native[0] * 1e3:7.1f} ms | {start_native[1] * 1e3:7.2f} ms   (target <= 10 ms)")
     print(f"   Python FMU   {start_python[0] * 1e3:7.1f} ms | {start_python[1] * 1e3:7.1f} ms   "
-          f"-> native {start_python[1] / start_native[1]:.0f}x faster")
+          f"(its kernel compiled into the FMU as a C library; target <= 200 ms) -> native {start_python[1] / start_native[1]:.0f}x faster")
+    print(f"   Python FMU, numba kernel (compiled_kernel=False): cold cache {start_numba_cold[1] * 1e3:7.1f} ms, "
+          f"warm cache {start_numba_warm[1] * 1e3:7.1f} ms   (before the cache: about 1830 ms in every process)")
     print(f"\n4. {args.sweep_steps}-step sweep 500-3500 Hz through fmpy (40 + 10 cycles, 16 samples per cycle)")
     for key, label in (("python", "Python FMU"), ("native2", "native FMU, FMI 2.0"), ("native3", "native FMU, FMI 3.0")):
         print(f"   {label:22s} {sweeps[key]:6.2f} s   ({sweeps['python'] / sweeps[key]:4.2f}x the Python FMU's speed)")
+    print(f"   the sweep's fmpy calls alone, best of 2 interleaved: Python FMU {loops['python']:.2f} s, "
+          f"empty PythonFMU slave {loops['empty_python']:.2f} s -> {loops['python'] / loops['empty_python']:.2f}x the empty slave "
+          f"(target <= 1.3x)")
 
 
 if __name__ == "__main__":

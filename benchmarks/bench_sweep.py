@@ -3,12 +3,15 @@
     python benchmarks/bench_sweep.py [--baseline-steps 60] [--full-baseline]
 
 The paper's figure: 600 frequency steps from 500 to 3500 Hz in one direction took 4.48 s in Matlab
-(Section 4.2). All three run exactly that work on B-1.37 at 170 N.m with our documented cycles
+(Section 4.2). All of them run exactly that work on B-1.37 at 170 N.m with our documented cycles
 (SweepSettings defaults: 40 transient + 10 recorded cycles, 16 samples per cycle), carrying the
 state from one frequency to the next. The baseline integrates each frequency's cycles in one
 solve_ivp(RK45, rtol 1e-6) call with the dead zone inside the right-hand side. By default it runs
 every 10th of the 600 frequencies (``--stride``), the same work per frequency spread over the whole
 range, and its time is scaled by the stride; ``--stride 1`` runs all 600 (about 4 minutes here).
+The limit is a bare compiled RK4 loop written here (``_bare_sweep``): the kernel's sub-steps for
+the whole sweep in one numba call, without edge events, energies or checks. The direct path
+(best of 3) runs one kernel call per frequency point.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 from scipy.integrate import solve_ivp
 
 from gear_fmu.build import build_fmu
@@ -66,6 +70,89 @@ def baseline_sweep(tables: dict, torque: float, settings: SweepSettings, stride:
     return freqs, arms
 
 
+@njit(cache=False)
+def _bare_sweep(freqs, coef, harmonics, mass, damping, load, b, teeth_gear, steps_per_cycle, fn, transient, spc, n, q, out):
+    """The limit: the same RK4 sub-steps as the FMU's kernel for a whole sweep in one compiled loop.
+
+    Fixed-step RK4 of m q'' + c q' + K_m(x) N(q) = W with the dead zone inside the right-hand side
+    and K_m by angle addition at the sub-step ends and midpoints, nothing else: no edge events, no
+    energy bookkeeping, no state checks. The sub-step rule is the kernel's (``steps_per_cycle``
+    per mesh cycle and per natural period). Returns the number of sub-steps taken.
+    """
+    v = 0.0
+    x = 0.0
+    total = 0
+    for i in range(freqs.shape[0]):
+        rate = 2.0 * math.pi * freqs[i]
+        period = 1.0 / freqs[i]
+        h_max = min(2.0 * math.pi / (steps_per_cycle * rate), 1.0 / (steps_per_cycle * fn))
+        for step in range(transient + n):
+            duration = period if step < transient else period / spc
+            steps = int(math.ceil(duration / h_max - 1e-9))
+            h = duration / steps
+            ch, sh = math.cos(0.5 * rate * h), math.sin(0.5 * rate * h)
+            c0, s0 = math.cos(x), math.sin(x)
+            for _ in range(steps):
+                cm, sm = c0 * ch - s0 * sh, s0 * ch + c0 * sh
+                c1, s1 = cm * ch - sm * sh, sm * ch + cm * sh
+                ks = _bare_k(coef, harmonics, c0, s0)
+                km = _bare_k(coef, harmonics, cm, sm)
+                ke = _bare_k(coef, harmonics, c1, s1)
+                a1 = _bare_a(q, v, ks, mass, damping, load, b)
+                a2 = _bare_a(q + 0.5 * h * v, v + 0.5 * h * a1, km, mass, damping, load, b)
+                a3 = _bare_a(q + 0.5 * h * (v + 0.5 * h * a1), v + 0.5 * h * a2, km, mass, damping, load, b)
+                a4 = _bare_a(q + h * (v + 0.5 * h * a2), v + h * a3, ke, mass, damping, load, b)
+                q, v = (q + h / 6.0 * (v + 2.0 * (v + 0.5 * h * a1) + 2.0 * (v + 0.5 * h * a2) + (v + h * a3)),
+                        v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4))
+                c0, s0 = c1, s1
+            x = x + rate * duration
+            total += steps
+            if step >= transient:
+                out[i, step - transient] = q
+    return total
+
+
+@njit(cache=False)
+def _bare_k(coef, harmonics, c1, s1):
+    k = coef[0]
+    cn, sn = c1, s1
+    for n in range(1, harmonics + 1):
+        k += coef[n] * cn + coef[harmonics + n] * sn
+        cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
+    return k
+
+
+@njit(cache=False)
+def _bare_a(q, v, k, mass, damping, load, b):
+    nq = q - b if q > b else (q + b if q < -b else 0.0)
+    return (load - damping * v - k * nq) / mass
+
+
+def bare_sweep(tables: dict, torque: float, settings: SweepSettings) -> tuple[float, int]:
+    """Seconds (best of 3) and sub-steps of :func:`_bare_sweep` over the sweep's 600 frequencies."""
+    grid = np.array(tables["torque"])
+    h = int(tables["harmonics"])
+    coef = np.array([np.interp(torque, grid, tables["etc"]["mean"])]
+                    + [np.interp(torque, grid, np.array(tables["etc"]["cos"])[:, n]) for n in range(h)]
+                    + [np.interp(torque, grid, np.array(tables["etc"]["sin"])[:, n]) for n in range(h)])
+    me, b = tables["equivalent_mass"], tables["half_backlash"]
+    c = 2 * tables["damping_ratio"] * math.sqrt(me * coef[0])
+    load = torque / tables["base_radius_pinion"]
+    fn = math.sqrt(coef[0] / me) / (2 * math.pi)
+    freqs = settings.frequencies("up")
+    n = settings.samples_per_cycle * settings.recorded_cycles
+    out = np.empty((len(freqs), n))
+    args = (coef, h, me, c, load, b, int(tables["teeth_gear"]), 64, fn, settings.transient_cycles,
+            settings.samples_per_cycle, n, b + load / coef[0], out)
+    _bare_sweep(freqs[:2], *args)  # compile
+    best, substeps = math.inf, 0
+    for _ in range(3):
+        started = time.perf_counter()
+        substeps = _bare_sweep(freqs, *args)
+        best = min(best, time.perf_counter() - started)
+    return best, substeps
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--stride", type=int, default=10, help="run the baseline at every STRIDE-th frequency (default 10)")
@@ -76,8 +163,9 @@ def main(argv=None):
         fmu = build_fmu(pair, Path(tmp) / "b137.fmu").path
         tables = tables_from_fmu(fmu)
         run_sweep(tables, torque, SweepSettings(steps=2, direction="up", transient_cycles=1, recorded_cycles=1), via="direct")  # compile
-        direct = run_sweep(tables, torque, settings, via="direct")
+        direct = min((run_sweep(tables, torque, settings, via="direct") for _ in range(3)), key=lambda r: r.elapsed_seconds)
         via_fmu = run_sweep(fmu, torque, settings, via="fmu")
+    t_bare, substeps = bare_sweep(tables, torque, settings)
     stride = max(1, args.stride)
     started = time.perf_counter()
     freqs, base_arms = baseline_sweep(tables, torque, settings, stride)
@@ -89,7 +177,9 @@ def main(argv=None):
     print(f"  fmpy path            {via_fmu.elapsed_seconds:8.2f} s")
     print(f"  solve_ivp(RK45)      {t_base:8.2f} s" + ("" if stride == 1 else f"   ({len(freqs)} of the 600 frequencies, scaled by {settings.steps / len(freqs):g})"))
     print(f"  paper (Matlab RK45)  {4.48:8.2f} s   (4 GHz quad core; other machine, other cycles)")
-    print(f"ratio baseline / direct: {t_base / direct.elapsed_seconds:6.1f}x   (target >= 50x)")
+    print(f"  bare compiled RK4    {t_bare:8.3f} s   (the limit: the same {substeps} sub-steps in one compiled loop, nothing else)")
+    print(f"ratio baseline / direct: {t_base / direct.elapsed_seconds:6.1f}x   (target >= 300x)")
+    print(f"ratio direct / bare RK4: {direct.elapsed_seconds / t_bare:6.2f}x   (target <= 3x)")
     print(f"ratio baseline / fmpy:   {t_base / via_fmu.elapsed_seconds:6.1f}x   (target >= 10x)")
     print(f"A_rms baseline vs ours at those frequencies: median {100 * np.median(diff):.3f} %, max {100 * diff.max():.1f} % "
           f"(the coarser stepping of a strided baseline moves the jump); fmpy vs direct: "

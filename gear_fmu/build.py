@@ -179,20 +179,35 @@ def _installed_builder():
     return FmuBuilder if any(binaries.rglob("*.so")) or any(binaries.rglob("*.dll")) else None
 
 
-def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: int) -> FmuSpec:
+def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: int, compiled_kernel=None) -> FmuSpec:
     import pickle
     import subprocess
 
     with tempfile.TemporaryDirectory(prefix="gear_fmu_sub_") as tmp:
         job = Path(tmp) / "job.pkl"
-        job.write_bytes(pickle.dumps((pair, str(output), tuple(torque_range), torques)))
+        job.write_bytes(pickle.dumps((pair, str(output), tuple(torque_range), torques, compiled_kernel)))
         code = (
             "import pickle, sys; from gear_fmu.build import build_fmu; "
-            "a = pickle.loads(open(sys.argv[1], 'rb').read()); s = build_fmu(*a); "
+            "p, o, r, t, k = pickle.loads(open(sys.argv[1], 'rb').read()); s = build_fmu(p, o, r, t, compiled_kernel=k); "
             "open(sys.argv[1], 'wb').write(pickle.dumps(s))"
         )
         subprocess.run([sys.executable, "-c", code, str(job)], check=True, cwd=tmp)
         return pickle.loads(job.read_bytes())
+
+
+def _compile_kernel_library(tables: dict, output: Path, wanted: bool | None) -> Path | None:
+    """The C kernel library for the Python runtime (see ``build_fmu``), or None if not wanted or no compiler."""
+    from .native_export import CompilerNotFoundError, compile_kernel_library, find_compiler
+
+    if wanted is False:
+        return None
+    compiler = find_compiler()
+    if compiler is None:
+        if wanted:
+            raise CompilerNotFoundError("compiled_kernel=True needs a C compiler (looked for $CC, cc, gcc, clang)")
+        return None
+    compile_kernel_library(tables, output, compiler)
+    return output
 
 
 def substitute(template: str, old: str, new: str) -> str:
@@ -220,6 +235,7 @@ def build_fmu(
     fmi_version: int = 2,
     source_only: bool = False,
     tables: dict | None = None,
+    compiled_kernel: bool | None = None,
 ) -> FmuSpec:
     """Build the FMU of a pair; returns where it went and its names.
 
@@ -240,6 +256,12 @@ def build_fmu(
         Native runtime only: the sources without a compiled binary.
     tables : dict, optional
         ``fmu_tables(pair, torque_range, torques)`` when the caller has them already.
+    compiled_kernel : bool, optional
+        Python runtime only: also compile the integrator kernel to a C library in the FMU's
+        resources (``gear_fmu/native/kernel_abi.c``, the native runtime's kernel), which the slave
+        calls instead of compiling kernel.py with numba in every process: it starts in about
+        0.1 s instead of 1-2 s. None (default): when a C compiler is found; True: required;
+        False: never (the slave then uses kernel.py, numba-compiled with an on-disk cache).
     """
     if runtime not in RUNTIMES:
         raise ValueError(f"--runtime must be one of {', '.join(RUNTIMES)} (got {runtime!r})")
@@ -262,7 +284,7 @@ def build_fmu(
     FmuBuilder = _installed_builder()
     if FmuBuilder is None:
         out = Path(output) if output else Path(f"GearMesh_{_slug(pair.name)}.fmu")
-        return _build_in_subprocess(pair, out.resolve(), torque_range, torques)
+        return _build_in_subprocess(pair, out.resolve(), torque_range, torques, compiled_kernel)
 
     tables = dict(tables) if tables is not None else fmu_tables(pair, torque_range, torques)
     digest = _tables_digest(tables)
@@ -279,7 +301,12 @@ def build_fmu(
         kernel_module = f"{module_name}_kernel"
         tables_file = f"{module_name}_tables.json"
         source = runtime.joinpath("slave.py").read_text(encoding="utf-8")
-        source = substitute(source, "from gear_fmu.runtime import kernel  # @kernel-import", f"import {kernel_module} as kernel")
+        source = substitute(source, 'KERNEL_FILE = "kernel.py"  # @kernel-file', f'KERNEL_FILE = "{kernel_module}.py"')
+        extra = []
+        library = _compile_kernel_library(tables, tmp / f"{kernel_module}.so", compiled_kernel)
+        if library is not None:
+            source = substitute(source, 'KERNEL_LIBRARY = ""  # @kernel-library', f'KERNEL_LIBRARY = "{library.name}"')
+            extra.append(library)
         source = substitute(source, "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
                             f"from {EXIT_GUARD} import hold_library_until_exit")
         source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
@@ -294,7 +321,7 @@ def build_fmu(
         built = FmuBuilder.build_FMU(
             script,
             dest=tmp / "out",
-            project_files=[tmp / f"{kernel_module}.py", tmp / tables_file, guard],
+            project_files=[tmp / f"{kernel_module}.py", tmp / tables_file, guard, *extra],
             canGetAndSetFMUstate=True,
             canSerializeFMUstate=True,
         )

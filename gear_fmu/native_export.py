@@ -36,6 +36,7 @@ __all__ = ["NativeBuildError", "CompilerNotFoundError", "find_compiler", "config
 
 GENERATION_TOOL = "gear-fmu native exporter"
 MODEL_SOURCES = ("gearmesh.c", "gearmesh.h")
+KERNEL_SOURCE = "kernel_abi.c"  # the kernel alone, as a library for the PythonFMU slave
 WRAPPERS = {2: "fmi2Functions.c", 3: "fmi3Functions.c"}
 STANDARD_HEADERS = {
     2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
@@ -365,6 +366,28 @@ def compile_binary(sources: dict[str, bytes], fmi_version: int, output: Path, co
             raise NativeBuildError(f"the C compiler failed ({' '.join(cmd)}):\n{done.stderr.strip()}")
         output.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(Path(tmp) / "binary.so", output)
+
+
+def compile_kernel_library(tables: dict, output: Path, compiler: str) -> None:
+    """Compile the integrator kernel (``kernel_abi.c`` over ``gearmesh.c``) with a pair's tables into
+    the shared library ``output``, which the PythonFMU slave calls through ctypes."""
+    native = resources.files("gear_fmu.native")
+    sources = {name: native.joinpath(name).read_bytes() for name in (*MODEL_SOURCES, KERNEL_SOURCE)}
+    sources["config.h"] = config_header(tables, "gear_fmu_kernel", "kernel", 2).encode()
+    sources["tables.h"] = tables_header(tables).encode()
+    if sys.platform == "win32":  # pragma: no cover - not this machine
+        raise CompilerNotFoundError("the kernel library is compiled with a POSIX C compiler")
+    with tempfile.TemporaryDirectory(prefix="gear_fmu_cc_") as tmp:
+        for name, data in sources.items():
+            (Path(tmp) / name).write_bytes(data)
+        cmd = [compiler, *CFLAGS, "-I.", "-o", "kernel.so", KERNEL_SOURCE, "-lm"]
+        if sys.platform == "darwin":  # pragma: no cover
+            cmd[cmd.index("-shared")] = "-dynamiclib"
+        done = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
+        if done.returncode != 0:
+            raise NativeBuildError(f"the C compiler failed ({' '.join(cmd)}):\n{done.stderr.strip()}")
+        output.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(Path(tmp) / "kernel.so", output)
 
 
 def _zip(members: dict[str, bytes], output: Path) -> None:

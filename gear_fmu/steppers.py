@@ -100,5 +100,10 @@ class DirectStepper:
     def sample(self) -> tuple[float, float, int]:
         return self.slave.mesh_state()
 
+    def run_point(self, period: float, transient_cycles: int, samples_per_cycle: int, q_out, contact_out) -> None:
+        """``transient_cycles`` steps of ``period`` [s], then len(q_out) steps of period / samples_per_cycle,
+        sampling q [m] and the contact state after each, in one kernel call (``GearMeshSlave.run_point``)."""
+        self.time = self.slave.run_point(self.time, period, transient_cycles, samples_per_cycle, q_out, contact_out)
+
     def close(self) -> None:
         self._dir.cleanup()

@@ -10,13 +10,14 @@ contour plot of A_rms over torque x mesh frequency (Fig. 6.9, ``gear_fmu.plots.p
 from __future__ import annotations
 
 import os
+import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 from .fmu_info import tables_from_fmu
 from .sweep import SweepResult, SweepSettings, run_sweep
 
-__all__ = ["StudyCase", "run_study", "study_rows"]
+__all__ = ["StudyCase", "StudyResults", "run_study", "study_rows", "warm_kernel"]
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,46 @@ def _sweep_case(source, torque, settings, via, etc) -> SweepResult:
     return run_sweep(source, torque, settings, via=via, etc=etc)
 
 
+class StudyResults(list):
+    """The sweeps of a study, in the order of its cases (a list), with how the parallel run went.
+
+    Attributes
+    ----------
+    wall_seconds : float
+        Time from submitting the first case to the last result [s].
+    serial_seconds : float
+        Sum of the sweeps' own times (``SweepResult.elapsed_seconds``): what one worker would take [s].
+    workers : int or None
+        Worker processes of the default pool (None for a caller's executor).
+    """
+
+    wall_seconds: float = 0.0
+    serial_seconds: float = 0.0
+    workers: int | None = None
+
+    @property
+    def speedup(self) -> float:
+        """Parallel speed-up, serial_seconds / wall_seconds."""
+        return self.serial_seconds / self.wall_seconds if self.wall_seconds > 0 else float("nan")
+
+
+def warm_kernel() -> None:
+    """Compile the in-process kernel once (numba writes it to its on-disk cache), so the workers of a
+    study load the machine code instead of each compiling it (about 1-2 s per worker)."""
+    import numpy as np
+
+    from .runtime import slave
+
+    kernel = slave.use_kernel(None)
+    state, params = kernel.new_state(), kernel.new_params()
+    params[:] = [1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
+    coef = np.zeros(3)
+    q, contact = np.zeros(1), np.zeros(1, dtype=np.int64)
+    kernel.sweep_point(state, coef, 1, params, 1.0, 1, 1, q, contact)
+    kernel.outputs(state, coef, 1, params)
+    kernel.interpolate(np.array([0.0, 1.0]), np.zeros((2, 3)), 0.5, np.zeros(3))
+
+
 def run_study(
     cases: list[StudyCase],
     settings: SweepSettings | None = None,
@@ -41,8 +82,12 @@ def run_study(
     torque_range: tuple[float, float] | None = None,
     runtime: str = "python",
     fmi_version: int = 2,
-) -> list[SweepResult]:
+) -> StudyResults:
     """Run independent sweeps in parallel; results in the order of ``cases``.
+
+    Returns a :class:`StudyResults` (a list of SweepResult) that also reports the wall time, the
+    serial sum of the sweeps' times and their ratio, the parallel speed-up. With the direct path
+    the kernel is compiled once here first, so the workers start from its on-disk cache.
 
     Parameters
     ----------
@@ -84,12 +129,20 @@ def run_study(
             fmu = cached_fmu(load_pair(case.pair, dict(case.overrides)), torque_range, runtime=runtime,
                              fmi_version=fmi_version)
             sources[key] = str(fmu) if via == "fmu" else tables_from_fmu(fmu)
+    if via == "direct":
+        warm_kernel()
     own = executor is None
+    workers = min(len(cases), os.cpu_count() or 1) if own else None
     if own:
-        executor = ProcessPoolExecutor(max_workers=min(len(cases), os.cpu_count() or 1))
+        executor = ProcessPoolExecutor(max_workers=workers)
     try:
+        started = time.perf_counter()
         futures = [executor.submit(_sweep_case, sources[(c.pair, c.overrides)], c.torque, settings, via, c.etc) for c in cases]
-        return [f.result() for f in futures]
+        results = StudyResults(f.result() for f in futures)
+        results.wall_seconds = time.perf_counter() - started
+        results.serial_seconds = sum(r.elapsed_seconds for r in results)
+        results.workers = workers
+        return results
     finally:
         if own:
             executor.shutdown()

@@ -17,7 +17,8 @@ Two paths drive the same slave code and kernel:
 
 * ``via="fmu"`` (default): the built FMU through fmpy's FMI 2.0 API, the validation path;
 * ``via="direct"``: the FMU's slave class instantiated in this process with the same tables,
-  without the FMI layer, for speed.
+  without the FMI layer, for speed: each frequency point (transient and recorded cycles) is one
+  call of the kernel's ``sweep_point``, the same kernel steps as the FMU path, bit for bit.
 
 Defaults (``SweepSettings``): 600 steps from 500 to 3500 Hz (the paper's sweep), 40 transient and
 10 recorded cycles, 16 samples per cycle; ``tests/test_sweep.py`` shows the curve has converged
@@ -211,16 +212,20 @@ def sweep_branch(stepper: Stepper, settings: SweepSettings, direction: str, prog
     sep = np.zeros(len(freqs), dtype=bool)
     back = np.zeros(len(freqs), dtype=bool)
     q = np.empty(n)
-    contact = np.empty(n, dtype=int)
+    contact = np.empty(n, dtype=np.int64)
+    run_point = getattr(stepper, "run_point", None)  # a whole point in one kernel call, where the stepper has one
     for i, f in enumerate(freqs):
         stepper.set_speed(2 * math.pi * f / stepper.teeth_gear)
         period = 1.0 / f
-        for _ in range(settings.transient_cycles):
-            stepper.step(period)
-        h = period / spc
-        for j in range(n):
-            stepper.step(h)
-            q[j], _, contact[j] = stepper.sample()
+        if run_point is not None:
+            run_point(period, settings.transient_cycles, spc, q, contact)
+        else:
+            for _ in range(settings.transient_cycles):
+                stepper.step(period)
+            h = period / spc
+            for j in range(n):
+                stepper.step(h)
+                q[j], _, contact[j] = stepper.sample()
         amps[i] = harmonic_amplitudes(q, spc)
         mean[i] = q.mean()
         rms[i] = math.sqrt(np.mean((q - mean[i]) ** 2))

@@ -93,13 +93,15 @@ def test_compiled_and_python_kernels_agree(tables_b137):
     p = kernel.new_params()
     mass = tables_b137["equivalent_mass"]
     p[:] = [mass, 2 * 0.04 * math.sqrt(mass * coef[0]), 1700.0, 2 * math.pi * 2500.0, 1e-5, 1.0, 1 / (64 * 2500.0), 0.0]
+    twin = kernel.interpreted()
+    assert not twin.COMPILED
     a, b = kernel.new_state(), kernel.new_state()
     a[:5] = b[:5] = [0.0, 1.5e-5, 0.0, 0.3, 1.0]
     for _ in range(300):
         kernel.advance(a, coef, 4, p, 1e-4)
-        kernel.advance_python(b, coef, 4, p, 1e-4)
+        twin.advance(b, coef, 4, p, 1e-4)
     assert np.array_equal(a, b)
-    assert kernel.stiffness(coef, 4, 1.234) == kernel.stiffness_python(coef, 4, 1.234)
+    assert kernel.stiffness(coef, 4, 1.234) == twin.stiffness(coef, 4, 1.234)
 
 
 def test_static_limit_follows_stiffness(tmp_path, tables_b137):

@@ -38,6 +38,14 @@ OUTPUTS = ["dte", "dte_rate", "mesh_force", "pinion_speed", "gear_torque", "mesh
 STEPS, STEP = 20_000, 1e-5  # 0.2 s
 
 
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    """Python FMUs with the numba kernel (``compiled_kernel=False``): every comparison in this module
+    pits the C runtime against kernel.py, not the C kernel against itself."""
+    folder = tmp_path_factory.mktemp("python_numba")
+    return {name: build_fmu(load_pair(name), folder / f"{name}.fmu", compiled_kernel=False) for name in ("B-1.37", "B-1.77")}
+
+
 @pytest.fixture(scope="session")
 def native(tmp_path_factory):
     """Native FMUs: B-1.37 for FMI 2.0 and 3.0, B-1.77 for both, built once."""

@@ -35,9 +35,13 @@ same mesh has the same c in either mass model), 1 the mass the FMU integrates.
 from __future__ import annotations
 
 import functools
+import hashlib
+import importlib.util
 import json
 import math
 import os
+import sys
+import tempfile
 import uuid
 
 import numpy as np
@@ -45,13 +49,167 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.default_experiment import DefaultExperiment
 
-from gear_fmu.runtime import kernel  # @kernel-import
 from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import
 # The unit definitions (base-unit exponents): the build writes gear_fmu.variables.UNITS in here as a
 # literal, so the FMU needs no gear_fmu package and both runtimes declare the same units.
 from gear_fmu.variables import UNITS  # @units-import
 
 TABLES_FILE = "tables.json"  # @tables-file
+
+
+def _kernel_cache_roots():
+    """Folders to keep the compiled kernel in, in order: $GEAR_FMU_KERNEL_CACHE, then
+    $GEAR_FMU_CACHE/kernels (or ~/.cache/gear-fmu/kernels), then the temporary folder."""
+    explicit = os.environ.get("GEAR_FMU_KERNEL_CACHE")
+    if explicit:
+        yield explicit
+    base = os.environ.get("GEAR_FMU_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "gear-fmu")
+    yield os.path.join(base, "kernels")
+    uid = os.getuid() if hasattr(os, "getuid") else "user"
+    yield os.path.join(tempfile.gettempdir(), f"gear-fmu-kernels-{uid}")
+
+
+def _import_kernel(path, name, cache, interpreted=False):
+    """Import the kernel source at ``path`` as module ``name`` (once per process), numba-cached if
+    ``cache``, or as plain Python without importing numba if ``interpreted``."""
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    module.__dict__["_CACHE"] = cache
+    module.__dict__["_INTERPRETED"] = interpreted
+    spec.loader.exec_module(module)
+    sys.modules[name] = module
+    return module
+
+
+def load_kernel(path):
+    """The integrator kernel, with its numba machine code cached on disk across processes.
+
+    numba keys its cache on the source file's path and time stamp, and an FMU is unpacked to a new
+    folder by most hosts; so the source is copied once to a folder named by its SHA-256 (see
+    ``_kernel_cache_roots``) and imported from there with ``cache=True``. The first process
+    compiles (about 1 s) and writes the cache; every later one loads it. Where no folder is
+    writable, or numba is missing, the kernel is imported in place without a disk cache (compiled
+    in each process, or interpreted): slower to start, the same results.
+    """
+    with open(path, "rb") as fh:
+        source = fh.read()
+    digest = hashlib.sha256(source).hexdigest()[:16]
+    name = f"gear_fmu_kernel_{digest}"
+    if importlib.util.find_spec("numba") is None:
+        return _import_kernel(path, name, False)
+    for root in _kernel_cache_roots():
+        folder = os.path.join(root, digest)
+        target = os.path.join(folder, f"{name}.py")
+        try:
+            os.makedirs(os.path.join(folder, "__pycache__"), exist_ok=True)
+            if not os.path.isfile(target):
+                part = f"{target}.{os.getpid()}.part"
+                with open(part, "wb") as fh:
+                    fh.write(source)
+                os.replace(part, target)
+            probe = os.path.join(folder, "__pycache__", f".probe-{os.getpid()}")
+            with open(probe, "wb"):
+                pass
+            os.remove(probe)
+        except OSError:
+            continue  # not writable: the next folder
+        return _import_kernel(target, name, True)
+    return _import_kernel(path, name, False)
+
+
+class CompiledKernel:
+    """kernel.py's entry points from the C library built into the FMU (gear_fmu/native/kernel_abi.c).
+
+    The same algorithm, operation for operation (tests/test_native.py compares them bit for bit);
+    calling it needs ctypes only, so a process starts without importing numba or compiling.
+    ``interpolate_compiled`` reads the tables compiled into the library (the FMU's own tables).
+    """
+
+    def __init__(self, library, twin):
+        import ctypes
+
+        self.library = library
+        for name, value in vars(twin).items():  # the layout constants and the plain helpers
+            if name.isupper() or name in ("new_state", "new_params", "contact_state"):
+                setattr(self, name, value)
+        self.__name__ = f"{twin.__name__} (compiled library)"
+        vp, i, d = ctypes.c_void_p, ctypes.c_int, ctypes.c_double
+        self._advance = self._function("gk_advance", i, [vp, vp, i, vp, d])
+        self._outputs = self._function("gk_outputs", None, [vp, vp, i, vp])
+        self._stiffness = self._function("gk_stiffness", d, [vp, i, d])
+        self._interpolate = self._function("gk_interpolate", i, [i, d, vp])
+        self._sweep = self._function("gk_sweep_point", i, [vp, vp, i, vp, d, i, i, i, vp, vp])
+        sizes = (ctypes.c_int * 4)()
+        self._function("gk_layout", i, [vp])(ctypes.addressof(sizes))
+        self.state_size, self.param_size, self.table_harmonics, self.torque_points = list(sizes)
+        if (self.state_size, self.param_size) != (twin.STATE_SIZE, twin.PARAM_SIZE):
+            raise OSError("the compiled kernel has another state layout than kernel.py")
+
+    def _function(self, name, result, arguments):
+        fn = getattr(self.library, name)
+        fn.restype, fn.argtypes = result, arguments
+        return fn
+
+    def advance(self, state, coef, harmonics, p, duration):
+        return self._advance(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data, duration)
+
+    def bind(self, state, coef, harmonics, p):
+        """advance(duration) on these arrays, their addresses taken once (valid while they live)."""
+        return functools.partial(self._advance, state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data)
+
+    def outputs(self, state, coef, harmonics, p):
+        self._outputs(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data)
+
+    def stiffness(self, coef, harmonics, x):
+        return self._stiffness(coef.ctypes.data, harmonics, x)
+
+    def interpolate_compiled(self, etc, value, out):
+        return self._interpolate(1 if etc else 0, value, out.ctypes.data)
+
+    def sweep_point(self, state, coef, harmonics, p, period, transient_cycles, samples_per_cycle, q_out, contact_out):
+        return self._sweep(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data, period, transient_cycles,
+                           samples_per_cycle, len(q_out), q_out.ctypes.data, contact_out.ctypes.data)
+
+
+def load_compiled_kernel(library_path, kernel_path):
+    """The C kernel library next to the slave as a kernel, or None when it does not load here
+    (another platform, or no library built): the caller then uses kernel.py."""
+    import ctypes
+
+    if not library_path or not os.path.isfile(library_path):
+        return None
+    try:
+        twin = _import_kernel(kernel_path, f"gear_fmu_kernel_{_digest(kernel_path)}_interpreted", False, interpreted=True)
+        return CompiledKernel(ctypes.CDLL(library_path), twin)
+    except (OSError, AttributeError):
+        return None
+
+
+def _digest(path):
+    with open(path, "rb") as fh:
+        return hashlib.sha256(fh.read()).hexdigest()[:16]
+
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+KERNEL_FILE = "kernel.py"  # @kernel-file
+KERNEL_LIBRARY = ""  # @kernel-library
+# The kernel in use, loaded by each instance from its own resources (``use_kernel``). Not at import:
+# PythonFMU 0.7 may run this module again for a later instance with a stale __file__ (the folder
+# of an FMU unpacked and deleted before), and a file read failing during the import kills the host.
+kernel = None
+
+
+def use_kernel(resources):
+    """Load the kernel for an instance whose resources are at ``resources`` (the FMU's, or the
+    package's folder when they hold no kernel) and make it this module's ``kernel``."""
+    global kernel
+    folder = resources if resources and os.path.isfile(os.path.join(resources, KERNEL_FILE)) else _HERE
+    source = os.path.join(folder, KERNEL_FILE)
+    kernel = load_compiled_kernel(KERNEL_LIBRARY and os.path.join(folder, KERNEL_LIBRARY), source) or load_kernel(source)
+    return kernel
+
 
 MAX_SUBSTEPS_PER_CALL = 2_000_000
 # Outputs that read the gear_speed input directly (in the paper mass model).
@@ -90,6 +248,10 @@ def _refused(self, *args):
     return False
 
 
+class StepRefused(Exception):
+    """A communication step is refused; the message says why."""
+
+
 class UnitReal(Real):
     """A Real variable that also declares its unit (PythonFMU 0.7 has no unit attribute)."""
 
@@ -114,6 +276,7 @@ class GearMeshSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        use_kernel(self.resources)
         with open(os.path.join(self.resources, TABLES_FILE), encoding="utf-8") as fh:
             data = json.load(fh)
         self._data = data
@@ -164,6 +327,9 @@ class GearMeshSlave(Fmi2Slave):
         self._clamp = 0
         self._warned_reverse = False
         self._last_torque = math.nan
+        self._last_speed = math.nan  # the gear speed the step parameters were set for
+        self._fast = (math.nan, math.nan, math.nan)  # (step size, torque, speed) of the last accepted step
+        self._step = None  # advance(duration) on this instance's arrays, bound at initialization
         self._coef_buffer = np.zeros(2 * self._hmax + 1)
         self._coef = np.zeros(2 * self.harmonics + 1)
         self._initialize_state()
@@ -181,15 +347,15 @@ class GearMeshSlave(Fmi2Slave):
         reg(UnitReal("gear_torque", unit="N.m", causality=O, variability=cont, initial=exact,
                      description="Torque the mesh puts on the gear shaft, R_bg x mesh force", getter=lambda: self._base_g * self._state[kernel.FORCE]))
         reg(UnitReal("dte", unit="m", causality=O, variability=cont, initial=exact,
-                     description="Dynamic transmission error q along the line of action", getter=lambda: self._state[kernel.DTE]))
+                     description="Dynamic transmission error q along the line of action", getter=functools.partial(self._state.item, kernel.DTE)))
         reg(UnitReal("dte_rate", unit="m/s", causality=O, variability=cont, initial=exact,
-                     description="Rate dq/dt of the dynamic transmission error", getter=lambda: self._state[kernel.DTE_RATE]))
+                     description="Rate dq/dt of the dynamic transmission error", getter=functools.partial(self._state.item, kernel.DTE_RATE)))
         reg(UnitReal("mesh_force", unit="N", causality=O, variability=cont, initial=exact,
-                     description="Mesh force along the line of action, K_m N(q) + c dq/dt", getter=lambda: self._state[kernel.FORCE]))
+                     description="Mesh force along the line of action, K_m N(q) + c dq/dt", getter=functools.partial(self._state.item, kernel.FORCE)))
         reg(UnitReal("mesh_stiffness", unit="N/m", causality=O, variability=cont, initial=exact,
-                     description="Instantaneous mesh stiffness K_m(t) from the Fourier table", getter=lambda: self._state[kernel.STIFFNESS]))
+                     description="Instantaneous mesh stiffness K_m(t) from the Fourier table", getter=functools.partial(self._state.item, kernel.STIFFNESS)))
         reg(Integer("contact_state", causality=O, variability=disc, initial=exact,
-                    description="1 drive-flank contact, 0 teeth apart, -1 back-flank contact", getter=lambda: int(self._state[kernel.CONTACT])))
+                    description="1 drive-flank contact, 0 teeth apart, -1 back-flank contact", getter=lambda item=self._state.item, i=kernel.CONTACT: int(item(i))))
         reg(UnitReal("mesh_frequency", unit="Hz", causality=O, variability=cont, initial=exact,
                      description="Mesh frequency z_g w_g / (2 pi)", getter=lambda: self._teeth_g * self.gear_speed / (2 * math.pi)))
         reg(UnitReal("damping_ratio", causality=P, variability=fixed, description="Mesh damping ratio zeta, c = 2 zeta sqrt(m_e K0), in [0, 1)"))
@@ -217,14 +383,14 @@ class GearMeshSlave(Fmi2Slave):
         reg(UnitReal("gear_inertia", unit="kg.m2", causality=Fmi2Causality.local, variability=const, description="Polar inertia J_g of the gear body"))
         reg(UnitReal("mesh_dissipated_energy", unit="J", causality=O, variability=cont, initial=exact,
                      description="Energy the mesh damping has dissipated since t = 0, int c dq/dt^2 dt (also apart when damping_when_apart)",
-                     getter=lambda: self._state[kernel.DISSIPATED]))
+                     getter=functools.partial(self._state.item, kernel.DISSIPATED)))
         reg(UnitReal("mesh_potential_energy", unit="J", causality=O, variability=cont, initial=exact,
-                     description="Elastic energy of the mesh, K_m N(q)^2 / 2", getter=lambda: self._state[kernel.POTENTIAL]))
+                     description="Elastic energy of the mesh, K_m N(q)^2 / 2", getter=functools.partial(self._state.item, kernel.POTENTIAL)))
         reg(UnitReal("input_work", unit="J", causality=O, variability=cont, initial=exact,
-                     description="Work of the pinion torque since t = 0, int T w_p dt", getter=lambda: self._state[kernel.INPUT_WORK]))
+                     description="Work of the pinion torque since t = 0, int T w_p dt", getter=functools.partial(self._state.item, kernel.INPUT_WORK)))
         reg(UnitReal("output_work", unit="J", causality=O, variability=cont, initial=exact,
                      description="Work the mesh has done on the gear shaft since t = 0, int R_bg F w_g dt",
-                     getter=lambda: self._state[kernel.OUTPUT_WORK]))
+                     getter=functools.partial(self._state.item, kernel.OUTPUT_WORK)))
         reg(UnitReal("pinion_kinetic_energy", unit="J", causality=O, variability=cont, initial=exact,
                      description="Kinetic energy of the pinion (body and extra inertia), J_p w_p^2 / 2",
                      getter=self._pinion_kinetic_energy))
@@ -236,6 +402,11 @@ class GearMeshSlave(Fmi2Slave):
         # Getters by type, for the per-step reads of the outputs (an unknown reference takes the checked path).
         self._getters = {kind: {vr: v.getter for vr, v in self.vars.items() if isinstance(v, kind)}
                          for kind in (Real, Integer, Boolean)}
+        # The outputs whose getters return a float (or int) as they are, for the per-step reads.
+        self._real_getters = {vr: v.getter for vr, v in self.vars.items()
+                              if isinstance(v, Real) and v.causality == Fmi2Causality.output}
+        self._integer_getters = {vr: v.getter for vr, v in self.vars.items()
+                                 if isinstance(v, Integer) and v.causality == Fmi2Causality.output}
         try:
             hold_library_until_exit(self.resources, self.modelName)
         except OSError as exc:  # the FMU still runs; only the exit-time safeguard is missing
@@ -307,10 +478,20 @@ class GearMeshSlave(Fmi2Slave):
 
     @never_raises(_zeros)
     def get_real(self, vrs):
+        if self._initialized:  # the per-step case: the getters return floats already
+            try:
+                return [self._real_getters[vr]() for vr in vrs]
+            except KeyError:
+                pass
         return self._values(vrs, Real, "a Real", float)
 
     @never_raises(_zeros)
     def get_integer(self, vrs):
+        if self._initialized:
+            try:
+                return [self._integer_getters[vr]() for vr in vrs]
+            except KeyError:
+                pass
         return self._values(vrs, Integer, "an Integer", int)
 
     @never_raises(_zeros)
@@ -349,6 +530,9 @@ class GearMeshSlave(Fmi2Slave):
 
     def _check_parameters(self):
         problems = []
+        layout = getattr(kernel, "table_harmonics", self._hmax), getattr(kernel, "torque_points", len(self._grid))
+        if layout != (self._hmax, len(self._grid)):
+            problems.append("the FMU's compiled kernel library does not match its tables (a corrupt FMU); rebuild it")
         if not (math.isfinite(self.damping_ratio) and 0.0 <= self.damping_ratio < 1.0):
             problems.append(f"damping_ratio must be in [0, 1) (got {self.damping_ratio})")
         if not (math.isfinite(self.half_backlash) and 0.0 <= self.half_backlash <= 0.1 * self._data["module"]):
@@ -372,7 +556,10 @@ class GearMeshSlave(Fmi2Slave):
     def _load_coefficients(self, torque):
         """Interpolate K0, a_n, b_n at |T|; update damping and load. Returns the clamp flag."""
         table = self._tables["etc" if self.etc_enabled else "no_etc"]
-        flag = kernel.interpolate(self._grid, table, abs(torque), self._coef_buffer)
+        if hasattr(kernel, "interpolate_compiled"):  # the C library holds these same tables
+            flag = kernel.interpolate_compiled(self.etc_enabled, abs(torque), self._coef_buffer)
+        else:
+            flag = kernel.interpolate(self._grid, table, abs(torque), self._coef_buffer)
         n, hmax = int(self.harmonics), self._hmax
         coef = self._coef
         coef[0] = self._coef_buffer[0]
@@ -423,6 +610,7 @@ class GearMeshSlave(Fmi2Slave):
         kernel.outputs(self._state, self._coef, int(self.harmonics), self._params)
 
     def _initialize_state(self):
+        self._last_speed = math.nan
         n = int(self.harmonics)
         self._coef = np.zeros(2 * n + 1)
         self._clamp = self._load_coefficients(self.pinion_torque)
@@ -461,6 +649,7 @@ class GearMeshSlave(Fmi2Slave):
         self._initialize_state()
         self._state[kernel.TIME] = getattr(self, "_start_time", 0.0)
         self._harmonics = int(self.harmonics)
+        self._bind_kernel()
         self.steps_per_cycle = int(self.steps_per_cycle)
         self._pinion_model = int(self.mass_model) == 1
         self._fn_step = self._fn_limited_step()
@@ -478,34 +667,70 @@ class GearMeshSlave(Fmi2Slave):
 
     @never_raises(_refused)
     def do_step(self, current_time, step_size):
+        state = self._state
+        if step_size == self._fast[0] and self.pinion_torque == self._fast[1] and self.gear_speed == self._fast[2]:
+            # The same step as the last accepted one (a sweep's transient, a fixed-step master):
+            # every check and parameter is as it was, so only the time is new.
+            time_before = state[0]
+            state[0] = current_time
+            if self._step(step_size) >= 0:
+                return True
+            state[0] = time_before
+            return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
+        try:
+            saved = self._prepare(current_time, step_size)
+        except StepRefused as refused:
+            return self._error(str(refused))
+        # The kernel writes the state back only when the step ended finite.
+        if self._step(step_size) < 0:
+            state[kernel.TIME], state[kernel.DTE_RATE], state[kernel.GEAR_SPEED] = saved
+            self._fast = (math.nan, math.nan, math.nan)
+            return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
+        self._fast = (step_size, self.pinion_torque, self.gear_speed)
+        return True
+
+    def _bind_kernel(self):
+        """The kernel's advance bound to this instance's arrays; the fast path starts empty."""
+        bind = getattr(kernel, "bind", None)
+        if bind is not None:
+            self._step = bind(self._state, self._coef, self._harmonics, self._params)
+        else:
+            self._step = functools.partial(kernel.advance, self._state, self._coef, self._harmonics, self._params)
+        self._fast = (math.nan, math.nan, math.nan)
+
+    def _prepare(self, current_time, step_size):
+        """Check a step from ``current_time`` and set the kernel parameters for it; returns the state
+        entries to restore if it fails. Raises StepRefused with the message."""
         if self._refusal:
-            return self._error(f"{self._refusal}; step refused")
+            raise StepRefused(f"{self._refusal}; step refused")
         if not self._initialized:
-            return self._error("doStep called before the FMU was initialized (exitInitializationMode)")
+            raise StepRefused("doStep called before the FMU was initialized (exitInitializationMode)")
         if not (math.isfinite(step_size) and step_size > 0.0):
-            return self._error(f"communication step size must be finite and > 0 s (got {step_size})")
+            raise StepRefused(f"communication step size must be finite and > 0 s (got {step_size})")
         torque, speed = self.pinion_torque, self.gear_speed
-        if not math.isfinite(torque):
-            return self._error(f"input pinion_torque must be finite (got {torque}); step refused, state kept")
-        if not math.isfinite(speed):
-            return self._error(f"input gear_speed must be finite (got {speed}); step refused, state kept")
-        if torque != self._last_torque:
-            flag = self._load_coefficients(torque)
-            if flag and not self._clamp:
-                self._warn_clamp(torque)
-            self._clamp = flag
-            self._fn_step = self._fn_limited_step()
-        if speed < 0.0 and not self._warned_reverse:
-            self._warned_reverse = True
-            self.log("gear_speed is negative: the mesh phase runs backwards (reversed rotation)", Fmi2Status.warning)
         p = self._params
-        rate = self._teeth_g * speed
-        p[kernel.PHASE_RATE] = rate
-        p[kernel.LINE_SPEED] = self._base_g * speed
-        fm_step = 2 * math.pi / (self.steps_per_cycle * abs(rate)) if rate else math.inf
-        p[kernel.MAX_STEP] = min(fm_step, self._fn_step)
+        if torque != self._last_torque or speed != self._last_speed:  # else p is already set for them
+            if not math.isfinite(torque):
+                raise StepRefused(f"input pinion_torque must be finite (got {torque}); step refused, state kept")
+            if not math.isfinite(speed):
+                raise StepRefused(f"input gear_speed must be finite (got {speed}); step refused, state kept")
+            if torque != self._last_torque:
+                flag = self._load_coefficients(torque)
+                if flag and not self._clamp:
+                    self._warn_clamp(torque)
+                self._clamp = flag
+                self._fn_step = self._fn_limited_step()
+            if speed < 0.0 and not self._warned_reverse:
+                self._warned_reverse = True
+                self.log("gear_speed is negative: the mesh phase runs backwards (reversed rotation)", Fmi2Status.warning)
+            rate = self._teeth_g * speed
+            p[kernel.PHASE_RATE] = rate
+            p[kernel.LINE_SPEED] = self._base_g * speed
+            fm_step = 2 * math.pi / (self.steps_per_cycle * abs(rate)) if rate else math.inf
+            p[kernel.MAX_STEP] = min(fm_step, self._fn_step)
+            self._last_speed = speed
         if step_size / p[kernel.MAX_STEP] > MAX_SUBSTEPS_PER_CALL:
-            return self._error(
+            raise StepRefused(
                 f"communication step {step_size:g} s needs more than {MAX_SUBSTEPS_PER_CALL} sub-steps "
                 f"(sub-step {p[kernel.MAX_STEP]:.3g} s); use a step below {MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:.3g} s"
             )
@@ -516,11 +741,24 @@ class GearMeshSlave(Fmi2Slave):
             # w_p is the state: a new gear speed changes q' = R_bp w_p - R_bg w_g at once.
             state[kernel.DTE_RATE] = state[kernel.DTE_RATE] - self._base_g * (speed - state[kernel.GEAR_SPEED])
         state[kernel.GEAR_SPEED] = speed
-        # The kernel writes the state back only when the step ended finite.
-        if kernel.advance(state, self._coef, self._harmonics, p, step_size) < 0:
-            state[kernel.TIME], state[kernel.DTE_RATE], state[kernel.GEAR_SPEED] = saved
-            return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
-        return True
+        return saved
+
+    def run_point(self, current_time, period, transient_cycles, samples_per_cycle, q_out, contact_out):
+        """One frequency point of a stepped sweep in one kernel call (not an FMI call).
+
+        The same as ``transient_cycles`` do_steps of ``period`` from ``current_time`` and then
+        ``len(q_out)`` of period / samples_per_cycle with q and the contact state sampled after
+        each, at the current inputs: the same kernel steps, bit for bit. Returns the time at the
+        end; raises RuntimeError if a step is refused or diverges.
+        """
+        try:
+            self._prepare(current_time, period)
+        except StepRefused as refused:
+            raise RuntimeError(f"sweep point refused at t = {current_time:g} s: {refused}") from None
+        if kernel.sweep_point(self._state, self._coef, self._harmonics, self._params, period, transient_cycles,
+                              samples_per_cycle, q_out, contact_out) < 0:
+            raise RuntimeError(f"the integration diverged in the sweep point from t = {current_time:g} s")
+        return float(self._state[kernel.TIME])
 
     def mesh_state(self) -> tuple[float, float, int]:
         """(q [m], dq/dt [m/s], contact state) now: what a sweep samples, without the FMI layer."""
@@ -574,6 +812,10 @@ class GearMeshSlave(Fmi2Slave):
         self._params[:] = state["params"]
         self._coef = np.array(state["coef"], dtype=float)
         self._initialized, self._clamp, self._warned_reverse, self._last_torque, self._refusal = state["flags"]
+        self._last_speed = math.nan  # the restored parameters are set again at the next step
+        self._fast = (math.nan, math.nan, math.nan)
+        if self._initialized:
+            self._bind_kernel()
         self._harmonics = int(self.harmonics)
         self._pinion_model = int(self.mass_model) == 1
         self._fn_step = self._fn_limited_step()

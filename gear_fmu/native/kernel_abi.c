@@ -1,0 +1,60 @@
+/*
+ * kernel_abi.c - the integrator kernel of gearmesh.c as a plain shared library for the PythonFMU slave.
+ *
+ * gearmesh.c holds gear_fmu/runtime/kernel.py written in C, operation for operation (tests/test_native.py
+ * checks the two bit for bit). This file exports that kernel with the Python kernel's calling
+ * convention (state, coefficients, harmonics, parameters as flat double arrays; the layouts of
+ * gearmesh.h), so the PythonFMU slave can call it through ctypes instead of compiling kernel.py with
+ * numba in every process: start-up drops from a numba import and compile (or cache load) to a dlopen.
+ * gear_fmu.build compiles it with the pair's config.h and tables.h into the FMU's resources; the slave
+ * falls back to kernel.py (numba or interpreted) when the library does not load on the host.
+ */
+#include "gearmesh.c"
+
+#if defined(_WIN32)
+#define GK_EXPORT __declspec(dllexport)
+#else
+#define GK_EXPORT __attribute__((visibility("default")))
+#endif
+
+/* The layout this library was compiled for; the slave checks it against kernel.py's before use. */
+GK_EXPORT int gk_layout(int *sizes) {
+    sizes[0] = GM_STATE_SIZE;
+    sizes[1] = GM_PARAM_SIZE;
+    sizes[2] = GM_TABLE_HARMONICS;
+    sizes[3] = GM_TORQUE_POINTS;
+    return 1; /* version of this interface */
+}
+
+GK_EXPORT int gk_advance(double *state, const double *coef, int harmonics, const double *p, double duration) {
+    return advance(state, coef, harmonics, p, duration);
+}
+
+GK_EXPORT void gk_outputs(double *state, const double *coef, int harmonics, const double *p) {
+    outputs(state, coef, harmonics, p);
+}
+
+GK_EXPORT double gk_stiffness(const double *coef, int harmonics, double x) { return stiffness(coef, harmonics, x); }
+
+/* kernel.py's interpolate on the compiled tables: etc != 0 selects the table with extended contact. */
+GK_EXPORT int gk_interpolate(int etc, double value, double *out) {
+    return interpolate(etc ? GM_TABLE_ETC : GM_TABLE_NO_ETC, value, out);
+}
+
+/* kernel.py's sweep_point: transient_cycles steps of one period, then samples steps of
+   period / samples_per_cycle with q and the contact state after each; 0, or -1 if a step diverged. */
+GK_EXPORT int gk_sweep_point(double *state, const double *coef, int harmonics, const double *p, double period,
+                             int transient_cycles, int samples_per_cycle, int samples, double *q_out,
+                             long long *contact_out) {
+    double h = period / samples_per_cycle;
+    int i;
+    for (i = 0; i < transient_cycles; ++i) {
+        if (advance(state, coef, harmonics, p, period) < 0) return -1;
+    }
+    for (i = 0; i < samples; ++i) {
+        if (advance(state, coef, harmonics, p, h) < 0) return -1;
+        q_out[i] = state[GM_DTE];
+        contact_out[i] = (long long)(int)state[GM_CONTACT];
+    }
+    return 0;
+}

@@ -1,0 +1,137 @@
+"""The C kernel library in the Python FMU (gear_fmu/native/kernel_abi.c) against kernel.py.
+
+The library is the native runtime's kernel; kernel.py is the reference, run compiled by numba and
+interpreted. They must agree bit for bit on hard cases: tooth separation and back-flank impacts
+(many edge events per step), a reversed speed, and whole sweep points.
+"""
+
+import ctypes
+import math
+import zipfile
+
+import numpy as np
+import pytest
+
+from gear_fmu.build import build_fmu
+from gear_fmu.fmu_info import tables_from_fmu
+from gear_fmu.native_export import find_compiler
+from gear_fmu.runtime import kernel, slave
+from model import load_pair
+
+pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler: no kernel library is built")
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("kernel_library")
+    spec = build_fmu(load_pair("B-1.37"), folder / "b137.fmu")
+    with zipfile.ZipFile(spec.path) as z:
+        names = [n for n in z.namelist() if n.endswith("_kernel.so")]
+        assert len(names) == 1, "the Python FMU carries its compiled kernel"
+        z.extractall(folder / "x")
+    compiled = slave.CompiledKernel(ctypes.CDLL(str(folder / "x" / names[0])), kernel.interpreted())
+    return compiled, tables_from_fmu(spec.path)
+
+
+def _setup(tables, speed, zeta, b, torque):
+    coef = np.array([tables["etc"]["mean"][5], *tables["etc"]["cos"][5], *tables["etc"]["sin"][5]])
+    mass = tables["equivalent_mass"]
+    p = kernel.new_params()
+    rate = tables["teeth_gear"] * speed
+    fn = math.sqrt(coef[0] / mass) / (2 * math.pi)
+    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), torque / tables["base_radius_pinion"], rate, b, 1.0,
+            min(2 * math.pi / (64 * abs(rate)), 1 / (64 * fn)), tables["base_radius_gear"] * speed]
+    state = kernel.new_state()
+    state[kernel.DTE] = b + p[kernel.LOAD] / coef[0]
+    state[kernel.CONTACT] = 1.0
+    return coef, p, state
+
+
+@pytest.mark.parametrize("speed,zeta,b,torque", [
+    (2 * math.pi * 2650.0 / 50, 0.02, 1e-5, 170.0),   # near resonance: separation every cycle
+    (2 * math.pi * 2400.0 / 50, 0.005, 2e-6, 20.0),   # light load, low damping: back-flank impacts
+    (-2 * math.pi * 1800.0 / 50, 0.04, 1e-5, -120.0),  # reversed speed and torque
+])
+def test_library_advance_is_bit_identical_to_kernel_py(library, speed, zeta, b, torque):
+    compiled, tables = library
+    twin = kernel.interpreted()
+    harmonics = int(tables["harmonics"])
+    coef, p, start = _setup(tables, speed, zeta, b, torque)
+    runs = {}
+    for name, k in (("library", compiled), ("numba", kernel), ("python", twin)):
+        state = start.copy()
+        out, events = [], 0
+        for _ in range(600 if name != "python" else 150):
+            events += k.advance(state, coef, harmonics, p, 3e-5)
+            out.append(state.copy())
+        runs[name] = (np.array(out), events)
+    assert np.array_equal(runs["library"][0], runs["numba"][0])
+    assert np.array_equal(runs["library"][0][:150], runs["python"][0])
+    if torque > 20:
+        assert runs["library"][1] > 50  # the case really crosses the backlash edges
+    modes = set(runs["library"][0][:, kernel.CONTACT])
+    assert len(modes) >= 2
+
+
+def test_library_sweep_point_equals_stepping_and_numba(library):
+    compiled, tables = library
+    harmonics = int(tables["harmonics"])
+    coef, p, start = _setup(tables, 2 * math.pi * 2650.0 / 50, 0.02, 1e-5, 170.0)
+    period, spc, n = 1 / 2650.0, 16, 160
+    results = []
+    for k in (compiled, kernel):
+        state = start.copy()
+        q, contact = np.empty(n), np.empty(n, dtype=np.int64)
+        assert k.sweep_point(state, coef, harmonics, p, period, 40, spc, q, contact) == 0
+        results.append((state, q, contact))
+    stepped = start.copy()
+    for _ in range(40):
+        compiled.advance(stepped, coef, harmonics, p, period)
+    q_step = []
+    for _ in range(n):
+        compiled.advance(stepped, coef, harmonics, p, period / spc)
+        q_step.append(stepped[kernel.DTE])
+    (s_lib, q_lib, c_lib), (s_nb, q_nb, c_nb) = results
+    assert np.array_equal(q_lib, q_nb) and np.array_equal(c_lib, c_nb) and np.array_equal(s_lib, s_nb)
+    assert np.array_equal(q_lib, np.array(q_step)) and np.array_equal(s_lib, stepped)
+    assert 0 in set(c_lib)  # the teeth separate in the recorded cycles
+
+
+def test_library_interpolates_the_fmus_own_tables(library):
+    compiled, tables = library
+    grid = np.asarray(tables["torque"])
+    table = np.column_stack([tables["etc"]["mean"], tables["etc"]["cos"], tables["etc"]["sin"]])
+    for value in (grid[0] / 2, grid[0], 0.3 * grid[3] + 0.7 * grid[4], grid[-1], 2 * grid[-1]):
+        a, b = np.zeros(table.shape[1]), np.zeros(table.shape[1])
+        assert compiled.interpolate_compiled(True, value, a) == kernel.interpolate(grid, table, value, b)
+        assert np.array_equal(a, b)
+
+
+CHILD = """
+import sys, json
+from fmpy import simulate_fmu
+r = simulate_fmu(sys.argv[1], stop_time=0.004, step_size=1e-5, output=["dte", "mesh_force", "contact_state"],
+                 start_values={"gear_speed": 2 * 3.141592653589793 * 2650.0 / 50, "damping_ratio": 0.02, "half_backlash": 1e-5})
+print(json.dumps({"numba": "numba" in sys.modules, "dte": r["dte"].tolist(), "force": r["mesh_force"].tolist(),
+                  "contact": r["contact_state"].tolist()}))
+"""
+
+
+def test_fmu_with_library_starts_without_numba_and_equals_the_numba_fmu(tmp_path):
+    """In a fresh process the default Python FMU never imports numba, and its trajectory through a
+    separating resonance is bit-identical to the FMU built with the numba kernel."""
+    import json
+    import subprocess
+    import sys
+
+    runs = {}
+    for name, compiled in (("library", None), ("numba", False)):
+        path = build_fmu(load_pair("B-1.37"), tmp_path / f"{name}.fmu", compiled_kernel=compiled).path
+        done = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, timeout=300,
+                              env={**__import__("os").environ, "GEAR_FMU_KERNEL_CACHE": str(tmp_path / "kc")})
+        assert done.returncode == 0, done.stderr[-2000:]
+        runs[name] = json.loads(done.stdout.strip().splitlines()[-1])
+    assert runs["library"]["numba"] is False and runs["numba"]["numba"] is True
+    for key in ("dte", "force", "contact"):
+        assert runs["library"][key] == runs["numba"][key]
+    assert 0 in runs["library"]["contact"]
