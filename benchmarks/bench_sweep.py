@@ -184,6 +184,61 @@ def main(argv=None):
     print(f"A_rms baseline vs ours at those frequencies: median {100 * np.median(diff):.3f} %, max {100 * diff.max():.1f} % "
           f"(the coarser stepping of a strided baseline moves the jump); fmpy vs direct: "
           f"max {100 * np.max(np.abs(via_fmu.up.arms / direct.up.arms - 1)):.2e} %")
+    study_speedup()
+
+
+def _one_sweep(tables, settings, queue):
+    started = time.perf_counter()
+    run_sweep(tables, 120.0, settings, via="direct")
+    queue.put(time.perf_counter() - started)
+
+
+def _parallel_ceiling(tables, settings) -> float:
+    """(2 x the time of one sweep alone) / (wall time of two at once in two forked processes)."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    alone = ctx.Process(target=_one_sweep, args=(tables, settings, queue))
+    alone.start()
+    alone.join()
+    single = queue.get()
+    pair = [ctx.Process(target=_one_sweep, args=(tables, settings, queue)) for _ in range(2)]
+    started = time.perf_counter()
+    for p in pair:
+        p.start()
+    for p in pair:
+        p.join()
+    wall = time.perf_counter() - started
+    return 2 * single / wall
+
+
+def study_speedup(torques=(60.0, 90.0, 120.0, 150.0, 180.0, 200.0)) -> None:
+    """run_study on a 2-worker process pool against the same sweeps run one after another here."""
+    import os
+
+    from gear_fmu.cache import cached_fmu
+    from gear_fmu.study import StudyCase, run_study, warm_kernel
+
+    settings = SweepSettings()  # both directions, 600 steps each
+    cases = [StudyCase("B-1.37", t) for t in torques]
+    tables = tables_from_fmu(cached_fmu(load_pair("B-1.37"), (10.0, 200.0)))
+    warm_kernel()  # both sides start with the kernel loaded
+    started = time.perf_counter()
+    serial = [run_sweep(tables, c.torque, settings, via="direct") for c in cases]
+    t_serial = time.perf_counter() - started
+    results = run_study(cases, settings, torque_range=(10.0, 200.0))
+    same = all(np.array_equal(a.up.arms, b.up.arms) and np.array_equal(a.down.arms, b.down.arms)
+               for a, b in zip(results, serial))
+    ceiling = _parallel_ceiling(tables, settings)
+    print(f"\nrun_study, {len(cases)} sweeps of B-1.37 (600 steps up and down each), {results.workers} workers "
+          f"on {os.cpu_count()} cores:")
+    print(f"  this machine's ceiling: two copies of one sweep in two processes at once finish {ceiling:4.2f}x "
+          f"faster than one after the other (2.00x on two independent cores)")
+    print(f"  one after another here {t_serial:6.2f} s; run_study {results.wall_seconds:6.2f} s "
+          f"-> {t_serial / results.wall_seconds:4.2f}x faster (target >= 1.7x on 2 workers); "
+          f"its own report: serial sum {results.serial_seconds:.2f} s / wall = {results.speedup:.2f}x; "
+          f"the same numbers: {same}")
 
 
 if __name__ == "__main__":
