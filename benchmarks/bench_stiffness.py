@@ -20,6 +20,12 @@ from model import build_model, load_pair, mesh_stiffness, stiffness_table
 from model.mesh import mesh_positions
 
 
+def fresh(model):
+    """The model with its kept position parts dropped (as right after build_model)."""
+    model._memo.clear()
+    return model
+
+
 def best_of(fn, repeat=5):
     times = []
     for _ in range(repeat):
@@ -128,12 +134,14 @@ def main():
     assert np.allclose(ours, previous_two_pair_cycle(model, torque, 100), rtol=1e-12), "previous solver disagrees"
 
     rows = []
-    t_ours, _ = best_of(lambda: mesh_stiffness(model, torque, points=100))
+    # The model keeps the torque-independent parts of the positions it has solved (model._memo);
+    # every timed call here starts with them dropped, so no row profits from an earlier repeat.
+    t_ours, _ = best_of(lambda: mesh_stiffness(fresh(model), torque, points=100))
     t_base, _ = best_of(lambda: baseline_cycle(model, torque, 100), repeat=3)
     rows.append(("cycle, P = 100, ETC (model built)", t_ours, t_base))
     t_cold, _ = best_of(lambda: mesh_stiffness(build_model(pair), torque, points=100), repeat=3)
     rows.append(("cycle, P = 100, ETC, incl. ring series", t_cold, t_base + t_build))
-    t_ours, _ = best_of(lambda: mesh_stiffness(model, torque, points=1000), repeat=3)
+    t_ours, _ = best_of(lambda: mesh_stiffness(fresh(model), torque, points=1000), repeat=3)
     t_base, _ = best_of(lambda: baseline_cycle(model, torque, 1000), repeat=1)
     rows.append(("cycle, P = 1000, ETC", t_ours, t_base))
     t_cold_1000, _ = best_of(lambda: mesh_stiffness(build_model(pair), torque, points=1000), repeat=3)
@@ -148,27 +156,72 @@ def main():
         print(f"{name:42s} {a * 1e3:10.2f} {b * 1e3:14.1f} {b / a:8.1f}x")
     print("paper (Matlab, 4 GHz): 1.33 s per 100-point cycle -> ratio "
           f"{1.33 / rows[1][1]:.0f}x (cold) / {1.33 / rows[0][1]:.0f}x (warm), different machine")
-    print("targets: <= 20 ms per 100-point cycle, <= 0.5 s for the 20-torque table")
+    print(f"cold 1000-point cycle from nothing (model built inside): {t_cold_1000 * 1e3:.1f} ms")
 
     # The n-pair solver against the two-pair solver it replaced, on two-pair cases (same results).
     print("\nn-pair solver vs the previous two-pair solver (two-pair cases, model built, same numbers):")
     for name, t in (("B-1.37", 170.0), ("B-1.75", 100.0)):
         m = build_model(load_pair(name))
-        t_new, _ = best_of(lambda: mesh_stiffness(m, t, points=100))
+        t_new, _ = best_of(lambda: mesh_stiffness(fresh(m), t, points=100))
         t_old, _ = best_of(lambda: previous_two_pair_cycle(m, t, 100))
         print(f"  {name} at {t:g} N.m, P = 100: n-pair {t_new * 1e3:.2f} ms, two-pair {t_old * 1e3:.2f} ms "
               f"(the general solver costs {t_new / t_old:.1f}x)")
     m = build_model(pair)
-    t_new, _ = best_of(lambda: stiffness_table(m, torques), repeat=3)
+    t_new, _ = best_of(lambda: stiffness_table(fresh(m), torques), repeat=3)
     t_old, _ = best_of(lambda: [previous_two_pair_cycle(m, t, 100) for t in torques], repeat=3)
     print(f"  B-1.37 20-torque table (model built): n-pair {t_new:.3f} s, two-pair {t_old:.3f} s ({t_new / t_old:.1f}x)")
     print("three loaded pairs (the previous solver cannot do these):")
     for name, t in (("A", 100.0), ("B-1.75", 340.0)):
         m = build_model(load_pair(name))
-        t_new, _ = best_of(lambda: mesh_stiffness(m, t, points=100))
-        t_tab, _ = best_of(lambda: stiffness_table(m, np.linspace(10.0, t, 20)), repeat=3)
+        t_new, _ = best_of(lambda: mesh_stiffness(fresh(m), t, points=100))
+        t_tab, _ = best_of(lambda: stiffness_table(fresh(m), np.linspace(10.0, t, 20)), repeat=3)
         print(f"  {name} at {t:g} N.m: P = 100 cycle {t_new * 1e3:.2f} ms; 20-torque table 10-{t:g} N.m {t_tab:.3f} s")
+    growth(pair, torque)
     ross_peer(t_cold_1000, rows[2][1])
+
+
+def growth(pair, torque: float) -> None:
+    """The ring series against its brute-force sum, and how a cycle and a table grow with their size."""
+    from model.foundation import ring_compliance
+    from model.geometry import mesh_geometry
+
+    g = mesh_geometry(pair)
+    args = (g.pinion, pair.youngs_modulus, pair.poisson_ratio, pair.face_width, build_model(pair).plane)
+    t_tail, _ = best_of(lambda: ring_compliance(*args), repeat=5)
+    t_brute, _ = best_of(lambda: ring_compliance(*args, method="brute"), repeat=3)
+    tail, brute = ring_compliance(*args), ring_compliance(*args, method="brute")
+    diff = float(np.max(np.abs(tail.shifted - brute.shifted)) / np.max(np.abs(brute.local)))
+    print(f"\nring series of one body: {tail.terms} orders + closed-form tail {t_tail * 1e3:.2f} ms, brute force "
+          f"{brute.terms} orders {t_brute * 1e3:.1f} ms -> {t_brute / t_tail:.0f}x; they differ by {diff:.1e} of the largest "
+          f"coefficient (tolerance 1e-6)")
+    model = build_model(pair)
+    print("cost growth, model built, no position parts kept (time per unit in brackets):")
+    cycle = []
+    for points in (100, 1000, 10000):
+        t, _ = best_of(lambda: mesh_stiffness(fresh(model), torque, points=points), repeat=3)
+        cycle.append((points, t))
+    print("  cycle     " + "   ".join(f"P = {p:5d}: {t * 1e3:7.2f} ms ({t / p * 1e6:5.2f} us/point)" for p, t in cycle))
+    table = []
+    for n in (5, 20, 80):
+        torques = np.linspace(20.0, 200.0, n)
+        t, _ = best_of(lambda: stiffness_table(fresh(model), torques), repeat=3)
+        table.append((n, t))
+    print("  table     " + "   ".join(f"{n:2d} torques: {t * 1e3:7.2f} ms ({t / n * 1e3:5.2f} ms/torque)" for n, t in table))
+    print(f"  growth from the smallest to the largest: cycle x{cycle[-1][1] / cycle[0][1]:.1f} for x100 points, "
+          f"table x{table[-1][1] / table[0][1]:.1f} for x16 torques (1.0 per unit = linear)")
+    torques = np.linspace(20.0, 200.0, 20)
+    t_batch, _ = best_of(lambda: stiffness_table(build_model(pair), torques), repeat=3)
+    t_batch_built, _ = best_of(lambda: stiffness_table(fresh(model), torques), repeat=5)
+
+    def one_at_a_time():
+        m = build_model(pair)
+        for t in torques:
+            m._memo.clear()  # nothing kept between torques, as before this change
+            mesh_stiffness(m, float(t))
+
+    t_single, _ = best_of(one_at_a_time, repeat=3)
+    print(f"20-torque table: {t_batch_built * 1e3:.1f} ms with the model built (target <= 50 ms), {t_batch * 1e3:.1f} ms cold; "
+          f"one torque at a time with nothing kept, cold: {t_single * 1e3:.1f} ms -> {t_single / t_batch:.1f}x")
 
 
 def ross_peer(ours_cold: float, ours_warm: float) -> None:
@@ -192,8 +245,8 @@ def ross_peer(ours_cold: float, ours_warm: float) -> None:
     mesh.get_stiffness_for_mesh_period(n_mesh_period=1, n_points=1000)
     t_cycle = time.perf_counter() - t
     print(f"ROSS peer, 1000-point cycle of pair B: setup {t_setup:.2f} s + cycle {t_cycle:.2f} s; "
-          f"ratio {(t_setup + t_cycle) / ours_cold:.0f}x from nothing (ours {ours_cold * 1e3:.0f} ms incl. ring series), "
-          f"{t_cycle / ours_warm:.0f}x cycle only (target >= 100x)")
+          f"ratio {(t_setup + t_cycle) / ours_cold:.0f}x from nothing (target >= 100x; ours {ours_cold * 1e3:.1f} ms incl. "
+          f"ring series), {t_cycle / ours_warm:.0f}x cycle only")
 
 
 if __name__ == "__main__":
