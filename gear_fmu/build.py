@@ -64,6 +64,7 @@ class FmuSpec:
     tables: dict
     runtime: str = "python"
     fmi_version: int = 2
+    kernel_library: bool = False  # python runtime: the kernel is compiled into the FMU as a C library
 
 
 def _slug(name: str) -> str:
@@ -331,4 +332,5 @@ def build_fmu(
             if f"binaries/linux64/{model_name}.so" not in z.namelist():
                 raise RuntimeError(f"the FMU built for {pair.name!r} lacks binaries/linux64/{model_name}.so")
         shutil.copyfile(built, output)
-    return FmuSpec(path=output, model_name=model_name, module_name=module_name, tables=tables)
+    return FmuSpec(path=output, model_name=model_name, module_name=module_name, tables=tables,
+                   kernel_library=library is not None)

@@ -65,6 +65,9 @@ def _add_build_arguments(p: argparse.ArgumentParser) -> None:
     _set_option(p, PAIR_SET_HELP)
     _runtime_options(p)
     p.add_argument("--source-only", action="store_true", help="native runtime: write the C sources without a binary")
+    p.add_argument("--no-kernel-library", action="store_true",
+                   help="python runtime: leave out the kernel compiled as a C library (the FMU then compiles its "
+                        "kernel with numba, cached on disk; by default the library is built when a C compiler is found)")
 
 
 # ------------------------------------------------------------------ checks made before any work
@@ -175,9 +178,14 @@ def cmd_build(args) -> int:
 
     output = _output_file(args.output, "-o")
     pair = load_pair(_pair_source(args.pair, "build"), parse_overrides(args.set))
+    if args.no_kernel_library and args.runtime != "python":
+        raise UsageError("--no-kernel-library applies to the python runtime only")
     spec = build_fmu(pair, output, _table_range(pair, args.torque_range, None), args.torques, runtime=args.runtime,
-                     fmi_version=args.fmi, source_only=args.source_only)
+                     fmi_version=args.fmi, source_only=args.source_only,
+                     compiled_kernel=False if args.no_kernel_library else None)
     what = "sources only, no binary" if args.source_only else f"runtime {spec.runtime}"
+    if spec.runtime == "python":
+        what += ", kernel compiled in" if spec.kernel_library else ", numba kernel"
     lo, hi = spec.tables["torque"][0], spec.tables["torque"][-1]
     print(f"built {spec.path} (FMI {spec.fmi_version}.0, {what}, model {spec.model_name}, torque table {lo:g}-{hi:g} N.m)")
     return 0

@@ -135,3 +135,17 @@ def test_fmu_with_library_starts_without_numba_and_equals_the_numba_fmu(tmp_path
     for key in ("dte", "force", "contact"):
         assert runs["library"][key] == runs["numba"][key]
     assert 0 in runs["library"]["contact"]
+
+
+def test_cli_build_with_and_without_the_kernel_library(tmp_path, capsys):
+    from gear_fmu.cli import main
+
+    assert main(["build", "B-1.37", "-o", str(tmp_path / "a.fmu")]) == 0
+    assert "kernel compiled in" in capsys.readouterr().out
+    assert main(["build", "B-1.37", "-o", str(tmp_path / "b.fmu"), "--no-kernel-library"]) == 0
+    assert "numba kernel" in capsys.readouterr().out
+    libraries = {name: [n for n in zipfile.ZipFile(tmp_path / name).namelist() if n.endswith("_kernel.so")]
+                 for name in ("a.fmu", "b.fmu")}
+    assert len(libraries["a.fmu"]) == 1 and libraries["b.fmu"] == []
+    assert main(["build", "B-1.37", "-o", str(tmp_path / "c.fmu"), "--no-kernel-library", "--runtime", "native"]) == 2
+    assert "python runtime only" in capsys.readouterr().err
