@@ -223,15 +223,31 @@ def never_raises(fallback):
     """
 
     def decorate(method):
-        @functools.wraps(method)
-        def guarded(self, *args):
-            try:
-                return method(self, *args)
-            except Exception as exc:  # noqa: BLE001 - the host process must survive any bug here
-                self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
-                return fallback(self, *args)
+        def failed(self, exc, args):
+            self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
+            return fallback(self, *args)
 
-        return guarded
+        # Wrappers of the exact arity for the per-step calls (no argument tuple to build each time).
+        if method.__code__.co_argcount == 2:
+            def guarded(self, a):
+                try:
+                    return method(self, a)
+                except Exception as exc:  # noqa: BLE001 - the host process must survive any bug here
+                    return failed(self, exc, (a,))
+        elif method.__code__.co_argcount == 3:
+            def guarded(self, a, b):
+                try:
+                    return method(self, a, b)
+                except Exception as exc:  # noqa: BLE001
+                    return failed(self, exc, (a, b))
+        else:
+            def guarded(self, *args):
+                try:
+                    return method(self, *args)
+                except Exception as exc:  # noqa: BLE001
+                    return failed(self, exc, args)
+
+        return functools.wraps(method)(guarded)
 
     return decorate
 
