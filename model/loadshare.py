@@ -238,19 +238,24 @@ class PairModel:
         (ap, up), (ag, ug) = self._points(actions)
         mg = self.mesh
         if needed is None:
-            diag = tooth_compliance(mg.pinion, ap, p.youngs_modulus, p.poisson_ratio, p.face_width)
-            diag = diag + tooth_compliance(mg.gear, ag, p.youngs_modulus, p.poisson_ratio, p.face_width)
+            diag = self._beam(mg.pinion, ap) + self._beam(mg.gear, ag)
         else:
             needed = np.broadcast_to(needed, ap.shape)
             diag = np.zeros(ap.shape)
-            diag[needed] = tooth_compliance(mg.pinion, ap[needed], p.youngs_modulus, p.poisson_ratio, p.face_width) + \
-                tooth_compliance(mg.gear, ag[needed], p.youngs_modulus, p.poisson_ratio, p.face_width)
+            diag[needed] = self._beam(mg.pinion, ap[needed]) + self._beam(mg.gear, ag[needed])
         if self.options.foundation == "sainsot":
             diag = diag + sainsot_compliance(mg.pinion, ap, up, p.youngs_modulus, p.face_width, warn=False)
             diag = diag + sainsot_compliance(mg.gear, ag, ug, p.youngs_modulus, p.face_width, warn=False)
             return diag[..., None] * np.eye(len(offsets))
         c = self.ring_pinion.compliance_matrix(ap, up, offsets) + self.ring_gear.compliance_matrix(ag, ug, -offsets)
         return c + diag[..., None] * np.eye(len(offsets))
+
+    def _beam(self, body, alpha_f) -> np.ndarray:
+        """Beam compliance of ``body`` at action angles ``alpha_f`` [m/N], the quadrature once per
+        distinct angle (every tooth beyond an end of the path is evaluated at that end)."""
+        p = self.pair
+        values, inverse = np.unique(np.asarray(alpha_f, dtype=float), return_inverse=True)
+        return tooth_compliance(body, values, p.youngs_modulus, p.poisson_ratio, p.face_width)[inverse.reshape(np.shape(alpha_f))]
 
     def tooth_gap(self, action) -> np.ndarray:
         """Unloaded normal gap g [m] of the tooth pair whose pinion tooth has action angle ``action``.
@@ -318,9 +323,10 @@ class PairModel:
         action, gap, c = self._parts(alpha, offsets, keep)
         shape = np.broadcast_shapes(alpha.shape, w.shape, *(() if interval is None else (np.shape(interval[0]), np.shape(interval[1]))))
         n = len(offsets)
-        action = np.broadcast_to(action, shape + (n,))
-        gap = np.broadcast_to(gap, shape + (n,))
-        c = np.broadcast_to(c, shape + (n, n))
+        if shape != alpha.shape:  # several loads or intervals at these positions
+            action = np.broadcast_to(action, shape + (n,))
+            gap = np.broadcast_to(gap, shape + (n,))
+            c = np.broadcast_to(c, shape + (n, n))
         start = None
         if interval is not None:
             margin = 1e-9 * self.pitch
@@ -332,7 +338,8 @@ class PairModel:
         if exclude is not None:
             allowed = allowed & (off != exclude)
             start = None if start is None else start & allowed
-        force, approach = self._solve(c, np.where(allowed, gap, np.inf), np.broadcast_to(w, shape), start)
+        force, approach = self._solve(c, np.where(allowed, gap, np.inf), w if w.shape == shape else np.broadcast_to(w, shape),
+                                      start)
         deflection = self.deflection(c, force)
         return LoadSharing(offsets=offsets, force=force, deflection=deflection, gap=gap, approach=approach, compliance=c)
 
@@ -355,9 +362,10 @@ class PairModel:
                 self._memo[key] = hit
         return hit
 
-    def _solve(self, c, gap, load: float, start=None):
+    def _solve(self, c, gap, load, start=None):
         """Primal-dual active-set solution of the n-pair compatibility system (module docstring).
 
+        ``load`` is W [N], a float or an array of the positions' shape (several loads at once).
         ``start`` is an optional first guess of the loaded teeth (..., n); by default the teeth with
         the smallest gap. Returns the forces (..., n) [N] and the approach Delta (...) [m]; Delta is
         nan where no tooth can touch.
@@ -369,8 +377,12 @@ class PairModel:
         m = len(gap)
         # W per position (one load, or several solved at once); the active-set tolerance is scaled
         # per load, so solving loads together gives what solving them one by one gives.
-        w = np.broadcast_to(np.asarray(load, dtype=float), shape[:-1]).reshape(-1)
-        group = np.unique(w, return_inverse=True)[1].reshape(-1)
+        if np.ndim(load) == 0:
+            w, uniform = np.full(m, float(load)), True
+        else:
+            w = np.broadcast_to(np.asarray(load, dtype=float), shape[:-1]).reshape(-1)
+            uniform = m == 0 or bool(np.all(w == w[0]))
+        group = np.zeros(m, dtype=int) if uniform else np.unique(w, return_inverse=True)[1].reshape(-1)
         finite = np.isfinite(gap)
         g = np.where(finite, gap, 0.0)
         any_finite = finite.any(axis=1)
@@ -384,46 +396,61 @@ class PairModel:
         eye = np.eye(n, dtype=bool)
         diag = np.arange(n)
         scale = None
-        rows = np.arange(m)  # the positions whose active set is new: only they are solved again
+        # Many positions (a table's torques x positions): only those whose active set is new, and in
+        # Newton only those not yet converged, are solved again. Few: all of them each time, which
+        # costs less than picking them out.
+        subset = m >= 256
+        rows = slice(None)  # the positions whose active set is new (all, at first)
         for _ in range(4 * n + 8):
             # Newton on the active equations: sum_k C_jk F_k + delta_h(F_j) + g_j - Delta = 0 (j active),
             # F_j = 0 (j inactive), sum_j F_j = W.
             act, cr, gr, wr, fin = active[rows], c[rows], g[rows], w[rows], any_finite[rows]
             fr, ar = force[rows], approach[rows]
             both = act[:, :, None] & act[:, None, :]
-            jac0 = np.zeros((len(rows), n + 1, n + 1))
+            jac0 = np.zeros((len(act), n + 1, n + 1))
             jac0[:, :n, :n] = np.where(both, cr, 0.0) + np.where(eye & ~act[:, :, None], 1.0, 0.0)
             jac0[:, :n, n] = np.where(act, -1.0, 0.0)
             jac0[:, n, :n] = np.where(act, 1.0, 0.0)
             jac0[~fin, n, n] = 1.0
-            live = np.arange(len(rows))  # rows of this round whose Newton steps are not yet at round-off
+            live = slice(None)  # rows of this round whose Newton steps are not yet at round-off (all, at first)
             for _ in range(60):
                 al, fl, wl = act[live], fr[live], wr[live]
                 jac = jac0[live]
+                if isinstance(live, slice):  # a view: the Hertz slopes must not land in jac0
+                    jac = jac.copy()
                 jac[:, diag, diag] += np.where(al, self._hertz_slope(fl, 1e-9 * wl[:, None]), 0.0)
-                res = np.empty((len(live), n + 1, 1))
+                res = np.empty((len(al), n + 1, 1))
                 res[:, :n, 0] = np.where(al, self.deflection(cr[live], fl) + gr[live] - ar[live, None], fl)
                 res[:, n, 0] = np.where(fin[live], fl.sum(axis=1) - wl, ar[live])
                 step = np.linalg.solve(jac, res)[..., 0]
                 fr[live] = fl - step[:, :n]
                 ar[live] = ar[live] - step[:, n]
-                live = live[np.max(np.abs(step[:, :n]), axis=1) > 4e-16 * wl]
-                if not len(live):
+                going = np.max(np.abs(step[:, :n]), axis=1) > 4e-16 * wl
+                if not going.any():
                     break
-            force[rows], approach[rows] = fr, ar
+                if subset and not going.all():
+                    live = np.arange(len(act))[live][going]
+            if not isinstance(rows, slice):  # (a slice gave views: force and approach are updated already)
+                force[rows], approach[rows] = fr, ar
             elastic = self.deflection(cr, fr)
             if scale is None:
                 spread = np.where(any_finite, np.abs(approach - np.where(any_finite, g_min[:, 0], 0.0)), 0.0)
-                scale = np.zeros(group.max() + 1 if m else 0)
-                np.maximum.at(scale, group, spread)
-                scale = np.maximum(scale, 1e-300)[group]
+                if uniform:
+                    scale = np.full(m, max(float(np.max(spread, initial=0.0)), 1e-300))
+                else:
+                    scale = np.zeros(group.max() + 1)
+                    np.maximum.at(scale, group, spread)
+                    scale = np.maximum(scale, 1e-300)[group]
             pressed = ar[:, None] - (elastic + gr) > 1e-12 * scale[rows, None]
             new = (act & (fr > 0.0)) | (~act & finite[rows] & pressed)
             changed = np.any(new != act, axis=1)
             if not changed.any():
                 break
-            rows = rows[changed]
-            active[rows] = new[changed]
+            if subset:
+                rows = np.arange(m)[rows][changed]
+                active[rows] = new[changed]
+            else:
+                active = new
             force[rows] = np.where(active[rows], force[rows], 0.0)
         else:
             raise RuntimeError("load sharing: the active-set iteration did not settle")
@@ -492,7 +519,7 @@ class PairModel:
         for i in np.nonzero(loads <= 0.0)[0]:
             if self.modified:
                 residual[int(i)] = self._contact_residual(x, 0.0)
-        brackets = []  # (row, end, lo, hi, f_lo, f_hi, guess)
+        brackets = []  # (row, end, lo, hi, f_lo, f_hi)
         for i, r in residual.items():
             load = float(loads[i])
             inside = r >= 0.0 if load <= 0.0 else r > 0.0
@@ -510,20 +537,20 @@ class PairModel:
             if i0 == 0:
                 a_in[i] = x[i0]
             else:
-                brackets.append((i, 0, x[i0 - 1], x[i0], r[i0 - 1], r[i0], _inverse_cubic(x, r, i0 - 1)))
+                brackets.append((i, 0, x[i0 - 1], x[i0], r[i0 - 1], r[i0]))
             if i1 == len(x) - 1:
                 a_out[i] = x[i1]
             else:
-                brackets.append((i, 1, x[i1 + 1], x[i1], r[i1 + 1], r[i1], _inverse_cubic(x, r, i1)))
+                brackets.append((i, 1, x[i1 + 1], x[i1], r[i1 + 1], r[i1]))
         for zero in (True, False):
             chosen = [b for b in brackets if (loads[b[0]] <= 0.0) == zero]
             if not chosen:
                 continue
-            row, end, lo_b, hi_b, f_lo, f_hi, guess = (np.array(v) for v in zip(*chosen))
+            row, end, lo_b, hi_b, f_lo, f_hi = (np.array(v) for v in zip(*chosen))
             if zero:
                 roots = _bisect_predicate(lambda a: self._contact_residual(a, 0.0) >= 0.0, lo_b, hi_b)
             else:
-                roots = _illinois(lambda a: self._contact_residual(a, loads[row]), lo_b, hi_b, f_lo, f_hi, first=guess)
+                roots = _illinois(lambda a, index: self._contact_residual(a, loads[row[index]]), lo_b, hi_b, f_lo, f_hi)
             a_in[row[end == 0]] = roots[end == 0]
             a_out[row[end == 1]] = roots[end == 1]
         for i in range(len(loads)):
@@ -594,51 +621,45 @@ def triple_contact_torque(model: PairModel, upper: float = 1e5, rtol: float = 1e
     return contact_ratio_torque(model, 2.0, upper, rtol)
 
 
-def _inverse_cubic(x, r, i: int) -> float:
-    """Root estimate in [x_i, x_(i+1)] (where r changes sign) by inverse cubic interpolation.
-
-    x as a cubic in r through the four grid points around the bracket (fewer at the grid's ends);
-    nan where r is not monotone over them (the caller then takes the regula falsi point).
-    """
-    lo = max(0, min(i - 1, len(x) - 4))
-    xs, rs = x[lo:lo + 4], r[lo:lo + 4]
-    if not (np.all(np.isfinite(rs)) and (np.all(np.diff(rs) > 0) or np.all(np.diff(rs) < 0))):
-        return math.nan
-    estimate = 0.0
-    for k in range(len(xs)):
-        weight = 1.0
-        for j in range(len(xs)):
-            if j != k:
-                weight *= -rs[j] / (rs[k] - rs[j])
-        estimate += weight * xs[k]
-    return estimate
-
-
-def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iterations: int = 60, first=None):
+def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iterations: int = 80):
     """Roots of a vectorised function with one sign change in each bracket [a_i, b_i] (Illinois).
 
     Regula falsi that halves the residual of an end kept twice: superlinear, and the bracket always
-    holds the root. Stops when every bracket is narrower than ``xtol`` (absolute) or every
-    residual is below ``ftol`` times the larger end residual of its starting bracket (with the
-    residual's slope, ``ftol`` = 1e-10 places the root to about 1e-10 of the bracket width).
-    ``first`` optionally gives the first iterate (an interpolated estimate; used where it lies
-    inside its bracket), which saves the steps regula falsi takes to get close.
+    holds the root. A bracket is done when it is narrower than ``xtol`` (absolute) or its residual
+    is below ``ftol`` times the larger end residual of its starting bracket (with the residual's
+    slope, ``ftol`` = 1e-10 places the root to about 1e-10 of the bracket width); ``fn(x, index)``
+    is evaluated only for the brackets not done (``index`` says which). Where the residual is at
+    its round-off floor the regula falsi steps stall; a bracket that has not halved in three steps
+    takes a bisection step.
     """
     a, b = np.array(a, dtype=float), np.array(b, dtype=float)
     f_a, f_b = np.array(f_a, dtype=float), np.array(f_b, dtype=float)
     f_scale = ftol * np.maximum(np.abs(np.where(np.isfinite(f_a), f_a, 0.0)), np.abs(f_b))
-    for step in range(iterations):
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c = b - f_b * (b - a) / (f_b - f_a)
-        if step == 0 and first is not None:
-            c = np.where(np.isfinite(first), first, c)
-        c = np.where(np.isfinite(c) & (c > np.minimum(a, b)) & (c < np.maximum(a, b)), c, 0.5 * (a + b))
-        f_c = fn(c)
-        cross = np.sign(f_c) != np.sign(f_b)  # the root lies between b and c
-        a, f_a = np.where(cross, b, a), np.where(cross, f_b, 0.5 * f_a)
-        b, f_b = c, f_c
-        if np.all((np.abs(b - a) <= xtol) | (np.abs(f_b) <= f_scale)):
+    reference = np.abs(b - a)  # the width the next halving is measured against
+    stalled = np.zeros(len(a), dtype=int)
+    done = (np.abs(b - a) <= xtol) | (np.abs(f_b) <= f_scale)
+    for _ in range(iterations):
+        todo = np.nonzero(~done)[0]
+        if not len(todo):
             break
+        at, bt, fat, fbt = a[todo], b[todo], f_a[todo], f_b[todo]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c = bt - fbt * (bt - at) / (fbt - fat)
+        inside = np.isfinite(c) & (c > np.minimum(at, bt)) & (c < np.maximum(at, bt))
+        c = np.where(inside & (stalled[todo] < 3), c, 0.5 * (at + bt))
+        f_c = fn(c, todo)
+        cross = np.sign(f_c) != np.sign(fbt)  # the root lies between b and c
+        # a kept again: scale its residual by Anderson and Bjorck's m = 1 - f_c / f_b (Illinois' 1/2 where m <= 0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            m = 1.0 - f_c / fbt
+        m = np.where(np.isfinite(m) & (m > 0.0), m, 0.5)
+        a[todo], f_a[todo] = np.where(cross, bt, at), np.where(cross, fbt, m * fat)
+        b[todo], f_b[todo] = c, f_c
+        width = np.abs(b[todo] - a[todo])
+        halved = width <= 0.5 * reference[todo]
+        reference[todo] = np.where(halved, width, reference[todo])
+        stalled[todo] = np.where(halved | (stalled[todo] >= 3), 0, stalled[todo] + 1)
+        done[todo] = (width <= xtol) | (np.abs(f_c) <= f_scale[todo])
     return b
 
 

@@ -152,6 +152,9 @@ def _as_model(pair_or_model: GearPair | PairModel, options: ModelOptions | None)
     return build_model(pair_or_model, options)
 
 
+_ROWS_PER_SOLVE = 20_000  # torques x positions solved together at most
+
+
 def _evaluate(model: PairModel, alpha: np.ndarray, torque: float):
     """Stiffness, load shares, pairs in contact and approach at positions alpha for T >= 0 [N m].
 
@@ -170,13 +173,16 @@ def _evaluate_many(model: PairModel, alpha: np.ndarray, torques) -> list:
     out = [None] * len(torques)
     loaded = np.nonzero(loads > 0.0)[0]
     if len(loaded):
-        w = loads[loaded]
         offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()),
                                           (float(np.min(a_in[loaded])), float(np.max(a_out[loaded]))))
-        sol = model.share(alpha, w[:, None], offsets, interval=(a_in[loaded, None], a_out[loaded, None]), keep=True)
-        for row, i in enumerate(loaded):
-            out[i] = _summarise(model, offsets, sol.force[row], sol.deflection[row], sol.approach[row], w[row],
-                                model.bounds_of((float(a_in[i]), float(a_out[i]))), loaded=True)
+        chunk = max(1, _ROWS_PER_SOLVE // len(alpha))  # torques per solve, to bound its memory
+        for first in range(0, len(loaded), chunk):
+            rows = loaded[first:first + chunk]
+            w = loads[rows]
+            sol = model.share(alpha, w[:, None], offsets, interval=(a_in[rows, None], a_out[rows, None]), keep=True)
+            for k, i in enumerate(rows):
+                out[i] = _summarise(model, offsets, sol.force[k], sol.deflection[k], sol.approach[k], w[k],
+                                    model.bounds_of((float(a_in[i]), float(a_out[i]))), loaded=True)
     for i in np.nonzero(loads <= 0.0)[0]:
         offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()))
         off = np.asarray(offsets)

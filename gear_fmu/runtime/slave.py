@@ -122,7 +122,7 @@ def load_kernel(path):
 class CompiledKernel:
     """kernel.py's entry points from the C library built into the FMU (gear_fmu/native/kernel_abi.c).
 
-    The same algorithm, operation for operation (tests/test_native.py compares them bit for bit);
+    The same algorithm, operation for operation (tests/test_kernel_library.py compares them bit for bit);
     calling it needs ctypes only, so a process starts without importing numba or compiling.
     ``interpolate_compiled`` reads the tables compiled into the library (the FMU's own tables).
     """
