@@ -30,6 +30,7 @@ import shutil
 import sys
 import tempfile
 import uuid
+import warnings
 import zipfile
 from dataclasses import dataclass
 from importlib import resources
@@ -198,7 +199,7 @@ def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: in
 
 def _compile_kernel_library(tables: dict, output: Path, wanted: bool | None) -> Path | None:
     """The C kernel library for the Python runtime (see ``build_fmu``), or None if not wanted or no compiler."""
-    from .native_export import CompilerNotFoundError, compile_kernel_library, find_compiler
+    from .native_export import CompilerNotFoundError, NativeBuildError, compile_kernel_library, find_compiler
 
     if wanted is False:
         return None
@@ -207,7 +208,14 @@ def _compile_kernel_library(tables: dict, output: Path, wanted: bool | None) -> 
         if wanted:
             raise CompilerNotFoundError("compiled_kernel=True needs a C compiler (looked for $CC, cc, gcc, clang)")
         return None
-    compile_kernel_library(tables, output, compiler)
+    try:
+        compile_kernel_library(tables, output, compiler)
+    except NativeBuildError as exc:
+        if wanted:
+            raise
+        warnings.warn(f"the kernel library could not be compiled, the FMU uses the numba kernel instead: {exc}",
+                      RuntimeWarning, stacklevel=3)
+        return None
     return output
 
 

@@ -53,6 +53,8 @@ def test_dask_cluster_study_matches_process_pool(cache):
 def test_default_executor_and_errors(cache):
     results = run_study(CASES[:1], SETTINGS)
     assert results[0].up.arms.shape == (6,)
+    assert results.wall_seconds > 0 and results.serial_seconds == results[0].elapsed_seconds > 0
+    assert results.speedup == results.serial_seconds / results.wall_seconds and results.workers == 1
     with pytest.raises(ValueError, match="at least two torques"):
         plot_contour(results, "unused.png")
     with pytest.raises(ValueError, match="at least one case"):

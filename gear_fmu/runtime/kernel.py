@@ -337,13 +337,8 @@ def sweep_point(state, coef, harmonics, p, period, transient_cycles, samples_per
     return 0
 
 
-def contact_state(q, b):
-    """Contact state of a DTE q with half backlash b: 1 drive flank, 0 apart, -1 back flank (plain Python)."""
-    if q > b:
-        return 1
-    if q < -b:
-        return -1
-    return 0
+# The contact state as a plain Python function (the slave calls it outside the integrator).
+contact_state = getattr(_contact, "py_func", _contact)
 
 
 def interpreted():
