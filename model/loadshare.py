@@ -590,29 +590,56 @@ class PairModel:
 def contact_ratio_torque(model: PairModel, ratio: float, upper: float = 1e5, rtol: float = 1e-6) -> float:
     """Lowest pinion torque [N m] at which the extended contact ratio reaches ``ratio``.
 
-    The ECR grows monotonically with the load (Section 6.1, Fig. 6.3), so the torque is found by
-    bisection to a relative width ``rtol``; a torque at which the model refuses the contact
-    (:class:`ContactRatioError`) counts as above. Without ETC the ECR does not depend on the load:
-    the result is 0 if the involute ratio already reaches ``ratio`` and inf otherwise. Returns
-    ``inf`` when the torque lies above ``upper``.
+    The ECR grows monotonically with the load (Section 6.1, Fig. 6.3), so the torque is bracketed
+    and the bracket closed to a relative width ``rtol`` by regula falsi on ECR(T) - ratio with the
+    Anderson-Bjorck scaling and a bisection step whenever the bracket has not halved in three
+    steps (about half the evaluations of bisection); a torque at which the model refuses the
+    contact (:class:`ContactRatioError`) counts as above, and while the upper end is such a torque
+    the steps are bisections (there is no ECR there to interpolate). Without ETC the ECR does not
+    depend on the load: the result is 0 if the involute ratio already reaches ``ratio`` and inf
+    otherwise. Returns ``inf`` when the torque lies above ``upper``; else the upper end of the
+    final bracket, a torque at which ``ratio`` is reached.
     """
     rbp = model.mesh.pinion.base_radius
 
-    def reached(torque: float) -> bool:
+    def excess(torque: float) -> float:
+        """ECR(T) - ratio; inf where the contact is refused (above, with no value to interpolate)."""
         try:
             a_in, a_out = model.contact_interval(torque / rbp)
         except ContactRatioError:
-            return True
-        return (a_out - a_in) / model.pitch >= ratio
+            return math.inf
+        return (a_out - a_in) / model.pitch - ratio
 
-    if reached(0.0):
+    f_lo = excess(0.0)
+    if f_lo >= 0.0:
         return 0.0
-    if not model.options.etc or not reached(upper):
+    if not model.options.etc:
+        return math.inf
+    f_hi = excess(upper)
+    if f_hi < 0.0:
         return math.inf
     lo, hi = 0.0, upper
+    kept, reference, stalled = 0, hi - lo, 0
     while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if reached(mid) else (mid, hi)
+        guard = 0.25 * rtol * hi  # every step moves an end by at least this
+        t = hi - f_hi * (hi - lo) / (f_hi - f_lo) if math.isfinite(f_hi) else math.nan
+        if stalled >= 3 or not lo + guard <= t <= hi - guard:  # (nan: bisect while hi is a refused torque)
+            t, stalled = 0.5 * (lo + hi), 0
+        f = excess(t)
+        if f >= 0.0:
+            if kept == -1 and math.isfinite(f):  # lo kept twice: scale its residual (Anderson-Bjorck, else Illinois' 1/2)
+                m = 1.0 - f / f_hi if math.isfinite(f_hi) else 0.5
+                f_lo *= m if m > 0.0 else 0.5
+            hi, f_hi, kept = t, f, -1
+        else:
+            if kept == 1 and math.isfinite(f_hi):
+                m = 1.0 - f / f_lo
+                f_hi *= m if m > 0.0 else 0.5
+            lo, f_lo, kept = t, f, 1
+        if hi - lo <= 0.5 * reference:
+            reference, stalled = hi - lo, 0
+        else:
+            stalled += 1
     return hi
 
 
