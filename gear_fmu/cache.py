@@ -107,15 +107,24 @@ def cache_entries() -> list[CacheEntry]:
 
 
 def clear_cache() -> int:
-    """Remove every cached FMU (and leftovers of interrupted builds); returns how many files went."""
+    """Remove every cached FMU (and leftovers of interrupted builds) and the numba kernels compiled
+    under ``kernels/``; returns how many files went."""
     folder = cache_dir()
     if not folder.is_dir():
         return 0
+    kernels = folder / "kernels"
+    files = list(folder.glob("*.fmu")) + list(folder.glob("*.tmp"))
+    if kernels.is_dir():
+        files += sorted((p for p in kernels.rglob("*") if p.is_file()), reverse=True)
     removed = 0
-    for p in list(folder.glob("*.fmu")) + list(folder.glob("*.tmp")):
+    for p in files:
         try:
             p.unlink()
         except OSError as exc:
             raise CacheError(f"cannot remove {p} from the FMU cache ({exc.strerror or exc})") from None
         removed += 1
+    if kernels.is_dir():
+        for d in sorted((d for d in kernels.rglob("*") if d.is_dir()), reverse=True):
+            d.rmdir()
+        kernels.rmdir()
     return removed

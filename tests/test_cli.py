@@ -235,8 +235,12 @@ def test_cache_list_and_clear(cache, capsys):
     capsys.readouterr()
     assert main(["cache", "list"]) == 0
     assert f"1 FMU(s) in {cache}" in capsys.readouterr().out
+    compiled = cache / "kernels" / "0123456789abcdef" / "__pycache__"
+    compiled.mkdir(parents=True)
+    (compiled / "gear_fmu_kernel.advance.nbi").write_bytes(b"index")
     assert main(["cache", "clear"]) == 0
-    assert "removed 1 file(s)" in capsys.readouterr().out and not list(cache.glob("*.fmu"))
+    assert "removed 2 file(s)" in capsys.readouterr().out and not list(cache.glob("*.fmu"))
+    assert not (cache / "kernels").exists()
 
 
 def test_cache_location_is_in_the_help(cache, capsys):

@@ -97,6 +97,8 @@ def load_kernel(path):
         source = fh.read()
     digest = hashlib.sha256(source).hexdigest()[:16]
     name = f"gear_fmu_kernel_{digest}"
+    if name in sys.modules:  # loaded already in this process
+        return sys.modules[name]
     if importlib.util.find_spec("numba") is None:
         return _import_kernel(path, name, False)
     for root in _kernel_cache_roots():
