@@ -279,6 +279,12 @@ def main(argv=None):
         for _ in range(2):  # interleaved, best of 2
             for key, path in (("python", python_fmu), ("empty_python", empty_python)):
                 loops[key] = min(loops[key], fmpy_sweep(path, settings, pair.gear.teeth, {"pinion_torque": torque}))
+        # The kernel's own work in that sweep: the direct path runs the same kernel steps, one call per point.
+        from gear_fmu.fmu_info import tables_from_fmu
+
+        direct_tables = tables_from_fmu(python_fmu)
+        run_sweep(direct_tables, torque, SweepSettings(steps=2, direction="up"), via="direct")
+        kernel_work = min(run_sweep(direct_tables, torque, settings, via="direct").elapsed_seconds for _ in range(3))
 
     print(f"B-1.37 at {torque:g} N.m, f_m = f_n = {fn:.0f} Hz, communication step {step:g} s")
     print(f"\n1. per step under fmpy (set + doStep + get), {steps} steps, best of 5 interleaved rounds")
@@ -310,6 +316,9 @@ def main(argv=None):
     print(f"   the sweep's fmpy calls alone, best of 2 interleaved: Python FMU {loops['python']:.2f} s, "
           f"empty PythonFMU slave {loops['empty_python']:.2f} s -> {loops['python'] / loops['empty_python']:.2f}x the empty slave "
           f"(target <= 1.3x)")
+    floor = loops["empty_python"] + kernel_work
+    print(f"   its floor, the empty slave's calls + the kernel's own work (the direct sweep, {kernel_work:.2f} s): "
+          f"{floor:.2f} s = {floor / loops['empty_python']:.2f}x the empty slave; ours is {loops['python'] / floor:.2f}x that floor")
 
 
 if __name__ == "__main__":

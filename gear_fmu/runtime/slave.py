@@ -494,23 +494,29 @@ class GearMeshSlave(Fmi2Slave):
                 out.append(convert(0))
         return out
 
-    @never_raises(_zeros)
     def get_real(self, vrs):
-        if self._initialized:  # the per-step case: the getters return floats already
-            try:
-                return [self._real_getters[vr]() for vr in vrs]
-            except KeyError:
-                pass
-        return self._values(vrs, Real, "a Real", float)
+        # The per-step case, without the wrapper's call: outputs after initialization, whose getters
+        # return floats as they are. Anything else (or raised) takes the checked path.
+        try:
+            if self._initialized:
+                getters = self._real_getters
+                return [getters[vr]() for vr in vrs]
+        except Exception:  # noqa: BLE001 - an unknown reference, or a bug the checked path logs
+            pass
+        return self._checked_values(vrs, Real, "a Real", float)
 
-    @never_raises(_zeros)
     def get_integer(self, vrs):
-        if self._initialized:
-            try:
-                return [self._integer_getters[vr]() for vr in vrs]
-            except KeyError:
-                pass
-        return self._values(vrs, Integer, "an Integer", int)
+        try:
+            if self._initialized:
+                getters = self._integer_getters
+                return [getters[vr]() for vr in vrs]
+        except Exception:  # noqa: BLE001
+            pass
+        return self._checked_values(vrs, Integer, "an Integer", int)
+
+    @never_raises(lambda self, vrs, kind, type_name, convert: [0] * len(vrs))
+    def _checked_values(self, vrs, kind, type_name, convert):
+        return self._values(vrs, kind, type_name, convert)
 
     @never_raises(_zeros)
     def get_boolean(self, vrs):
@@ -683,18 +689,28 @@ class GearMeshSlave(Fmi2Slave):
             Fmi2Status.warning,
         )
 
-    @never_raises(_refused)
     def do_step(self, current_time, step_size):
+        # The per-step case, without the wrapper's call: the same step as the last accepted one (a
+        # sweep's transient, a fixed-step master), whose checks and parameters all hold, so only
+        # the time is new. Anything else, or anything raised here, takes the checked path.
+        try:
+            fast = self._fast
+            if step_size == fast[0] and self.pinion_torque == fast[1] and self.gear_speed == fast[2]:
+                state = self._state
+                time_before = state[0]
+                state[0] = current_time
+                if self._step(step_size) >= 0:
+                    return True
+                state[0] = time_before
+                self._fast = (math.nan, math.nan, math.nan)
+                return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
+        except Exception:  # noqa: BLE001 - the checked path below logs what goes wrong
+            pass
+        return self._checked_step(current_time, step_size)
+
+    @never_raises(_refused)
+    def _checked_step(self, current_time, step_size):
         state = self._state
-        if step_size == self._fast[0] and self.pinion_torque == self._fast[1] and self.gear_speed == self._fast[2]:
-            # The same step as the last accepted one (a sweep's transient, a fixed-step master):
-            # every check and parameter is as it was, so only the time is new.
-            time_before = state[0]
-            state[0] = current_time
-            if self._step(step_size) >= 0:
-                return True
-            state[0] = time_before
-            return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
         try:
             saved = self._prepare(current_time, step_size)
         except StepRefused as refused:
