@@ -149,3 +149,48 @@ def test_cli_build_with_and_without_the_kernel_library(tmp_path, capsys):
     assert len(libraries["a.fmu"]) == 1 and libraries["b.fmu"] == []
     assert main(["build", "B-1.37", "-o", str(tmp_path / "c.fmu"), "--no-kernel-library", "--runtime", "native"]) == 2
     assert "python runtime only" in capsys.readouterr().err
+
+
+def _replace_member(fmu, suffix, data, out):
+    """A copy of ``fmu`` with the member ending in ``suffix`` replaced by ``data``."""
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            dst.writestr(item, data if item.filename.endswith(suffix) else src.read(item.filename))
+    return out
+
+
+def test_a_library_that_does_not_load_falls_back_to_kernel_py(tmp_path):
+    """A corrupt (or foreign-platform) kernel library is skipped quietly: the FMU runs kernel.py
+    with numba and gives the same trajectory."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    good = build_fmu(load_pair("B-1.37"), tmp_path / "good.fmu").path
+    bad = _replace_member(good, "_kernel.so", b"this is not a shared library", tmp_path / "bad.fmu")
+    env = {**os.environ, "GEAR_FMU_KERNEL_CACHE": str(tmp_path / "kc")}
+    runs = {}
+    for name, path in (("good", good), ("bad", bad)):
+        done = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, timeout=300, env=env)
+        assert done.returncode == 0, done.stderr[-2000:]
+        runs[name] = json.loads(done.stdout.strip().splitlines()[-1])
+    assert runs["good"]["numba"] is False and runs["bad"]["numba"] is True
+    assert runs["good"]["dte"] == runs["bad"]["dte"] and runs["good"]["contact"] == runs["bad"]["contact"]
+
+
+def test_a_library_built_for_other_tables_is_refused_with_its_reason(tmp_path):
+    """A kernel library whose tables do not match the FMU's (a corrupt FMU) refuses to initialise,
+    naming the problem; the host process lives on."""
+    from gear_fmu.host import FMUInitializationError, MeshFMU
+
+    pair = load_pair("B-1.37")
+    own = build_fmu(pair, tmp_path / "own.fmu").path
+    other = build_fmu(pair, tmp_path / "other.fmu", torques=12).path
+    with zipfile.ZipFile(other) as z:
+        foreign = z.read(next(n for n in z.namelist() if n.endswith("_kernel.so")))
+    mixed = _replace_member(own, "_kernel.so", foreign, tmp_path / "mixed.fmu")
+    with pytest.raises(FMUInitializationError, match="compiled kernel library does not match its tables"):
+        MeshFMU(mixed, "mixed")
+    with MeshFMU(own, "own") as fmu:  # the process and a sound FMU still work
+        fmu.raw.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-4)
