@@ -355,10 +355,28 @@ def compile_binary(sources: dict[str, bytes], fmi_version: int, output: Path, co
     if sys.platform == "win32":  # pragma: no cover - not this machine
         raise CompilerNotFoundError("compiling here needs a POSIX C compiler; on Windows build with --source-only "
                                     "and compile the sources with fmpy.util.compile_platform_binary")
+    _compile(sources, SOURCES[fmi_version], output, compiler)
+
+
+def compile_kernel_library(tables: dict, output: Path, compiler: str) -> None:
+    """Compile the integrator kernel (``kernel_abi.c`` over ``gearmesh.c``) with a pair's tables into
+    the shared library ``output``, which the PythonFMU slave calls through ctypes."""
+    if sys.platform == "win32":  # pragma: no cover - not this machine
+        raise CompilerNotFoundError("the kernel library is compiled with a POSIX C compiler")
+    native = resources.files("gear_fmu.native")
+    sources = {name: native.joinpath(name).read_bytes() for name in (*MODEL_SOURCES, KERNEL_SOURCE)}
+    sources["config.h"] = config_header(tables, "gear_fmu_kernel", "kernel", 2).encode()
+    sources["tables.h"] = tables_header(tables).encode()
+    _compile(sources, (KERNEL_SOURCE,), output, compiler)
+
+
+def _compile(sources: dict[str, bytes], units, output: Path, compiler: str) -> None:
+    """Write ``sources`` to a scratch folder, compile the translation ``units`` into a shared library
+    with our flags, and copy it to ``output``."""
     with tempfile.TemporaryDirectory(prefix="gear_fmu_cc_") as tmp:
         for name, data in sources.items():
             (Path(tmp) / name).write_bytes(data)
-        cmd = [compiler, *CFLAGS, "-I.", "-o", "binary.so", *SOURCES[fmi_version], "-lm"]
+        cmd = [compiler, *CFLAGS, "-I.", "-o", "binary.so", *units, "-lm"]
         if sys.platform == "darwin":  # pragma: no cover
             cmd[cmd.index("-shared")] = "-dynamiclib"
         done = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
@@ -366,28 +384,6 @@ def compile_binary(sources: dict[str, bytes], fmi_version: int, output: Path, co
             raise NativeBuildError(f"the C compiler failed ({' '.join(cmd)}):\n{done.stderr.strip()}")
         output.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(Path(tmp) / "binary.so", output)
-
-
-def compile_kernel_library(tables: dict, output: Path, compiler: str) -> None:
-    """Compile the integrator kernel (``kernel_abi.c`` over ``gearmesh.c``) with a pair's tables into
-    the shared library ``output``, which the PythonFMU slave calls through ctypes."""
-    native = resources.files("gear_fmu.native")
-    sources = {name: native.joinpath(name).read_bytes() for name in (*MODEL_SOURCES, KERNEL_SOURCE)}
-    sources["config.h"] = config_header(tables, "gear_fmu_kernel", "kernel", 2).encode()
-    sources["tables.h"] = tables_header(tables).encode()
-    if sys.platform == "win32":  # pragma: no cover - not this machine
-        raise CompilerNotFoundError("the kernel library is compiled with a POSIX C compiler")
-    with tempfile.TemporaryDirectory(prefix="gear_fmu_cc_") as tmp:
-        for name, data in sources.items():
-            (Path(tmp) / name).write_bytes(data)
-        cmd = [compiler, *CFLAGS, "-I.", "-o", "kernel.so", KERNEL_SOURCE, "-lm"]
-        if sys.platform == "darwin":  # pragma: no cover
-            cmd[cmd.index("-shared")] = "-dynamiclib"
-        done = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
-        if done.returncode != 0:
-            raise NativeBuildError(f"the C compiler failed ({' '.join(cmd)}):\n{done.stderr.strip()}")
-        output.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(Path(tmp) / "kernel.so", output)
 
 
 def _zip(members: dict[str, bytes], output: Path) -> None:

@@ -222,6 +222,19 @@ def ring_transfer(orders, kappa: float, h: float) -> np.ndarray:
     return out
 
 
+def _traction_coefficients(a: float):
+    """eta1, eta2, tau0 of the junction tractions (times R L) for the unit loads F_x, F_y, M_J/R.
+
+    From the equilibrium of the module docstring (step 2) on the root arc |theta| <= a = theta_f.
+    """
+    i3 = 2 * (-(a**3) * math.cos(a) + 3 * a**2 * math.sin(a) + 6 * a * math.cos(a) - 6 * math.sin(a))
+    ic = 2 * math.sin(a) - 2 * (a**2 * math.sin(a) + 2 * a * math.cos(a) - 2 * math.sin(a)) / a**2
+    eta2 = np.array([1.0 / (2 * math.sin(a)), 0.0, 0.0])
+    tau0 = np.array([0.0, 3.0 / (4 * a), 3.0 / (4 * a)])
+    eta1 = (np.array([0.0, 1.0, 0.0]) - tau0 * ic) / i3
+    return eta1, eta2, tau0
+
+
 def _shape_coefficients(n: np.ndarray, theta_f: float):
     """Fourier coefficients of the junction tractions for the unit loads q = (F_x, F_y, M_J / R).
 
@@ -230,12 +243,7 @@ def _shape_coefficients(n: np.ndarray, theta_f: float):
     Order 0 holds the mean values.
     """
     a = theta_f
-    i3 = 2 * (-(a**3) * math.cos(a) + 3 * a**2 * math.sin(a) + 6 * a * math.cos(a) - 6 * math.sin(a))
-    ic = 2 * math.sin(a) - 2 * (a**2 * math.sin(a) + 2 * a * math.cos(a) - 2 * math.sin(a)) / a**2
-    # eta coefficients (times R L) for unit F_x, F_y, M_J/R.
-    eta2 = np.array([1.0 / (2 * math.sin(a)), 0.0, 0.0])
-    tau0 = np.array([0.0, 3.0 / (4 * a), 3.0 / (4 * a)])
-    eta1 = (np.array([0.0, 1.0, 0.0]) - tau0 * ic) / i3
+    eta1, eta2, tau0 = _traction_coefficients(a)
     nf = n.astype(float)
     with np.errstate(divide="ignore", invalid="ignore"):
         s, co = np.sin(nf * a), np.cos(nf * a)
@@ -367,11 +375,7 @@ def _shape_parts(n: np.ndarray, theta_f: float):
     s = sin(n a), c = cos(n a)).
     """
     a = theta_f
-    i3 = 2 * (-(a**3) * math.cos(a) + 3 * a**2 * math.sin(a) + 6 * a * math.cos(a) - 6 * math.sin(a))
-    ic = 2 * math.sin(a) - 2 * (a**2 * math.sin(a) + 2 * a * math.cos(a) - 2 * math.sin(a)) / a**2
-    eta2 = np.array([1.0 / (2 * math.sin(a)), 0.0, 0.0])
-    tau0 = np.array([0.0, 3.0 / (4 * a), 3.0 / (4 * a)])
-    eta1 = (np.array([0.0, 1.0, 0.0]) - tau0 * ic) / i3
+    eta1, eta2, tau0 = _traction_coefficients(a)
     nf = np.asarray(n, dtype=float)[:, None]
     zero = np.zeros((len(nf), 3))
     s_a = 2.0 / (math.pi * nf) * eta2
