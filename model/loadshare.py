@@ -550,7 +550,7 @@ class PairModel:
             if zero:
                 roots = _bisect_predicate(lambda a: self._contact_residual(a, 0.0) >= 0.0, lo_b, hi_b)
             else:
-                roots = _illinois(lambda a, index: self._contact_residual(a, loads[row[index]]), lo_b, hi_b, f_lo, f_hi)
+                roots = _illinois(lambda a, index: self._contact_residual(a, loads[row[index]]), lo_b, hi_b, f_lo, f_hi)[0]
             a_in[row[end == 0]] = roots[end == 0]
             a_out[row[end == 1]] = roots[end == 1]
         for i in range(len(loads)):
@@ -591,19 +591,17 @@ def contact_ratio_torque(model: PairModel, ratio: float, upper: float = 1e5, rto
     """Lowest pinion torque [N m] at which the extended contact ratio reaches ``ratio``.
 
     The ECR grows monotonically with the load (Section 6.1, Fig. 6.3), so the torque is bracketed
-    and the bracket closed to a relative width ``rtol`` by regula falsi on ECR(T) - ratio with the
-    Anderson-Bjorck scaling and a bisection step whenever the bracket has not halved in three
-    steps (about half the evaluations of bisection); a torque at which the model refuses the
-    contact (:class:`ContactRatioError`) counts as above, and while the upper end is such a torque
-    the steps are bisections (there is no ECR there to interpolate). Without ETC the ECR does not
-    depend on the load: the result is 0 if the involute ratio already reaches ``ratio`` and inf
-    otherwise. Returns ``inf`` when the torque lies above ``upper``; else the upper end of the
-    final bracket, a torque at which ``ratio`` is reached.
+    and the bracket closed to a relative width ``rtol`` by :func:`_illinois` on ECR(T) - ratio
+    (about half the evaluations of bisection); a torque at which the model refuses the contact
+    (:class:`ContactRatioError`) counts as above, with no value to interpolate (inf: the steps
+    are bisections while an end is such a torque). Without ETC the ECR does not depend on the
+    load: the result is 0 if the involute ratio already reaches ``ratio`` and inf otherwise.
+    Returns ``inf`` when the torque lies above ``upper``; else the end of the final bracket at
+    which ``ratio`` is reached.
     """
     rbp = model.mesh.pinion.base_radius
 
     def excess(torque: float) -> float:
-        """ECR(T) - ratio; inf where the contact is refused (above, with no value to interpolate)."""
         try:
             a_in, a_out = model.contact_interval(torque / rbp)
         except ContactRatioError:
@@ -618,29 +616,9 @@ def contact_ratio_torque(model: PairModel, ratio: float, upper: float = 1e5, rto
     f_hi = excess(upper)
     if f_hi < 0.0:
         return math.inf
-    lo, hi = 0.0, upper
-    kept, reference, stalled = 0, hi - lo, 0
-    while hi - lo > rtol * hi:
-        guard = 0.25 * rtol * hi  # every step moves an end by at least this
-        t = hi - f_hi * (hi - lo) / (f_hi - f_lo) if math.isfinite(f_hi) else math.nan
-        if stalled >= 3 or not lo + guard <= t <= hi - guard:  # (nan: bisect while hi is a refused torque)
-            t, stalled = 0.5 * (lo + hi), 0
-        f = excess(t)
-        if f >= 0.0:
-            if kept == -1 and math.isfinite(f):  # lo kept twice: scale its residual (Anderson-Bjorck, else Illinois' 1/2)
-                m = 1.0 - f / f_hi if math.isfinite(f_hi) else 0.5
-                f_lo *= m if m > 0.0 else 0.5
-            hi, f_hi, kept = t, f, -1
-        else:
-            if kept == 1 and math.isfinite(f_hi):
-                m = 1.0 - f / f_lo
-                f_hi *= m if m > 0.0 else 0.5
-            lo, f_lo, kept = t, f, 1
-        if hi - lo <= 0.5 * reference:
-            reference, stalled = hi - lo, 0
-        else:
-            stalled += 1
-    return hi
+    b, a, f_b = _illinois(lambda t, index: np.array([excess(float(t[0]))]), [0.0], [upper], [f_lo], [f_hi],
+                          xtol=0.0, ftol=0.0, rtol=rtol, iterations=200)
+    return float(b[0] if f_b[0] >= 0.0 else a[0])
 
 
 def triple_contact_torque(model: PairModel, upper: float = 1e5, rtol: float = 1e-6) -> float:
@@ -648,23 +626,31 @@ def triple_contact_torque(model: PairModel, upper: float = 1e5, rtol: float = 1e
     return contact_ratio_torque(model, 2.0, upper, rtol)
 
 
-def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iterations: int = 80):
+def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iterations: int = 80, rtol: float = 0.0):
     """Roots of a vectorised function with one sign change in each bracket [a_i, b_i] (Illinois).
 
-    Regula falsi that halves the residual of an end kept twice: superlinear, and the bracket always
-    holds the root. A bracket is done when it is narrower than ``xtol`` (absolute) or its residual
-    is below ``ftol`` times the larger end residual of its starting bracket (with the residual's
-    slope, ``ftol`` = 1e-10 places the root to about 1e-10 of the bracket width); ``fn(x, index)``
-    is evaluated only for the brackets not done (``index`` says which). Where the residual is at
-    its round-off floor the regula falsi steps stall; a bracket that has not halved in three steps
-    takes a bisection step.
+    Regula falsi that scales the residual of an end kept twice (Anderson and Bjorck's
+    m = 1 - f_c / f_b, Illinois' 1/2 where m <= 0): superlinear, and the bracket always holds the
+    root. A bracket is done when it is narrower than ``xtol + rtol max(|a|, |b|)`` or its residual
+    is below ``ftol`` times the larger finite end residual of its starting bracket (with the
+    residual's slope, ``ftol`` = 1e-10 places the root to about 1e-10 of the bracket width);
+    ``fn(x, index)`` is evaluated only for the brackets not done (``index`` says which). Where the
+    residual is at its round-off floor (or inf: no value there) the regula falsi steps stall; a
+    bracket that has not halved in three steps takes a bisection step.
+
+    Returns the final brackets as (b, a, f_b): b the last iterate, a the other end.
     """
     a, b = np.array(a, dtype=float), np.array(b, dtype=float)
     f_a, f_b = np.array(f_a, dtype=float), np.array(f_b, dtype=float)
-    f_scale = ftol * np.maximum(np.abs(np.where(np.isfinite(f_a), f_a, 0.0)), np.abs(f_b))
+    finite = lambda f: np.abs(np.where(np.isfinite(f), f, 0.0))  # noqa: E731
+    f_scale = ftol * np.maximum(finite(f_a), finite(f_b))
+
+    def closed(lo, hi):
+        return np.abs(hi - lo) <= xtol + rtol * np.maximum(np.abs(lo), np.abs(hi))
+
     reference = np.abs(b - a)  # the width the next halving is measured against
     stalled = np.zeros(len(a), dtype=int)
-    done = (np.abs(b - a) <= xtol) | (np.abs(f_b) <= f_scale)
+    done = closed(a, b) | (np.abs(f_b) <= f_scale)
     for _ in range(iterations):
         todo = np.nonzero(~done)[0]
         if not len(todo):
@@ -676,7 +662,6 @@ def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iter
         c = np.where(inside & (stalled[todo] < 3), c, 0.5 * (at + bt))
         f_c = fn(c, todo)
         cross = np.sign(f_c) != np.sign(fbt)  # the root lies between b and c
-        # a kept again: scale its residual by Anderson and Bjorck's m = 1 - f_c / f_b (Illinois' 1/2 where m <= 0)
         with np.errstate(invalid="ignore", divide="ignore"):
             m = 1.0 - f_c / fbt
         m = np.where(np.isfinite(m) & (m > 0.0), m, 0.5)
@@ -686,8 +671,8 @@ def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iter
         halved = width <= 0.5 * reference[todo]
         reference[todo] = np.where(halved, width, reference[todo])
         stalled[todo] = np.where(halved | (stalled[todo] >= 3), 0, stalled[todo] + 1)
-        done[todo] = (width <= xtol) | (np.abs(f_c) <= f_scale[todo])
-    return b
+        done[todo] = closed(a[todo], b[todo]) | (np.abs(f_c) <= f_scale[todo])
+    return b, a, f_b
 
 
 def _bisect_predicate(pred, outside, inside, iterations: int = 64):

@@ -93,9 +93,7 @@ def load_kernel(path):
     writable, or numba is missing, the kernel is imported in place without a disk cache (compiled
     in each process, or interpreted): slower to start, the same results.
     """
-    with open(path, "rb") as fh:
-        source = fh.read()
-    digest = hashlib.sha256(source).hexdigest()[:16]
+    source, digest = _kernel_source(path)
     name = f"gear_fmu_kernel_{digest}"
     if name in sys.modules:  # loaded already in this process
         return sys.modules[name]
@@ -183,15 +181,18 @@ def load_compiled_kernel(library_path, kernel_path):
     if not library_path or not os.path.isfile(library_path):
         return None
     try:
-        twin = _import_kernel(kernel_path, f"gear_fmu_kernel_{_digest(kernel_path)}_interpreted", False, interpreted=True)
+        twin = _import_kernel(kernel_path, f"gear_fmu_kernel_{_kernel_source(kernel_path)[1]}_interpreted", False,
+                              interpreted=True)
         return CompiledKernel(ctypes.CDLL(library_path), twin)
     except (OSError, AttributeError):
         return None
 
 
-def _digest(path):
+def _kernel_source(path):
+    """The kernel source at ``path`` and the first 16 hex digits of its SHA-256 (its cache and module name)."""
     with open(path, "rb") as fh:
-        return hashlib.sha256(fh.read()).hexdigest()[:16]
+        source = fh.read()
+    return source, hashlib.sha256(source).hexdigest()[:16]
 
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
