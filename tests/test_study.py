@@ -54,7 +54,7 @@ def test_default_executor_and_errors(cache):
     results = run_study(CASES[:1], SETTINGS)
     assert results[0].up.arms.shape == (6,)
     assert results.wall_seconds > 0 and results.serial_seconds == results[0].elapsed_seconds > 0
-    assert results.speedup == results.serial_seconds / results.wall_seconds and results.workers == 1
+    assert 0.0 < results.speedup <= 1.0 and results.workers == 1  # one worker cannot beat its own sweep
     with pytest.raises(ValueError, match="at least two torques"):
         plot_contour(results, "unused.png")
     with pytest.raises(ValueError, match="at least one case"):

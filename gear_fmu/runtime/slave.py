@@ -698,7 +698,7 @@ class GearMeshSlave(Fmi2Slave):
             fast = self._fast
             if step_size == fast[0] and self.pinion_torque == fast[1] and self.gear_speed == fast[2]:
                 state = self._state
-                time_before = state[0]
+                time_before = state[0]  # index 0 is kernel.TIME (a literal here: this is the per-step path)
                 state[0] = current_time
                 if self._step(step_size) >= 0:
                     return True
