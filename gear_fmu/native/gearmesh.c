@@ -68,30 +68,88 @@ static double stiffness(const double *coef, int harmonics, double x) {
     return stiffness_cs(coef, harmonics, cos(x), sin(x));
 }
 
-/* q'' [m/s^2] for stiffness k [N/m] in contact state mode. */
-static double acceleration(double q, double v, double k, int mode, const double *p) {
-    double b = p[GM_HALF_BACKLASH];
-    double damping;
-    if (mode == 1) return (p[GM_LOAD] - p[GM_DAMPING] * v - k * (q - b)) / p[GM_MASS];
-    if (mode == -1) return (p[GM_LOAD] - p[GM_DAMPING] * v - k * (q + b)) / p[GM_MASS];
-    damping = p[GM_DAMP_APART] > 0.0 ? p[GM_DAMPING] : 0.0;
-    return (p[GM_LOAD] - damping * v) / p[GM_MASS];
+/* K_m [N/m] at the phase x whose cosine and sine are c1, s1, by angle addition, with each harmonic's
+   term a_n cos n x + b_n sin n x stored in terms[n - 1] (the same sum as stiffness_cs). */
+static double harmonic_terms(const double *coef, int harmonics, double c1, double s1, double *terms) {
+    double k = coef[0];
+    double cn = c1;
+    double sn = s1;
+    int n;
+    for (n = 1; n <= harmonics; ++n) {
+        double c_next, s_next;
+        double term = coef[n] * cn + coef[harmonics + n] * sn;
+        terms[n - 1] = term;
+        k += term;
+        c_next = cn * c1 - sn * s1;
+        s_next = sn * c1 + cn * s1;
+        cn = c_next;
+        sn = s_next;
+    }
+    return k;
 }
 
-/* One classical RK4 step of length h, given K_m at the start, middle and end of the step; *square_out
-   is the RK4 quadrature of the integral of q'^2 over it. */
-static void rk4(double q, double v, double h, double k_start, double k_mid, double k_end, int mode,
-                const double *p, double *q_out, double *v_out, double *square_out) {
-    double a1 = acceleration(q, v, k_start, mode, p);
-    double v2 = v + 0.5 * h * a1;
-    double a2 = acceleration(q + 0.5 * h * v, v2, k_mid, mode, p);
-    double v3 = v + 0.5 * h * a2;
-    double a3 = acceleration(q + 0.5 * h * v2, v3, k_mid, mode, p);
-    double v4 = v + h * a3;
-    double a4 = acceleration(q + h * v3, v4, k_end, mode, p);
-    *square_out = h / 6.0 * (v * v + 2.0 * v2 * v2 + 2.0 * v3 * v3 + v4 * v4);
-    *q_out = q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
-    *v_out = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+/* K_m [N/m] at the middle (*k_mid) and the end (*k_end) of a sub-step from the harmonic terms at its
+   start and middle, which move on by one sub-step in place: on the evenly spaced phase grid each term
+   obeys y_n(j + 1) = 2 cos(n delta) y_n(j) - y_n(j - 1) exactly (kernel.py's _substep_stiffness). */
+static void substep_stiffness(const double *coef, int harmonics, const double *twice_cos, double *start,
+                              double *mid, double *k_mid, double *k_end) {
+    double km = coef[0];
+    double ke = coef[0];
+    int n;
+    for (n = 0; n < harmonics; ++n) {
+        double y_mid = mid[n];
+        double y_end = twice_cos[n] * y_mid - start[n];
+        km += y_mid;
+        ke += y_end;
+        start[n] = y_end;
+        mid[n] = twice_cos[n] * y_end - y_mid;
+    }
+    *k_mid = km;
+    *k_end = ke;
+}
+
+/* Set the harmonic terms at the phase with cosine and sine c, s (start) and half a sub-step later
+   (mid); returns K_m at c, s. */
+static double anchor(const double *coef, int harmonics, double c, double s, double ch, double sh, double *start,
+                     double *mid) {
+    double k = harmonic_terms(coef, harmonics, c, s, start);
+    harmonic_terms(coef, harmonics, c * ch - s * sh, s * ch + c * sh, mid);
+    return k;
+}
+
+/* One classical RK4 step of length h in contact state mode, given K_m at the start, middle and end of
+   the step; *square_out is the RK4 quadrature of the integral of q'^2 over it. Per unit mass,
+   q'' = (f - kappa q) - gamma q' with kappa = K_m/m, f = W/m + kappa s b in the state s = +-1 and
+   kappa = 0, f = W/m apart (kernel.py's _rk4). */
+static void rk4(double q, double v, double h, double k_start, double k_mid, double k_end, int mode, double b,
+                double inv_mass, double load_accel, double gamma, double *q_out, double *v_out,
+                double *square_out) {
+    double scale, offset, k1, k2, k3, f1, f2, f3, hh, h6, a1, v2, a2, v3, a3, v4, a4;
+    if (mode == 0) {
+        scale = 0.0;
+        offset = 0.0;
+    } else {
+        scale = inv_mass;
+        offset = mode == 1 ? b : -b;
+    }
+    k1 = k_start * scale;
+    k2 = k_mid * scale;
+    k3 = k_end * scale;
+    f1 = load_accel + k1 * offset;
+    f2 = load_accel + k2 * offset;
+    f3 = load_accel + k3 * offset;
+    hh = 0.5 * h;
+    a1 = (f1 - k1 * q) - gamma * v;
+    v2 = v + hh * a1;
+    a2 = (f2 - k2 * (q + hh * v)) - gamma * v2;
+    v3 = v + hh * a2;
+    a3 = (f2 - k2 * (q + hh * v2)) - gamma * v3;
+    v4 = v + h * a3;
+    a4 = (f3 - k3 * (q + h * v3)) - gamma * v4;
+    h6 = h / 6.0;
+    *square_out = h6 * ((v * v + v4 * v4) + 2.0 * (v2 * v2 + v3 * v3));
+    *q_out = q + h6 * ((v + v4) + 2.0 * (v2 + v3));
+    *v_out = v + h6 * ((a1 + a4) + 2.0 * (a2 + a3));
 }
 
 /* The damping coefficient acting in contact state mode [N s/m]. */
@@ -139,9 +197,9 @@ static double crossing(double q0, double v0, double q1, double v1, double h, dou
     return 0.5 * (lo + hi) * h;
 }
 
-/* Store K_m(x) and the mesh force K_m N(q) + c q' (c per the contact state) in the state. */
-static void outputs(double *state, const double *coef, int harmonics, const double *p) {
-    double k = stiffness(coef, harmonics, state[GM_PHASE]);
+/* Store K_m = k [N/m], the mesh force K_m N(q) + c q' [N] (c per the contact state) and the potential
+   energy K_m N(q)^2 / 2 [J] in the state. */
+static void store_outputs(double *state, double k, const double *p) {
     double q = state[GM_DTE];
     double v = state[GM_DTE_RATE];
     double b = p[GM_HALF_BACKLASH];
@@ -165,43 +223,59 @@ static void outputs(double *state, const double *coef, int harmonics, const doub
     }
 }
 
-/* Integrate duration [s] in place; returns the number of contact events, -1 if not finite.
-   The state is written back only when the step ends finite. */
+/* Store K_m(x) at the state's phase, the mesh force and the potential energy in the state. */
+static void outputs(double *state, const double *coef, int harmonics, const double *p) {
+    store_outputs(state, stiffness(coef, harmonics, state[GM_PHASE]), p);
+}
+
+/* Integrate duration [s] in place; returns the number of contact events, -1 if not finite (or if
+   harmonics exceeds the tables'). The state is written back only when the step ends finite. K_m at the
+   sub-step ends and midpoints comes from the harmonic terms moved on by their recurrence, anchored on
+   the exact phase at the start and every 64 sub-steps (kernel.py's advance). */
 static int advance(double *state, const double *coef, int harmonics, const double *p, double duration) {
     double b = p[GM_HALF_BACKLASH];
     double rate = p[GM_PHASE_RATE];
     int steps = (int)ceil(duration / p[GM_MAX_STEP] - 1e-9);
-    double h_nominal, q, v, x0, ch, sh, c0, s0, k0, x, q_start, v_start, dissipated = 0.0, load, line;
-    int mode, events = 0, i;
+    double h_nominal, inv_mass, load_accel, gamma, q, v, x0, ch, sh, cn, sn, k0, x, q_start, v_start;
+    double dissipated = 0.0, load, line;
+    double twice_cos[GM_TABLE_HARMONICS], start[GM_TABLE_HARMONICS], mid[GM_TABLE_HARMONICS];
+    int mode, events = 0, i, n;
+    if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) return -1;
     if (steps < 1) steps = 1;
     h_nominal = duration / steps;
+    inv_mass = 1.0 / p[GM_MASS];
+    load_accel = p[GM_LOAD] * inv_mass;
     q = state[GM_DTE];
     v = state[GM_DTE_RATE];
     q_start = q;
     v_start = v;
     x0 = state[GM_PHASE];
     mode = (int)state[GM_CONTACT];
-    /* The phase at the sub-step ends is x0 + i rate h; its cosine and sine follow by rotation. */
+    gamma = damping_of(mode, p) * inv_mass;
     ch = cos(0.5 * rate * h_nominal);
     sh = sin(0.5 * rate * h_nominal);
-    c0 = cos(x0);
-    s0 = sin(x0);
-    k0 = stiffness_cs(coef, harmonics, c0, s0);
+    cn = ch;
+    sn = sh;
+    for (n = 0; n < harmonics; ++n) {
+        double c_next = cn * ch - sn * sh;
+        double s_next = sn * ch + cn * sh;
+        twice_cos[n] = 2.0 * cn;
+        cn = c_next;
+        sn = s_next;
+    }
+    k0 = anchor(coef, harmonics, cos(x0), sin(x0), ch, sh, start, mid);
     for (i = 0; i < steps; ++i) {
-        double cm = c0 * ch - s0 * sh;
-        double sm = s0 * ch + c0 * sh;
-        double c1 = cm * ch - sm * sh;
-        double s1 = sm * ch + cm * sh;
         double km, k1, qn, vn, sq;
         int new_mode;
-        if ((i & 63) == 63) { /* re-anchor the rotation on the exact phase against round-off drift */
+        if ((i & 63) == 63) { /* re-anchor the terms on the exact phase against round-off growth */
             double x1 = x0 + (i + 1) * rate * h_nominal;
-            c1 = cos(x1);
-            s1 = sin(x1);
+            km = coef[0];
+            for (n = 0; n < harmonics; ++n) km += mid[n];
+            k1 = anchor(coef, harmonics, cos(x1), sin(x1), ch, sh, start, mid);
+        } else {
+            substep_stiffness(coef, harmonics, twice_cos, start, mid, &km, &k1);
         }
-        km = stiffness_cs(coef, harmonics, cm, sm);
-        k1 = stiffness_cs(coef, harmonics, c1, s1);
-        rk4(q, v, h_nominal, k0, km, k1, mode, p, &qn, &vn, &sq);
+        rk4(q, v, h_nominal, k0, km, k1, mode, b, inv_mass, load_accel, gamma, &qn, &vn, &sq);
         new_mode = contact_state(qn, b);
         if (new_mode != mode) {
             /* Locate the edge crossings inside this sub-step, each on a smooth right-hand side. */
@@ -222,11 +296,13 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                 xa = xs + rate * t_in;
                 ka = stiffness(coef, harmonics, xa);
                 rk4(q, v, tau, ka, stiffness(coef, harmonics, xa + 0.5 * rate * tau),
-                    stiffness(coef, harmonics, xa + rate * tau), mode, p, &qe, &ve, &sq_e);
+                    stiffness(coef, harmonics, xa + rate * tau), mode, b, inv_mass, load_accel, gamma, &qe, &ve,
+                    &sq_e);
                 dissipated += damping_of(mode, p) * sq_e;
                 q = level;
                 v = ve;
                 mode = entered(level, ve, b);
+                gamma = damping_of(mode, p) * inv_mass;
                 t_in += tau;
                 events += 1;
                 guard += 1;
@@ -238,19 +314,18 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                     break;
                 }
                 xa = xs + rate * t_in;
-                rk4(q, v, h, stiffness(coef, harmonics, xa), stiffness(coef, harmonics, xa + 0.5 * rate * h),
-                    k1, mode, p, &qn, &vn, &sq);
+                rk4(q, v, h, stiffness(coef, harmonics, xa), stiffness(coef, harmonics, xa + 0.5 * rate * h), k1,
+                    mode, b, inv_mass, load_accel, gamma, &qn, &vn, &sq);
                 new_mode = contact_state(qn, b);
             }
             dissipated += damping_of(mode, p) * sq; /* the last piece, integrated in this state */
             mode = new_mode;
+            gamma = damping_of(mode, p) * inv_mass;
         } else {
             dissipated += damping_of(mode, p) * sq;
         }
         q = qn;
         v = vn;
-        c0 = c1;
-        s0 = s1;
         k0 = k1;
         if (!(isfinite(q) && isfinite(v))) return -1;
     }
@@ -265,7 +340,7 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     state[GM_DTE_RATE] = v;
     state[GM_PHASE] = x - GM_TWO_PI * floor(x / GM_TWO_PI);
     state[GM_CONTACT] = (double)mode;
-    outputs(state, coef, harmonics, p);
+    store_outputs(state, k0, p); /* k0: K_m at the step's end, from the sub-steps' own terms */
     return events;
 }
 

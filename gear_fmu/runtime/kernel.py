@@ -93,31 +93,85 @@ def stiffness(coef, harmonics, x):
     return _stiffness_cs(coef, harmonics, math.cos(x), math.sin(x))
 
 @_jit
-def _acceleration(q, v, k, mode, p):
-    """q'' for stiffness k in contact state ``mode``."""
-    b = p[HALF_BACKLASH]
-    if mode == 1:
-        return (p[LOAD] - p[DAMPING] * v - k * (q - b)) / p[MASS]
-    if mode == -1:
-        return (p[LOAD] - p[DAMPING] * v - k * (q + b)) / p[MASS]
-    damping = p[DAMPING] if p[DAMP_APART] > 0.0 else 0.0
-    return (p[LOAD] - damping * v) / p[MASS]
+def _harmonic_terms(coef, harmonics, c1, s1, terms):
+    """K_m [N/m] at the phase x whose cosine and sine are c1, s1, by angle addition, with each
+    harmonic's term a_n cos n x + b_n sin n x stored in terms[n - 1] (the same sum as _stiffness_cs)."""
+    k = coef[0]
+    cn = c1
+    sn = s1
+    for n in range(1, harmonics + 1):
+        term = coef[n] * cn + coef[harmonics + n] * sn
+        terms[n - 1] = term
+        k += term
+        cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
+    return k
 
 @_jit
-def _rk4(q, v, h, k_start, k_mid, k_end, mode, p):
-    """One classical RK4 step of length h, given K_m at the start, middle and end of the step.
+def _substep_stiffness(coef, harmonics, twice_cos, start, mid):
+    """K_m [N/m] at the middle and the end of a sub-step, from the harmonic terms at its start and
+    middle, which are moved on by one sub-step in place (to its end and the next middle).
 
-    Returns q, q' at its end and the RK4 quadrature of int q'^2 dt over it.
+    On the evenly spaced grid x_j = x_0 + j delta (delta the phase advance of half a sub-step) each
+    term y_n(j) = a_n cos n x_j + b_n sin n x_j is a sinusoid in j, so it obeys the three-term
+    recurrence y_n(j + 1) = 2 cos(n delta) y_n(j) - y_n(j - 1) exactly: two operations per harmonic and
+    point instead of the five of an angle addition. Round-off grows at most linearly in j, which the
+    caller bounds by re-anchoring the terms on the exact phase every 64 sub-steps.
     """
-    a1 = _acceleration(q, v, k_start, mode, p)
-    v2 = v + 0.5 * h * a1
-    a2 = _acceleration(q + 0.5 * h * v, v2, k_mid, mode, p)
-    v3 = v + 0.5 * h * a2
-    a3 = _acceleration(q + 0.5 * h * v2, v3, k_mid, mode, p)
+    k_mid = coef[0]
+    k_end = coef[0]
+    for n in range(harmonics):
+        y_mid = mid[n]
+        y_end = twice_cos[n] * y_mid - start[n]
+        k_mid += y_mid
+        k_end += y_end
+        start[n] = y_end
+        mid[n] = twice_cos[n] * y_end - y_mid
+    return k_mid, k_end
+
+@_jit
+def _anchor(coef, harmonics, c, s, ch, sh, start, mid):
+    """Set the harmonic terms at the phase with cosine and sine c, s (start) and half a sub-step
+    later (mid, the phase turned by the half-step's cosine and sine ch, sh); returns K_m at c, s."""
+    k = _harmonic_terms(coef, harmonics, c, s, start)
+    _harmonic_terms(coef, harmonics, c * ch - s * sh, s * ch + c * sh, mid)
+    return k
+
+@_jit
+def _rk4(q, v, h, k_start, k_mid, k_end, mode, b, inv_mass, load_accel, gamma):
+    """One classical RK4 step of length h [s] in contact state ``mode``, given K_m [N/m] at the
+    start, middle and end of the step; returns q [m], q' [m/s] at its end and the RK4 quadrature of
+    int q'^2 dt over it [m^2/s].
+
+    The right-hand side, m q'' = W - c q' - K_m N(q), is written per unit mass as
+    q'' = (f - kappa q) - gamma q' with kappa = K_m/m and f = W/m + kappa s b in the contact state
+    s = +-1 (N(q) = q - s b), kappa = 0 and f = W/m apart; gamma = c/m with the damping of the state
+    and load_accel = W/m [m/s^2], inv_mass = 1/m [1/kg]. No division remains in the step, and each
+    stage is one product and one difference away from the last, which is what bounds an RK4 step's
+    latency.
+    """
+    if mode == 0:
+        scale = 0.0
+        offset = 0.0
+    else:
+        scale = inv_mass
+        offset = b if mode == 1 else -b
+    k1 = k_start * scale
+    k2 = k_mid * scale
+    k3 = k_end * scale
+    f1 = load_accel + k1 * offset
+    f2 = load_accel + k2 * offset
+    f3 = load_accel + k3 * offset
+    hh = 0.5 * h
+    a1 = (f1 - k1 * q) - gamma * v
+    v2 = v + hh * a1
+    a2 = (f2 - k2 * (q + hh * v)) - gamma * v2
+    v3 = v + hh * a2
+    a3 = (f2 - k2 * (q + hh * v2)) - gamma * v3
     v4 = v + h * a3
-    a4 = _acceleration(q + h * v3, v4, k_end, mode, p)
-    square = h / 6.0 * (v * v + 2.0 * v2 * v2 + 2.0 * v3 * v3 + v4 * v4)
-    return q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4), square
+    a4 = (f3 - k3 * (q + h * v3)) - gamma * v4
+    h6 = h / 6.0
+    square = h6 * ((v * v + v4 * v4) + 2.0 * (v2 * v2 + v3 * v3))
+    return q + h6 * ((v + v4) + 2.0 * (v2 + v3)), v + h6 * ((a1 + a4) + 2.0 * (a2 + a3)), square
 
 @_jit
 def _damping_of(mode, p):
@@ -170,7 +224,12 @@ def _crossing(q0, v0, q1, v1, h, level):
 @_jit
 def outputs(state, coef, harmonics, p):
     """Store K_m(x) and the mesh force K_m N(q) + c q' (c per the contact state) in the state."""
-    k = stiffness(coef, harmonics, state[PHASE])
+    _store_outputs(state, stiffness(coef, harmonics, state[PHASE]), p)
+
+@_jit
+def _store_outputs(state, k, p):
+    """Store K_m = k [N/m], the mesh force K_m N(q) + c q' [N] and the potential energy K_m N(q)^2 / 2 [J]
+    at the state's q, q' and contact state."""
     q = state[DTE]
     v = state[DTE_RATE]
     b = p[HALF_BACKLASH]
@@ -191,10 +250,19 @@ def outputs(state, coef, harmonics, p):
         state[POTENTIAL] = 0.0
 
 @_jit
+def _gamma(mode, p, inv_mass):
+    """c/m in contact state ``mode`` [1/s]."""
+    return _damping_of(mode, p) * inv_mass
+
+@_jit
 def advance(state, coef, harmonics, p, duration):
     """Integrate ``duration`` seconds in place; returns the number of contact events, -1 if not finite.
 
     The state is written back only when the step ends finite.
+
+    K_m at the sub-step ends and midpoints, the evenly spaced phases x0 + j rate h/2, comes from the
+    harmonic terms moved on by their three-term recurrence (``_substep_stiffness``), anchored on the
+    exact phase at the start and every 64 sub-steps (``_anchor``).
     """
     b = p[HALF_BACKLASH]
     rate = p[PHASE_RATE]
@@ -202,6 +270,8 @@ def advance(state, coef, harmonics, p, duration):
     if steps < 1:
         steps = 1
     h_nominal = duration / steps
+    inv_mass = 1.0 / p[MASS]
+    load_accel = p[LOAD] * inv_mass
     q = state[DTE]
     v = state[DTE_RATE]
     q_start = q
@@ -209,25 +279,30 @@ def advance(state, coef, harmonics, p, duration):
     dissipated = 0.0
     x0 = state[PHASE]
     mode = int(state[CONTACT])
-    # The phase at the sub-step ends is x0 + i rate h, its cosine and sine follow by rotation.
+    gamma = _gamma(mode, p, inv_mass)
     ch = math.cos(0.5 * rate * h_nominal)
     sh = math.sin(0.5 * rate * h_nominal)
-    c0 = math.cos(x0)
-    s0 = math.sin(x0)
-    k0 = _stiffness_cs(coef, harmonics, c0, s0)
+    terms = np.empty(3 * harmonics)
+    twice_cos = terms[:harmonics]  # 2 cos(n rate h / 2), n = 1..harmonics
+    start = terms[harmonics:2 * harmonics]
+    mid = terms[2 * harmonics:]
+    cn = ch
+    sn = sh
+    for n in range(harmonics):
+        twice_cos[n] = 2.0 * cn
+        cn, sn = cn * ch - sn * sh, sn * ch + cn * sh
+    k0 = _anchor(coef, harmonics, math.cos(x0), math.sin(x0), ch, sh, start, mid)
     events = 0
     for i in range(steps):
-        cm = c0 * ch - s0 * sh
-        sm = s0 * ch + c0 * sh
-        c1 = cm * ch - sm * sh
-        s1 = sm * ch + cm * sh
-        if (i & 63) == 63:  # re-anchor the rotation on the exact phase against round-off drift
+        if (i & 63) == 63:  # re-anchor the terms on the exact phase against round-off growth
+            km = coef[0]
+            for n in range(harmonics):
+                km += mid[n]
             x1 = x0 + (i + 1) * rate * h_nominal
-            c1 = math.cos(x1)
-            s1 = math.sin(x1)
-        km = _stiffness_cs(coef, harmonics, cm, sm)
-        k1 = _stiffness_cs(coef, harmonics, c1, s1)
-        qn, vn, sq = _rk4(q, v, h_nominal, k0, km, k1, mode, p)
+            k1 = _anchor(coef, harmonics, math.cos(x1), math.sin(x1), ch, sh, start, mid)
+        else:
+            km, k1 = _substep_stiffness(coef, harmonics, twice_cos, start, mid)
+        qn, vn, sq = _rk4(q, v, h_nominal, k0, km, k1, mode, b, inv_mass, load_accel, gamma)
         new_mode = _contact(qn, b)
         if new_mode != mode:
             # Locate the edge crossings inside this sub-step, each on a smooth right-hand side.
@@ -246,11 +321,12 @@ def advance(state, coef, harmonics, p, duration):
                 xa = xs + rate * t_in
                 ka = stiffness(coef, harmonics, xa)
                 qe, ve, sq_e = _rk4(q, v, tau, ka, stiffness(coef, harmonics, xa + 0.5 * rate * tau),
-                                    stiffness(coef, harmonics, xa + rate * tau), mode, p)
+                                    stiffness(coef, harmonics, xa + rate * tau), mode, b, inv_mass, load_accel, gamma)
                 dissipated += _damping_of(mode, p) * sq_e
                 q = level
                 v = ve
                 mode = _entered(level, ve, b)
+                gamma = _gamma(mode, p, inv_mass)
                 t_in += tau
                 events += 1
                 guard += 1
@@ -260,16 +336,15 @@ def advance(state, coef, harmonics, p, duration):
                     break
                 xa = xs + rate * t_in
                 qn, vn, sq = _rk4(q, v, h, stiffness(coef, harmonics, xa), stiffness(coef, harmonics, xa + 0.5 * rate * h),
-                                  k1, mode, p)
+                                  k1, mode, b, inv_mass, load_accel, gamma)
                 new_mode = _contact(qn, b)
             dissipated += _damping_of(mode, p) * sq  # the last piece, integrated in this state
             mode = new_mode
+            gamma = _gamma(mode, p, inv_mass)
         else:
             dissipated += _damping_of(mode, p) * sq
         q = qn
         v = vn
-        c0 = c1
-        s0 = s1
         k0 = k1
         if not (math.isfinite(q) and math.isfinite(v)):
             return -1
@@ -284,7 +359,7 @@ def advance(state, coef, harmonics, p, duration):
     state[DTE_RATE] = v
     state[PHASE] = x - TWO_PI * math.floor(x / TWO_PI)
     state[CONTACT] = float(mode)
-    outputs(state, coef, harmonics, p)
+    _store_outputs(state, k0, p)  # k0: K_m at the step's end, from the sub-steps' own terms
     return events
 
 @_jit
