@@ -172,6 +172,21 @@ def test_state_round_trip_is_bit_exact(tmp_path, tables_b137):
     assert np.array_equal(first[:, 1:], again[:, 1:]) and np.array_equal(first[:, 1:], third[:, 1:])
 
 
+def test_state_from_an_instance_with_other_harmonics_runs_with_them(tmp_path, tables_b137):
+    """A state restored into another instance of the same FMU brings its harmonics N along: the
+    step after it integrates with the restored N and coefficients, exactly as the saving instance."""
+    speed = 2 * math.pi * 2700.0 / 50
+    few = make_slave(tmp_path, tables_b137, gear_speed=speed, harmonics=2)
+    many = make_slave(tmp_path, tables_b137, gear_speed=speed, harmonics=8)
+    run(few, 0.002, 1e-4)
+    run(many, 0.001, 1e-4)
+    many._set_fmu_state(few._get_fmu_state())
+    assert many._harmonics == 2
+    expected = run(few, 0.002, 1e-4, ["dte", "dte_rate", "mesh_force"])
+    restored = run(many, 0.002, 1e-4, ["dte", "dte_rate", "mesh_force"])
+    assert np.array_equal(expected[:, 1:], restored[:, 1:])
+
+
 def _logged(slave, status_name):
     return [m.msg for m in slave.log_queue if m.status.name == status_name]
 

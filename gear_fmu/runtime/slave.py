@@ -849,8 +849,8 @@ class GearMeshSlave(Fmi2Slave):
         self._initialized, self._clamp, self._warned_reverse, self._last_torque, self._refusal = state["flags"]
         self._last_speed = math.nan  # the restored parameters are set again at the next step
         self._fast = (math.nan, math.nan, math.nan)
-        if self._initialized:
-            self._bind_kernel()
         self._harmonics = int(self.harmonics)
+        if self._initialized:
+            self._bind_kernel()  # after _harmonics: the binding holds the restored harmonics with their coef
         self._pinion_model = int(self.mass_model) == 1
         self._fn_step = self._fn_limited_step()
