@@ -23,11 +23,24 @@ GK_EXPORT int gk_layout(int *sizes) {
     sizes[1] = GM_PARAM_SIZE;
     sizes[2] = GM_TABLE_HARMONICS;
     sizes[3] = GM_TORQUE_POINTS;
-    return 1; /* version of this interface */
+    return 2; /* version of this interface (2: gk_bound_advance) */
 }
 
 GK_EXPORT int gk_advance(double *state, const double *coef, int harmonics, const double *p, double duration) {
     return advance(state, coef, harmonics, p, duration);
+}
+
+/* advance on one instance's arrays, their addresses given once: the slave's per-step call then
+   passes two arguments instead of five, which is most of what a ctypes call costs. */
+typedef struct {
+    double *state;
+    const double *coef;
+    const double *p;
+    long long harmonics;
+} gk_binding;
+
+GK_EXPORT int gk_bound_advance(const gk_binding *binding, double duration) {
+    return advance(binding->state, binding->coef, (int)binding->harmonics, binding->p, duration);
 }
 
 GK_EXPORT void gk_outputs(double *state, const double *coef, int harmonics, const double *p) {

@@ -34,6 +34,7 @@ same mesh has the same c in either mass model), 1 the mass the FMU integrates.
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import hashlib
 import importlib.util
@@ -119,6 +120,13 @@ def load_kernel(path):
     return _import_kernel(path, name, False)
 
 
+class _Binding(ctypes.Structure):
+    """kernel_abi.c's gk_binding: one instance's arrays for gk_bound_advance."""
+
+    _fields_ = [("state", ctypes.c_void_p), ("coef", ctypes.c_void_p), ("p", ctypes.c_void_p),
+                ("harmonics", ctypes.c_longlong)]
+
+
 class CompiledKernel:
     """kernel.py's entry points from the C library built into the FMU (gear_fmu/native/kernel_abi.c).
 
@@ -128,8 +136,6 @@ class CompiledKernel:
     """
 
     def __init__(self, library, twin):
-        import ctypes
-
         self.library = library
         for name, value in vars(twin).items():  # the layout constants and the plain helpers
             if name.isupper() or name in ("new_state", "new_params", "contact_state"):
@@ -137,6 +143,7 @@ class CompiledKernel:
         self.__name__ = f"{twin.__name__} (compiled library)"
         vp, i, d = ctypes.c_void_p, ctypes.c_int, ctypes.c_double
         self._advance = self._function("gk_advance", i, [vp, vp, i, vp, d])
+        self._bound_advance = self._function("gk_bound_advance", i, [vp, d])
         self._outputs = self._function("gk_outputs", None, [vp, vp, i, vp])
         self._stiffness = self._function("gk_stiffness", d, [vp, i, d])
         self._interpolate = self._function("gk_interpolate", i, [i, d, vp])
@@ -156,8 +163,12 @@ class CompiledKernel:
         return self._advance(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data, duration)
 
     def bind(self, state, coef, harmonics, p):
-        """advance(duration) on these arrays, their addresses taken once (valid while they live)."""
-        return functools.partial(self._advance, state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data)
+        """advance(duration) on these arrays, their addresses taken once into a gk_binding (valid
+        while the arrays live; the returned callable holds the binding and the arrays)."""
+        binding = _Binding(state.ctypes.data, coef.ctypes.data, p.ctypes.data, harmonics)
+        step = functools.partial(self._bound_advance, ctypes.addressof(binding))
+        step.keep = (binding, state, coef, p)
+        return step
 
     def outputs(self, state, coef, harmonics, p):
         self._outputs(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data)
@@ -176,8 +187,6 @@ class CompiledKernel:
 def load_compiled_kernel(library_path, kernel_path):
     """The C kernel library next to the slave as a kernel, or None when it does not load here
     (another platform, or no library built): the caller then uses kernel.py."""
-    import ctypes
-
     if not library_path or not os.path.isfile(library_path):
         return None
     try:
@@ -501,7 +510,10 @@ class GearMeshSlave(Fmi2Slave):
         try:
             if self._initialized:
                 getters = self._real_getters
-                return [getters[vr]() for vr in vrs]
+                values = []  # a loop, not a comprehension: Python 3.11 makes a frame for each of those
+                for vr in vrs:
+                    values.append(getters[vr]())
+                return values
         except Exception:  # noqa: BLE001 - an unknown reference, or a bug the checked path logs
             pass
         return self._checked_values(vrs, Real, "a Real", float)
@@ -510,7 +522,10 @@ class GearMeshSlave(Fmi2Slave):
         try:
             if self._initialized:
                 getters = self._integer_getters
-                return [getters[vr]() for vr in vrs]
+                values = []
+                for vr in vrs:
+                    values.append(getters[vr]())
+                return values
         except Exception:  # noqa: BLE001
             pass
         return self._checked_values(vrs, Integer, "an Integer", int)
@@ -699,7 +714,8 @@ class GearMeshSlave(Fmi2Slave):
             if step_size == fast[0] and self.pinion_torque == fast[1] and self.gear_speed == fast[2]:
                 state = self._state
                 time_before = state[0]  # index 0 is kernel.TIME (a literal here: this is the per-step path)
-                state[0] = current_time
+                if time_before != current_time:  # a host that steps on contiguously needs no write
+                    state[0] = current_time
                 if self._step(step_size) >= 0:
                     return True
                 state[0] = time_before
