@@ -145,6 +145,29 @@ def test_linear_limit_matches_closed_form(tmp_path, tables_b137):
     assert mean == pytest.approx(w0 / rbp / k, rel=1e-3)
 
 
+@pytest.mark.parametrize("mesh_frequency, substeps", [(2000.0, 1000), (2000.0, 20000), (5.0, 1000), (5.0, 20000)])
+def test_stiffness_recurrence_matches_the_fourier_sum(tables_b137, mesh_frequency, substeps):
+    """K_m at the end of one long communication step, which the kernel carries through the
+    sub-steps by each harmonic's three-term recurrence, equals the Fourier sum evaluated with
+    numpy at the exact phase x0 + x' duration, to 1.5e-13 of K0 (8 harmonics, B-1.37). Without
+    the re-anchoring every 64 sub-steps the error is 3e-13 to 2e-9 here; at 5 Hz the phase
+    advance per half sub-step is 1e-4 rad, where the recurrence's round-off grows fastest."""
+    coef = coefficients(tables_b137, 170.0, harmonics=8)
+    mass = tables_b137["equivalent_mass"]
+    fn = math.sqrt(coef[0] / mass) / (2 * math.pi)
+    rate = 2 * math.pi * mesh_frequency
+    h = min(1 / (64 * mesh_frequency), 1 / (64 * fn))
+    p = kernel.new_params()
+    p[:] = [mass, 2 * 0.05 * math.sqrt(mass * coef[0]), 170.0 / tables_b137["base_radius_pinion"], rate, 0.0, 1.0, h, 0.0]
+    state = kernel.new_state()
+    state[kernel.PHASE], state[kernel.CONTACT], state[kernel.DTE] = 0.3, 1.0, p[kernel.LOAD] / coef[0]
+    assert kernel.advance(state, coef, 8, p, substeps * h) >= 0
+    x = 0.3 + rate * substeps * h
+    n = np.arange(1, 9)
+    exact = coef[0] + np.sum(coef[1:9] * np.cos(n * x) + coef[9:] * np.sin(n * x))
+    assert abs(state[kernel.STIFFNESS] - exact) < 1.5e-13 * coef[0]
+
+
 def test_result_independent_of_communication_step(tmp_path, tables_b137):
     speed = 2 * math.pi * 2600.0 / 50
     results = {}
