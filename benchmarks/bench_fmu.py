@@ -276,7 +276,7 @@ def main(argv=None):
         for key, path in (("python", python_fmu), ("native2", native2), ("native3", native3)):
             sweeps[key] = run_sweep(path, torque, settings).elapsed_seconds
         loops = {key: math.inf for key in ("python", "empty_python")}
-        for _ in range(2):  # interleaved, best of 2
+        for _ in range(3):  # interleaved, best of 3
             for key, path in (("python", python_fmu), ("empty_python", empty_python)):
                 loops[key] = min(loops[key], fmpy_sweep(path, settings, pair.gear.teeth, {"pinion_torque": torque}))
         # The kernel's own work in that sweep: the direct path runs the same kernel steps, one call per point.
@@ -313,7 +313,7 @@ def main(argv=None):
     print(f"\n4. {args.sweep_steps}-step sweep 500-3500 Hz through fmpy (40 + 10 cycles, 16 samples per cycle)")
     for key, label in (("python", "Python FMU"), ("native2", "native FMU, FMI 2.0"), ("native3", "native FMU, FMI 3.0")):
         print(f"   {label:22s} {sweeps[key]:6.2f} s   ({sweeps['python'] / sweeps[key]:4.2f}x the Python FMU's speed)")
-    print(f"   the sweep's fmpy calls alone, best of 2 interleaved: Python FMU {loops['python']:.2f} s, "
+    print(f"   the sweep's fmpy calls alone, best of 3 interleaved: Python FMU {loops['python']:.2f} s, "
           f"empty PythonFMU slave {loops['empty_python']:.2f} s -> {loops['python'] / loops['empty_python']:.2f}x the empty slave "
           f"(target <= 1.3x)")
     floor = loops["empty_python"] + kernel_work

@@ -228,7 +228,7 @@ def _parallel_ceiling(tables, settings) -> float:
 
 
 def study_speedup(torques=(60.0, 90.0, 120.0, 150.0, 180.0, 200.0)) -> None:
-    """run_study on a 2-worker process pool against the same sweeps run one after another here."""
+    """run_study on a 2-worker process pool against the same sweeps run one after another here (best of 3 each)."""
     import os
 
     from gear_fmu.cache import cached_fmu
@@ -238,10 +238,14 @@ def study_speedup(torques=(60.0, 90.0, 120.0, 150.0, 180.0, 200.0)) -> None:
     cases = [StudyCase("B-1.37", t) for t in torques]
     tables = tables_from_fmu(cached_fmu(load_pair("B-1.37"), (10.0, 200.0)))
     warm_kernel()  # both sides start with the kernel loaded
-    started = time.perf_counter()
-    serial = [run_sweep(tables, c.torque, settings, via="direct") for c in cases]
-    t_serial = time.perf_counter() - started
-    results = run_study(cases, settings, torque_range=(10.0, 200.0))
+    t_serial, results = math.inf, None
+    for _ in range(3):  # best of 3 for each side, interleaved: one run takes about a second here
+        started = time.perf_counter()
+        serial = [run_sweep(tables, c.torque, settings, via="direct") for c in cases]
+        t_serial = min(t_serial, time.perf_counter() - started)
+        study = run_study(cases, settings, torque_range=(10.0, 200.0))
+        if results is None or study.wall_seconds < results.wall_seconds:
+            results = study
     same = all(np.array_equal(a.up.arms, b.up.arms) and np.array_equal(a.down.arms, b.down.arms)
                for a, b in zip(results, serial))
     ceiling = _parallel_ceiling(tables, settings)

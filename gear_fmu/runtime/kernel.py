@@ -8,7 +8,9 @@ dead zone of half-width b: N = q - b (drive flank, contact state +1), 0 (apart, 
 flank, -1).
 
 Method: classical fourth-order Runge-Kutta on a fixed sub-step that tiles the communication step,
-with each contact edge |q| = b located as an event.
+with each contact edge |q| = b located as an event. The stages run per unit mass (``_rk4``), and K_m
+at the evenly spaced sub-step ends and midpoints comes from each harmonic term's three-term
+recurrence (``_substep_stiffness``), anchored on the exact phase every 64 sub-steps.
 
 Energy bookkeeping (for the energy audit of a drivetrain), per communication step with the load W
 and the gear's line speed u_g = R_bg omega_g held:
