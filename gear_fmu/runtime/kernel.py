@@ -116,8 +116,10 @@ def _substep_stiffness(coef, harmonics, twice_cos, start, mid):
     On the evenly spaced grid x_j = x_0 + j delta (delta the phase advance of half a sub-step) each
     term y_n(j) = a_n cos n x_j + b_n sin n x_j is a sinusoid in j, so it obeys the three-term
     recurrence y_n(j + 1) = 2 cos(n delta) y_n(j) - y_n(j - 1) exactly: two operations per harmonic and
-    point instead of the five of an angle addition. Round-off grows at most linearly in j, which the
-    caller bounds by re-anchoring the terms on the exact phase every 64 sub-steps.
+    point instead of the five of an angle addition. A rounding error made at point i reaches point j
+    multiplied by sin((j - i) n delta) / sin(n delta), at most j - i: the round-off grows like
+    j / sin(n delta), and like j^2 where n delta is small. The caller bounds j by re-anchoring the
+    terms on the exact phase every 64 sub-steps.
     """
     k_mid = coef[0]
     k_end = coef[0]
