@@ -47,29 +47,8 @@ void gm_log(const gm_model *m, gm_status status, const char *format, ...) {
 
 /* ------------------------------------------------------------------ the kernel (kernel.py) */
 
-/* K_m at the phase whose cosine and sine are c1, s1 (harmonics by angle addition) [N/m]. */
-static double stiffness_cs(const double *coef, int harmonics, double c1, double s1) {
-    double k = coef[0];
-    double cn = c1;
-    double sn = s1;
-    int n;
-    for (n = 1; n <= harmonics; ++n) {
-        double c_next, s_next;
-        k += coef[n] * cn + coef[harmonics + n] * sn;
-        c_next = cn * c1 - sn * s1;
-        s_next = sn * c1 + cn * s1;
-        cn = c_next;
-        sn = s_next;
-    }
-    return k;
-}
-
-static double stiffness(const double *coef, int harmonics, double x) {
-    return stiffness_cs(coef, harmonics, cos(x), sin(x));
-}
-
 /* K_m [N/m] at the phase x whose cosine and sine are c1, s1, by angle addition, with each harmonic's
-   term a_n cos n x + b_n sin n x stored in terms[n - 1] (the same sum as stiffness_cs). */
+   term a_n cos n x + b_n sin n x stored in terms[n - 1]. */
 static double harmonic_terms(const double *coef, int harmonics, double c1, double s1, double *terms) {
     double k = coef[0];
     double cn = c1;
@@ -86,6 +65,28 @@ static double harmonic_terms(const double *coef, int harmonics, double c1, doubl
         sn = s_next;
     }
     return k;
+}
+
+/* K_m(x) [N/m], K0 + sum_n (a_n cos n x + b_n sin n x) for n = 1..harmonics (NaN past the tables'). */
+static double stiffness(const double *coef, int harmonics, double x) {
+    double terms[GM_TABLE_HARMONICS];
+    if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) return NAN;
+    return harmonic_terms(coef, harmonics, cos(x), sin(x), terms);
+}
+
+/* out[n - 1] = 2 cos(n delta) for n = 1..harmonics from cos delta = ch, sin delta = sh by angle
+   addition: the coefficients of the terms' recurrence (kernel.py's _twice_cosines). */
+static void twice_cosines(double ch, double sh, int harmonics, double *out) {
+    double cn = ch;
+    double sn = sh;
+    int n;
+    for (n = 0; n < harmonics; ++n) {
+        double c_next = cn * ch - sn * sh;
+        double s_next = sn * ch + cn * sh;
+        out[n] = 2.0 * cn;
+        cn = c_next;
+        sn = s_next;
+    }
 }
 
 /* K_m [N/m] at the middle (*k_mid) and the end (*k_end) of a sub-step from the harmonic terms at its
@@ -236,7 +237,7 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     double b = p[GM_HALF_BACKLASH];
     double rate = p[GM_PHASE_RATE];
     int steps = (int)ceil(duration / p[GM_MAX_STEP] - 1e-9);
-    double h_nominal, inv_mass, load_accel, gamma, q, v, x0, ch, sh, cn, sn, k0, x, q_start, v_start;
+    double h_nominal, inv_mass, load_accel, gamma, q, v, x0, ch, sh, k0, x, q_start, v_start;
     double dissipated = 0.0, load, line;
     double twice_cos[GM_TABLE_HARMONICS], start[GM_TABLE_HARMONICS], mid[GM_TABLE_HARMONICS];
     int mode, events = 0, i, n;
@@ -254,15 +255,7 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     gamma = damping_of(mode, p) * inv_mass;
     ch = cos(0.5 * rate * h_nominal);
     sh = sin(0.5 * rate * h_nominal);
-    cn = ch;
-    sn = sh;
-    for (n = 0; n < harmonics; ++n) {
-        double c_next = cn * ch - sn * sh;
-        double s_next = sn * ch + cn * sh;
-        twice_cos[n] = 2.0 * cn;
-        cn = c_next;
-        sn = s_next;
-    }
+    twice_cosines(ch, sh, harmonics, twice_cos);
     k0 = anchor(coef, harmonics, cos(x0), sin(x0), ch, sh, start, mid);
     for (i = 0; i < steps; ++i) {
         double km, k1, qn, vn, sq;

@@ -80,24 +80,9 @@ MAX_EVENTS_PER_STEP = 16
 
 
 @_jit
-def _stiffness_cs(coef, harmonics, c1, s1):
-    """K_m at the phase whose cosine and sine are c1, s1 (harmonics by angle addition)."""
-    k = coef[0]
-    cn = c1
-    sn = s1
-    for n in range(1, harmonics + 1):
-        k += coef[n] * cn + coef[harmonics + n] * sn
-        cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
-    return k
-
-@_jit
-def stiffness(coef, harmonics, x):
-    return _stiffness_cs(coef, harmonics, math.cos(x), math.sin(x))
-
-@_jit
 def _harmonic_terms(coef, harmonics, c1, s1, terms):
     """K_m [N/m] at the phase x whose cosine and sine are c1, s1, by angle addition, with each
-    harmonic's term a_n cos n x + b_n sin n x stored in terms[n - 1] (the same sum as _stiffness_cs)."""
+    harmonic's term a_n cos n x + b_n sin n x stored in terms[n - 1]."""
     k = coef[0]
     cn = c1
     sn = s1
@@ -107,6 +92,21 @@ def _harmonic_terms(coef, harmonics, c1, s1, terms):
         k += term
         cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
     return k
+
+@_jit
+def stiffness(coef, harmonics, x):
+    """K_m(x) [N/m], K0 + sum_n (a_n cos n x + b_n sin n x) for n = 1..harmonics."""
+    return _harmonic_terms(coef, harmonics, math.cos(x), math.sin(x), np.empty(harmonics))
+
+@_jit
+def _twice_cosines(ch, sh, harmonics, out):
+    """out[n - 1] = 2 cos(n delta) for n = 1..harmonics, from cos delta = ch and sin delta = sh by
+    angle addition: the coefficients of the terms' recurrence (``_substep_stiffness``)."""
+    cn = ch
+    sn = sh
+    for n in range(harmonics):
+        out[n] = 2.0 * cn
+        cn, sn = cn * ch - sn * sh, sn * ch + cn * sh
 
 @_jit
 def _substep_stiffness(coef, harmonics, twice_cos, start, mid):
@@ -290,11 +290,7 @@ def advance(state, coef, harmonics, p, duration):
     twice_cos = terms[:harmonics]  # 2 cos(n rate h / 2), n = 1..harmonics
     start = terms[harmonics:2 * harmonics]
     mid = terms[2 * harmonics:]
-    cn = ch
-    sn = sh
-    for n in range(harmonics):
-        twice_cos[n] = 2.0 * cn
-        cn, sn = cn * ch - sn * sh, sn * ch + cn * sh
+    _twice_cosines(ch, sh, harmonics, twice_cos)
     k0 = _anchor(coef, harmonics, math.cos(x0), math.sin(x0), ch, sh, start, mid)
     events = 0
     for i in range(steps):
