@@ -29,6 +29,7 @@ from scipy.integrate import solve_ivp
 from gear_fmu.build import build_fmu
 from gear_fmu.fmu_info import tables_from_fmu
 from gear_fmu.harmonics import harmonic_amplitudes
+from gear_fmu.runtime import kernel
 from gear_fmu.sweep import SweepSettings, run_sweep
 from model import load_pair
 
@@ -74,11 +75,11 @@ def baseline_sweep(tables: dict, torque: float, settings: SweepSettings, stride:
 def _bare_sweep(freqs, coef, harmonics, mass, damping, load, b, teeth_gear, steps_per_cycle, fn, transient, spc, n, q, out):
     """The limit: the same RK4 sub-steps as the FMU's kernel for a whole sweep in one compiled loop.
 
-    Fixed-step RK4 of q'' = (f - kappa q) - gamma q' (m q'' + c q' + K_m(x) N(q) = W per unit mass,
-    with the contact state of each sub-step's start), K_m at the sub-step ends and midpoints by the
-    kernel's three-term recurrence of the harmonic terms, nothing else: no edge events, no re-anchoring,
-    no energy bookkeeping, no state checks. The sub-step rule is the kernel's (``steps_per_cycle`` per
-    mesh cycle and per natural period). Returns the number of sub-steps taken.
+    The kernel's own sub-step pieces (``kernel._rk4`` per unit mass in the contact state of each
+    sub-step's start, K_m at the sub-step ends and midpoints by ``kernel._substep_stiffness``),
+    nothing else: no edge events, no re-anchoring, no energy bookkeeping, no state checks. The
+    sub-step rule is the kernel's (``steps_per_cycle`` per mesh cycle and per natural period).
+    Returns the number of sub-steps taken.
     """
     v = 0.0
     x = 0.0
@@ -97,43 +98,12 @@ def _bare_sweep(freqs, coef, harmonics, mass, damping, load, b, teeth_gear, step
             duration = period if step < transient else period / spc
             steps = int(math.ceil(duration / h_max - 1e-9))
             h = duration / steps
-            hh = 0.5 * h
-            h6 = h / 6.0
             ch, sh = math.cos(0.5 * rate * h), math.sin(0.5 * rate * h)
-            c0, s0 = math.cos(x), math.sin(x)
-            cm, sm = c0 * ch - s0 * sh, s0 * ch + c0 * sh
-            ks = coef[0]
-            cn, sn, dn, en, tn, un = c0, s0, cm, sm, ch, sh
-            for j in range(harmonics):
-                start[j] = coef[j + 1] * cn + coef[harmonics + j + 1] * sn
-                mid[j] = coef[j + 1] * dn + coef[harmonics + j + 1] * en
-                twice_cos[j] = 2.0 * tn
-                ks += start[j]
-                cn, sn = cn * c0 - sn * s0, sn * c0 + cn * s0
-                dn, en = dn * cm - en * sm, en * cm + dn * sm
-                tn, un = tn * ch - un * sh, un * ch + tn * sh
+            kernel._twice_cosines(ch, sh, harmonics, twice_cos)
+            ks = kernel._anchor(coef, harmonics, math.cos(x), math.sin(x), ch, sh, start, mid)
             for _ in range(steps):
-                km = coef[0]
-                ke = coef[0]
-                for j in range(harmonics):
-                    y_mid = mid[j]
-                    y_end = twice_cos[j] * y_mid - start[j]
-                    km += y_mid
-                    ke += y_end
-                    start[j] = y_end
-                    mid[j] = twice_cos[j] * y_end - y_mid
-                scale = inv_mass if (q > b or q < -b) else 0.0
-                offset = b if q > b else -b
-                k1, k2, k3 = ks * scale, km * scale, ke * scale
-                f1, f2, f3 = load_accel + k1 * offset, load_accel + k2 * offset, load_accel + k3 * offset
-                a1 = (f1 - k1 * q) - gamma * v
-                v2 = v + hh * a1
-                a2 = (f2 - k2 * (q + hh * v)) - gamma * v2
-                v3 = v + hh * a2
-                a3 = (f2 - k2 * (q + hh * v2)) - gamma * v3
-                v4 = v + h * a3
-                a4 = (f3 - k3 * (q + h * v3)) - gamma * v4
-                q, v = q + h6 * ((v + v4) + 2.0 * (v2 + v3)), v + h6 * ((a1 + a4) + 2.0 * (a2 + a3))
+                km, ke = kernel._substep_stiffness(coef, harmonics, twice_cos, start, mid)
+                q, v, _square = kernel._rk4(q, v, h, ks, km, ke, kernel._contact(q, b), b, inv_mass, load_accel, gamma)
                 ks = ke
             x = x + rate * duration
             total += steps
