@@ -79,6 +79,87 @@ TWO_PI = 2.0 * math.pi
 MAX_EVENTS_PER_STEP = 16
 
 
+# ---------------------------------------------------------------- portable sine and cosine
+# The kernel's only transcendental functions, written out so that every runtime and platform gives
+# the same bits: the C libraries' sin and cos differ in the last bit at some arguments (mingw's
+# x87-based ones on Windows, Apple's on macOS), and the trajectory would follow. Everything else the
+# kernel computes is IEEE arithmetic and sqrt, floor, ceil, fmod, which are exact everywhere (with
+# no fused multiply-add: -ffp-contract=off in C, numba contracts nothing without fastmath).
+#
+# The algorithm is fdlibm's (Sun Microsystems 1993, as in musl and FreeBSD): x = n pi/2 + (y0 + y1)
+# by Cody-Waite reduction with pi/2 in three 33-bit parts, exact products fn * PIO2_k for
+# |n| < 2^20, then the minimax polynomials of __kernel_sin and __kernel_cos on |y| <= pi/4, each
+# within 1 ulp. The three reduction steps are always taken (fdlibm takes the second and third only
+# when cancellation needs them), which costs a few operations and loses nothing.
+# Arguments of |x| >= 2^19 pi lie outside the exact reduction and fall back to the C library. The
+# kernel never gets there: a call's phases start in [0, 2 pi) and advance by at most pi/4 per
+# sub-step (steps_per_cycle >= 8) over at most 2e6 sub-steps, so |x| < 2 pi + 2e6 pi/4 < 2^19 pi.
+_INVPIO2 = 6.36619772367581382433e-01  # 2/pi, 0x3FE45F306DC9C883
+_PIO2_1 = 1.57079632673412561417e+00  # first 33 bits of pi/2, 0x3FF921FB54400000
+_PIO2_2 = 6.07710050630396597660e-11  # next 33 bits, 0x3DD0B4611A600000
+_PIO2_2T = 2.02226624879595063154e-21  # pi/2 - (PIO2_1 + PIO2_2), 0x3BA3198A2E037073
+_PIO2_3 = 2.02226624871116645580e-21  # third 33 bits, 0x3BA3198A2E000000
+_PIO2_3T = 8.47842766036889956997e-32  # pi/2 - (PIO2_1 + PIO2_2 + PIO2_3), 0x397B839A252049C1
+_TO_INTEGER = 6755399441055744.0  # 1.5 * 2^52: (a + it) - it rounds a to the nearest integer
+_REDUCTION_LIMIT = 1647099.3291652855  # 2^20 pi/2: n stays below 2^20
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+
+
+@_jit
+def _kernel_sin(x, y):
+    """sin(x + y) for |x + y| <= pi/4, y the tail of x (fdlibm's __kernel_sin, iy = 1)."""
+    z = x * x
+    w = z * z
+    r = _S2 + z * (_S3 + z * _S4) + z * w * (_S5 + z * _S6)
+    v = z * x
+    return x - ((z * (0.5 * y - v * r) - y) - v * _S1)
+
+
+@_jit
+def _kernel_cos(x, y):
+    """cos(x + y) for |x + y| <= pi/4, y the tail of x (fdlibm's __kernel_cos)."""
+    z = x * x
+    w = z * z
+    r = z * (_C1 + z * (_C2 + z * _C3)) + w * w * (_C4 + z * (_C5 + z * _C6))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    return w + (((1.0 - w) - hz) + (z * r - x * y))
+
+
+@_jit
+def cos_sin(x):
+    """(cos x, sin x) with the same bits in every runtime and on every platform (see above)."""
+    if not (abs(x) < _REDUCTION_LIMIT):
+        if not math.isfinite(x):
+            return math.nan, math.nan  # as the C library's, where Python's math would raise
+        return math.cos(x), math.sin(x)  # past the exact reduction
+    fn = (x * _INVPIO2 + _TO_INTEGER) - _TO_INTEGER
+    r = x - fn * _PIO2_1
+    t = r
+    w = fn * _PIO2_2
+    r = t - w
+    w = fn * _PIO2_2T - ((t - r) - w)
+    t = r
+    w = fn * _PIO2_3
+    r = t - w
+    w = fn * _PIO2_3T - ((t - r) - w)
+    y0 = r - w
+    y1 = (r - y0) - w
+    s = _kernel_sin(y0, y1)
+    c = _kernel_cos(y0, y1)
+    quadrant = int(fn) & 3
+    if quadrant == 0:
+        return c, s
+    if quadrant == 1:
+        return -s, c
+    if quadrant == 2:
+        return -c, -s
+    return s, -c
+
+
 @_jit
 def _harmonic_terms(coef, harmonics, c1, s1, terms):
     """K_m [N/m] at the phase x whose cosine and sine are c1, s1, by angle addition, with each
@@ -96,7 +177,8 @@ def _harmonic_terms(coef, harmonics, c1, s1, terms):
 @_jit
 def stiffness(coef, harmonics, x):
     """K_m(x) [N/m], K0 + sum_n (a_n cos n x + b_n sin n x) for n = 1..harmonics."""
-    return _harmonic_terms(coef, harmonics, math.cos(x), math.sin(x), np.empty(harmonics))
+    c, s = cos_sin(x)
+    return _harmonic_terms(coef, harmonics, c, s, np.empty(harmonics))
 
 @_jit
 def _twice_cosines(ch, sh, harmonics, out):
@@ -284,14 +366,14 @@ def advance(state, coef, harmonics, p, duration):
     x0 = state[PHASE]
     mode = int(state[CONTACT])
     gamma = _gamma(mode, p, inv_mass)
-    ch = math.cos(0.5 * rate * h_nominal)
-    sh = math.sin(0.5 * rate * h_nominal)
+    ch, sh = cos_sin(0.5 * rate * h_nominal)
     terms = np.empty(3 * harmonics)
     twice_cos = terms[:harmonics]  # 2 cos(n rate h / 2), n = 1..harmonics
     start = terms[harmonics:2 * harmonics]
     mid = terms[2 * harmonics:]
     _twice_cosines(ch, sh, harmonics, twice_cos)
-    k0 = _anchor(coef, harmonics, math.cos(x0), math.sin(x0), ch, sh, start, mid)
+    c0, s0 = cos_sin(x0)
+    k0 = _anchor(coef, harmonics, c0, s0, ch, sh, start, mid)
     events = 0
     for i in range(steps):
         if (i & 63) == 63:  # re-anchor the terms on the exact phase against round-off growth
@@ -299,7 +381,8 @@ def advance(state, coef, harmonics, p, duration):
             for n in range(harmonics):
                 km += mid[n]
             x1 = x0 + (i + 1) * rate * h_nominal
-            k1 = _anchor(coef, harmonics, math.cos(x1), math.sin(x1), ch, sh, start, mid)
+            c1, s1 = cos_sin(x1)
+            k1 = _anchor(coef, harmonics, c1, s1, ch, sh, start, mid)
         else:
             km, k1 = _substep_stiffness(coef, harmonics, twice_cos, start, mid)
         qn, vn, sq = _rk4(q, v, h_nominal, k0, km, k1, mode, b, inv_mass, load_accel, gamma)
@@ -351,10 +434,17 @@ def advance(state, coef, harmonics, p, duration):
     x = x0 + rate * duration
     load = p[LOAD]
     line = p[LINE_SPEED]
-    state[TIME] = state[TIME] + duration
-    state[DISSIPATED] = state[DISSIPATED] + dissipated
-    state[INPUT_WORK] = state[INPUT_WORK] + load * ((q - q_start) + line * duration)
-    state[OUTPUT_WORK] = state[OUTPUT_WORK] + line * (load * duration - p[MASS] * (v - v_start))
+    time = state[TIME] + duration
+    dissipated = state[DISSIPATED] + dissipated
+    input_work = state[INPUT_WORK] + load * ((q - q_start) + line * duration)
+    output_work = state[OUTPUT_WORK] + line * (load * duration - p[MASS] * (v - v_start))
+    if not (math.isfinite(time) and math.isfinite(dissipated) and math.isfinite(input_work)
+            and math.isfinite(output_work) and math.isfinite(x)):
+        return -1  # an energy or the phase overflowed: the state is kept
+    state[TIME] = time
+    state[DISSIPATED] = dissipated
+    state[INPUT_WORK] = input_work
+    state[OUTPUT_WORK] = output_work
     state[DTE] = q
     state[DTE_RATE] = v
     state[PHASE] = x - TWO_PI * math.floor(x / TWO_PI)
