@@ -92,6 +92,7 @@ def build_empty_native(tables: dict, folder: Path, compiler: str) -> Path:
     name, token = "GearMesh_Empty", "00000000-0000-5000-8000-000000000000"
     sources = source_files(tables, name, token, 2)
     sources["gearmesh.c"] = (HERE / "slaves" / "empty_native.c").read_bytes()
+    sources["gm_state.c"] = b"/* empty_native.c has its own logging and FMU states */\n"
     binary = folder / "empty.so"
     compile_binary(sources, 2, binary, compiler)
     members = {"modelDescription.xml": model_description(tables, name, token, 2),

@@ -32,17 +32,17 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 from .variables import DISPLAY_UNITS, TIME_VALUE_REFERENCE, UNITS, Variable, variables
 
 __all__ = ["NativeBuildError", "CompilerNotFoundError", "find_compiler", "config_header", "tables_header", "model_description",
-           "build_native_fmu", "SOURCES", "CFLAGS"]
+           "build_native_fmu", "compile_binaries", "compile_kernel_library", "SOURCES", "CFLAGS"]
 
 GENERATION_TOOL = "gear-fmu native exporter"
-MODEL_SOURCES = ("gearmesh.c", "gearmesh.h")
+MODEL_SOURCES = ("gearmesh.c", "gm_state.c", "gearmesh.h", "gm_model.h")
 KERNEL_SOURCE = "kernel_abi.c"  # the kernel alone, as a library for the PythonFMU slave
 WRAPPERS = {2: "fmi2Functions.c", 3: "fmi3Functions.c"}
 STANDARD_HEADERS = {
     2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
     3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"),
 }
-SOURCES = {v: (MODEL_SOURCES[0], WRAPPERS[v]) for v in (2, 3)}
+SOURCES = {v: (*MODEL_SOURCES[:2], WRAPPERS[v]) for v in (2, 3)}  # the translation units
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off", "-Wall", "-Wextra",
           "-pedantic")
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
@@ -86,6 +86,7 @@ def config_header(tables: dict, model_identifier: str, token: str, fmi_version: 
         "#define GEARMESH_CONFIG_H",
         "",
         f"#define MODEL_IDENTIFIER {_identifier(model_identifier)}",
+        '#define GM_MODEL_HEADER "gearmesh.h" /* the model the FMI wrapper calls (gm_model.h) */',
         f'#define INSTANTIATION_TOKEN "{token}"',
         f"#define GM_FMI_VERSION {fmi_version}",
         "",
@@ -350,40 +351,67 @@ def platform_folder(fmi_version: int) -> str:
     return fmpy.platform if fmi_version == 2 else fmpy.platform_tuple
 
 
-def compile_binary(sources: dict[str, bytes], fmi_version: int, output: Path, compiler: str) -> None:
-    """Compile the sources into the shared library ``output`` with ``compiler``."""
-    if sys.platform == "win32":  # pragma: no cover - not this machine
-        raise CompilerNotFoundError("compiling here needs a POSIX C compiler; on Windows build with --source-only "
-                                    "and compile the sources with fmpy.util.compile_platform_binary")
-    _compile(sources, SOURCES[fmi_version], output, compiler)
+def compile_binaries(sources: dict[str, bytes], units, platforms, fmi_version: int, name: str) -> dict[str, bytes]:
+    """The shared library of ``units`` for each of ``platforms``, by ``binaries/`` folder, each file
+    named ``name`` plus the platform's extension; FMI 2.0's darwin64 gets one universal binary of
+    the requested Mac architectures."""
+    from .platforms import TARGETS, binary_folders, compile_shared_library, universal_binary
+
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="gear_fmu_bin_") as tmp:
+        for folder, targets in binary_folders(platforms, fmi_version).items():
+            extension = TARGETS[targets[0]].extension
+            parts = []
+            for platform in targets:
+                binary = Path(tmp) / f"{platform}{extension}"
+                compile_shared_library(sources, units, platform, binary, name + extension)
+                parts.append(binary.read_bytes())
+            out[f"{folder}/{name}{extension}"] = parts[0] if folder != "darwin64" else universal_binary(parts)
+    return out
 
 
-def compile_kernel_library(tables: dict, output: Path, compiler: str) -> None:
-    """Compile the integrator kernel (``kernel_abi.c`` over ``gearmesh.c``) with a pair's tables into
-    the shared library ``output``, which the PythonFMU slave calls through ctypes."""
-    if sys.platform == "win32":  # pragma: no cover - not this machine
-        raise CompilerNotFoundError("the kernel library is compiled with a POSIX C compiler")
+def compile_binary(sources: dict[str, bytes], fmi_version: int, output: Path, compiler: str | None = None) -> None:
+    """Compile the sources into the shared library ``output`` for this machine (``compiler``: the
+    system C compiler when None or as found by ``find_compiler``)."""
+    from .platforms import compile_shared_library, host_platform
+
+    _with_compiler(compiler, lambda: compile_shared_library(sources, SOURCES[fmi_version], host_platform(), output,
+                                                            output.name))
+
+
+def kernel_sources(tables: dict) -> dict[str, bytes]:
+    """The sources of the integrator kernel library (``kernel_abi.c`` over ``gearmesh.c``) with a
+    pair's tables."""
     native = resources.files("gear_fmu.native")
     sources = {name: native.joinpath(name).read_bytes() for name in (*MODEL_SOURCES, KERNEL_SOURCE)}
     sources["config.h"] = config_header(tables, "gear_fmu_kernel", "kernel", 2).encode()
     sources["tables.h"] = tables_header(tables).encode()
-    _compile(sources, (KERNEL_SOURCE,), output, compiler)
+    return sources
 
 
-def _compile(sources: dict[str, bytes], units, output: Path, compiler: str) -> None:
-    """Write ``sources`` to a scratch folder, compile the translation ``units`` into a shared library
-    with our flags, and copy it to ``output``."""
-    with tempfile.TemporaryDirectory(prefix="gear_fmu_cc_") as tmp:
-        for name, data in sources.items():
-            (Path(tmp) / name).write_bytes(data)
-        cmd = [compiler, *CFLAGS, "-I.", "-o", "binary.so", *units, "-lm"]
-        if sys.platform == "darwin":  # pragma: no cover
-            cmd[cmd.index("-shared")] = "-dynamiclib"
-        done = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
-        if done.returncode != 0:
-            raise NativeBuildError(f"the C compiler failed ({' '.join(cmd)}):\n{done.stderr.strip()}")
-        output.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(Path(tmp) / "binary.so", output)
+def compile_kernel_library(tables: dict, output: Path, compiler: str | None = None, platform: str | None = None) -> None:
+    """Compile the integrator kernel (``kernel_abi.c`` over ``gearmesh.c``) with a pair's tables into
+    the shared library ``output`` for ``platform`` (default this machine's), which the PythonFMU
+    slave calls through ctypes."""
+    from .platforms import compile_shared_library, host_platform
+
+    _with_compiler(compiler, lambda: compile_shared_library(kernel_sources(tables), (KERNEL_SOURCE,),
+                                                            platform or host_platform(), output, output.name))
+
+
+def _with_compiler(compiler: str | None, build):
+    """Run ``build`` with $CC set to ``compiler`` (when given), restoring the environment after."""
+    if compiler is None:
+        return build()
+    saved = os.environ.get("CC")
+    os.environ["CC"] = compiler
+    try:
+        return build()
+    finally:
+        if saved is None:
+            os.environ.pop("CC", None)
+        else:
+            os.environ["CC"] = saved
 
 
 def _zip(members: dict[str, bytes], output: Path) -> None:
@@ -400,16 +428,22 @@ def _zip(members: dict[str, bytes], output: Path) -> None:
 
 
 def build_native_fmu(tables: dict, model_identifier: str, digest: str, output: Path, fmi_version: int = 2,
-                     source_only: bool = False) -> tuple[Path, str]:
+                     source_only: bool = False, platforms=None) -> tuple[Path, str]:
     """Write the native FMU of ``tables`` to ``output``; returns (path, token).
 
     ``digest`` is the hash of the tables; with the runtime sources' hash it makes the token, so the
-    same input gives the same FMU and a change to either gives a new one.
+    same input gives the same FMU and a change to either gives a new one. ``platforms``: the FMI 3.0
+    platform tuples to compile for (``gear_fmu.platforms.parse_platforms``; default this machine's).
     """
+    from .platforms import parse_platforms
+
     if fmi_version not in (2, 3):
         raise ValueError(f"--fmi must be 2 or 3 (got {fmi_version})")
+    targets = parse_platforms(platforms, fmi_version)
+    if source_only and platforms is not None:
+        raise ValueError("--source-only writes no binaries: leave out --platforms")
     compiler = None if source_only else find_compiler()
-    if not source_only and compiler is None:
+    if not source_only and compiler is None and platforms is None:
         raise CompilerNotFoundError(
             "no C compiler found (looked for $CC, cc, gcc, clang): install one (e.g. 'apt-get install gcc') "
             "or build with --source-only")
@@ -422,14 +456,9 @@ def build_native_fmu(tables: dict, model_identifier: str, digest: str, output: P
         f"resources/{model_identifier}_tables.json": json.dumps(meta, sort_keys=True, indent=1).encode(),
     }
     members.update({f"sources/{name}": data for name, data in sources.items()})
-    if compiler is not None:
-        import fmpy
-
-        with tempfile.TemporaryDirectory(prefix="gear_fmu_bin_") as tmp:
-            binary = Path(tmp) / "binary"
-            compile_binary(sources, fmi_version, binary, compiler)
-            members[f"binaries/{platform_folder(fmi_version)}/{model_identifier}{fmpy.sharedLibraryExtension}"] = \
-                binary.read_bytes()
+    if not source_only:
+        binaries = compile_binaries(sources, SOURCES[fmi_version], targets, fmi_version, model_identifier)
+        members.update({f"binaries/{name}": data for name, data in binaries.items()})
     _zip(members, Path(output))
     return Path(output), token
 

@@ -232,7 +232,7 @@ def test_torque_outside_table_is_clamped_with_warning(tmp_path, tables_b137):
     slave = make_slave(tmp_path, tables_b137)
     slave.pinion_torque = 500.0
     assert slave.do_step(0.0, 1e-4)
-    assert any("outside the stiffness table" in m for m in _logged(slave, "warning"))
+    assert any("above the stiffness table" in m for m in _logged(slave, "warning"))
     assert slave._params[kernel.LOAD] == pytest.approx(500.0 / tables_b137["base_radius_pinion"])
     assert slave._coef[0] == pytest.approx(tables_b137["etc"]["mean"][-1])
 
@@ -252,7 +252,22 @@ def test_zero_and_negative_gear_speed_are_documented_behaviour(tmp_path, tables_
     assert slave._state[3] == phase and np.all(rows[:, 1] == 0.0)  # static mesh: phase frozen
     slave.gear_speed = -50.0
     assert slave.do_step(0.005, 1e-4)
-    assert any("negative" in m for m in _logged(slave, "warning"))
+    # a reversal is normal operation: noted with status OK (a strict master stops on a warning)
+    assert any("negative" in m for m in _logged(slave, "ok")) and not _logged(slave, "warning")
+
+
+def test_below_the_table_holds_its_first_point_quietly_and_above_warns_once(tmp_path, tables_b137):
+    slave = make_slave(tmp_path, tables_b137, pinion_torque=0.0, gear_speed=0.0)  # a start from rest
+    assert not _logged(slave, "warning")
+    for torque in (0.0, 3.0, -5.0, 0.0):
+        slave.pinion_torque = torque
+        assert slave.do_step(0.0, 1e-4)
+        assert slave._coef[0] == tables_b137["etc"]["mean"][0]  # the lowest point's K0, bit for bit
+    assert not _logged(slave, "warning")
+    for torque in (500.0, 600.0, 100.0, 700.0):  # two excursions above the table
+        slave.pinion_torque = torque
+        assert slave.do_step(0.0, 1e-4)
+    assert len([m for m in _logged(slave, "warning") if "above the stiffness table" in m]) == 2
 
 
 def test_do_step_before_initialization(tmp_path, tables_b137):

@@ -26,7 +26,7 @@ from fmpy.validation import validate_fmu
 
 from gear_fmu.build import build_fmu
 from gear_fmu.host import FMUInitializationError, MeshFMU
-from gear_fmu.native_export import CFLAGS, find_compiler
+from gear_fmu.native_export import CFLAGS, SOURCES, find_compiler
 from model import load_pair
 
 COMPILER = find_compiler()
@@ -209,7 +209,7 @@ def test_c_host_misuse_gets_the_right_status_and_the_process_lives(c_host, libs)
     assert "harmonics must be in [1, 8] (got 9)" in seen["invalid_harmonics"][2]
     assert "pinion_torque must be finite" in seen["nan_torque"][2]
     assert "step size must be finite and > 0 s" in seen["zero_step"][2]
-    assert "outside the stiffness table [10, 200] N.m" in seen["torque_outside_table"][2]
+    assert "above the stiffness table [10, 200] N.m" in seen["torque_outside_table"][2]
     assert "dte is an output" in seen["set_output"][2]
     assert "GUID does not match" in seen["wrong_guid_null"][2]
 
@@ -345,7 +345,7 @@ def test_sources_compile_cleanly_as_strict_c99(native, tmp_path, version):
         z.extractall(tmp_path)
     src = tmp_path / "sources"
     for cc in {c for c in (COMPILER, shutil.which("gcc"), shutil.which("clang")) if c}:
-        done = subprocess.run([cc, *CFLAGS, "-Werror", "-I.", "-o", "x.so", "gearmesh.c", f"fmi{version}Functions.c", "-lm"],
+        done = subprocess.run([cc, *CFLAGS, "-Werror", "-I.", "-o", "x.so", *SOURCES[version], "-lm"],
                               cwd=src, capture_output=True, text=True)
         assert done.returncode == 0, f"{cc}: {done.stderr}"
 
@@ -490,7 +490,7 @@ def test_fmi3_status_semantics(native):
     statuses = {s for s, _ in log}
     assert statuses == {1, 2, 3}
     assert any("pinion_torque must be finite" in m for s, m in log if s == 2)
-    assert any("outside the stiffness table" in m for s, m in log if s == 1)
+    assert any("above the stiffness table" in m for s, m in log if s == 1)
     with pytest.raises(Exception, match="Failed to instantiate"):
         from fmpy.fmi3 import FMU3Slave
 

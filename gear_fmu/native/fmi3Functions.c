@@ -10,7 +10,8 @@
 #include <string.h>
 
 #include "fmi3Functions.h"
-#include "gearmesh.h"
+#include "config.h"
+#include GM_MODEL_HEADER /* the model: gearmesh.h, or companion.h for a companion FMU */
 
 typedef struct {
     gm_model model;

@@ -20,7 +20,6 @@
 #include "gearmesh.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,22 +29,79 @@
 #define GM_TWO_PI 6.283185307179586
 #define GM_MAX_EVENTS_PER_STEP 16
 #define GM_MAX_SUBSTEPS_PER_CALL 2000000.0
-#define GM_SERIAL_MAGIC "GEARFMU"
-#define GM_SERIAL_VERSION 2u
-
-/* ------------------------------------------------------------------ logging */
-
-void gm_log(const gm_model *m, gm_status status, const char *format, ...) {
-    char message[1024];
-    va_list args;
-    if (m == NULL || m->logger == NULL) return;
-    va_start(args, format);
-    vsnprintf(message, sizeof message, format, args);
-    va_end(args);
-    m->logger(m->log_context, status, message);
-}
 
 /* ------------------------------------------------------------------ the kernel (kernel.py) */
+
+/* Portable sine and cosine (kernel.py's cos_sin, which explains them): fdlibm's Cody-Waite
+   reduction by pi/2 in three 33-bit parts, always all three steps, and its minimax kernels on
+   |y| <= pi/4, in plain IEEE double arithmetic, so every platform and both runtimes give the same
+   bits; the C library's sin and cos differ in the last bit from one platform to another. */
+#define GM_INVPIO2 0x1.45f306dc9c883p-1
+#define GM_PIO2_1 0x1.921fb544p+0
+#define GM_PIO2_2 0x1.0b4611a6p-34
+#define GM_PIO2_2T 0x1.3198a2e037073p-69
+#define GM_PIO2_3 0x1.3198a2ep-69
+#define GM_PIO2_3T 0x1.b839a252049c1p-104
+#define GM_TO_INTEGER 0x1.8p52
+#define GM_REDUCTION_LIMIT 1647099.3291652855 /* 2^20 pi/2 */
+
+static double kernel_sin(double x, double y) {
+    const double s1 = -1.66666666666666324348e-01, s2 = 8.33333333332248946124e-03,
+                 s3 = -1.98412698298579493134e-04, s4 = 2.75573137070700676789e-06,
+                 s5 = -2.50507602534068634195e-08, s6 = 1.58969099521155010221e-10;
+    double z = x * x;
+    double w = z * z;
+    double r = s2 + z * (s3 + z * s4) + z * w * (s5 + z * s6);
+    double v = z * x;
+    return x - ((z * (0.5 * y - v * r) - y) - v * s1);
+}
+
+static double kernel_cos(double x, double y) {
+    const double c1 = 4.16666666666666019037e-02, c2 = -1.38888888888741095749e-03,
+                 c3 = 2.48015872894767294178e-05, c4 = -2.75573143513906633035e-07,
+                 c5 = 2.08757232129817482790e-09, c6 = -1.13596475577881948265e-11;
+    double z = x * x;
+    double w = z * z;
+    double r = z * (c1 + z * (c2 + z * c3)) + w * w * (c4 + z * (c5 + z * c6));
+    double hz = 0.5 * z;
+    w = 1.0 - hz;
+    return w + (((1.0 - w) - hz) + (z * r - x * y));
+}
+
+/* *c = cos x, *s = sin x, the same bits on every platform for |x| < 2^20 pi/2. */
+static void cos_sin(double x, double *c, double *s) {
+    double fn, r, t, w, y0, y1, ks, kc;
+    if (!(fabs(x) < GM_REDUCTION_LIMIT)) {
+        if (!isfinite(x)) {
+            *c = NAN;
+            *s = NAN;
+        } else { /* past the exact reduction */
+            *c = cos(x);
+            *s = sin(x);
+        }
+        return;
+    }
+    fn = (x * GM_INVPIO2 + GM_TO_INTEGER) - GM_TO_INTEGER;
+    r = x - fn * GM_PIO2_1;
+    t = r;
+    w = fn * GM_PIO2_2;
+    r = t - w;
+    w = fn * GM_PIO2_2T - ((t - r) - w);
+    t = r;
+    w = fn * GM_PIO2_3;
+    r = t - w;
+    w = fn * GM_PIO2_3T - ((t - r) - w);
+    y0 = r - w;
+    y1 = (r - y0) - w;
+    ks = kernel_sin(y0, y1);
+    kc = kernel_cos(y0, y1);
+    switch ((int)fn & 3) {
+    case 0: *c = kc; *s = ks; break;
+    case 1: *c = -ks; *s = kc; break;
+    case 2: *c = -kc; *s = -ks; break;
+    default: *c = ks; *s = -kc; break;
+    }
+}
 
 /* K_m [N/m] at the phase x whose cosine and sine are c1, s1, by angle addition, with each harmonic's
    term a_n cos n x + b_n sin n x stored in terms[n - 1]. */
@@ -69,9 +125,10 @@ static double harmonic_terms(const double *coef, int harmonics, double c1, doubl
 
 /* K_m(x) [N/m], K0 + sum_n (a_n cos n x + b_n sin n x) for n = 1..harmonics (NaN past the tables'). */
 static double stiffness(const double *coef, int harmonics, double x) {
-    double terms[GM_TABLE_HARMONICS];
+    double terms[GM_TABLE_HARMONICS], c, s;
     if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) return NAN;
-    return harmonic_terms(coef, harmonics, cos(x), sin(x), terms);
+    cos_sin(x, &c, &s);
+    return harmonic_terms(coef, harmonics, c, s, terms);
 }
 
 /* out[n - 1] = 2 cos(n delta) for n = 1..harmonics from cos delta = ch, sin delta = sh by angle
@@ -237,8 +294,8 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     double b = p[GM_HALF_BACKLASH];
     double rate = p[GM_PHASE_RATE];
     int steps = (int)ceil(duration / p[GM_MAX_STEP] - 1e-9);
-    double h_nominal, inv_mass, load_accel, gamma, q, v, x0, ch, sh, k0, x, q_start, v_start;
-    double dissipated = 0.0, load, line;
+    double h_nominal, inv_mass, load_accel, gamma, q, v, x0, ch, sh, c0, s0, k0, x, q_start, v_start;
+    double dissipated = 0.0, load, line, time, input_work, output_work;
     double twice_cos[GM_TABLE_HARMONICS], start[GM_TABLE_HARMONICS], mid[GM_TABLE_HARMONICS];
     int mode, events = 0, i, n;
     if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) return -1;
@@ -253,18 +310,19 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     x0 = state[GM_PHASE];
     mode = (int)state[GM_CONTACT];
     gamma = damping_of(mode, p) * inv_mass;
-    ch = cos(0.5 * rate * h_nominal);
-    sh = sin(0.5 * rate * h_nominal);
+    cos_sin(0.5 * rate * h_nominal, &ch, &sh);
     twice_cosines(ch, sh, harmonics, twice_cos);
-    k0 = anchor(coef, harmonics, cos(x0), sin(x0), ch, sh, start, mid);
+    cos_sin(x0, &c0, &s0);
+    k0 = anchor(coef, harmonics, c0, s0, ch, sh, start, mid);
     for (i = 0; i < steps; ++i) {
         double km, k1, qn, vn, sq;
         int new_mode;
         if ((i & 63) == 63) { /* re-anchor the terms on the exact phase against round-off growth */
-            double x1 = x0 + (i + 1) * rate * h_nominal;
+            double x1 = x0 + (i + 1) * rate * h_nominal, c1, s1;
             km = coef[0];
             for (n = 0; n < harmonics; ++n) km += mid[n];
-            k1 = anchor(coef, harmonics, cos(x1), sin(x1), ch, sh, start, mid);
+            cos_sin(x1, &c1, &s1);
+            k1 = anchor(coef, harmonics, c1, s1, ch, sh, start, mid);
         } else {
             substep_stiffness(coef, harmonics, twice_cos, start, mid, &km, &k1);
         }
@@ -325,10 +383,17 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     x = x0 + rate * duration;
     load = p[GM_LOAD];
     line = p[GM_LINE_SPEED];
-    state[GM_TIME] = state[GM_TIME] + duration;
-    state[GM_DISSIPATED] = state[GM_DISSIPATED] + dissipated;
-    state[GM_INPUT_WORK] = state[GM_INPUT_WORK] + load * ((q - q_start) + line * duration);
-    state[GM_OUTPUT_WORK] = state[GM_OUTPUT_WORK] + line * (load * duration - p[GM_MASS] * (v - v_start));
+    time = state[GM_TIME] + duration;
+    dissipated = state[GM_DISSIPATED] + dissipated;
+    input_work = state[GM_INPUT_WORK] + load * ((q - q_start) + line * duration);
+    output_work = state[GM_OUTPUT_WORK] + line * (load * duration - p[GM_MASS] * (v - v_start));
+    if (!(isfinite(time) && isfinite(dissipated) && isfinite(input_work) && isfinite(output_work) && isfinite(x))) {
+        return -1; /* an energy or the phase overflowed: the state is kept */
+    }
+    state[GM_TIME] = time;
+    state[GM_DISSIPATED] = dissipated;
+    state[GM_INPUT_WORK] = input_work;
+    state[GM_OUTPUT_WORK] = output_work;
     state[GM_DTE] = q;
     state[GM_DTE_RATE] = v;
     state[GM_PHASE] = x - GM_TWO_PI * floor(x / GM_TWO_PI);
@@ -482,11 +547,14 @@ static void initialize_state(gm_data *d) {
     outputs(s, d->coef, n, d->params);
 }
 
+/* |T| above the table's last torque: the harmonics of that torque are held, which understates the
+   extended contact of a heavier load. Below the first torque (a start from rest, a load reversal
+   through zero) the first point's coefficients hold without a warning: see slave.py's _warn_clamp. */
 static void warn_clamp(const gm_model *m, double torque) {
     gm_log(m, GM_WARNING,
-           "pinion_torque |T| = %g N.m is outside the stiffness table [%g, %g] N.m: the stiffness harmonics are "
-           "clamped to the nearest end (the load itself is applied in full); rebuild with a wider --torque-range",
-           fabs(torque), GM_TORQUE_GRID[0], GM_TORQUE_GRID[GM_TORQUE_POINTS - 1]);
+           "pinion_torque |T| = %g N.m is above the stiffness table [%g, %g] N.m: the stiffness harmonics of %g N.m "
+           "are held (the load itself is applied in full); rebuild with a wider --torque-range",
+           fabs(torque), GM_TORQUE_GRID[0], GM_TORQUE_GRID[GM_TORQUE_POINTS - 1], GM_TORQUE_GRID[GM_TORQUE_POINTS - 1]);
 }
 
 void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
@@ -545,7 +613,7 @@ gm_status gm_exit_initialization(gm_model *m) {
     d->state[GM_TIME] = d->start_time;
     d->fn_step = fn_limited_step(d);
     d->phase = GM_STEPPING;
-    if (d->clamp) {
+    if (d->clamp > 0) { /* above the table: a real limit; below it the lowest point holds, quietly */
         warn_clamp(m, d->pinion_torque);
         return GM_WARNING;
     }
@@ -590,24 +658,23 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     }
     if (torque != d->last_torque) {
         int flag = load_coefficients(d, torque);
-        if (flag && !d->clamp) {
+        if (flag > 0 && d->clamp <= 0) { /* once per excursion above the table */
             warn_clamp(m, torque);
             status = GM_WARNING;
         }
         d->clamp = flag;
         d->fn_step = fn_limited_step(d);
     }
-    if (speed < 0.0 && !d->warned_reverse) {
+    if (speed < 0.0 && !d->warned_reverse) { /* a reversal is normal operation: a notice, status OK */
         d->warned_reverse = 1;
-        gm_log(m, GM_WARNING, "gear_speed is negative: the mesh phase runs backwards (reversed rotation)");
-        status = GM_WARNING;
+        gm_log(m, GM_OK, "gear_speed is negative: the mesh phase runs backwards (reversed rotation)");
     }
     rate = GM_TEETH_GEAR * speed;
     p[GM_PHASE_RATE] = rate;
     p[GM_LINE_SPEED] = GM_BASE_RADIUS_GEAR * speed;
     fm_step = rate != 0.0 ? GM_TWO_PI / (d->steps_per_cycle * fabs(rate)) : HUGE_VAL;
     p[GM_MAX_STEP] = python_fmin(fm_step, d->fn_step);
-    if (step_size / p[GM_MAX_STEP] > GM_MAX_SUBSTEPS_PER_CALL) {
+    if (step_size > GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]) { /* no division: the limit may be 0 */
         gm_log(m, GM_DISCARD,
                "communication step %g s needs more than %.0f sub-steps (sub-step %.3g s); use a step below %.3g s",
                step_size, GM_MAX_SUBSTEPS_PER_CALL, p[GM_MAX_STEP], GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]);
@@ -821,126 +888,143 @@ gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value) {
 
 /* ------------------------------------------------------------------ FMU state serialisation */
 
-/* Layout: 8-byte magic, uint32 format version, uint32 payload size, the instantiation token
-   (GM_TOKEN_SIZE bytes, NUL-padded), then the gm_data payload in this platform's byte order. */
-#define GM_TOKEN_SIZE 64
-#define GM_HEADER_SIZE (8 + 4 + 4 + GM_TOKEN_SIZE)
+static int is_flag(int value) { return value == 0 || value == 1; }
 
-size_t gm_serialized_size(void) { return GM_HEADER_SIZE + sizeof(gm_data); }
-
-static void serialize(const gm_data *d, unsigned char *out) {
-    unsigned int version = GM_SERIAL_VERSION, size = (unsigned int)sizeof(gm_data);
-    char token[GM_TOKEN_SIZE];
-    memset(out, 0, GM_HEADER_SIZE);
-    memcpy(out, GM_SERIAL_MAGIC, sizeof GM_SERIAL_MAGIC);
-    memcpy(out + 8, &version, 4);
-    memcpy(out + 12, &size, 4);
-    memset(token, 0, sizeof token);
-    strncpy(token, INSTANTIATION_TOKEN, sizeof token - 1);
-    memcpy(out + 16, token, sizeof token);
-    memcpy(out + GM_HEADER_SIZE, d, sizeof *d);
+static int all_finite(const double *values, int n) {
+    int j;
+    for (j = 0; j < n; ++j) {
+        if (!isfinite(values[j])) return 0;
+    }
+    return 1;
 }
 
-static gm_status deserialize(const gm_model *m, const unsigned char *in, size_t size, gm_data *out) {
-    unsigned int version, payload;
-    char token[GM_TOKEN_SIZE];
-    gm_data d;
-    if (in == NULL || size < GM_HEADER_SIZE || memcmp(in, GM_SERIAL_MAGIC, sizeof GM_SERIAL_MAGIC) != 0) {
-        gm_log(m, GM_ERROR, "not a serialized state of a gear-fmu native FMU (%lu bytes, wrong header)", (unsigned long)size);
-        return GM_ERROR;
+/* Write the first problem with a deserialised instance into message; returns 0 when it is one this
+   FMU could have saved (the model's hook for gm_state.c). Every field is checked: the parameters and inputs as at initialisation
+   (parameter_problem), the flags, the integrator state and parameters for finiteness and range, and,
+   once the instance steps, the coefficients, mass, damping, load and sub-step limit against what the
+   tables give at the saved torque, bit for bit (derived values that a state cannot change). */
+int gm_data_problem(const gm_data *d, char *message, size_t size) {
+    static const char *state_names[GM_STATE_SIZE] = {
+        "time", "dte", "dte_rate", "mesh phase", "contact state", "mesh_stiffness", "mesh_force",
+        "mesh_dissipated_energy", "input_work", "output_work", "mesh_potential_energy", "held gear_speed"};
+    static const char *param_names[GM_PARAM_SIZE] = {
+        "integrated mass", "mesh_damping", "mesh load", "phase rate", "half backlash (kernel)",
+        "damping-when-apart flag (kernel)", "sub-step limit", "line speed"};
+    const double *p = d->params;
+    int j;
+    if (!(d->phase >= GM_INSTANTIATED && d->phase <= GM_TERMINATED)) {
+        snprintf(message, size, "instance phase must be 0..3 (got %d)", (int)d->phase);
+        return 1;
     }
-    memcpy(&version, in + 8, 4);
-    memcpy(&payload, in + 12, 4);
-    if (version != GM_SERIAL_VERSION || payload != sizeof(gm_data) || size != gm_serialized_size()) {
-        gm_log(m, GM_ERROR, "serialized state has format %u and %lu bytes; this FMU reads format %u with %lu bytes",
-               version, (unsigned long)size, GM_SERIAL_VERSION, (unsigned long)gm_serialized_size());
-        return GM_ERROR;
+    if (d->phase >= GM_STEPPING) {
+        if (parameter_problem(d, message, size)) return 1;
+    } else {
+        /* before initialisation a parameter may still be out of range (exitInitializationMode refuses
+           it), but no field may be NaN or infinite */
+        const double values[] = {d->pinion_torque, d->gear_speed, d->damping_ratio, d->half_backlash,
+                                 d->initial_dte, d->initial_dte_rate, d->initial_mesh_phase, d->extra_pinion_inertia};
+        static const char *names[] = {"pinion_torque", "gear_speed", "damping_ratio", "half_backlash", "initial_dte",
+                                      "initial_dte_rate", "initial_mesh_phase", "extra_pinion_inertia"};
+        for (j = 0; j < 8; ++j) {
+            if (!isfinite(values[j])) {
+                snprintf(message, size, "%s must be finite (got %g)", names[j], values[j]);
+                return 1;
+            }
+        }
     }
-    memset(token, 0, sizeof token);
-    strncpy(token, INSTANTIATION_TOKEN, sizeof token - 1);
-    if (memcmp(in + 16, token, sizeof token) != 0) {
-        gm_log(m, GM_ERROR, "serialized state belongs to another FMU (instantiation token differs from %s)", INSTANTIATION_TOKEN);
-        return GM_ERROR;
+    if (!(is_flag(d->etc_enabled) && is_flag(d->damping_when_apart) && is_flag(d->static_start) &&
+          is_flag(d->warned_reverse))) {
+        snprintf(message, size, "etc_enabled, damping_when_apart, static_start and the reversal flag must be 0 or 1");
+        return 1;
     }
-    memcpy(&d, in + GM_HEADER_SIZE, sizeof d);
-    if (!(d.phase >= GM_INSTANTIATED && d.phase <= GM_TERMINATED) || d.active_harmonics < 0 ||
-        d.active_harmonics > GM_TABLE_HARMONICS || d.harmonics < 1 || d.harmonics > GM_TABLE_HARMONICS ||
-        !(d.state[GM_CONTACT] == -1.0 || d.state[GM_CONTACT] == 0.0 || d.state[GM_CONTACT] == 1.0)) {
-        gm_log(m, GM_ERROR, "serialized state is corrupt (phase, harmonics or contact state out of range)");
-        return GM_ERROR;
+    if (!(d->active_harmonics >= 1 && d->active_harmonics <= GM_TABLE_HARMONICS)) {
+        snprintf(message, size, "active harmonics must be in [1, %d] (got %d)", GM_TABLE_HARMONICS, d->active_harmonics);
+        return 1;
     }
-    *out = d;
-    return GM_OK;
-}
-
-/* A saved state: a magic to recognise ours, then the instance data. */
-#define GM_STATE_MAGIC "GMSTATE"
-
-typedef struct {
-    char magic[8];
-    gm_data data;
-} saved_state;
-
-static int ours(const void *state) {
-    return state != NULL && memcmp(((const saved_state *)state)->magic, GM_STATE_MAGIC, sizeof GM_STATE_MAGIC) == 0;
-}
-
-gm_status gm_state_save(const gm_model *m, void **state) {
-    saved_state *saved;
-    if (state == NULL) {
-        gm_log(m, GM_ERROR, "getFMUState: the FMU state pointer is NULL");
-        return GM_ERROR;
+    if (!(d->clamp >= -1 && d->clamp <= 1)) {
+        snprintf(message, size, "table clamp flag must be -1, 0 or 1 (got %d)", d->clamp);
+        return 1;
     }
-    if (*state != NULL && !ours(*state)) {
-        gm_log(m, GM_ERROR, "getFMUState: the given FMU state is not one of this FMU (pass NULL for a new one)");
-        return GM_ERROR;
+    if (!isfinite(d->start_time)) {
+        snprintf(message, size, "start time must be finite (got %g)", d->start_time);
+        return 1;
     }
-    saved = *state != NULL ? (saved_state *)*state : (saved_state *)calloc(1, sizeof(saved_state));
-    if (saved == NULL) {
-        gm_log(m, GM_ERROR, "getFMUState: out of memory");
-        return GM_ERROR;
+    if (!isfinite(d->last_torque)) {
+        snprintf(message, size, "torque of the coefficients must be finite (got %g)", d->last_torque);
+        return 1;
     }
-    memcpy(saved->magic, GM_STATE_MAGIC, sizeof GM_STATE_MAGIC);
-    saved->data = m->d;
-    *state = saved;
-    return GM_OK;
-}
-
-gm_status gm_state_restore(gm_model *m, const void *state) {
-    if (!ours(state)) {
-        gm_log(m, GM_ERROR, "setFMUState: not a state of this FMU");
-        return GM_ERROR;
+    if (!(isfinite(d->fn_step) && d->fn_step > 0.0)) {
+        snprintf(message, size, "sub-step limit from f_n must be finite and > 0 s (got %g)", d->fn_step);
+        return 1;
     }
-    m->d = ((const saved_state *)state)->data;
-    return GM_OK;
-}
-
-void gm_state_free(void *state) { free(state); }
-
-gm_status gm_state_serialize(const gm_model *m, const void *state, unsigned char *out, size_t size) {
-    if (!ours(state)) {
-        gm_log(m, GM_ERROR, "serializeFMUState: not a state of this FMU");
-        return GM_ERROR;
+    for (j = 0; j < GM_STATE_SIZE; ++j) {
+        if (!isfinite(d->state[j])) {
+            snprintf(message, size, "%s must be finite (got %g)", state_names[j], d->state[j]);
+            return 1;
+        }
     }
-    if (out == NULL || size < gm_serialized_size()) {
-        gm_log(m, GM_ERROR, "serializeFMUState: the buffer must hold %lu bytes (got %lu)",
-               (unsigned long)gm_serialized_size(), (unsigned long)size);
-        return GM_ERROR;
+    for (j = 0; j < GM_PARAM_SIZE; ++j) {
+        if (!isfinite(p[j])) {
+            snprintf(message, size, "%s must be finite (got %g)", param_names[j], p[j]);
+            return 1;
+        }
     }
-    serialize(&((const saved_state *)state)->data, out);
-    return GM_OK;
-}
-
-gm_status gm_state_deserialize(gm_model *m, const unsigned char *in, size_t size, void **state) {
-    gm_data data;
-    gm_model reader;
-    if (state == NULL) {
-        gm_log(m, GM_ERROR, "deserializeFMUState: the FMU state pointer is NULL");
-        return GM_ERROR;
+    if (!all_finite(d->coef, GM_COEF_SIZE)) {
+        snprintf(message, size, "mesh stiffness coefficients must be finite");
+        return 1;
     }
-    if (deserialize(m, in, size, &data) != GM_OK) return GM_ERROR;
-    /* Save into the given (or a new) state, then put the deserialised data there. */
-    reader = *m;
-    reader.d = data;
-    return gm_state_save(&reader, state);
+    if (!(d->state[GM_CONTACT] == -1.0 || d->state[GM_CONTACT] == 0.0 || d->state[GM_CONTACT] == 1.0)) {
+        snprintf(message, size, "contact state must be -1, 0 or 1 (got %g)", d->state[GM_CONTACT]);
+        return 1;
+    }
+    if (d->phase >= GM_STEPPING &&
+        !(d->state[GM_CONTACT] == (double)contact_state(d->state[GM_DTE], d->half_backlash) ||
+          fabs(d->state[GM_DTE]) == d->half_backlash)) { /* on an edge the state entered is kept */
+        snprintf(message, size, "contact state %g does not fit dte = %g m with half_backlash %g m", d->state[GM_CONTACT],
+                 d->state[GM_DTE], d->half_backlash);
+        return 1;
+    }
+    if (!(d->state[GM_PHASE] >= 0.0 && d->state[GM_PHASE] <= GM_TWO_PI)) {
+        snprintf(message, size, "mesh phase must be in [0, 2 pi] rad (got %g)", d->state[GM_PHASE]);
+        return 1;
+    }
+    if (!(p[GM_MASS] > 0.0)) {
+        snprintf(message, size, "integrated mass must be > 0 kg (got %g)", p[GM_MASS]);
+        return 1;
+    }
+    if (!(p[GM_MAX_STEP] >= 0.0)) { /* 0 until the first step sets it */
+        snprintf(message, size, "sub-step limit must be >= 0 s (got %g)", p[GM_MAX_STEP]);
+        return 1;
+    }
+    if (d->phase >= GM_STEPPING) {
+        gm_data check = *d;
+        int flag;
+        if (d->active_harmonics != d->harmonics) {
+            snprintf(message, size, "active harmonics (%d) must equal harmonics (%d) once initialised",
+                     d->active_harmonics, d->harmonics);
+            return 1;
+        }
+        flag = load_coefficients(&check, d->last_torque);
+        if (memcmp(check.coef, d->coef, sizeof d->coef) != 0) {
+            snprintf(message, size, "mesh stiffness coefficients differ from the table's at |T| = %g N.m",
+                     fabs(d->last_torque));
+            return 1;
+        }
+        for (j = 0; j <= GM_DAMP_APART; ++j) {
+            if (j != GM_PHASE_RATE && memcmp(&check.params[j], &p[j], sizeof p[j]) != 0) {
+                snprintf(message, size, "%s differs from the value the parameters give (%.17g, saved %.17g)",
+                         param_names[j], check.params[j], p[j]);
+                return 1;
+            }
+        }
+        if (flag != d->clamp) {
+            snprintf(message, size, "table clamp flag %d differs from the saved torque's (%d)", d->clamp, flag);
+            return 1;
+        }
+        if (fn_limited_step(&check) != d->fn_step) {
+            snprintf(message, size, "sub-step limit from f_n differs from the value the parameters give");
+            return 1;
+        }
+    }
+    return 0;
 }

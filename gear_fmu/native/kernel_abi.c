@@ -10,6 +10,7 @@
  * falls back to kernel.py (numba or interpreted) when the library does not load on the host.
  */
 #include "gearmesh.c"
+#include "gm_state.c"
 
 #if defined(_WIN32)
 #define GK_EXPORT __declspec(dllexport)
@@ -71,3 +72,6 @@ GK_EXPORT int gk_sweep_point(double *state, const double *coef, int harmonics, c
     }
     return 0;
 }
+
+/* The kernel's portable cosine and sine (kernel.py's cos_sin), for the tests' bit-for-bit check. */
+GK_EXPORT void gk_cos_sin(double x, double *c, double *s) { cos_sin(x, c, s); }

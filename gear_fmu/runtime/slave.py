@@ -41,6 +41,7 @@ import importlib.util
 import json
 import math
 import os
+import platform
 import sys
 import tempfile
 import uuid
@@ -206,20 +207,32 @@ def _kernel_source(path):
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 KERNEL_FILE = "kernel.py"  # @kernel-file
-KERNEL_LIBRARY = ""  # @kernel-library
+# platform tuple -> the compiled kernel library for it, relative to the resources (set by the exporter)
+KERNEL_LIBRARIES = {}  # @kernel-libraries
 # The kernel in use, loaded by each instance from its own resources (``use_kernel``). Not at import:
 # PythonFMU 0.7 may run this module again for a later instance with a stale __file__ (the folder
 # of an FMU unpacked and deleted before), and a file read failing during the import kills the host.
 kernel = None
 
 
+def platform_tuple():
+    """This process's FMI 3.0 platform tuple (x86_64-linux, x86_64-windows, aarch64-darwin, ...)."""
+    machine = platform.machine().lower()
+    arch = {"amd64": "x86_64", "arm64": "aarch64"}.get(machine, machine)
+    system = {"win32": "windows", "darwin": "darwin"}.get(sys.platform, "linux" if sys.platform.startswith("linux")
+                                                            else sys.platform)
+    return f"{arch}-{system}"
+
+
 def use_kernel(resources):
     """Load the kernel for an instance whose resources are at ``resources`` (the FMU's, or the
-    package's folder when they hold no kernel) and make it this module's ``kernel``."""
+    package's folder when they hold no kernel) and make it this module's ``kernel``: the compiled
+    library built for this platform when the FMU has one, else kernel.py."""
     global kernel
     folder = resources if resources and os.path.isfile(os.path.join(resources, KERNEL_FILE)) else _HERE
     source = os.path.join(folder, KERNEL_FILE)
-    kernel = load_compiled_kernel(KERNEL_LIBRARY and os.path.join(folder, KERNEL_LIBRARY), source) or load_kernel(source)
+    library = KERNEL_LIBRARIES.get(platform_tuple(), "")
+    kernel = load_compiled_kernel(library and os.path.join(folder, *library.split("/")), source) or load_kernel(source)
     return kernel
 
 
@@ -694,13 +707,23 @@ class GearMeshSlave(Fmi2Slave):
         self._pinion_model = int(self.mass_model) == 1
         self._fn_step = self._fn_limited_step()
         self._initialized = True
-        if self._clamp:
+        if self._clamp > 0:
             self._warn_clamp(self.pinion_torque)
 
     def _warn_clamp(self, torque):
+        """Log that |T| lies above the table (once per excursion): a real limit of the build.
+
+        Above the last torque the harmonics of that torque are held, which understates the contact
+        extension (ETC) of the heavier load. Below the first torque (a start from rest, a load
+        reversal through zero) the first point's coefficients hold, quietly: the load W = T / R_bp is
+        applied in full, so the static deflection W / K_m tends to zero with the load and the held
+        stiffness affects only the light-load dynamics. There the real mesh is a little softer (the
+        Hertz stiffness goes as F^0.1, Eq. 2.5) and its contact shorter (ETC vanishes with the load),
+        so near T = 0 the FMU's natural frequency is that of the table's first torque.
+        """
         self.log(
-            f"pinion_torque |T| = {abs(torque):g} N.m is outside the stiffness table "
-            f"[{self._grid[0]:g}, {self._grid[-1]:g}] N.m: the stiffness harmonics are clamped to the nearest end "
+            f"pinion_torque |T| = {abs(torque):g} N.m is above the stiffness table "
+            f"[{self._grid[0]:g}, {self._grid[-1]:g}] N.m: the stiffness harmonics of {self._grid[-1]:g} N.m are held "
             f"(the load itself is applied in full); rebuild with a wider --torque-range",
             Fmi2Status.warning,
         )
@@ -767,20 +790,21 @@ class GearMeshSlave(Fmi2Slave):
                 raise StepRefused(f"input gear_speed must be finite (got {speed}); step refused, state kept")
             if torque != self._last_torque:
                 flag = self._load_coefficients(torque)
-                if flag and not self._clamp:
+                if flag > 0 and self._clamp <= 0:  # once per excursion above the table
                     self._warn_clamp(torque)
                 self._clamp = flag
                 self._fn_step = self._fn_limited_step()
             if speed < 0.0 and not self._warned_reverse:
                 self._warned_reverse = True
-                self.log("gear_speed is negative: the mesh phase runs backwards (reversed rotation)", Fmi2Status.warning)
+                # a reversal is normal operation: a notice with status OK, as in the native runtime
+                self.log("gear_speed is negative: the mesh phase runs backwards (reversed rotation)", Fmi2Status.ok)
             rate = self._teeth_g * speed
             p[kernel.PHASE_RATE] = rate
             p[kernel.LINE_SPEED] = self._base_g * speed
             fm_step = 2 * math.pi / (self.steps_per_cycle * abs(rate)) if rate else math.inf
             p[kernel.MAX_STEP] = min(fm_step, self._fn_step)
             self._last_speed = speed
-        if step_size / p[kernel.MAX_STEP] > MAX_SUBSTEPS_PER_CALL:
+        if step_size > MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:  # no division: the limit may be 0
             raise StepRefused(
                 f"communication step {step_size:g} s needs more than {MAX_SUBSTEPS_PER_CALL} sub-steps "
                 f"(sub-step {p[kernel.MAX_STEP]:.3g} s); use a step below {MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:.3g} s"
@@ -855,6 +879,89 @@ class GearMeshSlave(Fmi2Slave):
                 "the state belongs to another FMU (its GUID differs)"
             self.log(f"FMU state refused: {reason}; the current state is kept", Fmi2Status.error)
             return
+        problem = self._layout_problem(state)
+        if problem is None:
+            kept = self._get_fmu_state()
+            try:
+                self._apply_state(state)
+                problem = self._restored_problem()
+            except (ArithmeticError, ValueError, TypeError, IndexError) as exc:
+                problem = f"its values do not compute ({type(exc).__name__}: {exc})"
+            if problem is not None:
+                self._apply_state(kept)
+        if problem is not None:
+            self.log(f"FMU state refused: it is corrupt: {problem}; the current state is kept", Fmi2Status.error)
+
+    _PARAMETER_KINDS = ("real", "real", "bool", "bool", "int", "int", "bool", "real", "real", "real", "int", "int", "real")
+
+    def _layout_problem(self, state):
+        """What is wrong with the fields of a state to restore (types, sizes, finiteness), or None."""
+        def numbers(key, size):
+            values = state.get(key)
+            if not (isinstance(values, list) and len(values) == size
+                    and all(type(v) in (int, float) for v in values)):
+                return f"{key} must be a list of {size} numbers"
+            bad = next((i for i, v in enumerate(values) if not math.isfinite(v)), None)
+            return None if bad is None else f"{key}[{bad}] must be finite (got {values[bad]})"
+
+        for key, size in (("inputs", 2), ("state", kernel.STATE_SIZE), ("params", kernel.PARAM_SIZE)):
+            problem = numbers(key, size)
+            if problem:
+                return problem
+        parameters = state.get("parameters")
+        kinds = {"real": (int, float), "int": (int,), "bool": (bool,)}
+        if not (isinstance(parameters, list) and len(parameters) == len(self._PARAMETER_KINDS)
+                and all(type(v) in kinds[k] for v, k in zip(parameters, self._PARAMETER_KINDS))):
+            return "parameters must be a list of 13 values of the FMU's parameter types"
+        bad = next((i for i, v in enumerate(parameters) if type(v) is float and not math.isfinite(v)), None)
+        if bad is not None:
+            return f"parameters[{bad}] must be finite (got {parameters[bad]})"
+        coef = state.get("coef")
+        if not (isinstance(coef, list) and len(coef) % 2 == 1 and 3 <= len(coef) <= 2 * self._hmax + 1
+                and all(type(v) in (int, float) and math.isfinite(v) for v in coef)):
+            return f"coef must be a list of 2 N + 1 finite numbers, N in [1, {self._hmax}]"
+        flags = state.get("flags")
+        if not (isinstance(flags, list) and len(flags) == 5 and type(flags[0]) is bool and flags[1] in (-1, 0, 1)
+                and type(flags[1]) is int and type(flags[2]) is bool and type(flags[3]) in (int, float)
+                and (flags[4] is None or isinstance(flags[4], str))):
+            return "flags must be [initialized, clamp in {-1, 0, 1}, reversal noted, torque, refusal]"
+        if state["state"][kernel.CONTACT] not in (-1.0, 0.0, 1.0):
+            return f"the contact state must be -1, 0 or 1 (got {state['state'][kernel.CONTACT]})"
+        if not 0.0 <= state["state"][kernel.PHASE] <= 2 * math.pi:
+            return f"the mesh phase must be in [0, 2 pi] rad (got {state['state'][kernel.PHASE]})"
+        if not state["params"][kernel.MASS] > 0.0:
+            return f"the integrated mass must be > 0 kg (got {state['params'][kernel.MASS]})"
+        if not state["params"][kernel.MAX_STEP] >= 0.0:
+            return f"the sub-step limit must be >= 0 s (got {state['params'][kernel.MAX_STEP]})"
+        if flags[0] and not math.isfinite(flags[3]):
+            return f"the torque of the coefficients must be finite (got {flags[3]})"
+        return None
+
+    def _restored_problem(self):
+        """What is wrong with a state just applied to this instance, or None: an initialised one
+        must hold valid parameters, a contact state that fits its DTE, and the coefficients, mass,
+        damping and load that the tables give at its torque, bit for bit."""
+        if not self._initialized:
+            return None
+        problems = self._check_parameters()
+        if problems:
+            return problems[0]
+        if len(self._coef) != 2 * int(self.harmonics) + 1:
+            return f"coef has {len(self._coef)} entries; harmonics = {int(self.harmonics)} needs {2 * int(self.harmonics) + 1}"
+        q, mode, b = self._state[kernel.DTE], self._state[kernel.CONTACT], self.half_backlash
+        if mode != kernel.contact_state(q, b) and abs(q) != b:
+            return f"contact state {mode:g} does not fit dte = {q:g} m with half_backlash {b:g} m"
+        coef, params, clamp = self._coef.copy(), self._params.copy(), self._clamp
+        flag = self._load_coefficients(self._last_torque)
+        if not np.array_equal(coef, self._coef):
+            return f"the stiffness coefficients differ from the table's at |T| = {abs(self._last_torque):g} N.m"
+        derived = [kernel.MASS, kernel.DAMPING, kernel.LOAD, kernel.HALF_BACKLASH, kernel.DAMP_APART]
+        if not np.array_equal(params[derived], self._params[derived]) or flag != clamp:
+            return "the mass, damping, load or table flag differ from what the parameters give"
+        return None
+
+    def _apply_state(self, state):
+        """Put a state (checked by _layout_problem) into this instance."""
         self.pinion_torque, self.gear_speed = state["inputs"]
         (self.damping_ratio, self.half_backlash, self.etc_enabled, self.damping_when_apart, self.harmonics,
          self.steps_per_cycle, self.static_start, self.initial_dte, self.initial_dte_rate,

@@ -1,0 +1,64 @@
+/*
+ * gm_model.h - the seam between a model of gear-fmu's native runtime and the FMI wrappers.
+ *
+ * fmi2Functions.c and fmi3Functions.c call only these functions, plus two fields of the model's
+ * data (d.phase and d.state[GM_TIME]). A model header (gearmesh.h for the mesh, companion.h for the
+ * motor, load and shaft FMUs; config.h names it as GM_MODEL_HEADER) defines struct gm_model with its
+ * gm_data, and its model file implements the functions. A wrapper knows nothing of the physics; a
+ * model knows nothing of FMI.
+ */
+#ifndef GM_MODEL_H
+#define GM_MODEL_H
+
+#include <stddef.h>
+
+typedef enum { GM_OK = 0, GM_WARNING = 1, GM_DISCARD = 2, GM_ERROR = 3 } gm_status;
+
+/* Where an instance is in its life; each wrapper maps its FMI version's states onto these. */
+typedef enum { GM_INSTANTIATED = 0, GM_INITIALIZATION = 1, GM_STEPPING = 2, GM_TERMINATED = 3 } gm_phase;
+
+/* Receives every message of the model with its status; the wrapper decides whether to pass it on. */
+typedef void (*gm_logger)(void *context, gm_status status, const char *message);
+
+typedef struct gm_model gm_model; /* defined by the model header */
+
+/* Set the default start values and the initial state. */
+void gm_instantiate(gm_model *m, gm_logger logger, void *log_context);
+/* Back to the state right after gm_instantiate. */
+void gm_reset(gm_model *m);
+
+gm_status gm_enter_initialization(gm_model *m, double start_time);
+gm_status gm_exit_initialization(gm_model *m);
+gm_status gm_terminate(gm_model *m);
+/* One communication step; *last_time is the model time reached (the start point if refused). */
+gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time);
+
+/* Access by value reference, one function per base type; an unknown reference is GM_ERROR. */
+gm_status gm_get_real(gm_model *m, unsigned int vr, double *value);
+gm_status gm_get_integer(gm_model *m, unsigned int vr, int *value);
+gm_status gm_get_boolean(gm_model *m, unsigned int vr, int *value);
+gm_status gm_set_real(gm_model *m, unsigned int vr, double value);
+gm_status gm_set_integer(gm_model *m, unsigned int vr, int value);
+gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value);
+
+/* FMU states, the same for every FMI version: an opaque, checked copy of gm_data.
+   gm_state_save stores the instance into *state (allocating it when NULL; an existing one must be
+   ours); gm_state_restore copies one back; gm_state_free releases one. */
+gm_status gm_state_save(const gm_model *m, void **state);
+gm_status gm_state_restore(gm_model *m, const void *state);
+void gm_state_free(void *state);
+
+/* Serialised FMU state: a versioned, size-checked byte string tied to this build's instantiation token. */
+size_t gm_serialized_size(void);
+gm_status gm_state_serialize(const gm_model *m, const void *state, unsigned char *out, size_t size);
+gm_status gm_state_deserialize(gm_model *m, const unsigned char *in, size_t size, void **state);
+
+/* Log a formatted message with a status through the model's logger. */
+void gm_log(const gm_model *m, gm_status status, const char *format, ...);
+
+/* gm_state.c implements gm_log and the FMU-state functions for every model. A model header adds
+   what they need of the model: GM_SERIAL_MAGIC (7 characters), GM_SERIAL_VERSION, and
+   int gm_data_problem(const gm_data *d, char *message, size_t size), the model's check of
+   deserialised data (the first problem in message and nonzero, or 0 for data it could have saved). */
+
+#endif

@@ -1,0 +1,149 @@
+/*
+ * gm_state.c - what every model of gear-fmu's native runtime does the same way: logging through
+ * the wrapper's logger, and FMU states (copies of the model's gm_data, and their serialised form).
+ *
+ * Compiled with the model's own header (config.h names it as GM_MODEL_HEADER), which gives gm_data
+ * and the serial format's GM_SERIAL_MAGIC and GM_SERIAL_VERSION. A deserialised state is checked by
+ * the model's gm_data_problem before it is accepted.
+ *
+ * Serial layout: 8-byte magic, uint32 format version, uint32 payload size, the instantiation token
+ * (GM_TOKEN_SIZE bytes, NUL-padded), then the gm_data payload: plain ints and doubles in the
+ * platform's byte order, the same bytes on every platform built here (little-endian, natural
+ * alignment), so a state moves between them.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config.h"
+#include GM_MODEL_HEADER
+
+#define GM_TOKEN_SIZE 64
+#define GM_HEADER_SIZE (8 + 4 + 4 + GM_TOKEN_SIZE)
+#define GM_STATE_MAGIC "GMSTATE" /* of an in-memory state */
+
+void gm_log(const gm_model *m, gm_status status, const char *format, ...) {
+    char message[1024];
+    va_list args;
+    if (m == NULL || m->logger == NULL) return;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    m->logger(m->log_context, status, message);
+}
+
+/* A saved state: a magic to recognise ours, then the instance data. */
+typedef struct {
+    char magic[8];
+    gm_data data;
+} saved_state;
+
+static int ours(const void *state) {
+    return state != NULL && memcmp(((const saved_state *)state)->magic, GM_STATE_MAGIC, sizeof GM_STATE_MAGIC) == 0;
+}
+
+gm_status gm_state_save(const gm_model *m, void **state) {
+    saved_state *saved;
+    if (state == NULL) {
+        gm_log(m, GM_ERROR, "getFMUState: the FMU state pointer is NULL");
+        return GM_ERROR;
+    }
+    if (*state != NULL && !ours(*state)) {
+        gm_log(m, GM_ERROR, "getFMUState: the given FMU state is not one of this FMU (pass NULL for a new one)");
+        return GM_ERROR;
+    }
+    saved = *state != NULL ? (saved_state *)*state : (saved_state *)calloc(1, sizeof(saved_state));
+    if (saved == NULL) {
+        gm_log(m, GM_ERROR, "getFMUState: out of memory");
+        return GM_ERROR;
+    }
+    memcpy(saved->magic, GM_STATE_MAGIC, sizeof GM_STATE_MAGIC);
+    saved->data = m->d;
+    *state = saved;
+    return GM_OK;
+}
+
+gm_status gm_state_restore(gm_model *m, const void *state) {
+    if (!ours(state)) {
+        gm_log(m, GM_ERROR, "setFMUState: not a state of this FMU");
+        return GM_ERROR;
+    }
+    m->d = ((const saved_state *)state)->data;
+    return GM_OK;
+}
+
+void gm_state_free(void *state) { free(state); }
+
+size_t gm_serialized_size(void) { return GM_HEADER_SIZE + sizeof(gm_data); }
+
+static void token_field(char *token) {
+    memset(token, 0, GM_TOKEN_SIZE);
+    strncpy(token, INSTANTIATION_TOKEN, GM_TOKEN_SIZE - 1);
+}
+
+gm_status gm_state_serialize(const gm_model *m, const void *state, unsigned char *out, size_t size) {
+    unsigned int version = GM_SERIAL_VERSION, payload = (unsigned int)sizeof(gm_data);
+    char token[GM_TOKEN_SIZE];
+    if (!ours(state)) {
+        gm_log(m, GM_ERROR, "serializeFMUState: not a state of this FMU");
+        return GM_ERROR;
+    }
+    if (out == NULL || size < gm_serialized_size()) {
+        gm_log(m, GM_ERROR, "serializeFMUState: the buffer must hold %lu bytes (got %lu)",
+               (unsigned long)gm_serialized_size(), (unsigned long)size);
+        return GM_ERROR;
+    }
+    memset(out, 0, GM_HEADER_SIZE);
+    memcpy(out, GM_SERIAL_MAGIC, sizeof GM_SERIAL_MAGIC);
+    memcpy(out + 8, &version, 4);
+    memcpy(out + 12, &payload, 4);
+    token_field(token);
+    memcpy(out + 16, token, sizeof token);
+    memcpy(out + GM_HEADER_SIZE, &((const saved_state *)state)->data, sizeof(gm_data));
+    return GM_OK;
+}
+
+/* Check the header and the data of a serialised state; copies the data to *out when both hold. */
+static gm_status deserialize(const gm_model *m, const unsigned char *in, size_t size, gm_data *out) {
+    unsigned int version, payload;
+    char token[GM_TOKEN_SIZE], problem[512];
+    gm_data d;
+    if (in == NULL || size < GM_HEADER_SIZE || memcmp(in, GM_SERIAL_MAGIC, sizeof GM_SERIAL_MAGIC) != 0) {
+        gm_log(m, GM_ERROR, "not a serialized state of this gear-fmu native FMU (%lu bytes, wrong header)",
+               (unsigned long)size);
+        return GM_ERROR;
+    }
+    memcpy(&version, in + 8, 4);
+    memcpy(&payload, in + 12, 4);
+    if (version != GM_SERIAL_VERSION || payload != sizeof(gm_data) || size != gm_serialized_size()) {
+        gm_log(m, GM_ERROR, "serialized state has format %u and %lu bytes; this FMU reads format %u with %lu bytes",
+               version, (unsigned long)size, GM_SERIAL_VERSION, (unsigned long)gm_serialized_size());
+        return GM_ERROR;
+    }
+    token_field(token);
+    if (memcmp(in + 16, token, sizeof token) != 0) {
+        gm_log(m, GM_ERROR, "serialized state belongs to another FMU (instantiation token differs from %s)",
+               INSTANTIATION_TOKEN);
+        return GM_ERROR;
+    }
+    memcpy(&d, in + GM_HEADER_SIZE, sizeof d);
+    if (gm_data_problem(&d, problem, sizeof problem)) {
+        gm_log(m, GM_ERROR, "serialized state is corrupt: %s; the current state is kept", problem);
+        return GM_ERROR;
+    }
+    *out = d;
+    return GM_OK;
+}
+
+gm_status gm_state_deserialize(gm_model *m, const unsigned char *in, size_t size, void **state) {
+    gm_model reader;
+    if (state == NULL) {
+        gm_log(m, GM_ERROR, "deserializeFMUState: the FMU state pointer is NULL");
+        return GM_ERROR;
+    }
+    reader = *m;
+    if (deserialize(m, in, size, &reader.d) != GM_OK) return GM_ERROR;
+    /* Save into the given (or a new) state, then put the deserialised data there. */
+    return gm_state_save(&reader, state);
+}

@@ -1,0 +1,143 @@
+"""Corrupted FMU states: none is accepted with a non-finite field, none steps to a non-finite output
+with OK, and none reaches undefined behaviour.
+
+* Native runtime: tests/c_host/state_fuzz.c, compiled with a native FMU's own sources under
+  -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all (the sanitizers end
+  the run on the first undefined behaviour), makes thousands of corrupted byte strings from a real
+  state in tooth separation and sends each through fmi2DeSerializeFMUstate and fmi2SetFMUstate.
+* Python runtime: corrupted JSON states (values replaced by NaN, inf, huge numbers, wrong types and
+  lengths) through the slave's deserialisation and setFMUstate.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+import subprocess
+import uuid
+import zipfile
+
+import numpy as np
+import pytest
+
+from gear_fmu.build import build_fmu, fmu_tables
+from gear_fmu.native_export import find_compiler
+from gear_fmu.runtime.slave import GearMeshSlave
+from model import load_pair
+
+from hosts import HEADERS
+
+FUZZ = __import__("pathlib").Path(__file__).parent / "c_host" / "state_fuzz.c"
+SANITIZERS = ("-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all")
+
+
+def _sanitizer_flags(cc: str, folder) -> list[str]:
+    """The sanitizer flags when this compiler and its runtime have them, else none."""
+    probe = folder / "probe.c"
+    probe.write_text("int main(void) { return 0; }\n")
+    done = subprocess.run([cc, *SANITIZERS, "-o", str(folder / "probe"), str(probe)], capture_output=True)
+    ran = done.returncode == 0 and subprocess.run([str(folder / "probe")], capture_output=True).returncode == 0
+    return list(SANITIZERS) if ran else []
+
+
+@pytest.fixture(scope="module")
+def fuzzer(tmp_path_factory):
+    cc = find_compiler()
+    if cc is None:
+        pytest.skip("no C compiler on this machine")
+    folder = tmp_path_factory.mktemp("fuzz")
+    spec = build_fmu(load_pair("B-1.37"), folder / "b.fmu", runtime="native", source_only=True)
+    with zipfile.ZipFile(spec.path) as z:
+        for name in z.namelist():
+            if name.startswith("sources/"):
+                (folder / name.split("/", 1)[1]).write_bytes(z.read(name))
+    flags = _sanitizer_flags(cc, folder)
+    exe = folder / "state_fuzz"
+    done = subprocess.run([cc, "-std=c99", "-O1", "-g", "-ffp-contract=off", *flags, f"-I{folder}", f"-I{HEADERS}",
+                           "-o", str(exe), str(FUZZ), str(folder / "gearmesh.c"), str(folder / "gm_state.c"),
+                           str(folder / "fmi2Functions.c"),
+                           "-lm"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return exe, bool(flags)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_corrupted_native_states_are_refused_or_harmless_under_the_sanitizers(fuzzer, seed):
+    exe, sanitized = fuzzer
+    done = subprocess.run([str(exe), "4000", str(seed)], capture_output=True, text=True, timeout=600,
+                          env={"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0", "UBSAN_OPTIONS": "print_stacktrace=1"})
+    assert done.returncode == 0, done.stdout + done.stderr[-3000:]
+    accepted, rejected = (int(w) for w in done.stdout.split()[1::2])
+    assert accepted + rejected == 4000
+    assert rejected > 2000 and accepted > 100  # both paths exercised: harmless flips pass, lies do not
+    if not sanitized:
+        pytest.skip("ran without sanitizers: this compiler has no ASan/UBSan runtime")
+
+
+# ---------------------------------------------------------------- the Python runtime
+
+@pytest.fixture(scope="module")
+def tables():
+    out = fmu_tables(load_pair("B-1.37"))
+    out["model_name"] = "GearMeshSlave"
+    out["guid"] = str(uuid.uuid4())
+    return out
+
+
+def _slave(folder, tables):
+    (folder / "tables.json").write_text(json.dumps(tables))
+    slave = GearMeshSlave(instance_name="fuzz", resources=str(folder))
+    slave.setup_experiment(0.0)
+    slave.enter_initialization_mode()
+    slave.pinion_torque, slave.gear_speed = 20.0, 2 * math.pi * 2700.0 / 50
+    slave.exit_initialization_mode()
+    return slave
+
+
+def _corrupt(state: dict, rng: random.Random) -> dict:
+    bad = [math.nan, math.inf, -math.inf, 1e308, -1.0, 0.0, 7, True, None, "x", [], {}]
+    out = json.loads(json.dumps(state))
+    key = rng.choice(["inputs", "parameters", "state", "params", "coef", "flags"])
+    values = out[key]
+    what = rng.random()
+    if what < 0.8:
+        values[rng.randrange(len(values))] = rng.choice(bad)
+    elif what < 0.9:
+        values.pop(rng.randrange(len(values)))
+    else:
+        out[key] = rng.choice(bad)
+    return out
+
+
+def _finite(state: dict) -> bool:
+    numbers = [*state["inputs"], *state["state"], *state["params"], *state["coef"], state["flags"][3]]
+    numbers += [v for v in state["parameters"] if type(v) is float]
+    return all(math.isfinite(v) for v in numbers)
+
+
+def test_corrupted_python_states_are_refused_or_harmless(tmp_path, tables):
+    slave = _slave(tmp_path, tables)
+    for i in range(2000):
+        slave.do_step(i * 1e-5, 1e-5)
+    good = json.loads(slave._fmu_state_to_bytes(slave._get_fmu_state()).decode())
+    rng = random.Random(7)
+    accepted = rejected = 0
+    for _ in range(600):
+        corrupted = _corrupt(good, rng)
+        slave._set_fmu_state(good)
+        before = len(slave.log_queue)
+        slave._set_fmu_state(slave._fmu_state_from_bytes(json.dumps(corrupted).encode()))
+        errors = [m for m in list(slave.log_queue)[before:] if m.status.name == "error"]
+        now = slave._get_fmu_state()
+        assert _finite(now), corrupted  # accepted or kept, never a non-finite field
+        if errors:
+            rejected += 1
+            assert "FMU state refused" in errors[0].msg
+            assert now == good  # the current state is kept
+            continue
+        accepted += 1
+        for k in range(20):
+            if slave.do_step(0.02 + k * 1e-5, 1e-5):
+                assert np.all(np.isfinite(slave._state))
+    assert rejected > 300 and accepted > 30
