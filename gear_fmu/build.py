@@ -66,6 +66,7 @@ class FmuSpec:
     runtime: str = "python"
     fmi_version: int = 2
     kernel_library: bool = False  # python runtime: the kernel is compiled into the FMU as a C library
+    platforms: tuple[str, ...] = ()  # the platform tuples with a compiled binary (native) or kernel library (python)
 
 
 def _slug(name: str) -> str:
@@ -181,42 +182,54 @@ def _installed_builder():
     return FmuBuilder if any(binaries.rglob("*.so")) or any(binaries.rglob("*.dll")) else None
 
 
-def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: int, compiled_kernel=None) -> FmuSpec:
+def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: int, compiled_kernel=None,
+                         platforms=None) -> FmuSpec:
     import pickle
     import subprocess
 
     with tempfile.TemporaryDirectory(prefix="gear_fmu_sub_") as tmp:
         job = Path(tmp) / "job.pkl"
-        job.write_bytes(pickle.dumps((pair, str(output), tuple(torque_range), torques, compiled_kernel)))
+        job.write_bytes(pickle.dumps((pair, str(output), tuple(torque_range), torques, compiled_kernel, platforms)))
         code = (
             "import pickle, sys; from gear_fmu.build import build_fmu; "
-            "p, o, r, t, k = pickle.loads(open(sys.argv[1], 'rb').read()); s = build_fmu(p, o, r, t, compiled_kernel=k); "
+            "p, o, r, t, k, f = pickle.loads(open(sys.argv[1], 'rb').read()); "
+            "s = build_fmu(p, o, r, t, compiled_kernel=k, platforms=f); "
             "open(sys.argv[1], 'wb').write(pickle.dumps(s))"
         )
         subprocess.run([sys.executable, "-c", code, str(job)], check=True, cwd=tmp)
         return pickle.loads(job.read_bytes())
 
 
-def _compile_kernel_library(tables: dict, output: Path, wanted: bool | None) -> Path | None:
-    """The C kernel library for the Python runtime (see ``build_fmu``), or None if not wanted or no compiler."""
+def _compile_kernel_libraries(tables: dict, folder: Path, name: str, wanted: bool | None,
+                               platforms=None) -> dict[str, str]:
+    """The C kernel libraries for the Python runtime (see ``build_fmu``), compiled into
+    ``folder/<platform>/<name><ext>``; returns platform -> that path relative to ``folder`` (empty
+    when not wanted, or when no compiler is found for a build that did not ask for one)."""
     from .native_export import CompilerNotFoundError, NativeBuildError, compile_kernel_library, find_compiler
+    from .platforms import TARGETS, parse_platforms
 
     if wanted is False:
-        return None
-    compiler = find_compiler()
-    if compiler is None:
+        if platforms is not None:
+            raise ValueError("--platforms chooses the platforms of the compiled kernel library: "
+                             "it cannot go with --no-kernel-library")
+        return {}
+    if platforms is None and find_compiler() is None:
         if wanted:
             raise CompilerNotFoundError("compiled_kernel=True needs a C compiler (looked for $CC, cc, gcc, clang)")
-        return None
-    try:
-        compile_kernel_library(tables, output, compiler)
-    except NativeBuildError as exc:
-        if wanted:
-            raise
-        warnings.warn(f"the kernel library could not be compiled, the FMU uses the numba kernel instead: {exc}",
-                      RuntimeWarning, stacklevel=3)
-        return None
-    return output
+        return {}
+    out = {}
+    for platform in parse_platforms(platforms, 2):
+        relative = f"{platform}/{name}{TARGETS[platform].extension}"
+        try:
+            compile_kernel_library(tables, folder / relative, platform=platform)
+        except NativeBuildError as exc:
+            if wanted or platforms is not None:
+                raise
+            warnings.warn(f"the kernel library could not be compiled, the FMU uses the numba kernel instead: {exc}",
+                          RuntimeWarning, stacklevel=3)
+            return {}
+        out[platform] = relative
+    return out
 
 
 def substitute(template: str, old: str, new: str) -> str:
@@ -245,6 +258,7 @@ def build_fmu(
     source_only: bool = False,
     tables: dict | None = None,
     compiled_kernel: bool | None = None,
+    platforms=None,
 ) -> FmuSpec:
     """Build the FMU of a pair; returns where it went and its names.
 
@@ -271,6 +285,12 @@ def build_fmu(
         calls instead of compiling kernel.py with numba in every process: it starts in about
         0.1 s instead of 1-2 s. None (default): when a C compiler is found; True: required;
         False: never (the slave then uses kernel.py, numba-compiled with an on-disk cache).
+    platforms : str or sequence of str, optional
+        FMI 3.0 platform tuples to compile for, comma-separated, or ``"all"``
+        (``gear_fmu.platforms.PLATFORMS``): the native binaries, or the Python runtime's kernel
+        library. Default: this machine's platform alone. FMI 2.0 names no aarch64-linux folder, so
+        there ``all`` means linux64, win64 and a universal darwin64. A missing cross toolchain is
+        an error naming the package to install.
     """
     if runtime not in RUNTIMES:
         raise ValueError(f"--runtime must be one of {', '.join(RUNTIMES)} (got {runtime!r})")
@@ -285,15 +305,18 @@ def build_fmu(
         tables = tables if tables is not None else fmu_tables(pair, torque_range, torques)
         model_name = f"GearMesh_{_slug(pair.name)}"
         output = Path(output) if output else Path(f"{model_name}.fmu")
-        path, token = build_native_fmu(tables, model_name, _tables_digest(tables), output, fmi_version, source_only)
+        path, token = build_native_fmu(tables, model_name, _tables_digest(tables), output, fmi_version, source_only,
+                                       platforms)
+        from .platforms import parse_platforms
+
         return FmuSpec(path=path, model_name=model_name, module_name=model_name,
                        tables=dict(tables, model_name=model_name, guid=token), runtime="native",
-                       fmi_version=fmi_version)
+                       fmi_version=fmi_version, platforms=() if source_only else parse_platforms(platforms, fmi_version))
 
     FmuBuilder = _installed_builder()
     if FmuBuilder is None:
         out = Path(output) if output else Path(f"GearMesh_{_slug(pair.name)}.fmu")
-        return _build_in_subprocess(pair, out.resolve(), torque_range, torques, compiled_kernel)
+        return _build_in_subprocess(pair, out.resolve(), torque_range, torques, compiled_kernel, platforms)
 
     tables = dict(tables) if tables is not None else fmu_tables(pair, torque_range, torques)
     digest = _tables_digest(tables)
@@ -312,10 +335,10 @@ def build_fmu(
         source = runtime.joinpath("slave.py").read_text(encoding="utf-8")
         source = substitute(source, 'KERNEL_FILE = "kernel.py"  # @kernel-file', f'KERNEL_FILE = "{kernel_module}.py"')
         extra = []
-        library = _compile_kernel_library(tables, tmp / f"{kernel_module}.so", compiled_kernel)
-        if library is not None:
-            source = substitute(source, 'KERNEL_LIBRARY = ""  # @kernel-library', f'KERNEL_LIBRARY = "{library.name}"')
-            extra.append(library)
+        libraries = _compile_kernel_libraries(tables, tmp / "kernels", kernel_module, compiled_kernel, platforms)
+        if libraries:
+            source = substitute(source, "KERNEL_LIBRARIES = {}  # @kernel-libraries", f"KERNEL_LIBRARIES = {libraries!r}")
+            extra.extend(sorted((tmp / "kernels").iterdir()))  # one folder per platform, under resources/
         source = substitute(source, "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
                             f"from {EXIT_GUARD} import hold_library_until_exit")
         source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
@@ -341,4 +364,4 @@ def build_fmu(
                 raise RuntimeError(f"the FMU built for {pair.name!r} lacks binaries/linux64/{model_name}.so")
         shutil.copyfile(built, output)
     return FmuSpec(path=output, model_name=model_name, module_name=module_name, tables=tables,
-                   kernel_library=library is not None)
+                   kernel_library=bool(libraries), platforms=tuple(libraries))

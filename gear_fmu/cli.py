@@ -65,6 +65,10 @@ def _add_build_arguments(p: argparse.ArgumentParser) -> None:
     _set_option(p, PAIR_SET_HELP)
     _runtime_options(p)
     p.add_argument("--source-only", action="store_true", help="native runtime: write the C sources without a binary")
+    p.add_argument("--platforms", metavar="LIST", default=None,
+                   help="platforms to compile for, comma-separated FMI 3.0 tuples or 'all': x86_64-linux, "
+                        "aarch64-linux, x86_64-windows, x86_64-darwin, aarch64-darwin (default: this machine's); "
+                        "the native binaries, or the python runtime's kernel library")
     p.add_argument("--no-kernel-library", action="store_true",
                    help="python runtime: leave out the kernel compiled as a C library (the FMU then compiles its "
                         "kernel with numba, cached on disk; by default the library is built when a C compiler is found)")
@@ -180,10 +184,21 @@ def cmd_build(args) -> int:
     pair = load_pair(_pair_source(args.pair, "build"), parse_overrides(args.set))
     if args.no_kernel_library and args.runtime != "python":
         raise UsageError("--no-kernel-library applies to the python runtime only")
+    if args.platforms is not None:
+        from .platforms import parse_platforms, require_toolchains
+
+        if args.source_only:
+            raise UsageError("--source-only writes no binaries: leave out --platforms")
+        if args.no_kernel_library:
+            raise UsageError("--platforms chooses the platforms of the kernel library: it cannot go with "
+                             "--no-kernel-library")
+        require_toolchains(parse_platforms(args.platforms, args.fmi))  # before the tables are computed
     spec = build_fmu(pair, output, _table_range(pair, args.torque_range, None), args.torques, runtime=args.runtime,
                      fmi_version=args.fmi, source_only=args.source_only,
-                     compiled_kernel=False if args.no_kernel_library else None)
+                     compiled_kernel=False if args.no_kernel_library else None, platforms=args.platforms)
     what = "sources only, no binary" if args.source_only else f"runtime {spec.runtime}"
+    if spec.platforms:
+        what += ", " + " ".join(spec.platforms)
     if spec.runtime == "python":
         what += ", kernel compiled in" if spec.kernel_library else ", numba kernel"
     lo, hi = spec.tables["torque"][0], spec.tables["torque"][-1]
@@ -284,6 +299,7 @@ def cmd_info(args) -> int:
         return 0
     lo, hi = info["torque_range"]
     print(f"{args.fmu}: pair {info['pair']}, {info['runtime']} runtime, FMI {info['fmi_version']}, model {info['model_name']}")
+    print(f"  binaries: {', '.join(info['binaries']) or 'none (sources only)'}")
     print(f"  stiffness table |T| {lo:g}..{hi:g} N.m ({info['torque_points']} points); teeth {info['teeth'][0]}/"
           f"{info['teeth'][1]}; equivalent mass {info['equivalent_mass']:.5g} kg")
     for group in ("parameters", "inputs", "outputs"):

@@ -36,13 +36,18 @@ def describe_fmu(path) -> dict:
     """What a gear-mesh FMU is: pair, runtime, FMI version, torque range, and its variables.
 
     Returns a JSON-serialisable dict with keys ``path``, ``pair``, ``model_name``, ``runtime``,
-    ``fmi_version``, ``generation_tool``, ``torque_range`` [N m], ``torque_points``, ``teeth``
-    (pinion, gear), ``equivalent_mass`` [kg], and ``parameters``, ``inputs``, ``outputs`` (each a
-    list of {name, type, unit, start, min, max, description}).
+    ``fmi_version``, ``generation_tool``, ``binaries`` (the ``binaries/`` folders: the platforms the
+    FMU runs on), ``torque_range`` [N m], ``torque_points``, ``teeth`` (pinion, gear),
+    ``equivalent_mass`` [kg], and ``parameters``, ``inputs``, ``outputs`` (each a list of {name,
+    type, unit, start, min, max, description}).
     """
+    import zipfile
+
     from fmpy import read_model_description
 
     tables = tables_from_fmu(path)
+    with zipfile.ZipFile(path) as z:
+        binaries = sorted({n.split("/")[1] for n in z.namelist() if n.startswith("binaries/") and n.count("/") >= 2})
     md = read_model_description(str(path))
     groups = {"parameter": [], "input": [], "output": []}
     for v in md.modelVariables:
@@ -58,6 +63,7 @@ def describe_fmu(path) -> dict:
         "runtime": tables.get("runtime", "python"),
         "fmi_version": md.fmiVersion,
         "generation_tool": md.generationTool,
+        "binaries": binaries,
         "torque_range": [tables["torque"][0], tables["torque"][-1]],
         "torque_points": len(tables["torque"]),
         "teeth": [tables["teeth_pinion"], tables["teeth_gear"]],
