@@ -1,0 +1,134 @@
+"""A strict master (one that stops on any status but OK) runs normal co-simulations in both runtimes.
+
+The master is tests/c_host/strict_host.c: like the Modelica Association's reference simulator and
+the toolbox's FMU container it stops at the first non-OK status, and it also stops on any message
+logged with a status above OK. It replays the inputs a mesh FMU sees:
+
+* the drivetrain's own input histories, recorded from the motor - mesh - load co-simulation under
+  fmpy (a run-up from rest of the load and a load step), and
+* a start from rest (T = 0, omega = 0) through a torque ramp, a load step and a reversal of torque
+  and speed through zero.
+
+The Python runtime runs in the same C master with libpython preloaded, as a non-Python tool hosts it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gear_fmu.fmu_info import tables_from_fmu
+from gear_fmu.system import run_fmpy
+from gear_fmu.systems import ROTOR_INERTIA, drivetrain_fmus, drivetrain_system
+
+from hosts import host_for, parameter_arguments, value_references
+
+STEP = 1e-5
+OUTPUTS = ["dte", "dte_rate", "mesh_force", "pinion_speed", "gear_torque", "mesh_stiffness"]
+LIBPYTHON = Path(sysconfig.get_config_var("LIBDIR") or "") / (sysconfig.get_config_var("LDLIBRARY") or "")
+
+
+@pytest.fixture(scope="module")
+def host(tmp_path_factory):
+    host, why = host_for("x86_64-linux", tmp_path_factory.mktemp("strict"))
+    if host is None:
+        pytest.skip(why)
+    return host
+
+
+@pytest.fixture(scope="module")
+def meshes(tmp_path_factory):
+    """The drivetrain's mesh FMU (reducer-25-50, table 10-250 N.m) in both runtimes, unpacked."""
+    import fmpy
+
+    out = {}
+    for runtime in ("native", "python"):
+        path = drivetrain_fmus(runtime)["mesh"]
+        folder = tmp_path_factory.mktemp(f"mesh-{runtime}")
+        fmpy.extract(str(path), str(folder))
+        tables = tables_from_fmu(path)
+        library = next((folder / "binaries" / "linux64").glob("*.so"))
+        out[runtime] = (library, tables["guid"], tables)
+    return out
+
+
+@pytest.fixture(scope="module")
+def drivetrain_inputs():
+    """(h, pinion_torque, gear_speed) per step as the drivetrain's mesh saw them, and its DTE."""
+    system = drivetrain_system(drivetrain_fmus("native"))
+    series = run_fmpy(system, 0.2, STEP, {"mesh": ["pinion_torque", "gear_speed", "dte"]})
+    # Jacobi: the inputs recorded at point i + 1 are the ones the mesh stepped with from point i.
+    torque, speed = series["mesh.pinion_torque"][1:], series["mesh.gear_speed"][1:]
+    rows = np.column_stack([np.full(torque.size, STEP), torque, speed])
+    return rows, series["mesh.dte"][1:]
+
+
+def from_rest_inputs() -> np.ndarray:
+    """T = 0 and omega = 0 at the start, a torque and speed run-up, a load step, a reversal."""
+    t = np.arange(7000) * STEP
+    torque = np.interp(t, [0, 0.005, 0.02, 0.03, 0.0300001, 0.045, 0.06, 0.07],
+                       [0, 0, 150, 150, 220, 220, -100, -100])
+    speed = np.interp(t, [0, 0.01, 0.025, 0.045, 0.06, 0.07], [0, 0, 60, 60, -40, -40])
+    return np.column_stack([np.full(t.size, STEP), torque, speed])
+
+
+def _python_env() -> dict:
+    """What a non-Python host needs to run a PythonFMU FMU: libpython preloaded, this Python first
+    on PATH (it decides the environment)."""
+    if not LIBPYTHON.is_file():
+        pytest.skip(f"this Python has no shared libpython ({LIBPYTHON}) for a C host to preload")
+    return {"LD_PRELOAD": str(LIBPYTHON), "PATH": os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"]}
+
+
+@pytest.mark.parametrize("runtime", ["native", "python"])
+def test_the_drivetrain_inputs_run_with_every_status_ok(host, meshes, drivetrain_inputs, runtime, tmp_path):
+    library, guid, tables = meshes[runtime]
+    rows, dte = drivetrain_inputs
+    assert rows[0, 2] == 0.0 and rows[-1, 2] > 50.0  # a run-up of the load from rest
+    parameters = parameter_arguments(tables, {"mass_model": 1, "extra_pinion_inertia": ROTOR_INERTIA})
+    run = host.run(library, guid, rows, value_references(tables, OUTPUTS), *parameters, folder=tmp_path,
+                   env=_python_env() if runtime == "python" else None)
+    assert run.ok, run.stdout
+    assert run.outputs.shape == (rows.shape[0], len(OUTPUTS))
+    # the strict master replays the mesh's side of the co-simulation exactly
+    assert np.array_equal(run.outputs[:, 0], dte)
+
+
+@pytest.mark.parametrize("runtime", ["native", "python"])
+def test_a_start_from_rest_a_load_step_and_a_reversal_run_with_every_status_ok(host, meshes, runtime, tmp_path):
+    library, guid, tables = meshes[runtime]
+    rows = from_rest_inputs()
+    run = host.run(library, guid, rows, value_references(tables, OUTPUTS), folder=tmp_path,
+                   env=_python_env() if runtime == "python" else None)
+    assert run.ok, run.stdout
+    dte, force = run.outputs[:, 0], run.outputs[:, 2]
+    assert dte[0] == 0.0 and force[0] == 0.0  # at rest: no load, no deflection
+    assert force[3500] > 0.0 and force[-1] < 0.0  # the drive flank loaded, then the back flank
+
+
+def test_both_runtimes_give_the_same_bits_under_the_strict_master(host, meshes, tmp_path):
+    rows = from_rest_inputs()
+    runs = {}
+    for runtime in ("native", "python"):
+        library, guid, tables = meshes[runtime]
+        runs[runtime] = host.run(library, guid, rows, value_references(tables, OUTPUTS), folder=tmp_path,
+                                 env=_python_env() if runtime == "python" else None)
+        assert runs[runtime].ok, runs[runtime].stdout
+    assert np.array_equal(runs["native"].outputs, runs["python"].outputs)
+
+
+def test_above_the_table_the_native_runtime_warns_and_the_strict_master_stops(host, meshes, tmp_path):
+    """The real limit stays a Warning: the master stops at the first step above 250 N.m."""
+    library, guid, tables = meshes["native"]
+    rows = from_rest_inputs()
+    rows[4000:, 1] = 300.0
+    run = host.run(library, guid, rows, value_references(tables, OUTPUTS), folder=tmp_path)
+    assert run.returncode == 1
+    assert "fmi2DoStep at row 4000 returned status 1" in run.stdout
+    assert "above the stiffness table [10, 250] N.m" in run.stdout
