@@ -1,8 +1,10 @@
 """The two machines the examples and ``gear-fmu ssp`` build: a drivetrain and a two-stage reducer.
 
 Their companion FMUs (motor, load, shaft) are PythonFMU slaves whose sources ship in
-``gear_fmu/companions``; they are built once into the cache folder, keyed by their source. The
-mesh FMUs come from the FMU cache (:func:`gear_fmu.cache.cached_fmu`).
+``gear_fmu/companions``, or with ``runtime="native"`` their C twins (``gear_fmu/native/motor.c``
+etc., :mod:`gear_fmu.companion_export`), so that a native system holds no PythonFMU at all; both are
+built once into the cache folder, keyed by their source. The mesh FMUs come from the FMU cache
+(:func:`gear_fmu.cache.cached_fmu`).
 
 * ``drivetrain``: motor -> mesh (built-in pair reducer-25-50, 2:1) -> load. Motor
   T_m = T_stall (1 - w_p / w_0), T_stall = 200 N.m, w_0 = 400 rad/s, with a rotor of 0.001 kg.m2
@@ -40,11 +42,25 @@ DEFAULT_EXPERIMENTS = {"drivetrain": (0.35, 1e-5), "two-stage": (0.15, 5e-6)}
 SYSTEM_NAMES = tuple(DEFAULT_EXPERIMENTS)
 
 
-def companion_fmu(name: str, folder: Path | None = None) -> Path:
-    """The FMU of a companion (``motor``, ``load`` or ``shaft``), built once per source version."""
-    from pythonfmu.builder import FmuBuilder
-
+def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python") -> Path:
+    """The FMU of a companion (``motor``, ``load`` or ``shaft``), built once per source version:
+    a PythonFMU slave (``runtime="python"``) or plain C (``"native"``, gear_fmu.companion_export)."""
     from .cache import cache_dir
+
+    if runtime == "native":
+        from .companion_export import build_native_companion, source_digest
+
+        folder = Path(folder) if folder is not None else cache_dir() / "companions"
+        target = folder / f"{name}-native-{source_digest(name)[:12]}.fmu"
+        if not target.is_file():
+            folder.mkdir(parents=True, exist_ok=True)
+            tmp = target.with_name(target.name + ".part")
+            build_native_companion(name, tmp)
+            tmp.replace(target)
+        return target
+    if runtime != "python":
+        raise ValueError(f"runtime must be python or native (got {runtime!r})")
+    from pythonfmu.builder import FmuBuilder
 
     from .build import EXIT_GUARD
 
@@ -80,7 +96,7 @@ def _mesh(pair_name: str, torque_range, runtime: str) -> Path:
 def drivetrain_fmus(runtime: str = "python", folder: Path | None = None) -> dict[str, Path]:
     """motor, load and mesh FMUs of the drivetrain (the mesh table reaches above the stall torque)."""
     return {"mesh": _mesh("reducer-25-50", (10.0, 250.0), runtime),
-            "motor": companion_fmu("motor", folder), "load": companion_fmu("load", folder)}
+            "motor": companion_fmu("motor", folder, runtime), "load": companion_fmu("load", folder, runtime)}
 
 
 def drivetrain_system(paths: dict[str, Path], mass_model: str = "pinion", mesh=None, motor=None, load=None) -> System:
@@ -107,8 +123,8 @@ def drivetrain_system(paths: dict[str, Path], mass_model: str = "pinion", mesh=N
 def two_stage_fmus(runtime: str = "python", folder: Path | None = None) -> dict[str, Path]:
     """motor, shaft, load and both mesh FMUs of the two-stage reducer."""
     return {"mesh1": _mesh("reducer-25-50", (10.0, 250.0), runtime), "mesh2": _mesh("hcr-40-60", (10.0, 450.0), runtime),
-            "motor": companion_fmu("motor", folder), "shaft": companion_fmu("shaft", folder),
-            "load": companion_fmu("load", folder)}
+            "motor": companion_fmu("motor", folder, runtime), "shaft": companion_fmu("shaft", folder, runtime),
+            "load": companion_fmu("load", folder, runtime)}
 
 
 def two_stage_system(paths: dict[str, Path], mesh1=None, mesh2=None, shaft=None, load=None, motor=None) -> System:

@@ -25,7 +25,8 @@ def test_installed_distribution_has_runtime_files_and_pairs():
     for needed in ("gear_fmu/runtime/slave.py", "gear_fmu/runtime/kernel.py", "gear_fmu/cli.py",
                    "model/pairs/B-1.37.toml", "model/pairs/A.toml", "model/foundation.py",
                    "gear_fmu/native/gearmesh.c", "gear_fmu/native/gearmesh.h", "gear_fmu/native/fmi2Functions.c",
-                   "gear_fmu/native/fmi3Functions.c"):
+                   "gear_fmu/native/fmi3Functions.c", "gear_fmu/native/gm_state.c", "gear_fmu/native/gm_model.h",
+                   "gear_fmu/native/companion.c", "gear_fmu/native/companion.h", "gear_fmu/native/load.c"):
         assert needed in files, f"{needed} is not installed"
     assert any(e.name == "gear-fmu" for e in dist.entry_points if e.group == "console_scripts")
 

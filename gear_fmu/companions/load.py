@@ -6,7 +6,8 @@ integrals of that solution: ``input_work`` int T w dt (what the driving shaft de
 ``work`` int (c w^2 + T_c w) dt (what the load consumed) and ``kinetic_energy`` J w^2 / 2; so
 input_work = work + kinetic_energy change, by construction (this FMU's own balance is an identity;
 the drivetrain audit checks the energy across the FMUs). The resisting torque steps from T_c to
-``load_step_torque`` at ``load_step_time`` (a communication point).
+``load_step_torque`` at ``load_step_time`` (a communication point). gear_fmu/native/load.c is this
+file in C, operation for operation (squares as products, so both give the same bits).
 """
 
 import math
@@ -46,7 +47,7 @@ class Load(Fmi2Slave):
         self.register_variable(Real("input_work", causality=O, variability=C, initial=Fmi2Initial.exact,
                                     description="Work of the driving torque since t = 0, int T w dt [J]"))
         self.register_variable(Real("kinetic_energy", causality=O, variability=C, initial=Fmi2Initial.exact,
-                                    description="J w^2 / 2 [J]", getter=lambda: 0.5 * self.inertia * self.speed ** 2))
+                                    description="J w^2 / 2 [J]", getter=lambda: 0.5 * self.inertia * (self.speed * self.speed)))
 
         hold_library_until_exit(self.resources, "Load")  # PythonFMU 0.7 aborts hosts at exit without it
 
@@ -64,12 +65,12 @@ class Load(Fmi2Slave):
             e2 = -math.expm1(-2.0 * h / tau)
             self.speed = s + (w0 - s) * (1.0 - e1)
             mean = s * h + (w0 - s) * tau * e1  # int w dt
-            square = s * s * h + 2.0 * s * (w0 - s) * tau * e1 + (w0 - s) ** 2 * 0.5 * tau * e2  # int w^2 dt
+            square = s * s * h + 2.0 * s * (w0 - s) * tau * e1 + (w0 - s) * (w0 - s) * 0.5 * tau * e2  # int w^2 dt
         else:
             a = drive / j
             self.speed = w0 + a * h
             mean = w0 * h + 0.5 * a * h * h
-            square = w0 * w0 * h + w0 * a * h * h + a * a * h ** 3 / 3.0
+            square = w0 * w0 * h + w0 * a * h * h + a * a * (h * h * h) / 3.0
         self.work += c * square + resisting * mean
         self.input_work += self.torque * mean
         return math.isfinite(self.speed)

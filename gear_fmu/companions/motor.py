@@ -1,4 +1,7 @@
-"""Companion FMU: a motor with a linear speed-torque curve, T = T_stall (1 - w / w_0)."""
+"""Companion FMU: a motor with a linear speed-torque curve, T = T_stall (1 - w / w_0).
+
+gear_fmu/native/motor.c is this file in C.
+"""
 
 from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real

@@ -4,6 +4,7 @@ The gear end (inertia J: the stage-1 gear body) takes the stage-1 mesh torque T 
 speed w; the other end turns at ``output_speed`` (the stage-2 pinion, held by its mesh FMU) and
 receives the shaft torque T_s. The twist phi' = w - w_out. Integrated with RK4 on 16 sub-steps of
 each communication step for the held inputs (the system is linear: RK4 is accurate to (h w)^4).
+gear_fmu/native/shaft.c is this file in C, operation for operation.
 """
 
 import math

@@ -1,0 +1,54 @@
+/*
+ * companion.h - the motor, load and shaft companions of gear-fmu's native runtime.
+ *
+ * A companion is a small mechanical FMU whose variables are all Reals: parameters (fixed before
+ * initialisation), inputs and outputs, each at the index of its value reference. companion.c holds
+ * the instance (state machine, access by value reference, FMU states) behind gm_model.h, so the
+ * mesh's own FMI wrappers serve it unchanged; one physics file per companion (motor.c, load.c,
+ * shaft.c) gives the equations. The Python twins are the modules of gear_fmu/companions, operation for
+ * operation (tests/test_companions.py compares them bit for bit).
+ *
+ * config.h, generated per companion by gear_fmu.companion_export, names the model and its token
+ * and lists the variables: CP_VARIABLES, VR_<NAME>, and the initialisers CP_NAMES, CP_CAUSALITIES,
+ * CP_STARTS.
+ */
+#ifndef COMPANION_H
+#define COMPANION_H
+
+#include "config.h"
+#include "gm_model.h"
+
+enum { GM_TIME = 0, GM_STATE_SIZE = 1 };
+enum { CP_PARAMETER = 0, CP_INPUT = 1, CP_OUTPUT = 2 };
+#define CP_INTERNAL 2 /* hidden states of a companion (the shaft's twist) */
+
+typedef struct {
+    gm_phase phase;
+    double start_time;                /* [s] */
+    double state[GM_STATE_SIZE];      /* state[GM_TIME]: the time reached [s] */
+    double value[CP_VARIABLES];       /* every variable, by value reference (SI units) */
+    double internal[CP_INTERNAL];
+} gm_data;
+
+struct gm_model {
+    gm_data d;
+    gm_logger logger;
+    void *log_context;
+};
+
+/* The serialised state's format (gm_state.c) and the check of deserialised data (companion.c). */
+#define GM_SERIAL_MAGIC "GEARCMP"
+#define GM_SERIAL_VERSION 1u
+int gm_data_problem(const gm_data *d, char *message, size_t size);
+
+/* What each companion's physics file provides. */
+/* The states at exitInitializationMode, from the parameters. */
+void cp_initialize(gm_data *d);
+/* Write the first problem with the parameters into message; 0 when they are valid. */
+int cp_parameter_problem(const gm_data *d, char *message, size_t size);
+/* Advance the held inputs over [t, t + h]; 0, or -1 when the result is not finite (nothing written). */
+int cp_step(gm_data *d, double t, double h);
+/* An output's value now (from the states and the inputs). */
+double cp_output(const gm_data *d, unsigned int vr);
+
+#endif
