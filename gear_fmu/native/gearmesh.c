@@ -293,12 +293,15 @@ static void outputs(double *state, const double *coef, int harmonics, const doub
 static int advance(double *state, const double *coef, int harmonics, const double *p, double duration) {
     double b = p[GM_HALF_BACKLASH];
     double rate = p[GM_PHASE_RATE];
-    int steps = (int)ceil(duration / p[GM_MAX_STEP] - 1e-9);
+    double ratio = duration / p[GM_MAX_STEP];
+    int steps;
     double h_nominal, inv_mass, load_accel, gamma, q, v, x0, ch, sh, c0, s0, k0, x, q_start, v_start;
     double dissipated = 0.0, load, line, time, input_work, output_work;
     double twice_cos[GM_TABLE_HARMONICS], start[GM_TABLE_HARMONICS], mid[GM_TABLE_HARMONICS];
     int mode, events = 0, i, n;
     if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) return -1;
+    if (!(ratio < 2.0e9)) return -1; /* NaN, inf or past an int: not a step this kernel can take */
+    steps = (int)ceil(ratio - 1e-9);
     if (steps < 1) steps = 1;
     h_nominal = duration / steps;
     inv_mass = 1.0 / p[GM_MASS];
@@ -899,10 +902,11 @@ static int all_finite(const double *values, int n) {
 }
 
 /* Write the first problem with a deserialised instance into message; returns 0 when it is one this
-   FMU could have saved (the model's hook for gm_state.c). Every field is checked: the parameters and inputs as at initialisation
-   (parameter_problem), the flags, the integrator state and parameters for finiteness and range, and,
-   once the instance steps, the coefficients, mass, damping, load and sub-step limit against what the
-   tables give at the saved torque, bit for bit (derived values that a state cannot change). */
+   FMU could have saved (the model's hook for gm_state.c). Every field is checked: the parameters and
+   inputs as at initialisation (parameter_problem), the flags, the integrator state and parameters for
+   finiteness and range, and, once the instance steps, the coefficients, mass, damping, load and
+   sub-step limit against what the tables give at the saved torque, bit for bit (derived values that
+   a state cannot change). */
 int gm_data_problem(const gm_data *d, char *message, size_t size) {
     static const char *state_names[GM_STATE_SIZE] = {
         "time", "dte", "dte_rate", "mesh phase", "contact state", "mesh_stiffness", "mesh_force",

@@ -352,7 +352,10 @@ def advance(state, coef, harmonics, p, duration):
     """
     b = p[HALF_BACKLASH]
     rate = p[PHASE_RATE]
-    steps = int(math.ceil(duration / p[MAX_STEP] - 1e-9))
+    ratio = duration / p[MAX_STEP]
+    if not ratio < 2.0e9:  # NaN, inf or past an int: not a step this kernel can take
+        return -1
+    steps = int(math.ceil(ratio - 1e-9))
     if steps < 1:
         steps = 1
     h_nominal = duration / steps
