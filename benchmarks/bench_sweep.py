@@ -37,13 +37,19 @@ from model import load_pair
 def baseline_sweep(tables: dict, torque: float, settings: SweepSettings, stride: int) -> tuple[np.ndarray, np.ndarray]:
     """A straightforward sweep: scipy RK45 over each frequency, coefficients from the same table."""
     grid = np.array(tables["torque"])
-    k0 = float(np.interp(torque, grid, tables["etc"]["mean"]))
-    a = [float(np.interp(torque, grid, np.array(tables["etc"]["cos"])[:, n])) for n in range(4)]
-    s = [float(np.interp(torque, grid, np.array(tables["etc"]["sin"])[:, n])) for n in range(4)]
+
+    def column(key, n=None):
+        values = tables["etc"][key] if n is None else np.array(tables["etc"][key])[:, n]
+        return float(np.interp(torque, grid, values))
+
+    k0 = column("mean")
+    a = [column("cos", n) for n in range(4)]
+    s = [column("sin", n) for n in range(4)]
+    e0, ea, es = column("ute_mean"), [column("ute_cos", n) for n in range(4)], [column("ute_sin", n) for n in range(4)]
     me, rbp, b = tables["equivalent_mass"], tables["base_radius_pinion"], tables["half_backlash"]
     c = 2 * tables["damping_ratio"] * math.sqrt(me * k0)
     load = torque / rbp
-    y = np.array([b + load / (k0 + sum(a)), 0.0])
+    y = np.array([b + e0 + sum(ea) + load / (k0 + sum(a)), 0.0])
     x0, t0 = 0.0, 0.0
     freqs = settings.frequencies("up")[::stride]
     arms = np.empty(len(freqs))
@@ -54,10 +60,13 @@ def baseline_sweep(tables: dict, torque: float, settings: SweepSettings, stride:
         def rhs(t, yy, x0=x0, t0=t0, rate=rate):
             q, v = yy
             x = x0 + rate * (t - t0)
-            k = k0 + a[0] * math.cos(x) + a[1] * math.cos(2 * x) + a[2] * math.cos(3 * x) + a[3] * math.cos(4 * x) \
-                + s[0] * math.sin(x) + s[1] * math.sin(2 * x) + s[2] * math.sin(3 * x) + s[3] * math.sin(4 * x)
-            nq = q - b if q > b else (q + b if q < -b else 0.0)
-            return [v, (load - c * v - k * nq) / me]
+            cs = [math.cos((n + 1) * x) for n in range(4)]
+            sn = [math.sin((n + 1) * x) for n in range(4)]
+            k = k0 + sum(a[n] * cs[n] + s[n] * sn[n] for n in range(4))
+            u = q - (e0 + sum(ea[n] * cs[n] + es[n] * sn[n] for n in range(4)))  # q - epsilon
+            w = v - rate * sum((n + 1) * (es[n] * cs[n] - ea[n] * sn[n]) for n in range(4))  # q' - epsilon'
+            nq = u - b if u > b else (u + b if u < -b else 0.0)
+            return [v, (load - c * w - k * nq) / me]
 
         period = 1.0 / f
         t_end = t0 + (tr + rec) * period
@@ -76,8 +85,9 @@ def _bare_sweep(freqs, coef, harmonics, mass, damping, load, b, teeth_gear, step
     """The limit: the same RK4 sub-steps as the FMU's kernel for a whole sweep in one compiled loop.
 
     The kernel's own sub-step pieces (``kernel._rk4`` per unit mass in the contact state of each
-    sub-step's start, K_m at the sub-step ends and midpoints by ``kernel._substep_stiffness``),
-    nothing else: no edge events, no re-anchoring, no energy bookkeeping, no state checks. The
+    sub-step's start, K_m and the excitation epsilon'' at the sub-step ends and midpoints by
+    ``kernel._substep_stiffness`` and ``kernel._substep_curvature``), nothing else: no edge events,
+    no re-anchoring, no energy bookkeeping, no state checks, no conversion between q and u. The
     sub-step rule is the kernel's (``steps_per_cycle`` per mesh cycle and per natural period).
     Returns the number of sub-steps taken.
     """
@@ -90,6 +100,8 @@ def _bare_sweep(freqs, coef, harmonics, mass, damping, load, b, teeth_gear, step
     twice_cos = np.empty(harmonics)
     start = np.empty(harmonics)
     mid = np.empty(harmonics)
+    e_start = np.empty(harmonics)
+    e_mid = np.empty(harmonics)
     for i in range(freqs.shape[0]):
         rate = 2.0 * math.pi * freqs[i]
         period = 1.0 / freqs[i]
@@ -101,10 +113,15 @@ def _bare_sweep(freqs, coef, harmonics, mass, damping, load, b, teeth_gear, step
             ch, sh = math.cos(0.5 * rate * h), math.sin(0.5 * rate * h)
             kernel._twice_cosines(ch, sh, harmonics, twice_cos)
             ks = kernel._anchor(coef, harmonics, math.cos(x), math.sin(x), ch, sh, start, mid)
+            scale = rate * rate
+            es = kernel._anchor_curvature(coef, harmonics, math.cos(x), math.sin(x), ch, sh, e_start, e_mid) * scale
             for _ in range(steps):
                 km, ke = kernel._substep_stiffness(coef, harmonics, twice_cos, start, mid)
-                q, v, _square = kernel._rk4(q, v, h, ks, km, ke, kernel._contact(q, b), b, inv_mass, load_accel, gamma)
+                dm, de = kernel._substep_curvature(harmonics, twice_cos, e_start, e_mid)
+                q, v, _square = kernel._rk4(q, v, h, ks, km, ke, es, dm * scale, de * scale, kernel._contact(q, b), b,
+                                            inv_mass, load_accel, gamma)
                 ks = ke
+                es = de * scale
             x = x + rate * duration
             total += steps
             if step >= transient:
@@ -116,9 +133,10 @@ def bare_sweep(tables: dict, torque: float, settings: SweepSettings) -> tuple[fl
     """Seconds (best of 3) and sub-steps of :func:`_bare_sweep` over the sweep's 600 frequencies."""
     grid = np.array(tables["torque"])
     h = int(tables["harmonics"])
-    coef = np.array([np.interp(torque, grid, tables["etc"]["mean"])]
-                    + [np.interp(torque, grid, np.array(tables["etc"]["cos"])[:, n]) for n in range(h)]
-                    + [np.interp(torque, grid, np.array(tables["etc"]["sin"])[:, n]) for n in range(h)])
+    t = tables["etc"]
+    coef = np.array([np.interp(torque, grid, t[mean])] + [np.interp(torque, grid, np.array(t[cos])[:, n]) for n in range(h)]
+                    + [np.interp(torque, grid, np.array(t[sin])[:, n]) for n in range(h)]
+                    for mean, cos, sin in (("mean", "cos", "sin"), ("ute_mean", "ute_cos", "ute_sin"))).ravel()
     me, b = tables["equivalent_mass"], tables["half_backlash"]
     c = 2 * tables["damping_ratio"] * math.sqrt(me * coef[0])
     load = torque / tables["base_radius_pinion"]

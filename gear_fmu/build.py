@@ -51,7 +51,7 @@ DEFAULT_TORQUES = 20
 TABLE_HARMONICS = 8
 # The exit guard's module name inside an FMU: the same code in every FMU, so one shared name is right.
 EXIT_GUARD = "pythonfmu_exit_guard"
-FORMAT = 2  # 2: the body inertias J_p, J_g (the pinion mass model)
+FORMAT = 3  # 2: the body inertias J_p, J_g (the pinion mass model); 3: the unloaded transmission error
 RUNTIMES = ("python", "native")
 
 
@@ -86,7 +86,8 @@ def fmu_tables(
     """Coefficient tables of a pair, ready to embed (JSON-serialisable, deterministic).
 
     Mean stiffness K0 and the harmonics as K_n cos(psi_n), K_n sin(psi_n), for n = 1..8, on a
-    uniform grid of ``torques`` values over ``torque_range`` [N.m], with and without ETC.
+    uniform grid of ``torques`` values over ``torque_range`` [N.m], with and without ETC, and the
+    same Fourier content of the unloaded transmission error epsilon [m] (``ute_*``).
     ``foundation="sainsot"`` uses the polynomial foundation instead of the ring series.
     """
     lo, hi = (float(v) for v in torque_range)
@@ -106,6 +107,10 @@ def fmu_tables(
             "cos": table.cosine.tolist(),
             "sin": table.sine.tolist(),
             "extended_contact_ratio": table.extended_contact_ratio.tolist(),
+            # the unloaded transmission error epsilon(x) [m] (model.mesh.unloaded_transmission_error)
+            "ute_mean": table.ute_mean.tolist(),
+            "ute_cos": table.ute_cosine.tolist(),
+            "ute_sin": table.ute_sine.tolist(),
         }
     mesh = model.mesh
     out.update(

@@ -51,7 +51,7 @@ DISPLAY_UNITS: dict[str, dict[str, float]] = {
 }
 
 # FMI 3.0 requires an independent variable; it gets the first free value reference.
-TIME_VALUE_REFERENCE = 34
+TIME_VALUE_REFERENCE = 37
 
 # The values of the mass_model parameter.
 MASS_MODELS = {"paper": 0, "pinion": 1}
@@ -173,4 +173,13 @@ def variables(tables: dict) -> tuple[Variable, ...]:
         V("pinion_kinetic_energy", 32, "Real", "output", "continuous",
           "Kinetic energy of the pinion (body and extra inertia), J_p w_p^2 / 2", unit="J"),
         V("mesh_damping", 33, "Real", "output", "continuous", "Mesh damping coefficient c in use", unit="N.s/m"),
+        V("unloaded_transmission_error", 34, "Real", "output", "continuous",
+          "Unloaded transmission error epsilon(x) of the mesh phase (relief, ETC gaps): the mesh force is "
+          "K_m N(q - epsilon) + c (dq/dt - d epsilon/dt)", unit="m", display_unit="um"),
+        V("static_transmission_error", 35, "Real", "output", "continuous",
+          "Quasi-static DTE at the current torque and mesh phase, epsilon + b sign(T) + (T/R_bp)/K_m: the loaded STE "
+          "plus the backlash offset", unit="m", display_unit="um"),
+        V("unloaded_error_enabled", 36, "Boolean", "parameter", "fixed",
+          "Include the unloaded transmission error epsilon in the mesh force (Eqs. 3.4, 3.6); false: the paper's "
+          "Eq. 3.7, which neglects it", start=True),
     )

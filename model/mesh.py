@@ -24,6 +24,7 @@ __all__ = [
     "fourier_content",
     "natural_frequency",
     "mesh_positions",
+    "unloaded_transmission_error",
 ]
 
 
@@ -93,6 +94,7 @@ class MeshStiffness:
     beta: tuple[float, float, float, float] = field(default=(0.0, 0.0, 0.0, 0.0))
     tooth_offset: tuple[int, ...] = (0, 1)
     pairs_in_contact: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    unloaded_transmission_error: np.ndarray = field(default_factory=lambda: np.zeros(0))  # epsilon [m] per position
 
     def share_of(self, offset: int) -> np.ndarray:
         """Load share of the tooth pair with ``offset`` (zeros if it carries no load in the cycle)."""
@@ -139,6 +141,7 @@ class MeshStiffness:
             "load_share": [r.tolist() for r in self.load_share],
             "pairs_in_contact": self.pairs_in_contact.tolist(),
             "static_transmission_error": self.approach.tolist(),
+            "unloaded_transmission_error": self.unloaded_transmission_error.tolist(),
             "ste_peak_to_peak": self.ste_peak_to_peak,
             "elapsed_seconds": self.elapsed_seconds,
         }
@@ -207,23 +210,59 @@ def _evaluate_many(model: PairModel, alpha: np.ndarray, torques) -> list:
     return out
 
 
+def unloaded_transmission_error(approach, load: float, stiffness) -> np.ndarray:
+    """The unloaded transmission error epsilon [m] that makes W / K_m + epsilon the loaded approach.
+
+    The mesh force of the dynamics (Zheng et al. 2022, Eqs. 3.4 and 3.6) is K_m N(q - epsilon) +
+    c (q' - epsilon'): epsilon is the rigid-body approach the teeth need before the mesh carries
+    load. With n loaded pairs, unloaded gaps g_j (relief, ETC separation, deviations) and the
+    paper's stiffness K_m = sum k_j, k_j = F_j / delta_j (Eq. 3.1), compatibility gives each loaded
+    pair delta_j = Delta - g_j, so W = sum F_j = sum k_j (Delta - g_j) and
+
+        Delta = (W + sum k_j g_j) / sum k_j = W / K_m + epsilon,   epsilon = sum k_j g_j / sum k_j,
+
+    the equivalent excitation of Velex and Maatar (J. Sound Vib. 191, 1996). It is exact at the
+    solution, so epsilon = Delta - W / K_m, and the quasi-static DTE of the dynamics reproduces the
+    loaded STE Delta at the table torques. With the transmission-error definition K = W / Delta
+    it is zero. At W = 0 (the limit T -> 0+) it is the approach itself: the smallest unloaded gap.
+
+    Parameters
+    ----------
+    approach : array_like
+        Loaded approach Delta per position [m].
+    load : float
+        W = T / R_bp [N]; 0 for the unloaded limit.
+    stiffness : array_like
+        K_m per position [N/m] (the paper's definition), or None for the transmission-error one.
+    """
+    approach = np.asarray(approach, dtype=float)
+    if stiffness is None:
+        return np.zeros_like(approach)
+    if load == 0.0:
+        return approach.copy()
+    return approach - load / np.asarray(stiffness, dtype=float)
+
+
 def _summarise(model: PairModel, offsets, force, deflection, approach, w: float, bounds, loaded: bool):
-    """(k, offsets loaded somewhere, shares, pairs in contact, approach, bounds) of one torque's solution."""
+    """(k, offsets loaded somewhere, shares, pairs in contact, approach, bounds, epsilon) of one
+    torque's solution."""
     off = np.asarray(offsets)
+    paper = model.options.stiffness_definition == "paper"
     if deflection is None:
         k = np.zeros(force.shape[:-1])
-    elif model.options.stiffness_definition == "paper":
+    elif paper:
         with np.errstate(invalid="ignore", divide="ignore"):
             k = np.sum(np.where(force > 0, force / deflection, 0.0), axis=-1)
     elif loaded:
         k = w / approach
     else:  # the loaded teeth deflect alike; the gap they share is not an elastic approach
         k = w / np.max(np.where(force > 0, deflection, -np.inf), axis=-1)
+    epsilon = unloaded_transmission_error(approach, w if loaded else 0.0, k if paper else None)
     shares = force / w
     carries = np.any(shares > 0.0, axis=0)
     report = tuple(int(j) for j in off[carries])
     pairs = np.count_nonzero(shares > 0.0, axis=-1)
-    return k, report, tuple(shares[:, i] for i in np.nonzero(carries)[0]), pairs, approach, bounds
+    return k, report, tuple(shares[:, i] for i in np.nonzero(carries)[0]), pairs, approach, bounds, epsilon
 
 
 def mesh_stiffness(
@@ -262,7 +301,7 @@ def mesh_stiffness(
 
 def _result(model: PairModel, alpha: np.ndarray, torque: float, evaluated, harmonics: int, started: float) -> MeshStiffness:
     """The MeshStiffness of one torque from its :func:`_evaluate` tuple."""
-    k, offsets, rho, pairs, approach, bounds = evaluated
+    k, offsets, rho, pairs, approach, bounds, epsilon = evaluated
     k0, amp, phase = fourier_content(k, harmonics)
     me = equivalent_mass(model.mesh, model.pair.density, model.pair.face_width)
     mg = model.mesh
@@ -290,6 +329,7 @@ def _result(model: PairModel, alpha: np.ndarray, torque: float, evaluated, harmo
         beta=(mg.beta1, mg.beta2, mg.beta3, mg.beta4),
         tooth_offset=offsets,
         pairs_in_contact=pairs,
+        unloaded_transmission_error=epsilon,
     )
 
 
@@ -309,6 +349,11 @@ class StiffnessTable:
     base_radius_gear: float
     teeth_pinion: int
     teeth_gear: int
+    # The unloaded transmission error epsilon(x) = e0 + sum (e_n,c cos n x + e_n,s sin n x) [m]
+    # per torque (unloaded_transmission_error): mean (len(torque),), cosine and sine (len(torque), N).
+    ute_mean: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    ute_cosine: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    ute_sine: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def cosine(self) -> np.ndarray:
@@ -339,6 +384,7 @@ def stiffness_table(
     evaluated = _evaluate_many(model, alpha, torques)
     results = [_result(model, alpha, float(t), e, harmonics, started) for t, e in zip(torques, evaluated)]
     phase = np.unwrap(np.array([r.harmonic_phase for r in results]), axis=0)
+    ute = [fourier_content(r.unloaded_transmission_error, harmonics) for r in results]
     return StiffnessTable(
         pair=model.pair.name,
         etc=model.options.etc,
@@ -352,4 +398,7 @@ def stiffness_table(
         base_radius_gear=model.mesh.gear.base_radius,
         teeth_pinion=model.pair.pinion.teeth,
         teeth_gear=model.pair.gear.teeth,
+        ute_mean=np.array([u[0] for u in ute]),
+        ute_cosine=np.array([u[1] * np.cos(u[2]) for u in ute]),
+        ute_sine=np.array([u[1] * np.sin(u[2]) for u in ute]),
     )

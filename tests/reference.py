@@ -1,8 +1,11 @@
 """An independent reference integration of the backlash gear equation with scipy.
 
-solve_ivp(DOP853, rtol=1e-10) on each smooth piece, with the contact edges |q| = b as terminal
-events and a restart in the state the velocity enters: nothing is shared with the FMU's kernel but
-the equation itself.
+    m q'' + c (q' - epsilon') + K_m(x) N(q - epsilon(x)) = W,   x = x0 + rate t,
+
+solve_ivp(DOP853, rtol=1e-10) on each smooth piece, in q itself (the kernel integrates the mesh
+deflection u = q - epsilon instead), with the contact edges q - epsilon(x) = +-b as terminal
+events and a restart in the state the relative velocity enters: nothing is shared with the FMU's
+kernel but the equation. The coefficients are the kernel's layout [K0, a_n, b_n, e_0, e_n, f_n].
 """
 
 
@@ -10,33 +13,52 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 
-def stiffness(coef, harmonics, x):
+def _series(coef, first, harmonics, x, derivative=0):
+    """mean + sum (c_n cos n x + s_n sin n x) from coef[first:], or its first derivative in x."""
     n = np.arange(1, harmonics + 1)
-    return coef[0] + np.sum(coef[1 : harmonics + 1] * np.cos(n * x) + coef[harmonics + 1 :] * np.sin(n * x))
+    c, s = coef[first + 1:first + 1 + harmonics], coef[first + 1 + harmonics:first + 1 + 2 * harmonics]
+    if derivative:
+        return float(np.sum(n * (s * np.cos(n * x) - c * np.sin(n * x))))
+    return coef[first] + float(np.sum(c * np.cos(n * x) + s * np.sin(n * x)))
+
+
+def stiffness(coef, harmonics, x):
+    return _series(coef, 0, harmonics, x)
+
+
+def epsilon(coef, harmonics, x, derivative=0):
+    return _series(coef, 2 * harmonics + 1, harmonics, x, derivative)
 
 
 def reference_dte(coef, harmonics, mass, damping, load, rate, half_backlash, q0, v0, x0, times, damp_apart=True):
     """DTE q(t) and q'(t) at ``times`` (starting at times[0]) for constant load and phase rate."""
     b = half_backlash
 
-    def contact(q):
-        return 1 if q > b else (-1 if q < -b else 0)
+    def phase(t):
+        return x0 + rate * (t - times[0])
+
+    def relative(t, y):
+        """(q - epsilon, q' - epsilon') at time t."""
+        x = phase(t)
+        return y[0] - epsilon(coef, harmonics, x), y[1] - rate * epsilon(coef, harmonics, x, 1)
+
+    def contact(u):
+        return 1 if u > b else (-1 if u < -b else 0)
 
     def rhs_for(mode):
         def rhs(t, y):
-            q, v = y
-            x = x0 + rate * (t - times[0])
+            u, w = relative(t, y)
             if mode == 0:
                 el, c = 0.0, (damping if damp_apart else 0.0)
             else:
-                el, c = stiffness(coef, harmonics, x) * (q - mode * b), damping
-            return [v, (load - c * v - el) / mass]
+                el, c = stiffness(coef, harmonics, phase(t)) * (u - mode * b), damping
+            return [y[1], (load - c * w - el) / mass]
 
         return rhs
 
     def edge(level):
         def ev(t, y):
-            return y[0] - level
+            return relative(t, y)[0] - level
 
         ev.terminal = True
         return ev
@@ -44,7 +66,8 @@ def reference_dte(coef, harmonics, mass, damping, load, rate, half_backlash, q0,
     out_q = np.empty(len(times))
     out_v = np.empty(len(times))
     out_q[0], out_v[0] = q0, v0
-    t, y, mode = times[0], np.array([q0, v0]), contact(q0)
+    t, y = times[0], np.array([q0, v0])
+    mode = contact(relative(t, y)[0])
     i = 1
     while i < len(times):
         events = [edge(b), edge(-b)]
@@ -57,13 +80,13 @@ def reference_dte(coef, harmonics, mass, damping, load, rate, half_backlash, q0,
         if sol.status == 1:  # an edge was reached
             t = t_end
             y = sol.y[:, -1].copy()
-            level = b if abs(y[0] - b) < abs(y[0] + b) else -b
-            y[0] = level
-            v = y[1]
+            u, w = relative(t, y)
+            level = b if abs(u - b) < abs(u + b) else -b
+            y[0] += level - u  # exactly on the edge
             if b > 0:
-                mode = (1 if v > 0 else 0) if level > 0 else (-1 if v < 0 else 0)
+                mode = (1 if w > 0 else 0) if level > 0 else (-1 if w < 0 else 0)
             else:
-                mode = 1 if v > 0 else -1
+                mode = 1 if w > 0 else -1
             # step off the edge so the event at the start is not found again
             sol2 = solve_ivp(rhs_for(mode), (t, t + 1e-12), y, method="DOP853", rtol=1e-10, atol=[1e-17, 1e-13])
             t, y = sol2.t[-1], sol2.y[:, -1]

@@ -90,14 +90,18 @@ def test_mesh_dissipation_matches_the_recorded_dte_rate(runs, master):
 
 
 def test_doubling_the_damping_changes_the_dissipation_the_audit_checks(drivetrain, paths, runs):
-    """zeta 0.04 -> 0.08: the dissipation moves by more than 10 times the 1 % the c <q'^2> check
-    allows (not by 2x: much of it is ring-down energy, fixed by the excitation, and near the
-    super-harmonic resonances the response falls as c rises), still matches c <q'^2> and the
-    balance still closes."""
-    base = runs[("libcosim", "pinion", "python")][1]["energy"]
-    double = drivetrain.run(paths["python"], "libcosim", "pinion", mesh={"damping_ratio": 0.08})[1]["energy"]
+    """zeta 0.04 -> 0.08 on the paper's Eq. 3.7 mesh (no unloaded transmission error): the
+    dissipation moves by more than 10 times the 1 % the c <q'^2> check allows (not by 2x: much of it
+    is ring-down energy, fixed by the excitation, and near the super-harmonic resonances the
+    response falls as c rises), still matches c <q'^2> and the balance still closes. With epsilon
+    (the default) the STE excites less than W / K_m alone, the loss drops from 1.26 to 0.85 J and is
+    ring-down energy almost entirely: doubling zeta moves it by 2 % only, so it could not show here
+    that the audit sees the damping; both balances close all the same (the other tests)."""
+    paper = {"unloaded_error_enabled": False}
+    base = drivetrain.run(paths["python"], "libcosim", "pinion", mesh=paper)[1]["energy"]
+    double = drivetrain.run(paths["python"], "libcosim", "pinion", mesh={"damping_ratio": 0.08, **paper})[1]["energy"]
     assert abs(double["mesh_dissipation"] / base["mesh_dissipation"] - 1) > 0.1
-    for e in (base, double):
+    for e in (base, double, runs[("libcosim", "pinion", "python")][1]["energy"]):
         assert e["sampled_dissipation"] == pytest.approx(e["mesh_dissipation"], rel=1e-2)
         assert abs(e["balance_error"]) < 5e-3
 

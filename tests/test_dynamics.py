@@ -12,7 +12,17 @@ from gear_fmu.runtime import kernel
 from gear_fmu.runtime.slave import GearMeshSlave
 from model import load_pair
 from reference import reference_dte
+from reference import epsilon as reference_epsilon
 from reference import stiffness as reference_stiffness
+
+
+@pytest.fixture(scope="session")
+def tables_relieved():
+    """B-1.37 with 20 um of linear tip relief on both bodies from d = 153.0 mm (the issue's case)."""
+    tables = fmu_tables(load_pair("B-1.37", {"tip_relief": 20e-6, "tip_relief_start_diameter": 0.1530}))
+    tables["model_name"] = "GearMeshSlave"
+    tables["guid"] = str(uuid.uuid4())
+    return tables
 
 
 @pytest.fixture(scope="session")
@@ -48,19 +58,31 @@ def run(slave, duration, step, record=None):
     return np.array(rows)
 
 
-def coefficients(tables, torque, harmonics=4, etc=True):
+def coefficients(tables, torque, harmonics=4, etc=True, ute=False):
+    """The kernel's coefficient array [K0, a_n, b_n, e_0, e_n, f_n] at ``torque``, interpolated here
+    with numpy; the unloaded transmission error epsilon is the table's with ``ute``, else zero."""
     key = "etc" if etc else "no_etc"
     grid = np.array(tables["torque"])
-    mean = np.interp(torque, grid, tables[key]["mean"])
-    cos = [np.interp(torque, grid, np.array(tables[key]["cos"])[:, n]) for n in range(harmonics)]
-    sin = [np.interp(torque, grid, np.array(tables[key]["sin"])[:, n]) for n in range(harmonics)]
-    return np.array([mean, *cos, *sin])
+
+    def block(mean, cos, sin):
+        return [np.interp(torque, grid, tables[key][mean]),
+                *[np.interp(torque, grid, np.array(tables[key][cos])[:, n]) for n in range(harmonics)],
+                *[np.interp(torque, grid, np.array(tables[key][sin])[:, n]) for n in range(harmonics)]]
+
+    stiffness = block("mean", "cos", "sin")
+    epsilon = block("ute_mean", "ute_cos", "ute_sin") if ute else [0.0] * (2 * harmonics + 1)
+    return np.array([*stiffness, *epsilon])
 
 
-def test_kernel_matches_dop853_reference_with_separation(tables_b137):
-    """200 mesh cycles near resonance with tooth separation: DTE error < 0.5 % of the static deflection."""
-    torque, b, zeta, n = 170.0, 1e-5, 0.04, 4
-    coef = coefficients(tables_b137, torque, n)
+@pytest.mark.parametrize("relief, torque, zeta", [(0.0, 170.0, 0.04), (20e-6, 60.0, 0.02)])
+def test_kernel_matches_dop853_reference_with_separation(tables_b137, tables_relieved, relief, torque, zeta):
+    """200 mesh cycles near resonance with tooth separation: DTE error < 0.5 % of the static deflection,
+    without and with the unloaded transmission error epsilon of a 20 um tip relief on both bodies
+    (the reference integrates q itself, the kernel u = q - epsilon). The relief calms the mesh at
+    170 N.m; below its design load it excites it again, and the teeth separate."""
+    b, n = 1e-5, 4
+    tables = tables_relieved if relief else tables_b137
+    coef = coefficients(tables, torque, n, ute=bool(relief))
     mass, rbp = tables_b137["equivalent_mass"], tables_b137["base_radius_pinion"]
     fn = math.sqrt(coef[0] / mass) / (2 * math.pi)
     fm = 0.98 * fn
@@ -69,8 +91,10 @@ def test_kernel_matches_dop853_reference_with_separation(tables_b137):
     p = kernel.new_params()
     p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 1.0, 1.0 / (64 * fm), 0.0]
     state = kernel.new_state()
-    q0 = b + load / kernel.stiffness(coef, n, 0.0)
-    state[:5] = [0.0, q0, 0.0, 0.0, 1.0]
+    e0, de0 = kernel.unloaded_error(coef, n, 0.0)
+    q0 = b + e0 + load / kernel.stiffness(coef, n, 0.0)
+    v0 = p[3] * de0
+    state[:5] = [0.0, q0, v0, 0.0, 1.0]
     step = 1e-4
     times = np.arange(0.0, 200 / fm, step)
     q = [q0]
@@ -79,7 +103,10 @@ def test_kernel_matches_dop853_reference_with_separation(tables_b137):
         assert kernel.advance(state, coef, n, p, step) >= 0
         q.append(state[1])
         modes.append(state[4])
-    ref_q, _ = reference_dte(coef, n, mass, p[1], load, p[3], b, q0, 0.0, 0.0, times)
+    if relief:
+        x = p[3] * times
+        assert np.ptp([reference_epsilon(coef, n, xi) for xi in x[:100]]) > 0.5e-6  # epsilon drives it
+    ref_q, _ = reference_dte(coef, n, mass, p[1], load, p[3], b, q0, v0, 0.0, times)
     assert 0 in modes, "the case must separate the teeth"
     error = np.max(np.abs(np.array(q) - ref_q)) / static
     print(f"DTE error vs DOP853: {100 * error:.4f} % of the static deflection, {modes.count(0)} samples apart")
@@ -105,20 +132,30 @@ def test_compiled_and_python_kernels_agree(tables_b137):
 
 
 def test_static_limit_follows_stiffness(tmp_path, tables_b137):
-    """At low speed the DTE is b + T / (R_bp K_m(t)) at every instant."""
-    slave = make_slave(tmp_path, tables_b137, gear_speed=2 * math.pi * 20.0 / 50, pinion_torque=150.0)
-    rows = run(slave, 0.1, 1e-3, ["dte", "mesh_stiffness"])
-    rows = rows[20:]
-    expected = slave.half_backlash + 150.0 / (tables_b137["base_radius_pinion"] * rows[:, 2])
+    """At low speed the DTE is b + epsilon(x) + T / (R_bp K_m(x)) at every instant (Eq. 3.6 with the
+    unloaded transmission error; epsilon and K_m from the table's Fourier series, evaluated here)."""
+    speed = 2 * math.pi * 20.0 / 50
+    slave = make_slave(tmp_path, tables_b137, gear_speed=speed, pinion_torque=150.0)
+    rows = run(slave, 0.1, 1e-3, ["dte", "mesh_stiffness", "static_transmission_error"])[20:]
+    coef = coefficients(tables_b137, 150.0, 4, ute=True)
+    x = 50 * speed * rows[:, 0]
+    n = np.arange(1, 5)
+    epsilon = coef[9] + np.cos(np.outer(x, n)) @ coef[10:14] + np.sin(np.outer(x, n)) @ coef[14:18]
+    stiffness = coef[0] + np.cos(np.outer(x, n)) @ coef[1:5] + np.sin(np.outer(x, n)) @ coef[5:9]
+    expected = slave.half_backlash + epsilon + 150.0 / (tables_b137["base_radius_pinion"] * stiffness)
+    assert np.max(np.abs(epsilon)) > 0.03 * np.max(expected - slave.half_backlash)  # epsilon matters here
+    assert np.max(np.abs(rows[:, 2] / stiffness - 1)) < 1e-12
     assert np.max(np.abs(rows[:, 1] / expected - 1)) < 2e-3
+    assert np.max(np.abs(rows[:, 3] / expected - 1)) < 1e-12  # the static_transmission_error output
 
 
 def test_linear_limit_matches_closed_form(tmp_path, tables_b137):
     """Constant stiffness, no separation, harmonic load: steady amplitude and phase of the closed form."""
     tables = json.loads(json.dumps(tables_b137))
     for key in ("etc", "no_etc"):
-        tables[key]["cos"] = np.zeros_like(tables[key]["cos"]).tolist()
-        tables[key]["sin"] = np.zeros_like(tables[key]["sin"]).tolist()
+        for name in ("cos", "sin", "ute_cos", "ute_sin"):
+            tables[key][name] = np.zeros_like(tables[key][name]).tolist()
+        tables[key]["ute_mean"] = [0.0] * len(tables["torque"])
         tables[key]["mean"] = [3.0e8] * len(tables["torque"])
     slave = make_slave(tmp_path, tables, half_backlash=0.0, pinion_torque=150.0, damping_ratio=0.05)
     rbp, mass, k = tables["base_radius_pinion"], tables["equivalent_mass"], 3.0e8
@@ -152,7 +189,7 @@ def test_stiffness_recurrence_matches_the_fourier_sum(tables_b137, mesh_frequenc
     numpy at the exact phase x0 + x' duration, to 1.5e-13 of K0 (8 harmonics, B-1.37). Without
     the re-anchoring every 64 sub-steps the error is 3e-13 to 2e-9 here; at 5 Hz the phase
     advance per half sub-step is 1e-4 rad, where the recurrence's round-off grows fastest."""
-    coef = coefficients(tables_b137, 170.0, harmonics=8)
+    coef = coefficients(tables_b137, 170.0, harmonics=8, ute=True)
     mass = tables_b137["equivalent_mass"]
     fn = math.sqrt(coef[0] / mass) / (2 * math.pi)
     rate = 2 * math.pi * mesh_frequency
@@ -164,7 +201,7 @@ def test_stiffness_recurrence_matches_the_fourier_sum(tables_b137, mesh_frequenc
     assert kernel.advance(state, coef, 8, p, substeps * h) >= 0
     x = 0.3 + rate * substeps * h
     n = np.arange(1, 9)
-    exact = coef[0] + np.sum(coef[1:9] * np.cos(n * x) + coef[9:] * np.sin(n * x))
+    exact = coef[0] + np.sum(coef[1:9] * np.cos(n * x) + coef[9:17] * np.sin(n * x))
     assert abs(state[kernel.STIFFNESS] - exact) < 1.5e-13 * coef[0]
 
 
@@ -327,7 +364,7 @@ def _constant_stiffness_run(q0, v0, load, b, k=2.5e8, m=0.75, periods=20, subste
     """Kernel run with a constant stiffness (one zero harmonic), undamped: (t, q, modes, events)."""
     w = math.sqrt(k / m)
     period = 2 * math.pi / w
-    coef = np.array([k, 0.0, 0.0])
+    coef = np.array([k, 0.0, 0.0, 0.0, 0.0, 0.0])  # one zero harmonic, no epsilon
     p = kernel.new_params()
     p[:] = [m, 0.0, load, 0.0, b, 1.0, period / substeps, 0.0]
     s = kernel.new_state()
@@ -363,7 +400,7 @@ def test_grazing_contact_follows_the_closed_form():
 def test_kernel_matches_dop853_reference_without_damping_when_apart(tables_b137):
     """damping_when_apart = false: no force at all while the teeth are apart (independent DOP853 run)."""
     torque, b, zeta, n = 170.0, 1e-5, 0.04, 4
-    coef = coefficients(tables_b137, torque, n)
+    coef = coefficients(tables_b137, torque, n, ute=True)
     mass, rbp = tables_b137["equivalent_mass"], tables_b137["base_radius_pinion"]
     fm = 0.9 * math.sqrt(coef[0] / mass) / (2 * math.pi)
     load = torque / rbp
@@ -405,7 +442,7 @@ def test_initial_values_and_phase_without_static_start(tmp_path, tables_b137):
     q0, v0, x0, torque, fm = 3e-5, 0.02, 1.0, 120.0, 1500.0
     slave = make_slave(tmp_path, tables_b137, static_start=False, initial_dte=q0, initial_dte_rate=v0,
                        initial_mesh_phase=x0, pinion_torque=torque, gear_speed=2 * math.pi * fm / 50)
-    coef = coefficients(tables_b137, torque, 4)
+    coef = coefficients(tables_b137, torque, 4, ute=True)
     assert get(slave, "dte") == q0 and get(slave, "dte_rate") == v0
     assert get(slave, "mesh_stiffness") == pytest.approx(float(reference_stiffness(coef, 4, x0)), rel=1e-12)
     rows = run(slave, 20 / fm, 1e-5, ["dte"])

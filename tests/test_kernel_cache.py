@@ -23,7 +23,7 @@ k = slave.use_kernel(None)
 state, p = k.new_state(), k.new_params()
 p[:] = [1.0, 0.1, 100.0, 1000.0, 0.0, 1.0, 1e-5, 0.0]
 state[1], state[4] = 1.0, 1.0
-k.advance(state, np.array([1e8, 1e6, 0.0]), 1, p, 1e-4)
+k.advance(state, np.array([1e8, 1e6, 0.0, 0.0, 1e-7, 0.0]), 1, p, 1e-4)  # K0, a1, b1, e0, e1, f1
 stats = k.advance.stats
 print(json.dumps({"hits": sum(stats.cache_hits.values()), "misses": sum(stats.cache_misses.values()),
                   "file": k.__file__, "q": state[1]}))
@@ -57,6 +57,6 @@ def test_without_a_writable_folder_the_kernel_loads_in_place_quietly(tmp_path, m
         state, p = module.new_state(), module.new_params()
         p[:] = [1.0, 0.1, 100.0, 1000.0, 0.0, 1.0, 1e-5, 0.0]
         state[1], state[4] = 1.0, 1.0
-        assert module.advance(state, np.array([1e8, 1e6, 0.0]), 1, p, 1e-4) >= 0
+        assert module.advance(state, np.array([1e8, 1e6, 0.0, 0.0, 0.0, 0.0]), 1, p, 1e-4) >= 0
     assert module.__file__ == str(source) and module._CACHE is False and module.COMPILED
     assert not (blocked.parent / "kernels").exists()

@@ -34,7 +34,8 @@ def library(tmp_path_factory):
 
 
 def _setup(tables, speed, zeta, b, torque):
-    coef = np.array([tables["etc"]["mean"][5], *tables["etc"]["cos"][5], *tables["etc"]["sin"][5]])
+    t = tables["etc"]  # with its unloaded transmission error: every term of the kernel takes part
+    coef = np.array([t["mean"][5], *t["cos"][5], *t["sin"][5], t["ute_mean"][5], *t["ute_cos"][5], *t["ute_sin"][5]])
     mass = tables["equivalent_mass"]
     p = kernel.new_params()
     rate = tables["teeth_gear"] * speed
@@ -100,7 +101,8 @@ def test_library_sweep_point_equals_stepping_and_numba(library):
 def test_library_interpolates_the_fmus_own_tables(library):
     compiled, tables = library
     grid = np.asarray(tables["torque"])
-    table = np.column_stack([tables["etc"]["mean"], tables["etc"]["cos"], tables["etc"]["sin"]])
+    t = tables["etc"]
+    table = np.column_stack([t["mean"], t["cos"], t["sin"], t["ute_mean"], t["ute_cos"], t["ute_sin"]])
     for value in (grid[0] / 2, grid[0], 0.3 * grid[3] + 0.7 * grid[4], grid[-1], 2 * grid[-1]):
         a, b = np.zeros(table.shape[1]), np.zeros(table.shape[1])
         assert compiled.interpolate_compiled(True, value, a) == kernel.interpolate(grid, table, value, b)

@@ -280,7 +280,7 @@ def test_parameters_and_inputs_start_at_their_declared_start_values(native, vers
     path = native[("B-1.37", version)].path
     with MeshFMU(path) as fmu:
         declared = {v.name: v for v in fmu.description.modelVariables if v.causality in ("parameter", "input")}
-        assert len(declared) == 15
+        assert len(declared) == 16
         for name, v in declared.items():
             start = v.start in ("true", True) if v.type == "Boolean" else float(v.start)
             assert fmu.get(name) == start, name
@@ -314,7 +314,7 @@ def test_model_description_is_complete(native, version):
         assert [u.get("valueReference") for u in structure.findall("InitialUnknown")] == outputs
         build = ElementTree.fromstring(zipfile.ZipFile(spec.path).read("sources/buildDescription.xml"))
         files = [f.get("name") for f in build.iter("SourceFile")]
-    assert len(outputs) == 14
+    assert len(outputs) == 16
     names = zipfile.ZipFile(spec.path).namelist()
     assert all(f"sources/{f}" in names for f in files) and "sources/config.h" in names and "sources/tables.h" in names
     assert not any(n.endswith(".py") for n in names)  # no Python anywhere in a native FMU

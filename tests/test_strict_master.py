@@ -108,7 +108,7 @@ def test_a_start_from_rest_a_load_step_and_a_reversal_run_with_every_status_ok(h
                    env=_python_env() if runtime == "python" else None)
     assert run.ok, run.stdout
     dte, force = run.outputs[:, 0], run.outputs[:, 2]
-    assert dte[0] == 0.0 and force[0] == 0.0  # at rest: no load, no deflection
+    assert abs(dte[0]) < 1e-7 and force[0] == 0.0  # at rest: no load; q is the unloaded error epsilon alone
     assert force[3500] > 0.0 and force[-1] < 0.0  # the drive flank loaded, then the back flank
 
 

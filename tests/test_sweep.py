@@ -15,7 +15,11 @@ COARSE = dict(fmin=500.0, fmax=3500.0, steps=121)
 
 @pytest.fixture(scope="session")
 def sweep_b137(fmus):
-    return run_sweep(fmus["B-1.37"].path, 170.0, SweepSettings(**COARSE), via="direct")
+    """The paper's sweep of Fig. 5.6 with the paper's Eq. 3.7, which neglects the unloaded
+    transmission error (with it the STE's own harmonics lift the baseline: the f_n/3 peak stands
+    1.26 times above its surroundings instead of 1.3)."""
+    return run_sweep(fmus["B-1.37"].path, 170.0, SweepSettings(**COARSE), via="direct",
+                     parameters={"unloaded_error_enabled": False})
 
 
 def test_exact_dft_of_whole_cycles():

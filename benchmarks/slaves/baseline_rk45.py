@@ -23,6 +23,7 @@ class BaselineMesh(Fmi2Slave):
         self.mean = np.array(d["etc"]["mean"])
         self.cos = np.array(d["etc"]["cos"])[:, :4]
         self.sin = np.array(d["etc"]["sin"])[:, :4]
+        self.ute = [np.array(d["etc"]["ute_mean"]), np.array(d["etc"]["ute_cos"])[:, :4], np.array(d["etc"]["ute_sin"])[:, :4]]
         self.me, self.rbp, self.rbg, self.zg = d["equivalent_mass"], d["base_radius_pinion"], d["base_radius_gear"], d["teeth_gear"]
         self.b, self.zeta = d["half_backlash"], d["damping_ratio"]
         self.pinion_torque, self.gear_speed = 170.0, 100.0
@@ -47,26 +48,33 @@ class BaselineMesh(Fmi2Slave):
         k0 = np.interp(abs(T), self.grid, self.mean)
         a = np.array([np.interp(abs(T), self.grid, self.cos[:, i]) for i in range(4)])
         s = np.array([np.interp(abs(T), self.grid, self.sin[:, i]) for i in range(4)])
+        e0 = np.interp(abs(T), self.grid, self.ute[0])
+        ea = np.array([np.interp(abs(T), self.grid, self.ute[1][:, i]) for i in range(4)])
+        es = np.array([np.interp(abs(T), self.grid, self.ute[2][:, i]) for i in range(4)])
         c = 2 * self.zeta * math.sqrt(self.me * k0)
         load, rate, b, x0, n = T / self.rbp, self.zg * w, self.b, self.x, np.arange(1, 5)
 
+        def relative(x, q, v):
+            """(q - epsilon, q' - epsilon', K_m) at the phase x: the same equation as the FMU."""
+            cs, sn = np.cos(n * x), np.sin(n * x)
+            return (q - (e0 + np.dot(ea, cs) + np.dot(es, sn)), v - rate * np.dot(n, es * cs - ea * sn),
+                    k0 + np.dot(a, cs) + np.dot(s, sn))
+
         def rhs(tau, y):
-            q, v = y
-            x = x0 + rate * (tau - t)
-            k = k0 + np.dot(a, np.cos(n * x)) + np.dot(s, np.sin(n * x))
-            nq = q - b if q > b else (q + b if q < -b else 0.0)
-            return [v, (load - c * v - k * nq) / self.me]
+            u, wr, k = relative(x0 + rate * (tau - t), *y)
+            nq = u - b if u > b else (u + b if u < -b else 0.0)
+            return [y[1], (load - c * wr - k * nq) / self.me]
 
         sol = solve_ivp(rhs, (t, t + h), self.y, method="RK45", rtol=1e-8, atol=[1e-15, 1e-11])
         self.y = sol.y[:, -1]
         self.x = x0 + rate * h
         q, v = self.y
-        k = k0 + np.dot(a, np.cos(n * self.x)) + np.dot(s, np.sin(n * self.x))
-        nq = q - b if q > b else (q + b if q < -b else 0.0)
+        u, wr, k = relative(self.x, q, v)
+        nq = u - b if u > b else (u + b if u < -b else 0.0)
         self.dte, self.dte_rate, self.mesh_stiffness = float(q), float(v), float(k)
-        self.mesh_force = float(k * nq + c * v)
+        self.mesh_force = float(k * nq + c * wr)
         self.gear_torque = self.rbg * self.mesh_force
         self.pinion_speed = (self.rbg * w + v) / self.rbp
-        self.contact_state = 1.0 if q > b else (-1.0 if q < -b else 0.0)
+        self.contact_state = 1.0 if u > b else (-1.0 if u < -b else 0.0)
         self.mesh_frequency = self.zg * w / (2 * math.pi)
         return True

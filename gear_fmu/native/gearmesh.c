@@ -8,8 +8,9 @@
  *
  * Equation (Zheng et al. 2022, Eqs. 3.6-3.8), SI units:
  *
- *     m q'' + c q' + K_m(x) N(q) = W,   W = T / R_bp,   x' = z_g omega_g,
+ *     m q'' + c (q' - epsilon') + K_m(x) N(q - epsilon(x)) = W,   W = T / R_bp,   x' = z_g omega_g,
  *     K_m(x) = K0 + sum_n (a_n cos n x + b_n sin n x),    c = 2 zeta sqrt(m_c K0),
+ *     epsilon(x) = e_0 + sum_n (e_n cos n x + f_n sin n x)  (integrated on u = q - epsilon: kernel.py),
  *
  * m = m_e (mass_model 0, the paper's) or J_p / R_bp^2 (mass_model 1, the FMU holds the pinion; see
  * slave.py for the port semantics), m_c = m_e of the bodies or m (damping_reference 0 or 1),
@@ -131,6 +132,64 @@ static double stiffness(const double *coef, int harmonics, double x) {
     return harmonic_terms(coef, harmonics, c, s, terms);
 }
 
+/* epsilon''(x) [m/rad^2] at the phase whose cosine and sine are c1, s1, each harmonic's term
+   -n^2 (e_n cos n x + f_n sin n x) stored in terms[n - 1] (kernel.py's _curvature_terms). */
+static double curvature_terms(const double *coef, int harmonics, double c1, double s1, double *terms) {
+    int base = 2 * harmonics + 1, n;
+    double d = 0.0, cn = c1, sn = s1;
+    for (n = 1; n <= harmonics; ++n) {
+        double c_next, s_next;
+        double term = -(double)(n * n) * (coef[base + n] * cn + coef[base + harmonics + n] * sn);
+        terms[n - 1] = term;
+        d += term;
+        c_next = cn * c1 - sn * s1;
+        s_next = sn * c1 + cn * s1;
+        cn = c_next;
+        sn = s_next;
+    }
+    return d;
+}
+
+/* *e = epsilon [m], *de = d epsilon / dx [m/rad] at the phase whose cosine and sine are c1, s1
+   (kernel.py's _unloaded). */
+static void unloaded(const double *coef, int harmonics, double c1, double s1, double *e, double *de) {
+    int base = 2 * harmonics + 1, n;
+    double ev = coef[base], dv = 0.0, cn = c1, sn = s1;
+    for (n = 1; n <= harmonics; ++n) {
+        double c_next, s_next;
+        double a = coef[base + n];
+        double b = coef[base + harmonics + n];
+        ev += a * cn + b * sn;
+        dv += (double)n * (b * cn - a * sn);
+        c_next = cn * c1 - sn * s1;
+        s_next = sn * c1 + cn * s1;
+        cn = c_next;
+        sn = s_next;
+    }
+    *e = ev;
+    *de = dv;
+}
+
+/* epsilon(x) and d epsilon / dx at the phase x (kernel.py's unloaded_error); NaN past the tables'. */
+static void unloaded_error(const double *coef, int harmonics, double x, double *e, double *de) {
+    double c, s;
+    if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) {
+        *e = NAN;
+        *de = NAN;
+        return;
+    }
+    cos_sin(x, &c, &s);
+    unloaded(coef, harmonics, c, s, e, de);
+}
+
+/* *k = K_m(x) [N/m], *e = epsilon''(x) accel_scale [m/s^2] at one phase (kernel.py's _excitation). */
+static void excitation(const double *coef, int harmonics, double x, double accel_scale, double *k, double *e) {
+    double scratch[GM_TABLE_HARMONICS], c, s;
+    cos_sin(x, &c, &s);
+    *k = harmonic_terms(coef, harmonics, c, s, scratch);
+    *e = curvature_terms(coef, harmonics, c, s, scratch) * accel_scale;
+}
+
 /* out[n - 1] = 2 cos(n delta) for n = 1..harmonics from cos delta = ch, sin delta = sh by angle
    addition: the coefficients of the terms' recurrence (kernel.py's _twice_cosines). */
 static void twice_cosines(double ch, double sh, int harmonics, double *out) {
@@ -175,13 +234,40 @@ static double anchor(const double *coef, int harmonics, double c, double s, doub
     return k;
 }
 
-/* One classical RK4 step of length h in contact state mode, given K_m at the start, middle and end of
-   the step; *square_out is the RK4 quadrature of the integral of q'^2 over it. Per unit mass,
-   q'' = (f - kappa q) - gamma q' with kappa = K_m/m, f = W/m + kappa s b in the state s = +-1 and
-   kappa = 0, f = W/m apart (kernel.py's _rk4). */
-static void rk4(double q, double v, double h, double k_start, double k_mid, double k_end, int mode, double b,
-                double inv_mass, double load_accel, double gamma, double *q_out, double *v_out,
-                double *square_out) {
+/* epsilon'' at the middle and the end of a sub-step from its curvature terms, moved on in place
+   (kernel.py's _substep_curvature). */
+static void substep_curvature(int harmonics, const double *twice_cos, double *start, double *mid, double *d_mid,
+                              double *d_end) {
+    double dm = 0.0, de = 0.0;
+    int n;
+    for (n = 0; n < harmonics; ++n) {
+        double y_mid = mid[n];
+        double y_end = twice_cos[n] * y_mid - start[n];
+        dm += y_mid;
+        de += y_end;
+        start[n] = y_end;
+        mid[n] = twice_cos[n] * y_end - y_mid;
+    }
+    *d_mid = dm;
+    *d_end = de;
+}
+
+/* anchor for the curvature terms of epsilon; returns epsilon'' at c, s (kernel.py's _anchor_curvature). */
+static double anchor_curvature(const double *coef, int harmonics, double c, double s, double ch, double sh,
+                               double *start, double *mid) {
+    double d = curvature_terms(coef, harmonics, c, s, start);
+    curvature_terms(coef, harmonics, c * ch - s * sh, s * ch + c * sh, mid);
+    return d;
+}
+
+/* One classical RK4 step of length h in contact state mode, given K_m and the excitation acceleration
+   epsilon'' at the start, middle and end of the step, for the mesh deflection u = q - epsilon;
+   *square_out is the RK4 quadrature of the integral of u'^2 over it. Per unit mass,
+   u'' = (f - kappa u) - gamma u' with kappa = K_m/m, f = (W/m - epsilon'') + kappa s b in the state
+   s = +-1 and kappa = 0, f = W/m - epsilon'' apart (kernel.py's _rk4). */
+static void rk4(double q, double v, double h, double k_start, double k_mid, double k_end, double e_start,
+                double e_mid, double e_end, int mode, double b, double inv_mass, double load_accel, double gamma,
+                double *q_out, double *v_out, double *square_out) {
     double scale, offset, k1, k2, k3, f1, f2, f3, hh, h6, a1, v2, a2, v3, a3, v4, a4;
     if (mode == 0) {
         scale = 0.0;
@@ -193,9 +279,9 @@ static void rk4(double q, double v, double h, double k_start, double k_mid, doub
     k1 = k_start * scale;
     k2 = k_mid * scale;
     k3 = k_end * scale;
-    f1 = load_accel + k1 * offset;
-    f2 = load_accel + k2 * offset;
-    f3 = load_accel + k3 * offset;
+    f1 = (load_accel - e_start) + k1 * offset;
+    f2 = (load_accel - e_mid) + k2 * offset;
+    f3 = (load_accel - e_end) + k3 * offset;
     hh = 0.5 * h;
     a1 = (f1 - k1 * q) - gamma * v;
     v2 = v + hh * a1;
@@ -255,49 +341,61 @@ static double crossing(double q0, double v0, double q1, double v1, double h, dou
     return 0.5 * (lo + hi) * h;
 }
 
-/* Store K_m = k [N/m], the mesh force K_m N(q) + c q' [N] (c per the contact state) and the potential
-   energy K_m N(q)^2 / 2 [J] in the state. */
-static void store_outputs(double *state, double k, const double *p) {
-    double q = state[GM_DTE];
-    double v = state[GM_DTE_RATE];
+/* Store K_m = k [N/m], the mesh force K_m N(u) + c w [N] and the potential energy K_m N(u)^2 / 2 [J]
+   at the mesh deflection u and its rate w (c per the contact state), epsilon = e [m] and the
+   quasi-static DTE epsilon + s b + W / K_m [m] in the state (kernel.py's _store_outputs). */
+static void store_outputs(double *state, double k, double u, double w, double e, const double *p) {
     double b = p[GM_HALF_BACKLASH];
     int mode = (int)state[GM_CONTACT];
-    double force;
+    double force, load;
     if (mode == 1) {
-        force = k * (q - b) + p[GM_DAMPING] * v;
+        force = k * (u - b) + p[GM_DAMPING] * w;
     } else if (mode == -1) {
-        force = k * (q + b) + p[GM_DAMPING] * v;
+        force = k * (u + b) + p[GM_DAMPING] * w;
     } else {
-        force = p[GM_DAMP_APART] > 0.0 ? p[GM_DAMPING] * v : 0.0;
+        force = p[GM_DAMP_APART] > 0.0 ? p[GM_DAMPING] * w : 0.0;
     }
     state[GM_STIFFNESS] = k;
     state[GM_FORCE] = force;
     if (mode == 1) {
-        state[GM_POTENTIAL] = 0.5 * k * (q - b) * (q - b);
+        state[GM_POTENTIAL] = 0.5 * k * (u - b) * (u - b);
     } else if (mode == -1) {
-        state[GM_POTENTIAL] = 0.5 * k * (q + b) * (q + b);
+        state[GM_POTENTIAL] = 0.5 * k * (u + b) * (u + b);
     } else {
         state[GM_POTENTIAL] = 0.0;
     }
+    load = p[GM_LOAD];
+    state[GM_UTE] = e;
+    state[GM_STE] = load != 0.0 ? e + (copysign(b, load) + load / k) : e;
 }
 
-/* Store K_m(x) at the state's phase, the mesh force and the potential energy in the state. */
+/* Store K_m(x), epsilon(x), the mesh force and the quasi-static DTE at the state's phase, q and q'
+   (kernel.py's outputs). */
 static void outputs(double *state, const double *coef, int harmonics, const double *p) {
-    store_outputs(state, stiffness(coef, harmonics, state[GM_PHASE]), p);
+    double terms[GM_TABLE_HARMONICS], c, s, k, e, de;
+    if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) return;
+    cos_sin(state[GM_PHASE], &c, &s);
+    k = harmonic_terms(coef, harmonics, c, s, terms);
+    unloaded(coef, harmonics, c, s, &e, &de);
+    store_outputs(state, k, state[GM_DTE] - e, state[GM_DTE_RATE] - p[GM_PHASE_RATE] * de, e, p);
 }
 
 /* Integrate duration [s] in place; returns the number of contact events, -1 if not finite (or if
-   harmonics exceeds the tables'). The state is written back only when the step ends finite. K_m at the
-   sub-step ends and midpoints comes from the harmonic terms moved on by their recurrence, anchored on
-   the exact phase at the start and every 64 sub-steps (kernel.py's advance). */
+   harmonics exceeds the tables'). The state is written back only when the step ends finite. The
+   state holds q and q'; the sub-steps integrate u = q - epsilon and u' = q' - x' epsilon', converted at
+   the call's two ends. K_m and epsilon'' at the sub-step ends and midpoints come from their harmonic
+   terms moved on by their recurrence, anchored on the exact phase at the start and every 64
+   sub-steps; without a harmonic in epsilon its terms are skipped (kernel.py's advance). */
 static int advance(double *state, const double *coef, int harmonics, const double *p, double duration) {
     double b = p[GM_HALF_BACKLASH];
     double rate = p[GM_PHASE_RATE];
     double ratio = duration / p[GM_MAX_STEP];
-    int steps;
+    int steps, base = 2 * harmonics + 1, curved = 0;
     double h_nominal, inv_mass, load_accel, gamma, q, v, x0, ch, sh, c0, s0, k0, x, q_start, v_start;
-    double dissipated = 0.0, load, line, time, input_work, output_work;
+    double dissipated = 0.0, load, line, time, input_work, output_work, accel_scale, e0 = 0.0, em = 0.0, e1 = 0.0;
+    double eps, deps, dte, dte_rate;
     double twice_cos[GM_TABLE_HARMONICS], start[GM_TABLE_HARMONICS], mid[GM_TABLE_HARMONICS];
+    double e_start[GM_TABLE_HARMONICS], e_mid[GM_TABLE_HARMONICS];
     int mode, events = 0, i, n;
     if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) return -1;
     if (!(ratio < 2.0e9)) return -1; /* NaN, inf or past an int: not a step this kernel can take */
@@ -306,10 +404,12 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     h_nominal = duration / steps;
     inv_mass = 1.0 / p[GM_MASS];
     load_accel = p[GM_LOAD] * inv_mass;
-    q = state[GM_DTE];
-    v = state[GM_DTE_RATE];
-    q_start = q;
-    v_start = v;
+    accel_scale = rate * rate; /* epsilon'' [m/rad^2] to the excitation [m/s^2] */
+    for (n = 1; n <= 2 * harmonics; ++n) {
+        if (coef[base + n] != 0.0) curved = 1;
+    }
+    q_start = state[GM_DTE];
+    v_start = state[GM_DTE_RATE];
     x0 = state[GM_PHASE];
     mode = (int)state[GM_CONTACT];
     gamma = damping_of(mode, p) * inv_mass;
@@ -317,6 +417,10 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     twice_cosines(ch, sh, harmonics, twice_cos);
     cos_sin(x0, &c0, &s0);
     k0 = anchor(coef, harmonics, c0, s0, ch, sh, start, mid);
+    if (curved) e0 = anchor_curvature(coef, harmonics, c0, s0, ch, sh, e_start, e_mid) * accel_scale;
+    unloaded(coef, harmonics, c0, s0, &eps, &deps);
+    q = q_start - eps;       /* u */
+    v = v_start - rate * deps; /* u' */
     for (i = 0; i < steps; ++i) {
         double km, k1, qn, vn, sq;
         int new_mode;
@@ -326,10 +430,22 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
             for (n = 0; n < harmonics; ++n) km += mid[n];
             cos_sin(x1, &c1, &s1);
             k1 = anchor(coef, harmonics, c1, s1, ch, sh, start, mid);
+            if (curved) {
+                double dm = 0.0;
+                for (n = 0; n < harmonics; ++n) dm += e_mid[n];
+                em = dm * accel_scale;
+                e1 = anchor_curvature(coef, harmonics, c1, s1, ch, sh, e_start, e_mid) * accel_scale;
+            }
         } else {
             substep_stiffness(coef, harmonics, twice_cos, start, mid, &km, &k1);
+            if (curved) {
+                double dm, d1;
+                substep_curvature(harmonics, twice_cos, e_start, e_mid, &dm, &d1);
+                em = dm * accel_scale;
+                e1 = d1 * accel_scale;
+            }
         }
-        rk4(q, v, h_nominal, k0, km, k1, mode, b, inv_mass, load_accel, gamma, &qn, &vn, &sq);
+        rk4(q, v, h_nominal, k0, km, k1, e0, em, e1, mode, b, inv_mass, load_accel, gamma, &qn, &vn, &sq);
         new_mode = contact_state(qn, b);
         if (new_mode != mode) {
             /* Locate the edge crossings inside this sub-step, each on a smooth right-hand side. */
@@ -337,7 +453,7 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
             double t_in = 0.0;
             int guard = 0;
             while (new_mode != mode && guard < GM_MAX_EVENTS_PER_STEP) {
-                double level, h, tau, xa, ka, qe, ve, sq_e;
+                double level, h, tau, xa, ka, kb, kc, ea, eb, ec, qe, ve, sq_e;
                 if (mode == 1) {
                     level = b;
                 } else if (mode == -1) {
@@ -348,10 +464,10 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                 h = h_nominal - t_in;
                 tau = crossing(q, v, qn, vn, h, level);
                 xa = xs + rate * t_in;
-                ka = stiffness(coef, harmonics, xa);
-                rk4(q, v, tau, ka, stiffness(coef, harmonics, xa + 0.5 * rate * tau),
-                    stiffness(coef, harmonics, xa + rate * tau), mode, b, inv_mass, load_accel, gamma, &qe, &ve,
-                    &sq_e);
+                excitation(coef, harmonics, xa, accel_scale, &ka, &ea);
+                excitation(coef, harmonics, xa + 0.5 * rate * tau, accel_scale, &kb, &eb);
+                excitation(coef, harmonics, xa + rate * tau, accel_scale, &kc, &ec);
+                rk4(q, v, tau, ka, kb, kc, ea, eb, ec, mode, b, inv_mass, load_accel, gamma, &qe, &ve, &sq_e);
                 dissipated += damping_of(mode, p) * sq_e;
                 q = level;
                 v = ve;
@@ -368,8 +484,9 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                     break;
                 }
                 xa = xs + rate * t_in;
-                rk4(q, v, h, stiffness(coef, harmonics, xa), stiffness(coef, harmonics, xa + 0.5 * rate * h), k1,
-                    mode, b, inv_mass, load_accel, gamma, &qn, &vn, &sq);
+                excitation(coef, harmonics, xa, accel_scale, &ka, &ea);
+                excitation(coef, harmonics, xa + 0.5 * rate * h, accel_scale, &kb, &eb);
+                rk4(q, v, h, ka, kb, k1, ea, eb, e1, mode, b, inv_mass, load_accel, gamma, &qn, &vn, &sq);
                 new_mode = contact_state(qn, b);
             }
             dissipated += damping_of(mode, p) * sq; /* the last piece, integrated in this state */
@@ -381,27 +498,38 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
         q = qn;
         v = vn;
         k0 = k1;
+        e0 = e1;
         if (!(isfinite(q) && isfinite(v))) return -1;
     }
     x = x0 + rate * duration;
+    eps = coef[base];
+    deps = 0.0;
+    if (curved) {
+        double c1, s1;
+        cos_sin(x, &c1, &s1);
+        unloaded(coef, harmonics, c1, s1, &eps, &deps);
+    }
+    dte = q + eps;
+    dte_rate = v + rate * deps;
     load = p[GM_LOAD];
     line = p[GM_LINE_SPEED];
     time = state[GM_TIME] + duration;
     dissipated = state[GM_DISSIPATED] + dissipated;
-    input_work = state[GM_INPUT_WORK] + load * ((q - q_start) + line * duration);
-    output_work = state[GM_OUTPUT_WORK] + line * (load * duration - p[GM_MASS] * (v - v_start));
-    if (!(isfinite(time) && isfinite(dissipated) && isfinite(input_work) && isfinite(output_work) && isfinite(x))) {
+    input_work = state[GM_INPUT_WORK] + load * ((dte - q_start) + line * duration);
+    output_work = state[GM_OUTPUT_WORK] + line * (load * duration - p[GM_MASS] * (dte_rate - v_start));
+    if (!(isfinite(time) && isfinite(dissipated) && isfinite(input_work) && isfinite(output_work) && isfinite(x) &&
+          isfinite(dte) && isfinite(dte_rate))) {
         return -1; /* an energy or the phase overflowed: the state is kept */
     }
     state[GM_TIME] = time;
     state[GM_DISSIPATED] = dissipated;
     state[GM_INPUT_WORK] = input_work;
     state[GM_OUTPUT_WORK] = output_work;
-    state[GM_DTE] = q;
-    state[GM_DTE_RATE] = v;
+    state[GM_DTE] = dte;
+    state[GM_DTE_RATE] = dte_rate;
     state[GM_PHASE] = x - GM_TWO_PI * floor(x / GM_TWO_PI);
     state[GM_CONTACT] = (double)mode;
-    store_outputs(state, k0, p); /* k0: K_m at the step's end, from the sub-steps' own terms */
+    store_outputs(state, k0, q, v, eps, p); /* k0: K_m at the step's end, from the sub-steps' own terms */
     return events;
 }
 
@@ -469,10 +597,19 @@ static int load_coefficients(gm_data *d, double torque) {
     int n = d->harmonics, j;
     int flag = interpolate(d->etc_enabled ? GM_TABLE_ETC : GM_TABLE_NO_ETC, fabs(torque), buffer);
     double *p = d->params;
-    d->coef[0] = buffer[0];
-    for (j = 1; j <= n; ++j) {
-        d->coef[j] = buffer[j];
-        d->coef[n + j] = buffer[GM_TABLE_HARMONICS + j];
+    if (!d->unloaded_error_enabled) { /* the paper's Eq. 3.7: epsilon = 0 */
+        for (j = 2 * GM_TABLE_HARMONICS + 1; j < GM_COEF_SIZE; ++j) buffer[j] = 0.0;
+    }
+    {
+        int block;
+        for (block = 0; block < 2; ++block) { /* K_m, then epsilon (slave.py's _load_coefficients) */
+            int src = block * (2 * GM_TABLE_HARMONICS + 1), dst = block * (2 * n + 1);
+            d->coef[dst] = buffer[src];
+            for (j = 1; j <= n; ++j) {
+                d->coef[dst + j] = buffer[src + j];
+                d->coef[dst + n + j] = buffer[src + GM_TABLE_HARMONICS + j];
+            }
+        }
     }
     {
         double mass = integrated_mass(d);
@@ -530,22 +667,25 @@ static int parameter_problem(const gm_data *d, char *message, size_t size) {
 static void initialize_state(gm_data *d) {
     double *s = d->state;
     int n = d->harmonics, j;
-    double b = d->half_backlash;
+    double b = d->half_backlash, rate, e, de;
     for (j = 0; j < GM_COEF_SIZE; ++j) d->coef[j] = 0.0;
     d->active_harmonics = n;
     d->clamp = load_coefficients(d, d->pinion_torque);
     for (j = 0; j < GM_STATE_SIZE; ++j) s[j] = 0.0;
     s[GM_PHASE] = python_mod(d->initial_mesh_phase, GM_TWO_PI);
-    if (d->static_start) {
+    rate = GM_TEETH_GEAR * d->gear_speed;
+    d->params[GM_PHASE_RATE] = rate;
+    unloaded_error(d->coef, n, s[GM_PHASE], &e, &de);
+    if (d->static_start) { /* the quasi-static state: u = s b + W / K_m, u' = 0 */
         double k = stiffness(d->coef, n, s[GM_PHASE]);
         double load = d->params[GM_LOAD];
-        s[GM_DTE] = load != 0.0 ? copysign(b, load) + load / k : 0.0;
-        s[GM_DTE_RATE] = 0.0;
+        s[GM_DTE] = load != 0.0 ? e + (copysign(b, load) + load / k) : e;
+        s[GM_DTE_RATE] = rate * de;
     } else {
         s[GM_DTE] = d->initial_dte;
         s[GM_DTE_RATE] = d->initial_dte_rate;
     }
-    s[GM_CONTACT] = (double)contact_state(s[GM_DTE], b);
+    s[GM_CONTACT] = (double)contact_state(s[GM_DTE] - e, b);
     s[GM_GEAR_SPEED] = d->gear_speed;
     outputs(s, d->coef, n, d->params);
 }
@@ -571,6 +711,7 @@ void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
     d->damping_ratio = GM_START_DAMPING_RATIO;
     d->half_backlash = GM_START_HALF_BACKLASH;
     d->etc_enabled = GM_START_ETC_ENABLED;
+    d->unloaded_error_enabled = GM_START_UNLOADED_ERROR_ENABLED;
     d->damping_when_apart = GM_START_DAMPING_WHEN_APART;
     d->harmonics = GM_START_HARMONICS;
     d->steps_per_cycle = GM_START_STEPS_PER_CYCLE;
@@ -755,7 +896,9 @@ gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) {
     case VR_INPUT_WORK:
     case VR_OUTPUT_WORK:
     case VR_PINION_KINETIC_ENERGY:
-    case VR_MESH_DAMPING: {
+    case VR_MESH_DAMPING:
+    case VR_UNLOADED_TRANSMISSION_ERROR:
+    case VR_STATIC_TRANSMISSION_ERROR: {
         gm_status status = refresh_calculated(m);
         if (status != GM_OK) return status;
         switch (vr) {
@@ -774,6 +917,8 @@ gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) {
         case VR_DTE: *value = d->state[GM_DTE]; break;
         case VR_DTE_RATE: *value = d->state[GM_DTE_RATE]; break;
         case VR_MESH_FORCE: *value = d->state[GM_FORCE]; break;
+        case VR_UNLOADED_TRANSMISSION_ERROR: *value = d->state[GM_UTE]; break;
+        case VR_STATIC_TRANSMISSION_ERROR: *value = d->state[GM_STE]; break;
         default: *value = d->state[GM_STIFFNESS]; break;
         }
         return GM_OK;
@@ -801,6 +946,7 @@ gm_status gm_get_integer(gm_model *m, unsigned int vr, int *value) {
 gm_status gm_get_boolean(gm_model *m, unsigned int vr, int *value) {
     switch (vr) {
     case VR_ETC_ENABLED: *value = m->d.etc_enabled; return GM_OK;
+    case VR_UNLOADED_ERROR_ENABLED: *value = m->d.unloaded_error_enabled; return GM_OK;
     case VR_DAMPING_WHEN_APART: *value = m->d.damping_when_apart; return GM_OK;
     case VR_STATIC_START: *value = m->d.static_start; return GM_OK;
     default: return unknown(m, "a Boolean", vr);
@@ -850,6 +996,8 @@ gm_status gm_set_real(gm_model *m, unsigned int vr, double value) {
     case VR_OUTPUT_WORK: return not_settable(m, "output_work", "an output");
     case VR_PINION_KINETIC_ENERGY: return not_settable(m, "pinion_kinetic_energy", "an output");
     case VR_MESH_DAMPING: return not_settable(m, "mesh_damping", "an output");
+    case VR_UNLOADED_TRANSMISSION_ERROR: return not_settable(m, "unloaded_transmission_error", "an output");
+    case VR_STATIC_TRANSMISSION_ERROR: return not_settable(m, "static_transmission_error", "an output");
     case VR_PINION_INERTIA: return not_settable(m, "pinion_inertia", "a constant");
     case VR_GEAR_INERTIA: return not_settable(m, "gear_inertia", "a constant");
     case VR_GEAR_TORQUE: return not_settable(m, "gear_torque", "an output");
@@ -883,6 +1031,7 @@ gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value) {
     value = value != 0;
     switch (vr) {
     case VR_ETC_ENABLED: GM_SET(etc_enabled, "etc_enabled", 1);
+    case VR_UNLOADED_ERROR_ENABLED: GM_SET(unloaded_error_enabled, "unloaded_error_enabled", 1);
     case VR_DAMPING_WHEN_APART: GM_SET(damping_when_apart, "damping_when_apart", 1);
     case VR_STATIC_START: GM_SET(static_start, "static_start", 1);
     default: return unknown(m, "a Boolean", vr);
@@ -910,7 +1059,8 @@ static int all_finite(const double *values, int n) {
 int gm_data_problem(const gm_data *d, char *message, size_t size) {
     static const char *state_names[GM_STATE_SIZE] = {
         "time", "dte", "dte_rate", "mesh phase", "contact state", "mesh_stiffness", "mesh_force",
-        "mesh_dissipated_energy", "input_work", "output_work", "mesh_potential_energy", "held gear_speed"};
+        "mesh_dissipated_energy", "input_work", "output_work", "mesh_potential_energy", "held gear_speed",
+        "unloaded_transmission_error", "static_transmission_error"};
     static const char *param_names[GM_PARAM_SIZE] = {
         "integrated mass", "mesh_damping", "mesh load", "phase rate", "half backlash (kernel)",
         "damping-when-apart flag (kernel)", "sub-step limit", "line speed"};
@@ -937,8 +1087,9 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         }
     }
     if (!(is_flag(d->etc_enabled) && is_flag(d->damping_when_apart) && is_flag(d->static_start) &&
-          is_flag(d->warned_reverse))) {
-        snprintf(message, size, "etc_enabled, damping_when_apart, static_start and the reversal flag must be 0 or 1");
+          is_flag(d->warned_reverse) && is_flag(d->unloaded_error_enabled))) {
+        snprintf(message, size, "etc_enabled, damping_when_apart, static_start, unloaded_error_enabled and the reversal "
+                 "flag must be 0 or 1");
         return 1;
     }
     if (!(d->active_harmonics >= 1 && d->active_harmonics <= GM_TABLE_HARMONICS)) {
@@ -981,12 +1132,18 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         snprintf(message, size, "contact state must be -1, 0 or 1 (got %g)", d->state[GM_CONTACT]);
         return 1;
     }
-    if (d->phase >= GM_STEPPING &&
-        !(d->state[GM_CONTACT] == (double)contact_state(d->state[GM_DTE], d->half_backlash) ||
-          fabs(d->state[GM_DTE]) == d->half_backlash)) { /* on an edge the state entered is kept */
-        snprintf(message, size, "contact state %g does not fit dte = %g m with half_backlash %g m", d->state[GM_CONTACT],
-                 d->state[GM_DTE], d->half_backlash);
-        return 1;
+    if (d->phase >= GM_STEPPING) {
+        /* u = q - epsilon decides the contact state; on an edge (within the rounding of the
+           conversion q = u + epsilon) the state entered is kept */
+        double e, de, u;
+        unloaded_error(d->coef, d->active_harmonics, d->state[GM_PHASE], &e, &de);
+        u = d->state[GM_DTE] - e;
+        if (!(d->state[GM_CONTACT] == (double)contact_state(u, d->half_backlash) ||
+              fabs(fabs(u) - d->half_backlash) <= 1e-12 * (fabs(d->state[GM_DTE]) + fabs(e) + d->half_backlash))) {
+            snprintf(message, size, "contact state %g does not fit dte - epsilon = %g m with half_backlash %g m",
+                     d->state[GM_CONTACT], u, d->half_backlash);
+            return 1;
+        }
     }
     if (!(d->state[GM_PHASE] >= 0.0 && d->state[GM_PHASE] <= GM_TWO_PI)) {
         snprintf(message, size, "mesh phase must be in [0, 2 pi] rad (got %g)", d->state[GM_PHASE]);

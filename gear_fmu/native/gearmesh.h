@@ -3,7 +3,7 @@
  *
  * The backlash gear equation of Zheng et al. 2022 (Eqs. 3.6-3.8),
  *
- *     m q'' + c q' + K_m(x) N(q) = T / R_bp,    x' = z_g omega_g,
+ *     m q'' + c (q' - epsilon') + K_m(x) N(q - epsilon(x)) = T / R_bp,    x' = z_g omega_g,
  *
  * with m = m_e (mass_model 0, the paper's) or J_p / R_bp^2 (mass_model 1: the FMU holds the pinion,
  * the gear speed is held over a communication step and q' jumps with it, omega_p continuous),
@@ -26,12 +26,13 @@
 
 /* Layout of the integrator state vector, as in kernel.py. */
 enum { GM_TIME = 0, GM_DTE, GM_DTE_RATE, GM_PHASE, GM_CONTACT, GM_STIFFNESS, GM_FORCE,
-       GM_DISSIPATED, GM_INPUT_WORK, GM_OUTPUT_WORK, GM_POTENTIAL, GM_GEAR_SPEED, GM_STATE_SIZE };
+       GM_DISSIPATED, GM_INPUT_WORK, GM_OUTPUT_WORK, GM_POTENTIAL, GM_GEAR_SPEED, GM_UTE, GM_STE, GM_STATE_SIZE };
 /* Layout of the integrator parameter vector, as in kernel.py. */
 enum { GM_MASS = 0, GM_DAMPING, GM_LOAD, GM_PHASE_RATE, GM_HALF_BACKLASH, GM_DAMP_APART, GM_MAX_STEP,
        GM_LINE_SPEED, GM_PARAM_SIZE };
 
-#define GM_COEF_SIZE (2 * GM_TABLE_HARMONICS + 1)
+/* K0, K_n cos, K_n sin, then epsilon's e_0, e_n, f_n (kernel.py's layout) */
+#define GM_COEF_SIZE (4 * GM_TABLE_HARMONICS + 2)
 
 /* Everything an FMU state holds: plain data, copied as a whole by gm_get_state / gm_set_state. */
 typedef struct {
@@ -43,6 +44,7 @@ typedef struct {
     double damping_ratio;          /* zeta [-] */
     double half_backlash;          /* b [m] */
     int etc_enabled;
+    int unloaded_error_enabled;    /* 0: epsilon = 0 (the paper's Eq. 3.7) */
     int damping_when_apart;
     int harmonics;                 /* N used, 1..GM_TABLE_HARMONICS */
     int steps_per_cycle;
@@ -57,7 +59,7 @@ typedef struct {
     double start_time;             /* [s] */
     double state[GM_STATE_SIZE];
     double params[GM_PARAM_SIZE];
-    double coef[GM_COEF_SIZE];     /* K0, a_1..a_N, b_1..b_N of the active harmonics */
+    double coef[GM_COEF_SIZE];     /* K0, a_1..a_N, b_1..b_N, e_0, e_1..e_N, f_1..f_N of the active N */
     int active_harmonics;
     int clamp;                     /* -1 / +1 while |T| lies below / above the table, else 0 */
     int warned_reverse;
@@ -73,7 +75,7 @@ struct gm_model {
 
 /* The serialised state's format (gm_state.c) and the check of deserialised data (gearmesh.c). */
 #define GM_SERIAL_MAGIC "GEARFMU"
-#define GM_SERIAL_VERSION 2u
+#define GM_SERIAL_VERSION 3u /* 3: the unloaded transmission error */
 int gm_data_problem(const gm_data *d, char *message, size_t size);
 
 #endif

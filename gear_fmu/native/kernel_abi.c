@@ -24,7 +24,7 @@ GK_EXPORT int gk_layout(int *sizes) {
     sizes[1] = GM_PARAM_SIZE;
     sizes[2] = GM_TABLE_HARMONICS;
     sizes[3] = GM_TORQUE_POINTS;
-    return 2; /* version of this interface (2: gk_bound_advance) */
+    return 3; /* version of this interface (2: gk_bound_advance; 3: the unloaded transmission error) */
 }
 
 GK_EXPORT int gk_advance(double *state, const double *coef, int harmonics, const double *p, double duration) {
@@ -49,6 +49,11 @@ GK_EXPORT void gk_outputs(double *state, const double *coef, int harmonics, cons
 }
 
 GK_EXPORT double gk_stiffness(const double *coef, int harmonics, double x) { return stiffness(coef, harmonics, x); }
+
+/* kernel.py's unloaded_error: epsilon(x) [m] and d epsilon / dx [m/rad]. */
+GK_EXPORT void gk_unloaded_error(const double *coef, int harmonics, double x, double *e, double *de) {
+    unloaded_error(coef, harmonics, x, e, de);
+}
 
 /* kernel.py's interpolate on the compiled tables: etc != 0 selects the table with extended contact. */
 GK_EXPORT int gk_interpolate(int etc, double value, double *out) {

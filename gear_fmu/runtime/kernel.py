@@ -1,11 +1,23 @@
-"""Integrator kernel of the backlash gear equation (Zheng et al. 2022, Eqs. 3.6-3.8).
+"""Integrator kernel of the backlash gear equation (Zheng et al. 2022, Eqs. 3.4-3.8).
 
-    m_e q'' + c q' + K_m(x) N(q) = W,    x' = z_g omega_g,
+    m_e q'' + c (q' - epsilon') + K_m(x) N(q - epsilon(x)) = W,    x' = z_g omega_g,
 
 with q the dynamic transmission error [m], W = T / R_bp the line-of-action load [N], x the mesh
-phase [rad] (one mesh cycle is 2 pi), K_m(x) = K0 + sum_n (a_n cos n x + b_n sin n x) and N the
-dead zone of half-width b: N = q - b (drive flank, contact state +1), 0 (apart, 0), q + b (back
-flank, -1).
+phase [rad] (one mesh cycle is 2 pi), K_m(x) = K0 + sum_n (a_n cos n x + b_n sin n x), the
+unloaded transmission error epsilon(x) = e_0 + sum_n (e_n cos n x + f_n sin n x) (the rigid-body
+approach before the mesh carries load: relief, ETC gaps; model.mesh.unloaded_transmission_error)
+and N the dead zone of half-width b: N = u - b (drive flank, contact state +1), 0 (apart, 0),
+u + b (back flank, -1), for the mesh deflection u = q - epsilon. The coefficients are one array
+[K0, a_1..a_N, b_1..b_N, e_0, e_1..e_N, f_1..f_N] (4N + 2 values).
+
+The integration runs on u: with x' held over a call (the gear speed is held over a communication
+step), epsilon' = x' d epsilon/dx and epsilon'' = x'^2 d2 epsilon/dx2, and the equation becomes
+
+    m u'' + c u' + K_m(x) N(u) = W - m epsilon''(x),
+
+the backlash equation with the excitation as a force: the contact edges are |u| = b, the damper
+acts on u' (Eq. 3.4's c (q' - epsilon')), and epsilon'' = -x'^2 sum n^2 (e_n cos n x + f_n sin n x)
+is one more harmonic sum on the same phase grid as K_m. q and q' go in and out of each call.
 
 Method: classical fourth-order Runge-Kutta on a fixed sub-step that tiles the communication step,
 with each contact edge |q| = b located as an event. The stages run per unit mass (``_rk4``), and K_m
@@ -15,12 +27,20 @@ recurrence (``_substep_stiffness``), anchored on the exact phase every 64 sub-st
 Energy bookkeeping (for the energy audit of a drivetrain), per communication step with the load W
 and the gear's line speed u_g = R_bg omega_g held:
 
-* dissipated energy, int c q'^2 dt, by the RK4 quadrature of each accepted sub-step,
+* dissipated energy, int c u'^2 dt, by the RK4 quadrature of each accepted sub-step,
   h/6 (v1^2 + 2 v2^2 + 2 v3^2 + v4^2) with c of its contact state;
 * input work int T omega_p dt = W int (q' + u_g) dt = W (Delta q + u_g h), and output work
-  int R_bg F omega_g dt = u_g int F dt = u_g (W h - m Delta q'): the RK4 update
-  m (v_new - v) = h/6 sum (W - F_i) makes both the integrator's own quadrature of the force;
-* potential energy 1/2 K_m(x) N(q)^2 at the step end. A trial step is taken with the right-hand side
+  int R_bg F omega_g dt = u_g int F dt = u_g (W h - m Delta q'): the bodies' equation m q'' = W - F
+  makes both exact in q and q' at the step's ends;
+* potential energy 1/2 K_m(x) N(u)^2 at the step end.
+
+What is left of the mesh's balance is two works that go through the mesh phase, that is through
+the gear shaft's rotation (neither is in the gear torque R_bg F): the parametric work
+-1/2 int K_m' x' N(u)^2 dt of the varying stiffness, and the work of the mesh force on the
+prescribed motion epsilon, int F epsilon' dt. With F q' = F (u' + epsilon'):
+
+    input - output - Delta(kinetic) = Delta(1/2 K_m N(u)^2) + int c u'^2 dt
+                                      - 1/2 int K_m' x' N(u)^2 dt + int F epsilon' dt. A trial step is taken with the right-hand side
 of the current contact state (a smooth, linear extension across the edge). If it ends in another
 state, the crossing time is found on the step's cubic Hermite interpolant by bisection, the step is
 repeated up to that time, q is put exactly on the edge, and integration continues in the state the
@@ -70,7 +90,8 @@ def _jit(fn):
 # speed the last step held (the pinion mass model keeps omega_p across a change of it).
 TIME, DTE, DTE_RATE, PHASE, CONTACT, STIFFNESS, FORCE = 0, 1, 2, 3, 4, 5, 6
 DISSIPATED, INPUT_WORK, OUTPUT_WORK, POTENTIAL, GEAR_SPEED = 7, 8, 9, 10, 11
-STATE_SIZE = 12
+UTE, STE = 12, 13  # epsilon(x) and the quasi-static DTE at the state's phase and load [m]
+STATE_SIZE = 14
 # Layout of the parameter vector; LINE_SPEED is u_g = R_bg omega_g [m/s].
 MASS, DAMPING, LOAD, PHASE_RATE, HALF_BACKLASH, DAMP_APART, MAX_STEP, LINE_SPEED = 0, 1, 2, 3, 4, 5, 6, 7
 PARAM_SIZE = 8
@@ -181,6 +202,52 @@ def stiffness(coef, harmonics, x):
     return _harmonic_terms(coef, harmonics, c, s, np.empty(harmonics))
 
 @_jit
+def _curvature_terms(coef, harmonics, c1, s1, terms):
+    """epsilon''(x) [m/rad^2] at the phase x whose cosine and sine are c1, s1, by angle addition, with
+    each harmonic's term -n^2 (e_n cos n x + f_n sin n x) stored in terms[n - 1]; e_n, f_n are
+    coef[2N + 1 + n] and coef[3N + 1 + n] (the layout of the module docstring)."""
+    base = 2 * harmonics + 1
+    d = 0.0
+    cn = c1
+    sn = s1
+    for n in range(1, harmonics + 1):
+        term = -float(n * n) * (coef[base + n] * cn + coef[base + harmonics + n] * sn)
+        terms[n - 1] = term
+        d += term
+        cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
+    return d
+
+@_jit
+def _unloaded(coef, harmonics, c1, s1):
+    """(epsilon, d epsilon / dx) [m, m/rad] at the phase whose cosine and sine are c1, s1:
+    epsilon = e_0 + sum_n (e_n cos n x + f_n sin n x)."""
+    base = 2 * harmonics + 1
+    e = coef[base]
+    de = 0.0
+    cn = c1
+    sn = s1
+    for n in range(1, harmonics + 1):
+        a = coef[base + n]
+        b = coef[base + harmonics + n]
+        e += a * cn + b * sn
+        de += float(n) * (b * cn - a * sn)
+        cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
+    return e, de
+
+@_jit
+def unloaded_error(coef, harmonics, x):
+    """(epsilon(x) [m], d epsilon / dx [m/rad]): the unloaded transmission error at the phase x."""
+    c, s = cos_sin(x)
+    return _unloaded(coef, harmonics, c, s)
+
+@_jit
+def _excitation(coef, harmonics, x, accel_scale):
+    """(K_m(x) [N/m], epsilon''(x) accel_scale [m/s^2]) at one phase (the event sub-steps' points)."""
+    c, s = cos_sin(x)
+    scratch = np.empty(harmonics)
+    return _harmonic_terms(coef, harmonics, c, s, scratch), _curvature_terms(coef, harmonics, c, s, scratch) * accel_scale
+
+@_jit
 def _twice_cosines(ch, sh, harmonics, out):
     """out[n - 1] = 2 cos(n delta) for n = 1..harmonics, from cos delta = ch and sin delta = sh by
     angle addition: the coefficients of the terms' recurrence (``_substep_stiffness``)."""
@@ -223,17 +290,40 @@ def _anchor(coef, harmonics, c, s, ch, sh, start, mid):
     return k
 
 @_jit
-def _rk4(q, v, h, k_start, k_mid, k_end, mode, b, inv_mass, load_accel, gamma):
-    """One classical RK4 step of length h [s] in contact state ``mode``, given K_m [N/m] at the
-    start, middle and end of the step; returns q [m], q' [m/s] at its end and the RK4 quadrature of
-    int q'^2 dt over it [m^2/s].
+def _substep_curvature(harmonics, twice_cos, start, mid):
+    """epsilon'' [m/rad^2] at the middle and the end of a sub-step from its terms at the start and
+    middle, moved on in place: ``_substep_stiffness``'s recurrence on the curvature terms."""
+    d_mid = 0.0
+    d_end = 0.0
+    for n in range(harmonics):
+        y_mid = mid[n]
+        y_end = twice_cos[n] * y_mid - start[n]
+        d_mid += y_mid
+        d_end += y_end
+        start[n] = y_end
+        mid[n] = twice_cos[n] * y_end - y_mid
+    return d_mid, d_end
 
-    The right-hand side, m q'' = W - c q' - K_m N(q), is written per unit mass as
-    q'' = (f - kappa q) - gamma q' with kappa = K_m/m and f = W/m + kappa s b in the contact state
-    s = +-1 (N(q) = q - s b), kappa = 0 and f = W/m apart; gamma = c/m with the damping of the state
-    and load_accel = W/m [m/s^2], inv_mass = 1/m [1/kg]. No division remains in the step, and each
-    stage is one product and one difference away from the last, which is what bounds an RK4 step's
-    latency.
+@_jit
+def _anchor_curvature(coef, harmonics, c, s, ch, sh, start, mid):
+    """``_anchor`` for the curvature terms of epsilon; returns epsilon'' at c, s [m/rad^2]."""
+    d = _curvature_terms(coef, harmonics, c, s, start)
+    _curvature_terms(coef, harmonics, c * ch - s * sh, s * ch + c * sh, mid)
+    return d
+
+@_jit
+def _rk4(q, v, h, k_start, k_mid, k_end, e_start, e_mid, e_end, mode, b, inv_mass, load_accel, gamma):
+    """One classical RK4 step of length h [s] in contact state ``mode``, given K_m [N/m] and the
+    excitation acceleration epsilon'' [m/s^2] at the start, middle and end of the step; returns
+    u [m], u' [m/s] at its end and the RK4 quadrature of int u'^2 dt over it [m^2/s].
+
+    The right-hand side, m u'' = W - m epsilon'' - c u' - K_m N(u) for the mesh deflection
+    u = q - epsilon (module docstring), is written per unit mass as u'' = (f - kappa u) - gamma u'
+    with kappa = K_m/m and f = (W/m - epsilon'') + kappa s b in the contact state s = +-1
+    (N(u) = u - s b), kappa = 0 and f = W/m - epsilon'' apart; gamma = c/m with the damping of the
+    state and load_accel = W/m [m/s^2], inv_mass = 1/m [1/kg]. No division remains in the step, and
+    each stage is one product and one difference away from the last, which is what bounds an RK4
+    step's latency.
     """
     if mode == 0:
         scale = 0.0
@@ -244,9 +334,9 @@ def _rk4(q, v, h, k_start, k_mid, k_end, mode, b, inv_mass, load_accel, gamma):
     k1 = k_start * scale
     k2 = k_mid * scale
     k3 = k_end * scale
-    f1 = load_accel + k1 * offset
-    f2 = load_accel + k2 * offset
-    f3 = load_accel + k3 * offset
+    f1 = (load_accel - e_start) + k1 * offset
+    f2 = (load_accel - e_mid) + k2 * offset
+    f3 = (load_accel - e_end) + k3 * offset
     hh = 0.5 * h
     a1 = (f1 - k1 * q) - gamma * v
     v2 = v + hh * a1
@@ -309,31 +399,38 @@ def _crossing(q0, v0, q1, v1, h, level):
 
 @_jit
 def outputs(state, coef, harmonics, p):
-    """Store K_m(x) and the mesh force K_m N(q) + c q' (c per the contact state) in the state."""
-    _store_outputs(state, stiffness(coef, harmonics, state[PHASE]), p)
+    """Store K_m(x), epsilon(x), the mesh force K_m N(u) + c u' (c per the contact state) and the
+    quasi-static DTE in the state, at its phase x, q and q' (u = q - epsilon, u' = q' - x' epsilon')."""
+    c, s = cos_sin(state[PHASE])
+    k = _harmonic_terms(coef, harmonics, c, s, np.empty(harmonics))
+    e, de = _unloaded(coef, harmonics, c, s)
+    _store_outputs(state, k, state[DTE] - e, state[DTE_RATE] - p[PHASE_RATE] * de, e, p)
 
 @_jit
-def _store_outputs(state, k, p):
-    """Store K_m = k [N/m], the mesh force K_m N(q) + c q' [N] and the potential energy K_m N(q)^2 / 2 [J]
-    at the state's q, q' and contact state."""
-    q = state[DTE]
-    v = state[DTE_RATE]
+def _store_outputs(state, k, u, w, e, p):
+    """Store K_m = k [N/m], the mesh force K_m N(u) + c w [N] and the potential energy
+    K_m N(u)^2 / 2 [J] at the mesh deflection u [m] and its rate w [m/s] in the state's contact state,
+    epsilon = e [m], and the quasi-static DTE epsilon + s b + W / K_m [m] (s the sign of W; epsilon
+    at W = 0)."""
     b = p[HALF_BACKLASH]
     mode = int(state[CONTACT])
     if mode == 1:
-        force = k * (q - b) + p[DAMPING] * v
+        force = k * (u - b) + p[DAMPING] * w
     elif mode == -1:
-        force = k * (q + b) + p[DAMPING] * v
+        force = k * (u + b) + p[DAMPING] * w
     else:
-        force = p[DAMPING] * v if p[DAMP_APART] > 0.0 else 0.0
+        force = p[DAMPING] * w if p[DAMP_APART] > 0.0 else 0.0
     state[STIFFNESS] = k
     state[FORCE] = force
     if mode == 1:
-        state[POTENTIAL] = 0.5 * k * (q - b) * (q - b)
+        state[POTENTIAL] = 0.5 * k * (u - b) * (u - b)
     elif mode == -1:
-        state[POTENTIAL] = 0.5 * k * (q + b) * (q + b)
+        state[POTENTIAL] = 0.5 * k * (u + b) * (u + b)
     else:
         state[POTENTIAL] = 0.0
+    load = p[LOAD]
+    state[UTE] = e
+    state[STE] = e + (math.copysign(b, load) + load / k) if load != 0.0 else e
 
 @_jit
 def _gamma(mode, p, inv_mass):
@@ -344,11 +441,14 @@ def _gamma(mode, p, inv_mass):
 def advance(state, coef, harmonics, p, duration):
     """Integrate ``duration`` seconds in place; returns the number of contact events, -1 if not finite.
 
-    The state is written back only when the step ends finite.
+    The state is written back only when the step ends finite. The state holds the DTE q and q'; the
+    integration runs on the mesh deflection u = q - epsilon(x) and u' = q' - x' epsilon'(x), the
+    conversion taken exactly at the call's two ends (so with epsilon = 0 it is the identity).
 
-    K_m at the sub-step ends and midpoints, the evenly spaced phases x0 + j rate h/2, comes from the
-    harmonic terms moved on by their three-term recurrence (``_substep_stiffness``), anchored on the
-    exact phase at the start and every 64 sub-steps (``_anchor``).
+    K_m and epsilon'' at the sub-step ends and midpoints, the evenly spaced phases x0 + j rate h/2,
+    come from their harmonic terms moved on by the three-term recurrence (``_substep_stiffness``,
+    ``_substep_curvature``), anchored on the exact phase at the start and every 64 sub-steps
+    (``_anchor``). With no harmonic in epsilon (a constant epsilon) its terms are skipped.
     """
     b = p[HALF_BACKLASH]
     rate = p[PHASE_RATE]
@@ -361,22 +461,36 @@ def advance(state, coef, harmonics, p, duration):
     h_nominal = duration / steps
     inv_mass = 1.0 / p[MASS]
     load_accel = p[LOAD] * inv_mass
-    q = state[DTE]
-    v = state[DTE_RATE]
-    q_start = q
-    v_start = v
+    accel_scale = rate * rate  # epsilon'' [m/rad^2] to the excitation epsilon-dot-dot [m/s^2]
+    base = 2 * harmonics + 1
+    curved = False
+    for n in range(1, 2 * harmonics + 1):
+        if coef[base + n] != 0.0:
+            curved = True
+    q_start = state[DTE]
+    v_start = state[DTE_RATE]
     dissipated = 0.0
     x0 = state[PHASE]
     mode = int(state[CONTACT])
     gamma = _gamma(mode, p, inv_mass)
     ch, sh = cos_sin(0.5 * rate * h_nominal)
-    terms = np.empty(3 * harmonics)
+    terms = np.empty(5 * harmonics)
     twice_cos = terms[:harmonics]  # 2 cos(n rate h / 2), n = 1..harmonics
     start = terms[harmonics:2 * harmonics]
-    mid = terms[2 * harmonics:]
+    mid = terms[2 * harmonics:3 * harmonics]
+    e_start = terms[3 * harmonics:4 * harmonics]
+    e_mid = terms[4 * harmonics:]
     _twice_cosines(ch, sh, harmonics, twice_cos)
     c0, s0 = cos_sin(x0)
     k0 = _anchor(coef, harmonics, c0, s0, ch, sh, start, mid)
+    e0 = 0.0
+    if curved:
+        e0 = _anchor_curvature(coef, harmonics, c0, s0, ch, sh, e_start, e_mid) * accel_scale
+    eps, deps = _unloaded(coef, harmonics, c0, s0)
+    q = q_start - eps  # u
+    v = v_start - rate * deps  # u'
+    em = 0.0
+    e1 = 0.0
     events = 0
     for i in range(steps):
         if (i & 63) == 63:  # re-anchor the terms on the exact phase against round-off growth
@@ -386,9 +500,19 @@ def advance(state, coef, harmonics, p, duration):
             x1 = x0 + (i + 1) * rate * h_nominal
             c1, s1 = cos_sin(x1)
             k1 = _anchor(coef, harmonics, c1, s1, ch, sh, start, mid)
+            if curved:
+                dm = 0.0
+                for n in range(harmonics):
+                    dm += e_mid[n]
+                em = dm * accel_scale
+                e1 = _anchor_curvature(coef, harmonics, c1, s1, ch, sh, e_start, e_mid) * accel_scale
         else:
             km, k1 = _substep_stiffness(coef, harmonics, twice_cos, start, mid)
-        qn, vn, sq = _rk4(q, v, h_nominal, k0, km, k1, mode, b, inv_mass, load_accel, gamma)
+            if curved:
+                dm, d1 = _substep_curvature(harmonics, twice_cos, e_start, e_mid)
+                em = dm * accel_scale
+                e1 = d1 * accel_scale
+        qn, vn, sq = _rk4(q, v, h_nominal, k0, km, k1, e0, em, e1, mode, b, inv_mass, load_accel, gamma)
         new_mode = _contact(qn, b)
         if new_mode != mode:
             # Locate the edge crossings inside this sub-step, each on a smooth right-hand side.
@@ -405,9 +529,10 @@ def advance(state, coef, harmonics, p, duration):
                 h = h_nominal - t_in
                 tau = _crossing(q, v, qn, vn, h, level)
                 xa = xs + rate * t_in
-                ka = stiffness(coef, harmonics, xa)
-                qe, ve, sq_e = _rk4(q, v, tau, ka, stiffness(coef, harmonics, xa + 0.5 * rate * tau),
-                                    stiffness(coef, harmonics, xa + rate * tau), mode, b, inv_mass, load_accel, gamma)
+                ka, ea = _excitation(coef, harmonics, xa, accel_scale)
+                kb, eb = _excitation(coef, harmonics, xa + 0.5 * rate * tau, accel_scale)
+                kc, ec = _excitation(coef, harmonics, xa + rate * tau, accel_scale)
+                qe, ve, sq_e = _rk4(q, v, tau, ka, kb, kc, ea, eb, ec, mode, b, inv_mass, load_accel, gamma)
                 dissipated += _damping_of(mode, p) * sq_e
                 q = level
                 v = ve
@@ -421,8 +546,9 @@ def advance(state, coef, harmonics, p, duration):
                     qn, vn, sq = q, v, 0.0
                     break
                 xa = xs + rate * t_in
-                qn, vn, sq = _rk4(q, v, h, stiffness(coef, harmonics, xa), stiffness(coef, harmonics, xa + 0.5 * rate * h),
-                                  k1, mode, b, inv_mass, load_accel, gamma)
+                ka, ea = _excitation(coef, harmonics, xa, accel_scale)
+                kb, eb = _excitation(coef, harmonics, xa + 0.5 * rate * h, accel_scale)
+                qn, vn, sq = _rk4(q, v, h, ka, kb, k1, ea, eb, e1, mode, b, inv_mass, load_accel, gamma)
                 new_mode = _contact(qn, b)
             dissipated += _damping_of(mode, p) * sq  # the last piece, integrated in this state
             mode = new_mode
@@ -432,27 +558,35 @@ def advance(state, coef, harmonics, p, duration):
         q = qn
         v = vn
         k0 = k1
+        e0 = e1
         if not (math.isfinite(q) and math.isfinite(v)):
             return -1
     x = x0 + rate * duration
+    eps = coef[base]
+    deps = 0.0
+    if curved:
+        c1, s1 = cos_sin(x)
+        eps, deps = _unloaded(coef, harmonics, c1, s1)
+    dte = q + eps
+    dte_rate = v + rate * deps
     load = p[LOAD]
     line = p[LINE_SPEED]
     time = state[TIME] + duration
     dissipated = state[DISSIPATED] + dissipated
-    input_work = state[INPUT_WORK] + load * ((q - q_start) + line * duration)
-    output_work = state[OUTPUT_WORK] + line * (load * duration - p[MASS] * (v - v_start))
+    input_work = state[INPUT_WORK] + load * ((dte - q_start) + line * duration)
+    output_work = state[OUTPUT_WORK] + line * (load * duration - p[MASS] * (dte_rate - v_start))
     if not (math.isfinite(time) and math.isfinite(dissipated) and math.isfinite(input_work)
-            and math.isfinite(output_work) and math.isfinite(x)):
+            and math.isfinite(output_work) and math.isfinite(x) and math.isfinite(dte) and math.isfinite(dte_rate)):
         return -1  # an energy or the phase overflowed: the state is kept
     state[TIME] = time
     state[DISSIPATED] = dissipated
     state[INPUT_WORK] = input_work
     state[OUTPUT_WORK] = output_work
-    state[DTE] = q
-    state[DTE_RATE] = v
+    state[DTE] = dte
+    state[DTE_RATE] = dte_rate
     state[PHASE] = x - TWO_PI * math.floor(x / TWO_PI)
     state[CONTACT] = float(mode)
-    _store_outputs(state, k0, p)  # k0: K_m at the step's end, from the sub-steps' own terms
+    _store_outputs(state, k0, q, v, eps, p)  # k0: K_m at the step's end, from the sub-steps' own terms
     return events
 
 @_jit

@@ -147,6 +147,8 @@ class CompiledKernel:
         self._bound_advance = self._function("gk_bound_advance", i, [vp, d])
         self._outputs = self._function("gk_outputs", None, [vp, vp, i, vp])
         self._stiffness = self._function("gk_stiffness", d, [vp, i, d])
+        self._unloaded_error = self._function("gk_unloaded_error", None, [vp, i, d, vp, vp])
+        self._pair = (ctypes.c_double * 2)()
         self._interpolate = self._function("gk_interpolate", i, [i, d, vp])
         self._sweep = self._function("gk_sweep_point", i, [vp, vp, i, vp, d, i, i, i, vp, vp])
         sizes = (ctypes.c_int * 4)()
@@ -176,6 +178,11 @@ class CompiledKernel:
 
     def stiffness(self, coef, harmonics, x):
         return self._stiffness(coef.ctypes.data, harmonics, x)
+
+    def unloaded_error(self, coef, harmonics, x):
+        pair = self._pair
+        self._unloaded_error(coef.ctypes.data, harmonics, x, ctypes.addressof(pair), ctypes.addressof(pair) + 8)
+        return pair[0], pair[1]
 
     def interpolate_compiled(self, etc, value, out):
         return self._interpolate(1 if etc else 0, value, out.ctypes.data)
@@ -335,13 +342,16 @@ class GearMeshSlave(Fmi2Slave):
         self._tables = {}
         for key in ("etc", "no_etc"):
             t = data[key]
-            self._tables[key] = np.column_stack([t["mean"], np.asarray(t["cos"]), np.asarray(t["sin"])])
+            # one row per torque: K0, K_n cos, K_n sin, then epsilon's e_0, e_n, f_n (kernel.py's layout)
+            self._tables[key] = np.column_stack([t["mean"], np.asarray(t["cos"]), np.asarray(t["sin"]),
+                                                 t["ute_mean"], np.asarray(t["ute_cos"]), np.asarray(t["ute_sin"])])
         self._hmax = int(data["harmonics"])
 
         # Parameters (fixed), inputs, and their defaults.
         self.damping_ratio = float(data["damping_ratio"])
         self.half_backlash = float(data["half_backlash"])
         self.etc_enabled = True
+        self.unloaded_error_enabled = True
         self.damping_when_apart = True
         self.harmonics = min(4, self._hmax)
         self.steps_per_cycle = 64
@@ -371,7 +381,7 @@ class GearMeshSlave(Fmi2Slave):
         self._last_speed = math.nan  # the gear speed the step parameters were set for
         self._fast = (math.nan, math.nan, math.nan)  # (step size, torque, speed) of the last accepted step
         self._step = None  # advance(duration) on this instance's arrays, bound at initialization
-        self._coef_buffer = np.zeros(2 * self._hmax + 1)
+        self._coef_buffer = np.zeros(4 * self._hmax + 2)
         self._coef = np.zeros(2 * self.harmonics + 1)
         self._initialize_state()
 
@@ -437,6 +447,17 @@ class GearMeshSlave(Fmi2Slave):
                      getter=self._pinion_kinetic_energy))
         reg(UnitReal("mesh_damping", unit="N.s/m", causality=O, variability=cont, initial=exact,
                      description="Mesh damping coefficient c in use", getter=lambda: self._params[kernel.DAMPING]))
+        reg(UnitReal("unloaded_transmission_error", unit="m", causality=O, variability=cont, initial=exact,
+                     description="Unloaded transmission error epsilon(x) of the mesh phase (relief, ETC gaps): the mesh force is "
+                                 "K_m N(q - epsilon) + c (dq/dt - d epsilon/dt)",
+                     getter=functools.partial(self._state.item, kernel.UTE)))
+        reg(UnitReal("static_transmission_error", unit="m", causality=O, variability=cont, initial=exact,
+                     description="Quasi-static DTE at the current torque and mesh phase, epsilon + b sign(T) + (T/R_bp)/K_m: "
+                                 "the loaded STE plus the backlash offset",
+                     getter=functools.partial(self._state.item, kernel.STE)))
+        reg(Boolean("unloaded_error_enabled", causality=P, variability=fixed,
+                    description="Include the unloaded transmission error epsilon in the mesh force (Eqs. 3.4, 3.6); "
+                                "false: the paper's Eq. 3.7, which neglects it"))
         self._fixed_refs = frozenset(vr for vr, v in self.vars.items() if v.causality == P)
         # The inputs a master sets every step: always settable, so setReal skips the checks for them.
         self._real_inputs = frozenset(vr for vr, v in self.vars.items() if v.causality == I and isinstance(v, Real))
@@ -614,10 +635,14 @@ class GearMeshSlave(Fmi2Slave):
         else:
             flag = kernel.interpolate(self._grid, table, abs(torque), self._coef_buffer)
         n, hmax = int(self.harmonics), self._hmax
-        coef = self._coef
-        coef[0] = self._coef_buffer[0]
-        coef[1 : n + 1] = self._coef_buffer[1 : n + 1]
-        coef[n + 1 :] = self._coef_buffer[hmax + 1 : hmax + 1 + n]
+        coef, buffer = self._coef, self._coef_buffer
+        if not self.unloaded_error_enabled:  # the paper's Eq. 3.7: epsilon = 0
+            buffer[2 * hmax + 1:] = 0.0
+        for block in (0, 1):  # K_m, then epsilon: mean, n cosines, n sines of the table's hmax each
+            src, dst = block * (2 * hmax + 1), block * (2 * n + 1)
+            coef[dst] = buffer[src]
+            coef[dst + 1 : dst + n + 1] = buffer[src + 1 : src + n + 1]
+            coef[dst + n + 1 : dst + 2 * n + 1] = buffer[src + hmax + 1 : src + hmax + 1 + n]
         p = self._params
         mass = self._integrated_mass()
         reference = mass if int(self.damping_reference) == 1 else self._mass
@@ -665,20 +690,23 @@ class GearMeshSlave(Fmi2Slave):
     def _initialize_state(self):
         self._last_speed = math.nan
         n = int(self.harmonics)
-        self._coef = np.zeros(2 * n + 1)
+        self._coef = np.zeros(4 * n + 2)
         self._clamp = self._load_coefficients(self.pinion_torque)
         s = self._state
         s[:] = 0.0
         s[kernel.PHASE] = self.initial_mesh_phase % (2 * math.pi)
+        rate = self._teeth_g * self.gear_speed
+        self._params[kernel.PHASE_RATE] = rate
         b = self.half_backlash
-        if self.static_start:
+        e, de = kernel.unloaded_error(self._coef, n, s[kernel.PHASE])
+        if self.static_start:  # the quasi-static state: u = s b + W / K_m, u' = 0
             k = kernel.stiffness(self._coef, n, s[kernel.PHASE])
             load = self._params[kernel.LOAD]
-            s[kernel.DTE] = math.copysign(b, load) + load / k if load != 0.0 else 0.0
-            s[kernel.DTE_RATE] = 0.0
+            s[kernel.DTE] = e + (math.copysign(b, load) + load / k) if load != 0.0 else e
+            s[kernel.DTE_RATE] = rate * de
         else:
             s[kernel.DTE], s[kernel.DTE_RATE] = self.initial_dte, self.initial_dte_rate
-        s[kernel.CONTACT] = float(kernel.contact_state(s[kernel.DTE], b))
+        s[kernel.CONTACT] = float(kernel.contact_state(s[kernel.DTE] - e, b))
         s[kernel.GEAR_SPEED] = self.gear_speed
         self._update_outputs()
 
@@ -855,7 +883,7 @@ class GearMeshSlave(Fmi2Slave):
                 self.damping_ratio, self.half_backlash, bool(self.etc_enabled), bool(self.damping_when_apart),
                 int(self.harmonics), int(self.steps_per_cycle), bool(self.static_start), self.initial_dte,
                 self.initial_dte_rate, self.initial_mesh_phase, int(self.mass_model), int(self.damping_reference),
-                self.extra_pinion_inertia,
+                self.extra_pinion_inertia, bool(self.unloaded_error_enabled),
             ],
             "state": self._state.tolist(),
             "params": self._params.tolist(),
@@ -892,7 +920,8 @@ class GearMeshSlave(Fmi2Slave):
         if problem is not None:
             self.log(f"FMU state refused: it is corrupt: {problem}; the current state is kept", Fmi2Status.error)
 
-    _PARAMETER_KINDS = ("real", "real", "bool", "bool", "int", "int", "bool", "real", "real", "real", "int", "int", "real")
+    _PARAMETER_KINDS = ("real", "real", "bool", "bool", "int", "int", "bool", "real", "real", "real", "int", "int", "real",
+                        "bool")
 
     def _layout_problem(self, state):
         """What is wrong with the fields of a state to restore (types, sizes, finiteness), or None."""
@@ -912,14 +941,14 @@ class GearMeshSlave(Fmi2Slave):
         kinds = {"real": (int, float), "int": (int,), "bool": (bool,)}
         if not (isinstance(parameters, list) and len(parameters) == len(self._PARAMETER_KINDS)
                 and all(type(v) in kinds[k] for v, k in zip(parameters, self._PARAMETER_KINDS))):
-            return "parameters must be a list of 13 values of the FMU's parameter types"
+            return f"parameters must be a list of {len(self._PARAMETER_KINDS)} values of the FMU's parameter types"
         bad = next((i for i, v in enumerate(parameters) if type(v) is float and not math.isfinite(v)), None)
         if bad is not None:
             return f"parameters[{bad}] must be finite (got {parameters[bad]})"
         coef = state.get("coef")
-        if not (isinstance(coef, list) and len(coef) % 2 == 1 and 3 <= len(coef) <= 2 * self._hmax + 1
+        if not (isinstance(coef, list) and len(coef) % 4 == 2 and 6 <= len(coef) <= 4 * self._hmax + 2
                 and all(type(v) in (int, float) and math.isfinite(v) for v in coef)):
-            return f"coef must be a list of 2 N + 1 finite numbers, N in [1, {self._hmax}]"
+            return f"coef must be a list of 4 N + 2 finite numbers, N in [1, {self._hmax}]"
         flags = state.get("flags")
         if not (isinstance(flags, list) and len(flags) == 5 and type(flags[0]) is bool and flags[1] in (-1, 0, 1)
                 and type(flags[1]) is int and type(flags[2]) is bool and type(flags[3]) in (int, float)
@@ -946,11 +975,14 @@ class GearMeshSlave(Fmi2Slave):
         problems = self._check_parameters()
         if problems:
             return problems[0]
-        if len(self._coef) != 2 * int(self.harmonics) + 1:
-            return f"coef has {len(self._coef)} entries; harmonics = {int(self.harmonics)} needs {2 * int(self.harmonics) + 1}"
-        q, mode, b = self._state[kernel.DTE], self._state[kernel.CONTACT], self.half_backlash
-        if mode != kernel.contact_state(q, b) and abs(q) != b:
-            return f"contact state {mode:g} does not fit dte = {q:g} m with half_backlash {b:g} m"
+        n = int(self.harmonics)
+        if len(self._coef) != 4 * n + 2:
+            return f"coef has {len(self._coef)} entries; harmonics = {n} needs {4 * n + 2}"
+        e, _ = kernel.unloaded_error(self._coef, n, self._state[kernel.PHASE])
+        u, mode, b = self._state[kernel.DTE] - e, self._state[kernel.CONTACT], self.half_backlash
+        # on an edge (within the rounding of q = u + epsilon) the state entered is kept
+        if mode != kernel.contact_state(u, b) and abs(abs(u) - b) > 1e-12 * (abs(self._state[kernel.DTE]) + abs(e) + b):
+            return f"contact state {mode:g} does not fit dte - epsilon = {u:g} m with half_backlash {b:g} m"
         coef, params, clamp = self._coef.copy(), self._params.copy(), self._clamp
         flag = self._load_coefficients(self._last_torque)
         if not np.array_equal(coef, self._coef):
@@ -965,7 +997,8 @@ class GearMeshSlave(Fmi2Slave):
         self.pinion_torque, self.gear_speed = state["inputs"]
         (self.damping_ratio, self.half_backlash, self.etc_enabled, self.damping_when_apart, self.harmonics,
          self.steps_per_cycle, self.static_start, self.initial_dte, self.initial_dte_rate,
-         self.initial_mesh_phase, self.mass_model, self.damping_reference, self.extra_pinion_inertia) = state["parameters"]
+         self.initial_mesh_phase, self.mass_model, self.damping_reference, self.extra_pinion_inertia,
+         self.unloaded_error_enabled) = state["parameters"]
         self._state[:] = state["state"]
         self._params[:] = state["params"]
         self._coef = np.array(state["coef"], dtype=float)
