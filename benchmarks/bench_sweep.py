@@ -134,9 +134,9 @@ def bare_sweep(tables: dict, torque: float, settings: SweepSettings) -> tuple[fl
     grid = np.array(tables["torque"])
     h = int(tables["harmonics"])
     t = tables["etc"]
-    coef = np.array([np.interp(torque, grid, t[mean])] + [np.interp(torque, grid, np.array(t[cos])[:, n]) for n in range(h)]
-                    + [np.interp(torque, grid, np.array(t[sin])[:, n]) for n in range(h)]
-                    for mean, cos, sin in (("mean", "cos", "sin"), ("ute_mean", "ute_cos", "ute_sin"))).ravel()
+    coef = np.concatenate([[np.interp(torque, grid, t[mean])] + [np.interp(torque, grid, np.array(t[cos])[:, n]) for n in range(h)]
+                           + [np.interp(torque, grid, np.array(t[sin])[:, n]) for n in range(h)]
+                           for mean, cos, sin in (("mean", "cos", "sin"), ("ute_mean", "ute_cos", "ute_sin"))])
     me, b = tables["equivalent_mass"], tables["half_backlash"]
     c = 2 * tables["damping_ratio"] * math.sqrt(me * coef[0])
     load = torque / tables["base_radius_pinion"]

@@ -127,7 +127,7 @@ def cmd_stiffness(args) -> int:
     _output_file(args.plot, "--plot")
     pair = load_pair(_pair_source(args.pair, "stiffness"), parse_overrides(args.set))
     options = ModelOptions(etc=not args.no_etc, foundation=args.foundation, hertz=args.hertz,
-                           stiffness_definition=args.definition)
+                           stiffness_definition=args.definition, relief_contact=args.relief_contact)
     started = time.perf_counter()
     model = build_model(pair, options)
     result = mesh_stiffness(model, args.torque, points=args.points, harmonics=args.harmonics)
@@ -367,6 +367,9 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     p.add_argument("--hertz", choices=["load", "constant"], default="load", help="Hertz contact law")
     p.add_argument("--definition", choices=["paper", "transmission_error"], default="paper",
                    help="mesh stiffness as sum F_j/delta_j (Eq. 3.1) or load / loaded transmission error")
+    p.add_argument("--relief-contact", choices=["conjugate", "exact"], default="conjugate",
+                   help="a relieved pair's gap at the involutes' conjugate point (default) or where the modified "
+                        "flanks really touch")
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     p.add_argument("--plot", metavar="FILE.png", help="draw the waveform with and without ETC and the load shares")
     p.set_defaults(func=cmd_stiffness)

@@ -56,6 +56,7 @@ import numpy as np
 
 from .foundation import RingCompliance, check_sainsot_range, cornell_plane, ring_compliance, sainsot_compliance
 from .geometry import MeshGeometry, mesh_geometry, moment_arm, rolls_at
+from .flank_contact import modified_gap
 from .modification import Relief, pair_reliefs, relief_at, roll_length
 from .pair import GearPair
 from .separation import approach_contact, recess_contact
@@ -103,6 +104,10 @@ class ModelOptions:
     coupling_range : int
         Foundation coupling between teeth up to this many pitches apart: 2 (default) couples
         adjacent teeth and second neighbours; 1 drops the second-neighbour term (for comparison).
+    relief_contact : {"conjugate", "exact"}
+        Where a relieved pair's gap is taken: at the conjugate point of the involutes (default,
+        first order in the relief's slope), or where the modified flanks really touch
+        (:mod:`model.flank_contact`: smaller by rho (slope R_b / s)^2 / 2 on a steep relief).
     """
 
     etc: bool = True
@@ -112,8 +117,11 @@ class ModelOptions:
     stiffness_definition: str = "paper"
     series_tolerance: float = 1e-6
     coupling_range: int = MAX_LOADED_PAIRS - 1
+    relief_contact: str = "conjugate"
 
     def __post_init__(self):
+        if self.relief_contact not in ("conjugate", "exact"):
+            raise ValueError(f"relief_contact must be 'conjugate' or 'exact' (got {self.relief_contact!r})")
         if self.foundation not in ("series", "sainsot"):
             raise ValueError(f"foundation must be 'series' or 'sainsot' (got {self.foundation!r})")
         if self.hertz not in ("load", "constant"):
@@ -261,8 +269,10 @@ class PairModel:
         """Unloaded normal gap g [m] of the tooth pair whose pinion tooth has action angle ``action``.
 
         Zero on the theoretical path, the exact rigid separation of :mod:`model.separation` outside
-        it (with ETC), plus the relief of both bodies at their contact points. ``inf`` where the pair
-        cannot touch: outside the search window, or off the theoretical path without ETC.
+        it (with ETC), plus the relief of both bodies at their contact points (or, with
+        ``relief_contact="exact"``, the smallest closure of the modified flanks over all the points
+        that can meet, :mod:`model.flank_contact`). ``inf`` where the pair cannot touch: outside the
+        search window, or off the theoretical path without ETC.
         """
         a = np.asarray(action, dtype=float)
         mg = self.mesh
@@ -276,6 +286,10 @@ class PairModel:
         else:
             gap = np.where(before | after, np.inf, 0.0)
         gap = np.where((a < w_lo) | (a > w_hi), np.inf, gap)
+        if self.modified and self.options.relief_contact == "exact":
+            # where the modified flanks really touch: the smallest closure over both flanks, which
+            # holds the rigid separation above with the reliefs added where the surfaces meet
+            return np.where(np.isfinite(gap), modified_gap(mg, self.relief_pinion, self.relief_gear, a), gap)
         if self.modified:
             gp, gg = mg.pinion, mg.gear
             roll_p, roll_g = rolls_at(mg, a)
