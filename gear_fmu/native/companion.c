@@ -28,21 +28,6 @@ void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
 
 void gm_reset(gm_model *m) { gm_instantiate(m, m->logger, m->log_context); }
 
-gm_status gm_enter_initialization(gm_model *m, double start_time) {
-    if (m->d.phase != GM_INSTANTIATED) {
-        gm_log(m, GM_ERROR, "enterInitializationMode is only allowed once, right after instantiation or reset");
-        return GM_ERROR;
-    }
-    if (!isfinite(start_time)) {
-        gm_log(m, GM_ERROR, "the start time must be finite (got %g)", start_time);
-        return GM_ERROR;
-    }
-    m->d.start_time = start_time;
-    m->d.state[GM_TIME] = start_time;
-    m->d.phase = GM_INITIALIZATION;
-    return GM_OK;
-}
-
 gm_status gm_exit_initialization(gm_model *m) {
     char problem[512];
     if (m->d.phase != GM_INITIALIZATION) {
@@ -54,36 +39,18 @@ gm_status gm_exit_initialization(gm_model *m) {
         return GM_ERROR;
     }
     cp_initialize(&m->d);
+    m->d.state[GM_TIME] = m->d.start_time;
     m->d.phase = GM_STEPPING;
-    return GM_OK;
-}
-
-gm_status gm_terminate(gm_model *m) {
-    if (m->d.phase != GM_STEPPING) {
-        gm_log(m, GM_ERROR, "terminate is only allowed after exitInitializationMode");
-        return GM_ERROR;
-    }
-    m->d.phase = GM_TERMINATED;
     return GM_OK;
 }
 
 gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
     gm_data *d = &m->d;
+    gm_status status;
     unsigned int vr;
     *last_time = d->state[GM_TIME];
-    if (d->phase != GM_STEPPING) {
-        gm_log(m, GM_ERROR, d->phase == GM_TERMINATED ? "doStep called after terminate"
-                                                      : "doStep called before the FMU was initialized (exitInitializationMode)");
-        return GM_ERROR;
-    }
-    if (!isfinite(current_time)) {
-        gm_log(m, GM_DISCARD, "communication point must be finite (got %g s); step refused, state kept", current_time);
-        return GM_DISCARD;
-    }
-    if (!(isfinite(step_size) && step_size > 0.0)) {
-        gm_log(m, GM_DISCARD, "communication step size must be finite and > 0 s (got %g); step refused, state kept", step_size);
-        return GM_DISCARD;
-    }
+    status = gm_step_problem(m, current_time, step_size);
+    if (status != GM_OK) return status;
     for (vr = 0; vr < CP_VARIABLES; ++vr) {
         if (CAUSALITY[vr] == CP_INPUT && !isfinite(d->value[vr])) {
             gm_log(m, GM_DISCARD, "input %s must be finite (got %g); step refused, state kept", NAMES[vr], d->value[vr]);

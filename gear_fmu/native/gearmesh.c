@@ -417,8 +417,12 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     twice_cosines(ch, sh, harmonics, twice_cos);
     cos_sin(x0, &c0, &s0);
     k0 = anchor(coef, harmonics, c0, s0, ch, sh, start, mid);
-    if (curved) e0 = anchor_curvature(coef, harmonics, c0, s0, ch, sh, e_start, e_mid) * accel_scale;
-    unloaded(coef, harmonics, c0, s0, &eps, &deps);
+    eps = coef[base];
+    deps = 0.0;
+    if (curved) {
+        e0 = anchor_curvature(coef, harmonics, c0, s0, ch, sh, e_start, e_mid) * accel_scale;
+        unloaded(coef, harmonics, c0, s0, &eps, &deps);
+    }
     q = q_start - eps;       /* u */
     v = v_start - rate * deps; /* u' */
     for (i = 0; i < steps; ++i) {
@@ -728,20 +732,6 @@ void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
 
 void gm_reset(gm_model *m) { gm_instantiate(m, m->logger, m->log_context); }
 
-gm_status gm_enter_initialization(gm_model *m, double start_time) {
-    if (m->d.phase != GM_INSTANTIATED) {
-        gm_log(m, GM_ERROR, "enterInitializationMode is only allowed once, right after instantiation or reset");
-        return GM_ERROR;
-    }
-    if (!isfinite(start_time)) {
-        gm_log(m, GM_ERROR, "the start time must be finite (got %g)", start_time);
-        return GM_ERROR;
-    }
-    m->d.start_time = start_time;
-    m->d.phase = GM_INITIALIZATION;
-    return GM_OK;
-}
-
 gm_status gm_exit_initialization(gm_model *m) {
     gm_data *d = &m->d;
     char problem[512];
@@ -764,34 +754,14 @@ gm_status gm_exit_initialization(gm_model *m) {
     return GM_OK;
 }
 
-gm_status gm_terminate(gm_model *m) {
-    if (m->d.phase != GM_STEPPING) {
-        gm_log(m, GM_ERROR, "terminate is only allowed after exitInitializationMode");
-        return GM_ERROR;
-    }
-    m->d.phase = GM_TERMINATED;
-    return GM_OK;
-}
-
 gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
     gm_data *d = &m->d;
-    gm_status status = GM_OK;
+    gm_status status;
     double *p = d->params;
     double torque = d->pinion_torque, speed = d->gear_speed, rate, fm_step;
     *last_time = d->state[GM_TIME];
-    if (d->phase != GM_STEPPING) {
-        gm_log(m, GM_ERROR, d->phase == GM_TERMINATED ? "doStep called after terminate"
-                                                      : "doStep called before the FMU was initialized (exitInitializationMode)");
-        return GM_ERROR;
-    }
-    if (!isfinite(current_time)) {
-        gm_log(m, GM_DISCARD, "communication point must be finite (got %g s); step refused, state kept", current_time);
-        return GM_DISCARD;
-    }
-    if (!(isfinite(step_size) && step_size > 0.0)) {
-        gm_log(m, GM_DISCARD, "communication step size must be finite and > 0 s (got %g); step refused, state kept", step_size);
-        return GM_DISCARD;
-    }
+    status = gm_step_problem(m, current_time, step_size);
+    if (status != GM_OK) return status;
     if (!isfinite(torque)) {
         gm_log(m, GM_DISCARD, "input pinion_torque must be finite (got %g); step refused, state kept", torque);
         return GM_DISCARD;

@@ -53,10 +53,15 @@ size_t gm_serialized_size(void);
 gm_status gm_state_serialize(const gm_model *m, const void *state, unsigned char *out, size_t size);
 gm_status gm_state_deserialize(gm_model *m, const unsigned char *in, size_t size, void **state);
 
+/* The common checks of doStep (gm_state.c): GM_ERROR in the wrong phase, GM_DISCARD for a
+   non-finite communication point or a step that is not finite and > 0 (each logged), else GM_OK. */
+gm_status gm_step_problem(const gm_model *m, double current_time, double step_size);
+
 /* Log a formatted message with a status through the model's logger. */
 void gm_log(const gm_model *m, gm_status status, const char *format, ...);
 
-/* gm_state.c implements gm_log and the FMU-state functions for every model. A model header adds
+/* gm_state.c implements gm_log, gm_enter_initialization, gm_terminate and the FMU-state functions
+   for every model. A model header adds
    what they need of the model: GM_SERIAL_MAGIC (7 characters), GM_SERIAL_VERSION, and
    int gm_data_problem(const gm_data *d, char *message, size_t size), the model's check of
    deserialised data (the first problem in message and nonzero, or 0 for data it could have saved). */

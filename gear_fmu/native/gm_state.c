@@ -1,6 +1,7 @@
 /*
  * gm_state.c - what every model of gear-fmu's native runtime does the same way: logging through
- * the wrapper's logger, and FMU states (copies of the model's gm_data, and their serialised form).
+ * the wrapper's logger, the instance's life-cycle checks (the state machine, in one place), and FMU
+ * states (copies of the model's gm_data, and their serialised form).
  *
  * Compiled with the model's own header (config.h names it as GM_MODEL_HEADER), which gives gm_data
  * and the serial format's GM_SERIAL_MAGIC and GM_SERIAL_VERSION. A deserialised state is checked by
@@ -11,6 +12,7 @@
  * platform's byte order, the same bytes on every platform built here (little-endian, natural
  * alignment), so a state moves between them.
  */
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,6 +34,50 @@ void gm_log(const gm_model *m, gm_status status, const char *format, ...) {
     va_end(args);
     m->logger(m->log_context, status, message);
 }
+
+/* ------------------------------------------------------------------ the life cycle */
+
+gm_status gm_enter_initialization(gm_model *m, double start_time) {
+    if (m->d.phase != GM_INSTANTIATED) {
+        gm_log(m, GM_ERROR, "enterInitializationMode is only allowed once, right after instantiation or reset");
+        return GM_ERROR;
+    }
+    if (!isfinite(start_time)) {
+        gm_log(m, GM_ERROR, "the start time must be finite (got %g)", start_time);
+        return GM_ERROR;
+    }
+    m->d.start_time = start_time;
+    m->d.phase = GM_INITIALIZATION;
+    return GM_OK;
+}
+
+gm_status gm_terminate(gm_model *m) {
+    if (m->d.phase != GM_STEPPING) {
+        gm_log(m, GM_ERROR, "terminate is only allowed after exitInitializationMode");
+        return GM_ERROR;
+    }
+    m->d.phase = GM_TERMINATED;
+    return GM_OK;
+}
+
+gm_status gm_step_problem(const gm_model *m, double current_time, double step_size) {
+    if (m->d.phase != GM_STEPPING) {
+        gm_log(m, GM_ERROR, m->d.phase == GM_TERMINATED ? "doStep called after terminate"
+                                                        : "doStep called before the FMU was initialized (exitInitializationMode)");
+        return GM_ERROR;
+    }
+    if (!isfinite(current_time)) {
+        gm_log(m, GM_DISCARD, "communication point must be finite (got %g s); step refused, state kept", current_time);
+        return GM_DISCARD;
+    }
+    if (!(isfinite(step_size) && step_size > 0.0)) {
+        gm_log(m, GM_DISCARD, "communication step size must be finite and > 0 s (got %g); step refused, state kept", step_size);
+        return GM_DISCARD;
+    }
+    return GM_OK;
+}
+
+/* ------------------------------------------------------------------ FMU states */
 
 /* A saved state: a magic to recognise ours, then the instance data. */
 typedef struct {

@@ -484,9 +484,11 @@ def advance(state, coef, harmonics, p, duration):
     c0, s0 = cos_sin(x0)
     k0 = _anchor(coef, harmonics, c0, s0, ch, sh, start, mid)
     e0 = 0.0
+    eps = coef[base]
+    deps = 0.0
     if curved:
         e0 = _anchor_curvature(coef, harmonics, c0, s0, ch, sh, e_start, e_mid) * accel_scale
-    eps, deps = _unloaded(coef, harmonics, c0, s0)
+        eps, deps = _unloaded(coef, harmonics, c0, s0)
     q = q_start - eps  # u
     v = v_start - rate * deps  # u'
     em = 0.0
