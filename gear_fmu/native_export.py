@@ -373,11 +373,10 @@ def compile_binaries(sources: dict[str, bytes], units, platforms, fmi_version: i
 
 def compile_binary(sources: dict[str, bytes], fmi_version: int, output: Path, compiler: str | None = None) -> None:
     """Compile the sources into the shared library ``output`` for this machine (``compiler``: the
-    system C compiler when None or as found by ``find_compiler``)."""
+    system C compiler as ``find_compiler`` finds it, when None)."""
     from .platforms import compile_shared_library, host_platform
 
-    _with_compiler(compiler, lambda: compile_shared_library(sources, SOURCES[fmi_version], host_platform(), output,
-                                                            output.name))
+    compile_shared_library(sources, SOURCES[fmi_version], host_platform(), output, output.name, compiler)
 
 
 def kernel_sources(tables: dict) -> dict[str, bytes]:
@@ -396,23 +395,8 @@ def compile_kernel_library(tables: dict, output: Path, compiler: str | None = No
     slave calls through ctypes."""
     from .platforms import compile_shared_library, host_platform
 
-    _with_compiler(compiler, lambda: compile_shared_library(kernel_sources(tables), (KERNEL_SOURCE,),
-                                                            platform or host_platform(), output, output.name))
-
-
-def _with_compiler(compiler: str | None, build):
-    """Run ``build`` with $CC set to ``compiler`` (when given), restoring the environment after."""
-    if compiler is None:
-        return build()
-    saved = os.environ.get("CC")
-    os.environ["CC"] = compiler
-    try:
-        return build()
-    finally:
-        if saved is None:
-            os.environ.pop("CC", None)
-        else:
-            os.environ["CC"] = saved
+    compile_shared_library(kernel_sources(tables), (KERNEL_SOURCE,), platform or host_platform(), output, output.name,
+                           compiler)
 
 
 def _zip(members: dict[str, bytes], output: Path) -> None:

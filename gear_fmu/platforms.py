@@ -170,9 +170,10 @@ def _flags(platform: str, name: str) -> list[str]:
 
 
 def compile_shared_library(sources: Mapping[str, bytes], units: Sequence[str], platform: str, output: Path,
-                           name: str) -> None:
+                           name: str, compiler: str | None = None) -> None:
     """Compile the translation ``units`` of ``sources`` (file name -> bytes) into the shared library
     ``output`` for ``platform``; ``name`` is the library's file name as shipped (macOS install name).
+    ``compiler`` overrides the C compiler of this machine's own platform.
 
     Raises
     ------
@@ -181,7 +182,7 @@ def compile_shared_library(sources: Mapping[str, bytes], units: Sequence[str], p
     RuntimeError
         When the compiler fails (its message included).
     """
-    compiler = _compiler(platform)
+    compiler = [compiler] if compiler and platform == host_platform() else _compiler(platform)
     with tempfile.TemporaryDirectory(prefix="gear_fmu_cc_") as tmp:
         for file, data in sources.items():
             (Path(tmp) / file).write_bytes(data)
