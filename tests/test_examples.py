@@ -37,3 +37,16 @@ def test_fig_harris_map_minima_move_up_with_the_relief(tmp_path):
 @pytest.mark.parametrize("name", ["fig_load_sharing", "fig_contact_ratio"])
 def test_figures_with_three_loaded_pairs(tmp_path, name):
     run_example(name, tmp_path)
+
+
+def test_fig_dynamic_harris_relief_calms_the_resonance_only_with_epsilon(tmp_path):
+    """The relief's dynamic benefit needs the unloaded transmission error: at 200 N.m the relieved
+    pair's resonance is a fraction of the unmodified one's, and the FMU without epsilon (the paper's
+    Eq. 3.7) gave a ten times stronger one."""
+    out = run_example("fig_dynamic_harris", tmp_path)
+    rows = {float(t): (float(a), float(b), float(c)) for t, a, b, c in re.findall(
+        r"T = (\d+) N.m: peak A_rms unmodified ([\d.]+) um, relief ([\d.]+) um, relief without epsilon ([\d.]+) um", out)}
+    assert len(rows) == 9
+    plain, relief, without = rows[200.0]
+    assert relief < 0.2 * plain and without > 5 * relief
+    assert all(rows[t][1] > rows[t + 20][1] for t in (120.0, 140.0, 160.0, 180.0))  # falls towards the design load
