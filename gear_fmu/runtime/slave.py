@@ -1,4 +1,4 @@
-"""PythonFMU co-simulation slave of a spur-gear mesh with backlash (Zheng et al. 2022, Eq. 3.7).
+"""PythonFMU co-simulation slave of a spur-gear mesh with backlash (Zheng et al. 2022, Eqs. 3.4-3.7).
 
 This file is a template: ``gear_fmu.build`` copies it into each FMU under a module and class name
 derived from the pair, next to a copy of the kernel and the pair's coefficient tables. Only numpy
@@ -11,13 +11,16 @@ Port semantics (SI units):
   advances as x' = z_g omega_g, so fm = z_g omega_g / (2 pi) and a changing speed never makes the
   phase jump.
 * outputs: ``dte`` q = R_bp theta_p - R_bg theta_g [m], ``dte_rate`` [m/s], ``mesh_force``
-  K_m N(q) + c q' [N], ``gear_torque`` R_bg times the mesh force [N.m] (the torque the mesh puts on
+  K_m N(q - epsilon) + c (q' - epsilon') [N] with epsilon(x) the unloaded transmission error of
+  the mesh phase (``unloaded_transmission_error``, from the tables; kernel.py), the quasi-static DTE
+  ``static_transmission_error`` [m], ``gear_torque`` R_bg times the mesh force [N.m] (the torque the mesh puts on
   the gear shaft), ``pinion_speed`` (R_bg omega_g + q') / R_bp [rad/s], ``mesh_stiffness`` K_m(t)
   [N/m], ``contact_state`` (1 drive flank, 0 apart, -1 back flank) and ``mesh_frequency`` [Hz];
   the energy audit's ``mesh_dissipated_energy``, ``mesh_potential_energy``, ``input_work``,
   ``output_work``, ``pinion_kinetic_energy`` [J] and ``mesh_damping`` c [N.s/m].
 
-Mass models (parameter ``mass_model``):
+Mass models (parameter ``mass_model``; written without epsilon, where N(q) reads N(q - epsilon) and
+c q' reads c (q' - epsilon')):
 
 * 0, ``paper``: m q'' + c q' + K_m(x) N(q) = T / R_bp with m = m_e = J_p J_g / (J_g R_bp^2 + J_p R_bg^2)
   (J_p including ``extra_pinion_inertia``); the gear speed only sets the mesh phase. Right for the
