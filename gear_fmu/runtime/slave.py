@@ -928,10 +928,12 @@ class GearMeshSlave(Fmi2Slave):
 
     def _layout_problem(self, state):
         """What is wrong with the fields of a state to restore (types, sizes, finiteness), or None."""
+        def number(v):  # a real number: int or float (numpy's float64 is one), not a bool
+            return isinstance(v, (int, float)) and not isinstance(v, bool)
+
         def numbers(key, size):
             values = state.get(key)
-            if not (isinstance(values, list) and len(values) == size
-                    and all(type(v) in (int, float) for v in values)):
+            if not (isinstance(values, list) and len(values) == size and all(number(v) for v in values)):
                 return f"{key} must be a list of {size} numbers"
             bad = next((i for i, v in enumerate(values) if not math.isfinite(v)), None)
             return None if bad is None else f"{key}[{bad}] must be finite (got {values[bad]})"
@@ -941,20 +943,21 @@ class GearMeshSlave(Fmi2Slave):
             if problem:
                 return problem
         parameters = state.get("parameters")
-        kinds = {"real": (int, float), "int": (int,), "bool": (bool,)}
+        kinds = {"real": number, "int": lambda v: isinstance(v, int) and not isinstance(v, bool),
+                 "bool": lambda v: isinstance(v, bool)}
         if not (isinstance(parameters, list) and len(parameters) == len(self._PARAMETER_KINDS)
-                and all(type(v) in kinds[k] for v, k in zip(parameters, self._PARAMETER_KINDS))):
+                and all(kinds[k](v) for v, k in zip(parameters, self._PARAMETER_KINDS))):
             return f"parameters must be a list of {len(self._PARAMETER_KINDS)} values of the FMU's parameter types"
-        bad = next((i for i, v in enumerate(parameters) if type(v) is float and not math.isfinite(v)), None)
+        bad = next((i for i, v in enumerate(parameters) if isinstance(v, float) and not math.isfinite(v)), None)
         if bad is not None:
             return f"parameters[{bad}] must be finite (got {parameters[bad]})"
         coef = state.get("coef")
         if not (isinstance(coef, list) and len(coef) % 4 == 2 and 6 <= len(coef) <= 4 * self._hmax + 2
-                and all(type(v) in (int, float) and math.isfinite(v) for v in coef)):
+                and all(number(v) and math.isfinite(v) for v in coef)):
             return f"coef must be a list of 4 N + 2 finite numbers, N in [1, {self._hmax}]"
         flags = state.get("flags")
-        if not (isinstance(flags, list) and len(flags) == 5 and type(flags[0]) is bool and flags[1] in (-1, 0, 1)
-                and type(flags[1]) is int and type(flags[2]) is bool and type(flags[3]) in (int, float)
+        if not (isinstance(flags, list) and len(flags) == 5 and isinstance(flags[0], bool) and flags[1] in (-1, 0, 1)
+                and not isinstance(flags[1], (bool, float)) and isinstance(flags[2], bool) and number(flags[3])
                 and (flags[4] is None or isinstance(flags[4], str))):
             return "flags must be [initialized, clamp in {-1, 0, 1}, reversal noted, torque, refusal]"
         if state["state"][kernel.CONTACT] not in (-1.0, 0.0, 1.0):
