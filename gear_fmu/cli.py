@@ -130,6 +130,10 @@ def cmd_stiffness(args) -> int:
                            stiffness_definition=args.definition, relief_contact=args.relief_contact)
     started = time.perf_counter()
     model = build_model(pair, options)
+    if args.period == "hunting":
+        return _hunting(model, args, started)
+    if pair.pinion.flank_deviations or pair.gear.flank_deviations:
+        warnings.warn("the one-cycle results describe the nominal teeth; --period hunting includes the flank deviations")
     result = mesh_stiffness(model, args.torque, points=args.points, harmonics=args.harmonics)
     elapsed = time.perf_counter() - started
     result = dataclasses.replace(result, elapsed_seconds=elapsed)
@@ -156,6 +160,37 @@ def cmd_stiffness(args) -> int:
         print(f"  K{n} / psi{n}               {a:.4e} N/m  {ph:+.4f} rad")
     print(f"equivalent mass m_e       {result.equivalent_mass:.5f} kg")
     print(f"natural frequency f_n     {result.natural_frequency:.1f} Hz")
+    print(f"computed in               {elapsed * 1e3:.1f} ms")
+    if args.plot:
+        print(f"plot                      {args.plot}")
+    return 0
+
+
+def _hunting(model, args, started) -> int:
+    """``gear-fmu stiffness --period hunting``: the loaded mesh over lcm(z_p, z_g) mesh cycles."""
+    from model.hunting import hunting_period
+
+    if args.torque <= 0:
+        raise UsageError(f"--period hunting needs --torque > 0 N.m (got {args.torque:g})")
+    result = hunting_period(model, args.torque, points=args.points)
+    elapsed = time.perf_counter() - started
+    if args.plot:
+        from model.plots import plot_hunting
+
+        plot_hunting(result, args.plot)
+    if args.json:
+        print(json.dumps(dict(result.to_dict(), elapsed_seconds=elapsed)))
+        return 0
+    _, amplitude = result.spectrum()
+    z = result.teeth_gear
+    revolutions = result.cycles // z  # lcm(z_p, z_g) is a multiple of z_g; order n is sample n * revolutions
+    print(f"pair                      {result.pair}")
+    print(f"torque                    {result.torque:g} N.m")
+    print(f"hunting period            {result.cycles} mesh cycles, {revolutions} gear revolution(s)")
+    print(f"loaded STE peak-to-peak   {result.ste_peak_to_peak * 1e6:.4f} um")
+    print(f"STE at the mesh order {z:<3d} {amplitude[z * revolutions] * 1e6:.4f} um")
+    shaft = [amplitude[n * revolutions] for n in range(1, 6)]
+    print("shaft orders 1..5         " + " ".join(f"{v * 1e6:.4f}" for v in shaft) + " um")
     print(f"computed in               {elapsed * 1e3:.1f} ms")
     if args.plot:
         print(f"plot                      {args.plot}")
@@ -367,6 +402,9 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     p.add_argument("--hertz", choices=["load", "constant"], default="load", help="Hertz contact law")
     p.add_argument("--definition", choices=["paper", "transmission_error"], default="paper",
                    help="mesh stiffness as sum F_j/delta_j (Eq. 3.1) or load / loaded transmission error")
+    p.add_argument("--period", choices=["cycle", "hunting"], default="cycle",
+                   help="one mesh cycle of ideal teeth (default) or the hunting period lcm(z_p, z_g) with the "
+                        "pair's per-tooth flank_deviations")
     p.add_argument("--relief-contact", choices=["conjugate", "exact"], default="conjugate",
                    help="a relieved pair's gap at the involutes' conjugate point (default) or where the modified "
                         "flanks really touch")

@@ -302,7 +302,7 @@ class PairModel:
         return gap
 
     def share(self, alpha, load, offsets=None, exclude: int | None = None,
-              interval=None, keep: bool = False) -> LoadSharing:
+              interval=None, keep: bool = False, extra_gap=None) -> LoadSharing:
         """Solve the load sharing at mesh positions ``alpha`` for a line-of-action load W [N] > 0.
 
         Parameters
@@ -324,6 +324,9 @@ class PairModel:
         keep : bool
             Keep the torque-independent parts at these positions for later calls (a position set
             that every torque of a table revisits).
+        extra_gap : array_like, optional
+            Gap [m] added to each tooth pair's own, broadcast against (..., len(offsets)): the
+            per-tooth deviations of one mesh cycle (:mod:`model.hunting`).
         """
         w = np.asarray(load, dtype=float)
         if not np.all(w > 0.0):
@@ -335,12 +338,16 @@ class PairModel:
         offsets = tuple(int(j) for j in offsets)
         off = np.asarray(offsets)
         action, gap, c = self._parts(alpha, offsets, keep)
-        shape = np.broadcast_shapes(alpha.shape, w.shape, *(() if interval is None else (np.shape(interval[0]), np.shape(interval[1]))))
+        extra = None if extra_gap is None else np.asarray(extra_gap, dtype=float)
+        shape = np.broadcast_shapes(alpha.shape, w.shape, *(() if interval is None else (np.shape(interval[0]), np.shape(interval[1]))),
+                                    *(() if extra is None else (extra.shape[:-1],)))
         n = len(offsets)
         if shape != alpha.shape:  # several loads or intervals at these positions
             action = np.broadcast_to(action, shape + (n,))
             gap = np.broadcast_to(gap, shape + (n,))
             c = np.broadcast_to(c, shape + (n, n))
+        if extra is not None:
+            gap = gap + extra
         start = None
         if interval is not None:
             margin = 1e-9 * self.pitch

@@ -49,6 +49,12 @@ class GearBody:
         Diameter d_Cf [m] below which the root relief acts; required when ``root_relief`` > 0.
     root_relief_shape : {"linear", "parabolic"}
         As ``tip_relief_shape``, growing towards the root.
+    flank_deviations : tuple of float
+        Per-tooth deviation e_j [m] of the drive flank along the line of action, one per tooth in
+        meshing order (the paper's e_{j,p} and e_{j,g}, Eqs. 2.17-2.20): positive where material is
+        missing, so that the pair closes later. Tooth 0 of each body meets the mate's tooth 0 in
+        mesh cycle 0. Empty (the default): ideal teeth. They act over the hunting period
+        (:func:`model.hunting.hunting_period`); the one-cycle results describe the nominal teeth.
     """
 
     teeth: int
@@ -61,6 +67,7 @@ class GearBody:
     root_relief: float = 0.0
     root_relief_start_diameter: float | None = None
     root_relief_shape: str = "linear"
+    flank_deviations: tuple[float, ...] = ()
 
     @property
     def modified(self) -> bool:

@@ -50,6 +50,7 @@ _BODY_KEYS = {
     "root_relief": float,
     "root_relief_start_diameter": float,
     "root_relief_shape": str,
+    "flank_deviations": list,  # [m], one per tooth
 }
 _BODY_NAMES = ("pinion", "gear")
 
@@ -69,6 +70,10 @@ def builtin_pairs() -> dict[str, str]:
 
 
 def _coerce(path: str, value: Any, kind: type) -> Any:
+    if kind is list:
+        if not isinstance(value, (list, tuple)):
+            raise PairError(f"{path} must be a list of numbers [m], one per tooth (got {value!r})")
+        return tuple(_coerce(f"{path}[{i}]", v, float) for i, v in enumerate(value))
     if kind is str:
         if not isinstance(value, str):
             raise PairError(f"{path} must be a string (got {value!r})")

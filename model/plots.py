@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 from matplotlib.figure import Figure
 
 from .mesh import MeshStiffness
@@ -59,4 +60,32 @@ def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: st
     ax2.set_xlabel("mesh position alpha (action angle of pinion tooth 1) [deg]")
     ax2.legend(fontsize=7, ncol=2)
     ax2.set_ylim(-0.05, 1.05)
+    return save(fig, path)
+
+
+def plot_hunting(result, path: str | Path, orders: int | None = None) -> Path:
+    """The loaded STE over the hunting period against the gear's rotation, and its spectrum in orders
+    of the gear revolution (``model.hunting.HuntingPeriod``); the spectrum up to ``orders``
+    (default twice the mesh order)."""
+    fig = Figure(figsize=(12, 7))
+    ax, ax_s = fig.subplots(2, 1)
+    angle = result.gear_angle.ravel() * 180 / math.pi
+    ax.plot(angle, result.static_transmission_error.ravel() * 1e6, lw=0.8, label="loaded STE")
+    ax.plot(angle, result.unloaded_transmission_error.ravel() * 1e6, lw=0.8, label="unloaded TE epsilon")
+    ax.set_xlabel("gear rotation [deg]")
+    ax.set_ylabel("transmission error [um]")
+    ax.set_title(f"{result.pair} at {result.torque:g} N.m over the hunting period ({result.cycles} mesh cycles)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    o, a = result.spectrum()
+    top = orders or 2 * result.teeth_gear + 5
+    keep = (o > 0) & (o <= top)
+    peak = a[keep].max() * 1e6  # [um]
+    floor = 1e-4 * peak  # four decades shown
+    ax_s.vlines(o[keep], floor, np.maximum(a[keep] * 1e6, floor), lw=1.2)
+    ax_s.set_yscale("log")
+    ax_s.set_ylim(floor, 2 * peak)
+    ax_s.set_xlabel("order (per gear revolution); the mesh order is z_g")
+    ax_s.set_ylabel("STE amplitude [um]")
+    ax_s.grid(alpha=0.3)
     return save(fig, path)

@@ -119,6 +119,19 @@ def validate_pair(pair: GearPair) -> None:
     sap = dict(zip(("pinion", "gear"), active_start_diameters(mesh)))
     for label, body, g in (("pinion", pair.pinion, mesh.pinion), ("gear", pair.gear, mesh.gear)):
         _validate_relief(pair, label, body, g, sap[label])
+        _validate_deviations(pair, label, body)
+
+
+def _validate_deviations(pair: GearPair, label: str, body) -> None:
+    """Per-tooth flank deviations: one per tooth, each within +-0.25 module."""
+    e = body.flank_deviations
+    if e and len(e) != body.teeth:
+        raise PairError(f"{label}.flank_deviations needs one value per tooth: {body.teeth} (got {len(e)})")
+    limit = 0.25 * pair.module
+    for i, v in enumerate(e):
+        if not abs(v) <= limit:
+            raise PairError(f"{label}.flank_deviations[{i}] must be in [-0.25 module, 0.25 module] = "
+                            f"[{-limit:g}, {limit:g}] m (got {v})")
 
 
 def _validate_relief(pair: GearPair, label: str, body, g, sap_diameter: float) -> None:

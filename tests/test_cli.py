@@ -282,3 +282,22 @@ def test_the_default_table_top_stays_below_four_loaded_pairs():
     assert limit < 200.0 and lo == 10.0 and limit * 0.99 < hi < limit
     with pytest.raises(ContactRatioError, match="reaches 3"):
         default_torque_range(pair, covering=limit * 1.01)
+
+
+def test_stiffness_over_the_hunting_period(capsys, tmp_path):
+    import json as _json
+
+    deviations = "[5e-6" + ",0.0" * 49 + "]"
+    png = tmp_path / "h.png"
+    assert main(["stiffness", "B-1.37", "--period", "hunting", "--set", f"pinion.flank_deviations={deviations}",
+                 "--json", "--plot", str(png)]) == 0
+    out = _json.loads(capsys.readouterr().out)
+    assert out["cycles"] == 50 and len(out["static_transmission_error"]) == 5000 and png.stat().st_size > 20_000
+    orders = {round(s["order"]): s["amplitude"] for s in out["spectrum"]}
+    assert orders[1] > 0.05 * orders[50]  # the once-per-revolution impulse
+    assert main(["stiffness", "B-1.37", "--set", f"pinion.flank_deviations={deviations}"]) == 0
+    assert "warning: the one-cycle results describe the nominal teeth" in capsys.readouterr().err
+    assert main(["build", "B-1.37", "--set", f"pinion.flank_deviations={deviations}", "-o", str(tmp_path / "x.fmu")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["gear-fmu: error: per-tooth flank deviations are not in the FMU yet (its tables span one mesh "
+                   "cycle); use model.hunting.hunting_period or 'gear-fmu stiffness --period hunting' for their STE"]

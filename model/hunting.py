@@ -1,0 +1,128 @@
+r"""Tooth-by-tooth deviations over the hunting period: the loaded STE, K_m and epsilon of every pair.
+
+With per-tooth flank deviations e_p[i], e_g[k] (``GearBody.flank_deviations``) the mesh no longer
+repeats every mesh cycle. The pinion tooth of the pair with offset j in mesh cycle m is
+i = (m + j) mod z_p, the gear tooth k = (m + j) mod z_g (tooth 0 meets tooth 0 in cycle 0), and
+that pair's unloaded gap grows by e_p[i] + e_g[k] (the paper's e_{j,p}, e_{j,g}: Eqs. 2.17-2.20,
+material missing closes the pair later). The pattern repeats after L = lcm(z_p, z_g) mesh cycles,
+the hunting period; z_p z_g / gcd(z_p, z_g) = L.
+
+Each cycle is solved as a whole (every candidate tooth in the load sharing, no precomputed contact
+interval: the ends of the extended contact differ from tooth to tooth), all cycles together. The
+stiffness, the unloaded transmission error epsilon = Delta - W / K_m and the loaded STE Delta come
+out per position as for one cycle (:mod:`model.mesh`). The spectrum is in orders of the gear's
+revolution: the mesh order is z_g, deviations add shaft orders and sidebands z_g n +- k.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from .loadshare import ModelOptions, PairModel
+from .mesh import _as_model, _summarise, mesh_positions
+from .pair import GearPair
+
+__all__ = ["HuntingPeriod", "hunting_period", "hunting_cycles"]
+
+
+def hunting_cycles(teeth_pinion: int, teeth_gear: int) -> int:
+    """Mesh cycles in the hunting period, lcm(z_p, z_g) = z_p z_g / gcd(z_p, z_g)."""
+    return teeth_pinion * teeth_gear // math.gcd(teeth_pinion, teeth_gear)
+
+
+@dataclass(frozen=True)
+class HuntingPeriod:
+    """The loaded mesh over one hunting period at one torque (SI units), cycle by cycle.
+
+    Arrays have shape (cycles, points): row m is mesh cycle m at the positions of Eq. 4.1.
+    """
+
+    pair: str
+    torque: float
+    cycles: int
+    teeth_gear: int
+    mesh_position: np.ndarray  # alpha within a cycle [rad], (points,)
+    mesh_stiffness: np.ndarray  # K_m [N/m]
+    static_transmission_error: np.ndarray  # Delta [m]
+    unloaded_transmission_error: np.ndarray  # epsilon [m]
+    pairs_in_contact: np.ndarray
+
+    @property
+    def gear_angle(self) -> np.ndarray:
+        """Gear rotation [rad] of every sample, (cycles, points): 2 pi / z_g per mesh cycle."""
+        points = self.mesh_position.size
+        s = np.arange(self.cycles)[:, None] + np.arange(1, points + 1)[None, :] / points
+        return 2 * math.pi / self.teeth_gear * s
+
+    @property
+    def ste_peak_to_peak(self) -> float:
+        """Peak-to-peak of the loaded STE over the whole period [m]."""
+        return float(np.ptp(self.static_transmission_error))
+
+    def spectrum(self, quantity: str = "static_transmission_error"):
+        """(orders per gear revolution, amplitudes) of ``quantity`` over the period (exact DFT of the
+        uniform samples; the period is cycles / z_g gear revolutions)."""
+        values = np.asarray(getattr(self, quantity)).ravel()
+        amplitude = 2 * np.abs(np.fft.rfft(values)) / values.size
+        amplitude[0] /= 2
+        revolutions = self.cycles / self.teeth_gear
+        return np.arange(amplitude.size) / revolutions, amplitude
+
+    def to_dict(self) -> dict:
+        orders, amplitude = self.spectrum()
+        keep = amplitude > 1e-3 * amplitude[1:].max() if amplitude.size > 1 else amplitude > 0
+        keep[0] = False
+        return {
+            "pair": self.pair, "torque": self.torque, "cycles": self.cycles,
+            "gear_angle": self.gear_angle.ravel().tolist(),
+            "mesh_stiffness": self.mesh_stiffness.ravel().tolist(),
+            "static_transmission_error": self.static_transmission_error.ravel().tolist(),
+            "unloaded_transmission_error": self.unloaded_transmission_error.ravel().tolist(),
+            "ste_peak_to_peak": self.ste_peak_to_peak,
+            "spectrum": [{"order": float(o), "amplitude": float(a)} for o, a in zip(orders[keep], amplitude[keep])],
+        }
+
+
+def _deviations(body, teeth: int) -> np.ndarray:
+    e = np.asarray(body.flank_deviations, dtype=float)
+    return e if e.size else np.zeros(teeth)
+
+
+def hunting_period(pair_or_model: GearPair | PairModel, torque: float = 170.0, points: int = 100,
+                   options: ModelOptions | None = None) -> HuntingPeriod:
+    """The loaded mesh over the hunting period with the pair's per-tooth flank deviations.
+
+    Parameters
+    ----------
+    pair_or_model : GearPair or PairModel
+    torque : float
+        Pinion torque T > 0 [N m].
+    points : int
+        Mesh positions per mesh cycle (Eq. 4.1).
+    """
+    if isinstance(torque, bool) or not isinstance(torque, numbers.Real) or not (math.isfinite(torque) and torque > 0.0):
+        raise ValueError(f"torque must be a finite number > 0 N.m (got {torque!r})")
+    model = _as_model(pair_or_model, options)
+    zp, zg = model.pair.pinion.teeth, model.pair.gear.teeth
+    cycles = hunting_cycles(zp, zg)
+    alpha = mesh_positions(model, points)
+    offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()))
+    off = np.asarray(offsets)
+    m = np.arange(cycles)[:, None]
+    e_p, e_g = _deviations(model.pair.pinion, zp), _deviations(model.pair.gear, zg)
+    extra = e_p[(m + off) % zp] + e_g[(m + off) % zg]  # (cycles, n)
+    w = float(torque) / model.mesh.pinion.base_radius
+    sol = model.share(alpha, w, offsets, extra_gap=extra[:, None, :])
+    k = np.empty((cycles, points))
+    epsilon = np.empty_like(k)
+    pairs = np.empty((cycles, points), dtype=int)
+    for i in range(cycles):
+        k[i], _, _, pairs[i], _, _, epsilon[i] = _summarise(model, offsets, sol.force[i], sol.deflection[i],
+                                                            sol.approach[i], w, (math.nan, math.nan), loaded=True)
+    return HuntingPeriod(pair=model.pair.name, torque=float(torque), cycles=cycles, teeth_gear=zg,
+                         mesh_position=alpha, mesh_stiffness=k, static_transmission_error=sol.approach,
+                         unloaded_transmission_error=epsilon, pairs_in_contact=pairs)
