@@ -86,7 +86,7 @@ def _bare_sweep(freqs, coef, harmonics, mass, damping, load, b, teeth_gear, step
 
     The kernel's own sub-step pieces (``kernel._rk4`` per unit mass in the contact state of each
     sub-step's start, K_m and the excitation epsilon'' at the sub-step ends and midpoints by
-    ``kernel._substep_stiffness`` and ``kernel._substep_curvature``), nothing else: no edge events,
+    ``kernel._substep_terms``), nothing else: no edge events,
     no re-anchoring, no energy bookkeeping, no state checks, no conversion between q and u. The
     sub-step rule is the kernel's (``steps_per_cycle`` per mesh cycle and per natural period).
     Returns the number of sub-steps taken.
@@ -116,8 +116,8 @@ def _bare_sweep(freqs, coef, harmonics, mass, damping, load, b, teeth_gear, step
             scale = rate * rate
             es = kernel._anchor_curvature(coef, harmonics, math.cos(x), math.sin(x), ch, sh, e_start, e_mid) * scale
             for _ in range(steps):
-                km, ke = kernel._substep_stiffness(coef, harmonics, twice_cos, start, mid)
-                dm, de = kernel._substep_curvature(harmonics, twice_cos, e_start, e_mid)
+                km, ke = kernel._substep_terms(coef[0], harmonics, twice_cos, start, mid)
+                dm, de = kernel._substep_terms(0.0, harmonics, twice_cos, e_start, e_mid)
                 q, v, _square = kernel._rk4(q, v, h, ks, km, ke, es, dm * scale, de * scale, kernel._contact(q, b), b,
                                             inv_mass, load_accel, gamma)
                 ks = ke

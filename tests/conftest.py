@@ -18,6 +18,19 @@ def model_b137_no_etc():
 
 
 @pytest.fixture(scope="session")
+def tables_b137():
+    """The FMU tables of B-1.37 with a model name and GUID, for slaves run directly on them."""
+    import uuid
+
+    from gear_fmu.build import fmu_tables
+
+    tables = fmu_tables(load_pair("B-1.37"))
+    tables["model_name"] = "GearMeshSlave"
+    tables["guid"] = str(uuid.uuid4())
+    return tables
+
+
+@pytest.fixture(scope="session")
 def fmus(tmp_path_factory):
     """FMUs of B-1.37 and B-1.77, built once per test session."""
     from gear_fmu.build import build_fmu

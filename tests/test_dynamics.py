@@ -25,12 +25,6 @@ def tables_relieved():
     return tables
 
 
-@pytest.fixture(scope="session")
-def tables_b137():
-    tables = fmu_tables(load_pair("B-1.37"))
-    tables["model_name"] = "GearMeshSlave"
-    tables["guid"] = str(uuid.uuid4())
-    return tables
 
 
 def make_slave(tmp_path, tables, **params):

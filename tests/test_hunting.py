@@ -10,7 +10,6 @@
 * The pair file takes the deviations, checked on loading; the FMU refuses them for now.
 """
 
-import math
 
 import numpy as np
 import pytest

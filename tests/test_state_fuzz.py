@@ -15,13 +15,12 @@ import json
 import math
 import random
 import subprocess
-import uuid
 import zipfile
 
 import numpy as np
 import pytest
 
-from gear_fmu.build import build_fmu, fmu_tables
+from gear_fmu.build import build_fmu
 from gear_fmu.native_export import find_compiler
 from gear_fmu.runtime.slave import GearMeshSlave
 from model import load_pair
@@ -77,14 +76,6 @@ def test_corrupted_native_states_are_refused_or_harmless_under_the_sanitizers(fu
 
 # ---------------------------------------------------------------- the Python runtime
 
-@pytest.fixture(scope="module")
-def tables():
-    out = fmu_tables(load_pair("B-1.37"))
-    out["model_name"] = "GearMeshSlave"
-    out["guid"] = str(uuid.uuid4())
-    return out
-
-
 def _slave(folder, tables):
     (folder / "tables.json").write_text(json.dumps(tables))
     slave = GearMeshSlave(instance_name="fuzz", resources=str(folder))
@@ -116,8 +107,8 @@ def _finite(state: dict) -> bool:
     return all(math.isfinite(v) for v in numbers)
 
 
-def test_corrupted_python_states_are_refused_or_harmless(tmp_path, tables):
-    slave = _slave(tmp_path, tables)
+def test_corrupted_python_states_are_refused_or_harmless(tmp_path, tables_b137):
+    slave = _slave(tmp_path, tables_b137)
     for i in range(2000):
         slave.do_step(i * 1e-5, 1e-5)
     good = json.loads(slave._fmu_state_to_bytes(slave._get_fmu_state()).decode())

@@ -14,7 +14,6 @@ The Python runtime runs in the same C master with libpython preloaded, as a non-
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 import sysconfig

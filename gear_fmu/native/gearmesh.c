@@ -205,13 +205,14 @@ static void twice_cosines(double ch, double sh, int harmonics, double *out) {
     }
 }
 
-/* K_m [N/m] at the middle (*k_mid) and the end (*k_end) of a sub-step from the harmonic terms at its
-   start and middle, which move on by one sub-step in place: on the evenly spaced phase grid each term
-   obeys y_n(j + 1) = 2 cos(n delta) y_n(j) - y_n(j - 1) exactly (kernel.py's _substep_stiffness). */
-static void substep_stiffness(const double *coef, int harmonics, const double *twice_cos, double *start,
-                              double *mid, double *k_mid, double *k_end) {
-    double km = coef[0];
-    double ke = coef[0];
+/* A harmonic sum (constant plus its terms: K_m, or epsilon'' with constant 0) at the middle (*k_mid)
+   and the end (*k_end) of a sub-step from its terms at the start and middle, which move on by one
+   sub-step in place: on the evenly spaced phase grid each term obeys
+   y_n(j + 1) = 2 cos(n delta) y_n(j) - y_n(j - 1) exactly (kernel.py's _substep_terms). */
+static void substep_terms(double constant, int harmonics, const double *twice_cos, double *start, double *mid,
+                          double *k_mid, double *k_end) {
+    double km = constant;
+    double ke = constant;
     int n;
     for (n = 0; n < harmonics; ++n) {
         double y_mid = mid[n];
@@ -232,24 +233,6 @@ static double anchor(const double *coef, int harmonics, double c, double s, doub
     double k = harmonic_terms(coef, harmonics, c, s, start);
     harmonic_terms(coef, harmonics, c * ch - s * sh, s * ch + c * sh, mid);
     return k;
-}
-
-/* epsilon'' at the middle and the end of a sub-step from its curvature terms, moved on in place
-   (kernel.py's _substep_curvature). */
-static void substep_curvature(int harmonics, const double *twice_cos, double *start, double *mid, double *d_mid,
-                              double *d_end) {
-    double dm = 0.0, de = 0.0;
-    int n;
-    for (n = 0; n < harmonics; ++n) {
-        double y_mid = mid[n];
-        double y_end = twice_cos[n] * y_mid - start[n];
-        dm += y_mid;
-        de += y_end;
-        start[n] = y_end;
-        mid[n] = twice_cos[n] * y_end - y_mid;
-    }
-    *d_mid = dm;
-    *d_end = de;
 }
 
 /* anchor for the curvature terms of epsilon; returns epsilon'' at c, s (kernel.py's _anchor_curvature). */
@@ -441,10 +424,10 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                 e1 = anchor_curvature(coef, harmonics, c1, s1, ch, sh, e_start, e_mid) * accel_scale;
             }
         } else {
-            substep_stiffness(coef, harmonics, twice_cos, start, mid, &km, &k1);
+            substep_terms(coef[0], harmonics, twice_cos, start, mid, &km, &k1);
             if (curved) {
                 double dm, d1;
-                substep_curvature(harmonics, twice_cos, e_start, e_mid, &dm, &d1);
+                substep_terms(0.0, harmonics, twice_cos, e_start, e_mid, &dm, &d1);
                 em = dm * accel_scale;
                 e1 = d1 * accel_scale;
             }

@@ -22,7 +22,7 @@ is one more harmonic sum on the same phase grid as K_m. q and q' go in and out o
 Method: classical fourth-order Runge-Kutta on a fixed sub-step that tiles the communication step,
 with each contact edge |q| = b located as an event. The stages run per unit mass (``_rk4``), and K_m
 at the evenly spaced sub-step ends and midpoints comes from each harmonic term's three-term
-recurrence (``_substep_stiffness``), anchored on the exact phase every 64 sub-steps.
+recurrence (``_substep_terms``), anchored on the exact phase every 64 sub-steps.
 
 Energy bookkeeping (for the energy audit of a drivetrain), per communication step with the load W
 and the gear's line speed u_g = R_bg omega_g held:
@@ -250,7 +250,7 @@ def _excitation(coef, harmonics, x, accel_scale):
 @_jit
 def _twice_cosines(ch, sh, harmonics, out):
     """out[n - 1] = 2 cos(n delta) for n = 1..harmonics, from cos delta = ch and sin delta = sh by
-    angle addition: the coefficients of the terms' recurrence (``_substep_stiffness``)."""
+    angle addition: the coefficients of the terms' recurrence (``_substep_terms``)."""
     cn = ch
     sn = sh
     for n in range(harmonics):
@@ -258,9 +258,10 @@ def _twice_cosines(ch, sh, harmonics, out):
         cn, sn = cn * ch - sn * sh, sn * ch + cn * sh
 
 @_jit
-def _substep_stiffness(coef, harmonics, twice_cos, start, mid):
-    """K_m [N/m] at the middle and the end of a sub-step, from the harmonic terms at its start and
-    middle, which are moved on by one sub-step in place (to its end and the next middle).
+def _substep_terms(constant, harmonics, twice_cos, start, mid):
+    """A harmonic sum (``constant`` plus its terms: K_m [N/m], or epsilon'' [m/rad^2] with constant 0)
+    at the middle and the end of a sub-step, from its terms at the start and middle, which are moved
+    on by one sub-step in place (to its end and the next middle).
 
     On the evenly spaced grid x_j = x_0 + j delta (delta the phase advance of half a sub-step) each
     term y_n(j) = a_n cos n x_j + b_n sin n x_j is a sinusoid in j, so it obeys the three-term
@@ -270,8 +271,8 @@ def _substep_stiffness(coef, harmonics, twice_cos, start, mid):
     j / sin(n delta), and like j^2 where n delta is small. The caller bounds j by re-anchoring the
     terms on the exact phase every 64 sub-steps.
     """
-    k_mid = coef[0]
-    k_end = coef[0]
+    k_mid = constant
+    k_end = constant
     for n in range(harmonics):
         y_mid = mid[n]
         y_end = twice_cos[n] * y_mid - start[n]
@@ -288,21 +289,6 @@ def _anchor(coef, harmonics, c, s, ch, sh, start, mid):
     k = _harmonic_terms(coef, harmonics, c, s, start)
     _harmonic_terms(coef, harmonics, c * ch - s * sh, s * ch + c * sh, mid)
     return k
-
-@_jit
-def _substep_curvature(harmonics, twice_cos, start, mid):
-    """epsilon'' [m/rad^2] at the middle and the end of a sub-step from its terms at the start and
-    middle, moved on in place: ``_substep_stiffness``'s recurrence on the curvature terms."""
-    d_mid = 0.0
-    d_end = 0.0
-    for n in range(harmonics):
-        y_mid = mid[n]
-        y_end = twice_cos[n] * y_mid - start[n]
-        d_mid += y_mid
-        d_end += y_end
-        start[n] = y_end
-        mid[n] = twice_cos[n] * y_end - y_mid
-    return d_mid, d_end
 
 @_jit
 def _anchor_curvature(coef, harmonics, c, s, ch, sh, start, mid):
@@ -446,8 +432,7 @@ def advance(state, coef, harmonics, p, duration):
     conversion taken exactly at the call's two ends (so with epsilon = 0 it is the identity).
 
     K_m and epsilon'' at the sub-step ends and midpoints, the evenly spaced phases x0 + j rate h/2,
-    come from their harmonic terms moved on by the three-term recurrence (``_substep_stiffness``,
-    ``_substep_curvature``), anchored on the exact phase at the start and every 64 sub-steps
+    come from their harmonic terms moved on by the three-term recurrence (``_substep_terms``), anchored on the exact phase at the start and every 64 sub-steps
     (``_anchor``). With no harmonic in epsilon (a constant epsilon) its terms are skipped.
     """
     b = p[HALF_BACKLASH]
@@ -509,9 +494,9 @@ def advance(state, coef, harmonics, p, duration):
                 em = dm * accel_scale
                 e1 = _anchor_curvature(coef, harmonics, c1, s1, ch, sh, e_start, e_mid) * accel_scale
         else:
-            km, k1 = _substep_stiffness(coef, harmonics, twice_cos, start, mid)
+            km, k1 = _substep_terms(coef[0], harmonics, twice_cos, start, mid)
             if curved:
-                dm, d1 = _substep_curvature(harmonics, twice_cos, e_start, e_mid)
+                dm, d1 = _substep_terms(0.0, harmonics, twice_cos, e_start, e_mid)
                 em = dm * accel_scale
                 e1 = d1 * accel_scale
         qn, vn, sq = _rk4(q, v, h_nominal, k0, km, k1, e0, em, e1, mode, b, inv_mass, load_accel, gamma)
