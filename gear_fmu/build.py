@@ -91,7 +91,7 @@ def fmu_tables(
     ``foundation="sainsot"`` uses the polynomial foundation instead of the ring series.
     """
     if pair.pinion.deviates or pair.gear.deviates:
-        raise ValueError("per-tooth flank deviations, run-out and spalls are not in the FMU yet (its tables span one mesh cycle); "
+        raise ValueError("per-tooth flank deviations, run-out, spalls and cracks are not in the FMU yet (its tables span one mesh cycle); "
                          "use model.hunting.hunting_period or 'gear-fmu stiffness --period hunting' for their STE")
     lo, hi = (float(v) for v in torque_range)
     if not (0.0 < lo < hi):

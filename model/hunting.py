@@ -35,6 +35,12 @@ infinite. The contact is taken where the unmodified flanks meet
 extended zones the mating tip corner on the flank or the body's own tip corner. A spall over the whole flank is
 the tooth missing.
 
+**A root crack.** A cracked tooth (``GearBody.crack_tooth``, ``crack_depth`` q, ``crack_angle``
+nu) has the beam compliance of :func:`model.stiffness.cracked_tooth_compliance` (Chen and Shao
+2011) instead of the whole tooth's: each pair it belongs to gains the difference on its own
+compliance C_jj, at that pair's load point; the fillet foundation and its coupling stay. Where the
+cracked tooth meshes alone, the stiffness obeys 1/K_m = 1/K_m,whole + Delta C exactly.
+
 Each cycle is solved as a whole (every candidate tooth in the load sharing, no precomputed contact
 interval: the ends of the extended contact differ from tooth to tooth), all cycles together. The
 stiffness, the unloaded transmission error epsilon = Delta - W / K_m and the loaded STE Delta come
@@ -54,9 +60,10 @@ from .loadshare import ModelOptions, PairModel
 from .mesh import _as_model, _summarise, mesh_positions
 from .pair import GearPair
 from .separation import _flank_base_angles, contact_radii
+from .stiffness import cracked_tooth_compliance, tooth_compliance
 from .tolerances import body_flank_deviations
 
-__all__ = ["HuntingPeriod", "hunting_period", "hunting_cycles", "runout_gap", "spalled"]
+__all__ = ["HuntingPeriod", "hunting_period", "hunting_cycles", "runout_gap", "spalled", "crack_compliance"]
 
 
 def hunting_cycles(teeth_pinion: int, teeth_gear: int) -> int:
@@ -152,10 +159,30 @@ def spalled(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray:
     return out
 
 
+def crack_compliance(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray | None:
+    """(cycles, len(alpha), len(offsets)) [m/N]: the compliance a cracked tooth adds to its pair
+    (cracked minus whole beam, at the pair's load point), 0 elsewhere; ``None`` without a crack."""
+    pair, mesh = model.pair, model.mesh
+    if pair.pinion.crack_tooth is None and pair.gear.crack_tooth is None:
+        return None
+    off = np.asarray(offsets)
+    m = np.arange(cycles)[:, None, None]
+    action = np.asarray(alpha, dtype=float)[:, None] - off * model.pitch
+    (a_p, _), (a_g, _) = model._points(action)
+    out = np.zeros((cycles, action.shape[0], off.size))
+    args = (pair.youngs_modulus, pair.poisson_ratio, pair.face_width)
+    for body, geometry, load_point in ((pair.pinion, mesh.pinion, a_p), (pair.gear, mesh.gear, a_g)):
+        if body.crack_tooth is not None:
+            extra = (cracked_tooth_compliance(geometry, load_point, *args, body.crack_depth, body.crack_angle)
+                     - tooth_compliance(geometry, load_point, *args))
+            out = out + np.where((m + off) % body.teeth == body.crack_tooth, extra, 0.0)
+    return out
+
+
 def hunting_period(pair_or_model: GearPair | PairModel, torque: float = 170.0, points: int = 100,
                    options: ModelOptions | None = None) -> HuntingPeriod:
     """The loaded mesh over the hunting period with the pair's per-tooth flank deviations (given or
-    drawn for a tolerance class), run-out and spalls.
+    drawn for a tolerance class), run-out, spalls and root cracks.
 
     Parameters
     ----------
@@ -179,7 +206,7 @@ def hunting_period(pair_or_model: GearPair | PairModel, torque: float = 170.0, p
     extra = extra + runout_gap(model, alpha, cycles)[..., None]  # (cycles, points, n)
     extra = np.where(spalled(model, alpha, cycles, offsets), np.inf, extra)
     w = float(torque) / model.mesh.pinion.base_radius
-    sol = model.share(alpha, w, offsets, extra_gap=extra)
+    sol = model.share(alpha, w, offsets, extra_gap=extra, extra_compliance=crack_compliance(model, alpha, cycles, offsets))
     k = np.empty((cycles, points))
     epsilon = np.empty_like(k)
     pairs = np.empty((cycles, points), dtype=int)

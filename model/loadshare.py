@@ -306,7 +306,7 @@ class PairModel:
         return gap
 
     def share(self, alpha, load, offsets=None, exclude: int | None = None,
-              interval=None, keep: bool = False, extra_gap=None) -> LoadSharing:
+              interval=None, keep: bool = False, extra_gap=None, extra_compliance=None) -> LoadSharing:
         """Solve the load sharing at mesh positions ``alpha`` for a line-of-action load W [N] > 0.
 
         Parameters
@@ -331,6 +331,9 @@ class PairModel:
         extra_gap : array_like, optional
             Gap [m] added to each tooth pair's own, broadcast against (..., len(offsets)): the
             per-tooth deviations of one mesh cycle (:mod:`model.hunting`).
+        extra_compliance : array_like, optional
+            Compliance [m/N] added to each tooth pair's own (the diagonal C_jj), broadcast like
+            ``extra_gap``: a cracked tooth's beam (:mod:`model.hunting`).
         """
         w = np.asarray(load, dtype=float)
         if not np.all(w > 0.0):
@@ -343,8 +346,10 @@ class PairModel:
         off = np.asarray(offsets)
         action, gap, c = self._parts(alpha, offsets, keep)
         extra = None if extra_gap is None else np.asarray(extra_gap, dtype=float)
+        soft = None if extra_compliance is None else np.asarray(extra_compliance, dtype=float)
         shape = np.broadcast_shapes(alpha.shape, w.shape, *(() if interval is None else (np.shape(interval[0]), np.shape(interval[1]))),
-                                    *(() if extra is None else (extra.shape[:-1],)))
+                                    *(() if extra is None else (extra.shape[:-1],)),
+                                    *(() if soft is None else (soft.shape[:-1],)))
         n = len(offsets)
         if shape != alpha.shape:  # several loads or intervals at these positions
             action = np.broadcast_to(action, shape + (n,))
@@ -352,6 +357,8 @@ class PairModel:
             c = np.broadcast_to(c, shape + (n, n))
         if extra is not None:
             gap = gap + extra
+        if soft is not None:
+            c = c + np.broadcast_to(soft, shape + (n,))[..., None] * np.eye(n)
         start = None
         if interval is not None:
             margin = 1e-9 * self.pitch

@@ -73,6 +73,13 @@ class GearBody:
     runout_phase : float
         Where the eccentricity points [rad]: the angle from tooth 0's centre line to the offset of
         the teeth's centre, counted in the body's direction of rotation.
+    crack_tooth : int or None
+        A tooth (0 to z - 1) with a root crack on its loaded side; ``None`` (the default): none.
+    crack_depth : float
+        Depth q [m] of that straight crack, from the clamped end of the tooth beam; its tip must stay
+        short of the centre line, q sin(crack_angle) < h_c (:mod:`model.stiffness`, Chen and Shao 2011).
+    crack_angle : float
+        Angle nu [rad] between the crack and the tooth's centre line, in (0, pi/2]; default pi/4.
     """
 
     teeth: int
@@ -92,13 +99,16 @@ class GearBody:
     spall_diameters: tuple[float, ...] = ()
     runout: float = 0.0
     runout_phase: float = 0.0
+    crack_tooth: int | None = None
+    crack_depth: float = 0.0
+    crack_angle: float = math.pi / 4
 
     @property
     def deviates(self) -> bool:
-        """True when the body has per-tooth deviations (given or drawn), a runout or a spall: they act
-        over the hunting period."""
+        """True when the body has per-tooth deviations (given or drawn), a runout, a spall or a crack:
+        they act over the hunting period."""
         return (bool(self.flank_deviations) or self.tolerance_class is not None or self.runout > 0.0
-                or self.spall_tooth is not None)
+                or self.spall_tooth is not None or self.crack_tooth is not None)
 
     @property
     def modified(self) -> bool:

@@ -57,6 +57,9 @@ _BODY_KEYS = {
     "spall_diameters": list,  # (d_from, d_to) [m]
     "runout": float,  # F_r [m]
     "runout_phase": float,  # [rad]
+    "crack_tooth": int,
+    "crack_depth": float,  # q [m]
+    "crack_angle": float,  # nu [rad]
 }
 _BODY_NAMES = ("pinion", "gear")
 

@@ -13,6 +13,7 @@ import warnings
 from . import geometry
 from .modification import RELIEF_SHAPES, active_start_diameters
 from .pair import GearPair, PairError, PlausibilityWarning
+from .stiffness import crack_root_half_thickness
 
 __all__ = ["validate_pair", "PLAIN_NAME"]
 
@@ -121,6 +122,23 @@ def validate_pair(pair: GearPair) -> None:
         _validate_relief(pair, label, body, g, sap[label])
         _validate_deviations(pair, label, body)
         _validate_spall(label, body, g)
+        _validate_crack(label, body, g)
+
+
+def _validate_crack(label: str, body, g) -> None:
+    """A root crack: a tooth index, a depth whose tip stays short of the centre line, an angle."""
+    if body.crack_tooth is None:
+        if body.crack_depth != 0.0:
+            raise PairError(f"{label}.crack_depth needs {label}.crack_tooth (the tooth with the crack)")
+        return
+    if isinstance(body.crack_tooth, bool) or not isinstance(body.crack_tooth, int) or not 0 <= body.crack_tooth < body.teeth:
+        raise PairError(f"{label}.crack_tooth must be a tooth index in [0, {body.teeth - 1}] (got {body.crack_tooth!r})")
+    if not 0.0 < body.crack_angle <= math.pi / 2:
+        raise PairError(f"{label}.crack_angle nu must be in (0, pi/2] rad, from the tooth's centre line (got {body.crack_angle})")
+    limit = crack_root_half_thickness(g) / math.sin(body.crack_angle)
+    if not 0.0 < body.crack_depth < limit:
+        raise PairError(f"{label}.crack_depth q must be in (0, h_c / sin(nu) = {limit:.6g}) m: the crack tip stays "
+                        f"short of the tooth's centre line (got {body.crack_depth})")
 
 
 def _validate_spall(label: str, body, g) -> None:

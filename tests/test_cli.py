@@ -299,5 +299,5 @@ def test_stiffness_over_the_hunting_period(capsys, tmp_path):
     assert "warning: the one-cycle results describe the nominal teeth" in capsys.readouterr().err
     assert main(["build", "B-1.37", "--set", f"pinion.flank_deviations={deviations}", "-o", str(tmp_path / "x.fmu")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["gear-fmu: error: per-tooth flank deviations, run-out and spalls are not in the FMU yet (its tables span one mesh "
+    assert err == ["gear-fmu: error: per-tooth flank deviations, run-out, spalls and cracks are not in the FMU yet (its tables span one mesh "
                    "cycle); use model.hunting.hunting_period or 'gear-fmu stiffness --period hunting' for their STE"]

@@ -55,13 +55,16 @@ def test_fig_dynamic_harris_relief_calms_the_resonance_only_with_epsilon(tmp_pat
 
 
 def test_fig_tooth_faults_shows_the_shaft_orders_and_sidebands(tmp_path):
-    """A run-out of F_r gives order 1 at F_r / 2; a pitch error excites the shaft orders; a spall's
-    sidebands around the mesh order 50 grow with its length."""
+    """A run-out of F_r gives order 1 at F_r / 2; a pitch error excites the shaft orders; the
+    sidebands around the mesh order 50 grow with a spall's length and a root crack's depth."""
     out = run_example("fig_tooth_faults", tmp_path)
     rows = {label: [float(v) for v in values] for label, *values in re.findall(
         r"^(.+?): order 1 ([\d.]+) um, order 2 ([\d.]+) um, sidebands 49/51 ([\d.]+)/([\d.]+) um", out, re.M)}
-    assert rows["pinion F_r = 20 um"][0] == pytest.approx(10.0, abs=1e-3)
-    pitch = rows["5 um on pinion tooth 0"]
+    assert rows["pinion F_r = 20 µm"][0] == pytest.approx(10.0, abs=1e-3)
+    pitch = rows["5 µm on pinion tooth 25"]
     assert pitch[0] > 0.1 and pitch[1] > 0.1  # the impulse's shaft orders
-    spalls = [rows[f"spall of {mm} mm on pinion tooth 0"] for mm in ("0.5", "1", "1.5")]
+    spalls = [rows[f"spall of {mm} mm on pinion tooth 25"] for mm in ("0.5", "1", "1.5")]
     assert spalls[0][2] < spalls[1][2] < spalls[2][2] and spalls[0][3] < spalls[1][3] < spalls[2][3]
+    cracks = [values for label, values in rows.items() if label.startswith("crack of")]
+    assert len(cracks) == 3  # a root crack 25, 50, 75 % of the way to the centre line: growing sidebands
+    assert cracks[0][2] < cracks[1][2] < cracks[2][2] and cracks[0][3] < cracks[1][3] < cracks[2][3]

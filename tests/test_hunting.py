@@ -21,11 +21,13 @@ import math
 import numpy as np
 import pytest
 
+from beam_reference import cartesian_compliance
 from flank_bruteforce import brute_force_gap
 from gear_fmu.build import fmu_tables
 from model import PairError, build_model, load_pair, mesh_stiffness
 from model.hunting import hunting_cycles, hunting_period, runout_gap
 from model.separation import _flank_base_angles
+from model.stiffness import crack_root_half_thickness
 
 Z = 50  # B-1.37: 50/50, a hunting period of 50 mesh cycles (one revolution)
 
@@ -84,7 +86,7 @@ def test_the_pair_file_checks_the_deviations_and_the_fmu_refuses_them():
         load_pair("B-1.37", {"gear.flank_deviations": [0.0, 0.0, 0.0, 1.0] + [0.0] * 46})
     with pytest.raises(PairError, match=r"flank_deviations\[0\] must be a number"):
         load_pair("B-1.37", {"pinion.flank_deviations": ["x"] + [0.0] * 49})
-    with pytest.raises(ValueError, match="per-tooth flank deviations, run-out and spalls are not in the FMU yet"):
+    with pytest.raises(ValueError, match="per-tooth flank deviations, run-out, spalls and cracks are not in the FMU yet"):
         fmu_tables(load_pair("B-1.37", {"pinion.flank_deviations": [1e-6] + [0.0] * 49}))
 
 
@@ -132,7 +134,7 @@ def test_the_pair_file_checks_the_runout():
         load_pair("B-1.37", {"pinion.runout": -1e-6})
     with pytest.raises(PairError, match="gear.runout_phase must be finite"):
         load_pair("B-1.37", {"gear.runout": 1e-5, "gear.runout_phase": float("inf")})
-    with pytest.raises(ValueError, match="run-out and spalls are not in the FMU yet"):
+    with pytest.raises(ValueError, match="run-out, spalls and cracks are not in the FMU yet"):
         fmu_tables(load_pair("B-1.37", {"gear.runout": 1e-5}))
 
 
@@ -170,3 +172,52 @@ def test_the_pair_file_checks_the_spall():
         load_pair("B-1.37", {"pinion.spall_diameters": [0.1495, 0.151]})
     with pytest.raises(ValueError, match="not in the FMU yet"):
         fmu_tables(load_pair("B-1.37", {"pinion.spall_tooth": 3, "pinion.spall_diameters": [0.1495, 0.151]}))
+
+
+@pytest.mark.parametrize("fraction", [0.3, 0.8])
+def test_a_root_crack_softens_its_tooth_in_single_contact_as_chen_and_shao_predict(fraction):
+    """reducer-25-50 (the pinion's root lies below its base circle, so the beams of model.stiffness
+    and of the Cartesian reference are clamped at the same place): where the cracked pinion tooth
+    carries the load alone, 1/K_m grows by exactly the cracked minus the whole beam compliance of
+    the reference (tests/beam_reference.py, the cited model integrated independently); cycles in
+    which the tooth does not mesh do not change, and the crack adds shaft orders and mesh sidebands."""
+    pair = load_pair("reducer-25-50")
+    zp, zg = pair.pinion.teeth, pair.gear.teeth
+    tooth, nu = 3, math.radians(45.0)
+    g = build_model(pair).mesh.pinion
+    h_c = crack_root_half_thickness(g)
+    depth = fraction * h_c / math.sin(nu)
+    torque = 50.0
+    whole = hunting_period(pair, torque)
+    cracked = hunting_period(load_pair("reducer-25-50", {"pinion.crack_tooth": tooth, "pinion.crack_depth": depth,
+                                                         "pinion.crack_angle": nu}), torque)
+    one = mesh_stiffness(pair, torque)
+    args = (pair.youngs_modulus, pair.poisson_ratio, pair.face_width)
+    for cycle in (tooth, tooth + zp):  # the cracked tooth has offset 0 in these cycles of the period
+        alone = (one.share_of(0) > 1 - 1e-12) & (cracked.pairs_in_contact[cycle] == 1)
+        assert alone.sum() >= 5
+        reference = np.array([cartesian_compliance(g, a, *args, crack_tip=h_c - depth * math.sin(nu))
+                              - cartesian_compliance(g, a, *args) for a in whole.mesh_position[alone]])
+        gained = 1 / cracked.mesh_stiffness[cycle, alone] - 1 / whole.mesh_stiffness[cycle, alone]
+        np.testing.assert_allclose(gained, reference, rtol=1e-6)
+    meshing = {(tooth - j) % zp + k * zp for j in range(-3, 4) for k in range(zg // zp)}
+    others = sorted(set(range(whole.cycles)) - meshing)
+    np.testing.assert_array_equal(cracked.mesh_stiffness[others], whole.mesh_stiffness[others])
+    _, amplitude = cracked.spectrum()
+    _, plain = whole.spectrum()
+    # once per pinion turn, twice per gear turn: the even gear orders only
+    assert np.all(amplitude[[2, 4]] > 1e-9) and np.all(plain[[2, 4]] < 1e-18) and np.all(amplitude[[1, 3]] < 1e-18)
+    assert amplitude[zg - 2] > 1e-4 * amplitude[zg] and amplitude[zg + 2] > 1e-4 * amplitude[zg]
+
+
+def test_the_pair_file_checks_the_crack():
+    with pytest.raises(PairError, match=r"pinion.crack_tooth must be a tooth index in \[0, 49\]"):
+        load_pair("B-1.37", {"pinion.crack_tooth": 50, "pinion.crack_depth": 1e-3})
+    with pytest.raises(PairError, match="pinion.crack_depth needs pinion.crack_tooth"):
+        load_pair("B-1.37", {"pinion.crack_depth": 1e-3})
+    with pytest.raises(PairError, match=r"gear.crack_depth q must be in \(0, h_c / sin\(nu\) = 0.0045572\) m"):
+        load_pair("B-1.37", {"gear.crack_tooth": 1, "gear.crack_depth": 5e-3})
+    with pytest.raises(PairError, match=r"gear.crack_angle nu must be in \(0, pi/2\] rad"):
+        load_pair("B-1.37", {"gear.crack_tooth": 1, "gear.crack_depth": 1e-3, "gear.crack_angle": 2.0})
+    with pytest.raises(ValueError, match="not in the FMU yet"):
+        fmu_tables(load_pair("B-1.37", {"pinion.crack_tooth": 3, "pinion.crack_depth": 1e-3}))

@@ -9,43 +9,10 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import quad
 
+from beam_reference import cartesian_compliance
 from model import load_pair, mesh_geometry
-from model.stiffness import tooth_compliance
-
-
-def cartesian_compliance(body, alpha_f, e, nu, width):
-    rb, theta_b = body.base_radius, body.base_half_angle
-
-    def point(u):  # involute point of roll angle u: polar radius and angle from the centre line
-        r = rb * math.sqrt(1 + u * u)
-        psi = theta_b - (u - math.atan(u))
-        return r * math.cos(psi), r * math.sin(psi)
-
-    def dx_du(u):
-        r = rb * math.sqrt(1 + u * u)
-        psi = theta_b - (u - math.atan(u))
-        return rb * u / math.sqrt(1 + u * u) * math.cos(psi) + r * math.sin(psi) * u * u / (1 + u * u)
-
-    u_load = alpha_f + theta_b
-    x1, y1 = point(u_load)
-    # the load acts at the centre line (Yang and Sun's convention used by Eqs. 2.2-2.4)
-    g = e / (2 * (1 + nu))
-    ca, sa = math.cos(alpha_f), math.sin(alpha_f)
-
-    def integrand(u, kind):
-        x, y = point(u)
-        area, inertia = 2 * y * width, (2 * y) ** 3 * width / 12
-        if kind == "bending":
-            f = ((x1 - x) * ca - y1 * sa) ** 2 / (e * inertia)
-        elif kind == "shear":
-            f = 1.2 * ca**2 / (g * area)
-        else:
-            f = sa**2 / (e * area)
-        return f * dx_du(u)
-
-    return sum(quad(integrand, 0.0, u_load, args=(k,), epsabs=0, epsrel=1e-11, limit=200)[0] for k in ("bending", "shear", "axial"))
+from model.stiffness import crack_root_half_thickness, cracked_tooth_compliance, tooth_compliance
 
 
 @pytest.mark.parametrize("name", ["A", "B-1.75"])
@@ -60,6 +27,44 @@ def test_beam_compliance_matches_cartesian_integration(name):
         ours = float(tooth_compliance(body, a, pair.youngs_modulus, pair.poisson_ratio, pair.face_width))
         ref = cartesian_compliance(body, a, pair.youngs_modulus, pair.poisson_ratio, pair.face_width)
         assert ours == pytest.approx(ref, rel=1e-6)
+
+
+@pytest.mark.parametrize("name", ["A", "B-1.75"])
+@pytest.mark.parametrize("depth_fraction, angle_deg", [(0.2, 45.0), (0.6, 45.0), (0.9, 70.0)])
+def test_cracked_beam_matches_cartesian_integration(name, depth_fraction, angle_deg):
+    """A root crack (Chen and Shao 2011) from shallow to nearly through the half tooth, against the
+    Cartesian energy integrals with the cracked sections written out independently."""
+    pair = load_pair(name)
+    g = mesh_geometry(pair)
+    body = g.pinion
+    if body.root_radius > body.base_radius:
+        body = type(body)(**{**body.__dict__, "root_radius": body.base_radius * 0.999})
+    h_c = crack_root_half_thickness(body)
+    assert h_c == pytest.approx(body.base_radius * math.sin(body.base_half_angle), rel=1e-14)
+    nu = math.radians(angle_deg)
+    depth = depth_fraction * h_c / math.sin(nu)
+    args = (pair.youngs_modulus, pair.poisson_ratio, pair.face_width)
+    lo, hi = g.pinion_tooth_range
+    for a in np.linspace(lo, hi, 5):
+        ours = float(cracked_tooth_compliance(body, a, *args, depth, nu))
+        ref = cartesian_compliance(body, a, *args, crack_tip=h_c - depth * math.sin(nu))
+        assert ours == pytest.approx(ref, rel=1e-6)
+        assert ours > float(tooth_compliance(body, a, *args)) * (1 + 0.01 * depth_fraction)
+
+
+def test_a_vanishing_crack_is_the_whole_tooth_and_deeper_is_softer():
+    pair = load_pair("B-1.37")
+    g = mesh_geometry(pair)
+    body = g.pinion
+    args = (pair.youngs_modulus, pair.poisson_ratio, pair.face_width)
+    a = np.linspace(*g.pinion_tooth_range, 7)
+    whole = tooth_compliance(body, a, *args)
+    np.testing.assert_allclose(cracked_tooth_compliance(body, a, *args, 1e-12, 0.7), whole, rtol=1e-11)
+    h_c = crack_root_half_thickness(body)
+    c = [cracked_tooth_compliance(body, a, *args, f * h_c / math.sin(0.7), 0.7) for f in (0.25, 0.5, 0.75)]
+    assert np.all(c[0] < c[1]) and np.all(c[1] < c[2])
+    with pytest.raises(ValueError, match="centre line"):
+        cracked_tooth_compliance(body, a, *args, h_c / math.sin(0.7), 0.7)
 
 
 def test_root_above_base_circle_shortens_the_beam():
