@@ -134,7 +134,7 @@ def cmd_stiffness(args) -> int:
         return _hunting(model, args, started)
     if pair.pinion.deviates or pair.gear.deviates:
         warnings.warn("the one-cycle results describe the nominal teeth; --period hunting includes the flank "
-                      "deviations, the run-out, the spalls and the cracks")
+                      "and profile deviations, the run-out, the spalls and the cracks")
     result = mesh_stiffness(model, args.torque, points=args.points, harmonics=args.harmonics)
     elapsed = time.perf_counter() - started
     result = dataclasses.replace(result, elapsed_seconds=elapsed)
@@ -405,7 +405,7 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
                    help="mesh stiffness as sum F_j/delta_j (Eq. 3.1) or load / loaded transmission error")
     p.add_argument("--period", choices=["cycle", "hunting"], default="cycle",
                    help="one mesh cycle of ideal teeth (default) or the hunting period lcm(z_p, z_g) with the "
-                        "pair's per-tooth flank deviations (or tolerance_class), runout, spall and root crack")
+                        "pair's per-tooth flank deviations (or tolerance_class), profile deviations, runout, spall and root crack")
     p.add_argument("--relief-contact", choices=["exact", "conjugate"], default="exact",
                    help="a relieved pair's gap where the modified profiles really touch (default) or the reliefs "
                         "added at the involutes' conjugate point (the first-order rule, for comparison)")

@@ -35,6 +35,42 @@ infinite. The contact is taken where the unmodified flanks meet
 extended zones the mating tip corner on the flank or the body's own tip corner. A spall over the whole flank is
 the tooth missing.
 
+**Profile slope and form deviations.** ``GearBody.profile_slope_deviation`` f_Ha and
+``profile_form_deviation`` f_fa (ISO 1328-1), one value for all teeth or one per tooth, remove
+material along the active profile, from its start s_N (the start of the active profile) to the
+tip s_a, L = s_a - s_N, u = (s - s_N) / L - 1/2 in [-1/2, 1/2]:
+
+    D(s) = f_Ha u + f_fa (4 u^2 - 1/3),
+
+a line of end-to-end rise f_Ha and a parabola of range f_fa, both of zero mean over u (a mean
+would be a pitch deviation, which ``flank_deviations`` carries) and orthogonal to each other. s is
+the roll length of the measured point, as a profile trace and a relief (:mod:`model.modification`)
+count it, and D continues beyond the ends.
+
+Their gap is taken to second order in the deviation's slope, where the involutes touch (on the
+theoretical path; for steep reliefs the conjugate point alone is microns off, see
+:mod:`model.flank_contact`). Near the conjugate point (rolls s_p, s_g) let sigma be the distance
+along the common tangent, towards the pinion's tip. The unmodified flanks part as
+kappa sigma^2 / 2 with the relative curvature kappa = 1/s_p + 1/s_g (an involute's radius of
+curvature is its roll length). Along a flank, the arc length is s^2 / (2 R_b), so
+ds/dsigma = q = R_b / s (the gear's roll falls as sigma grows) and d^2 s / dsigma^2 = -q^2 / s.
+Removing D(s) along the normal moves a point of roll s to roll s - D, so the material removed at
+the unmodified parameter s is d = D - D' D to second order. The gap along the tangent is then
+
+    g(sigma) = d_0 + D_1 sigma + (kappa + D_2) sigma^2 / 2,
+    d_0 = d_p + d_g,
+    D_1 = D_p' q_p - D_g' q_g,
+    D_2 = D_p'' q_p^2 - D_p' q_p^2 / s_p + D_g'' q_g^2 - D_g' q_g^2 / s_g,
+
+and the pair closes at its minimum, sigma* = -D_1 / (kappa + D_2), held on the flanks (the
+touching point cannot pass a tip): g = d_0 - D_1^2 / (2 (kappa + D_2)). The first-order gap d_0
+alone overstates 10 um of slope on B-1.37 by up to 48 nm near the start of the active profile,
+where q_p is largest, and 10 um of form by 0.75 um; the second-order gap agrees with the exact
+contact of the same flank written as a relief (:mod:`model.flank_contact`) to 0.1 nm and 12 nm
+(0.12 %) respectively (tests/test_hunting.py). :mod:`model.validation` keeps kappa + D_2 above
+kappa / 2. In the extended zones a tip corner touches, which has no tangent to tilt, and the gap is
+d_0 at the two contact points of :func:`model.separation.contact_radii`.
+
 **A root crack.** A cracked tooth (``GearBody.crack_tooth``, ``crack_depth`` q, ``crack_angle``
 nu) has the beam compliance of :func:`model.stiffness.cracked_tooth_compliance` (Chen and Shao
 2011) instead of the whole tooth's: each pair it belongs to gains the difference on its own
@@ -59,11 +95,12 @@ import numpy as np
 from .loadshare import ModelOptions, PairModel
 from .mesh import _as_model, _summarise, mesh_positions
 from .pair import GearPair
+from .modification import roll_length
 from .separation import _flank_base_angles, contact_radii
 from .stiffness import cracked_tooth_compliance, tooth_compliance
 from .tolerances import body_flank_deviations
 
-__all__ = ["HuntingPeriod", "hunting_period", "hunting_cycles", "runout_gap", "spalled", "crack_compliance"]
+__all__ = ["HuntingPeriod", "hunting_period", "hunting_cycles", "runout_gap", "spalled", "crack_compliance", "profile_gap"]
 
 
 def hunting_cycles(teeth_pinion: int, teeth_gear: int) -> int:
@@ -159,6 +196,44 @@ def spalled(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray:
     return out
 
 
+def profile_gap(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray | None:
+    """(cycles, len(alpha), len(offsets)) [m]: the gap the profile slope and form deviations add to
+    each pair, to second order on the theoretical path (module docstring); ``None`` when no body has any."""
+    pair, mesh = model.pair, model.mesh
+    bodies = ((pair.pinion, mesh.pinion, mesh.start_roll_pinion), (pair.gear, mesh.gear, mesh.start_roll_gear_end))
+    if not any(any(b.profile_deviations("slope")) or any(b.profile_deviations("form")) for b, _, _ in bodies):
+        return None
+    off = np.asarray(offsets)
+    m = np.arange(cycles)[:, None, None]
+    action = np.asarray(alpha, dtype=float)[:, None] - off * model.pitch
+    radii = contact_radii(mesh, action)  # (points, n) each
+    lo, hi = mesh.pinion_tooth_range
+    on_path = (action >= lo) & (action <= hi)
+    parts = []
+    for (body, geometry, start_roll), radius in zip(bodies, radii):
+        s_start = geometry.base_radius * start_roll
+        s_tip = roll_length(geometry.base_radius, geometry.tip_radius)
+        length = s_tip - s_start
+        roll = roll_length(geometry.base_radius, radius)
+        u = (roll - s_start) / length - 0.5
+        tooth = (m + off) % body.teeth
+        slope = np.asarray(body.profile_deviations("slope"))[tooth]
+        form = np.asarray(body.profile_deviations("form"))[tooth]
+        value = slope * u + form * (4.0 * u * u - 1.0 / 3.0)  # D
+        first = (slope + 8.0 * form * u) / length  # D' = dD/ds
+        second = 8.0 * form / length**2  # D''
+        parts.append((roll, s_tip, geometry.base_radius / np.maximum(roll, 1e-300), value - first * value, first, second))
+    (s_p, tip_p, q_p, d_p, d1_p, d2_p), (s_g, tip_g, q_g, d_g, d1_g, d2_g) = parts
+    d0 = d_p + d_g
+    kappa = 1.0 / s_p + 1.0 / s_g
+    slope_sum = d1_p * q_p - d1_g * q_g  # D_1
+    bend = d2_p * q_p**2 - d1_p * q_p**2 / s_p + d2_g * q_g**2 - d1_g * q_g**2 / s_g  # D_2
+    curvature = kappa + bend
+    sigma = np.clip(-slope_sum / curvature, -(tip_g - s_g) / q_g, (tip_p - s_p) / q_p)
+    touching = d0 + slope_sum * sigma + 0.5 * curvature * sigma**2
+    return np.where(on_path, touching, d0)
+
+
 def crack_compliance(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray | None:
     """(cycles, len(alpha), len(offsets)) [m/N]: the compliance a cracked tooth adds to its pair
     (cracked minus whole beam, at the pair's load point), 0 elsewhere; ``None`` without a crack."""
@@ -182,7 +257,7 @@ def crack_compliance(model: PairModel, alpha, cycles: int, offsets) -> np.ndarra
 def hunting_period(pair_or_model: GearPair | PairModel, torque: float = 170.0, points: int = 100,
                    options: ModelOptions | None = None) -> HuntingPeriod:
     """The loaded mesh over the hunting period with the pair's per-tooth flank deviations (given or
-    drawn for a tolerance class), run-out, spalls and root cracks.
+    drawn for a tolerance class), profile slope and form deviations, run-out, spalls and root cracks.
 
     Parameters
     ----------
@@ -204,6 +279,9 @@ def hunting_period(pair_or_model: GearPair | PairModel, torque: float = 170.0, p
     e_p, e_g = (body_flank_deviations(model.pair, b) for b in (model.pair.pinion, model.pair.gear))
     extra = (e_p[(m + off) % zp] + e_g[(m + off) % zg])[:, None, :]  # (cycles, 1, n)
     extra = extra + runout_gap(model, alpha, cycles)[..., None]  # (cycles, points, n)
+    profile = profile_gap(model, alpha, cycles, offsets)
+    if profile is not None:
+        extra = extra + profile
     extra = np.where(spalled(model, alpha, cycles, offsets), np.inf, extra)
     w = float(torque) / model.mesh.pinion.base_radius
     sol = model.share(alpha, w, offsets, extra_gap=extra, extra_compliance=crack_compliance(model, alpha, cycles, offsets))

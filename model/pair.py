@@ -80,6 +80,14 @@ class GearBody:
         short of the centre line, q sin(crack_angle) < h_c (:mod:`model.stiffness`, Chen and Shao 2011).
     crack_angle : float
         Angle nu [rad] between the crack and the tooth's centre line, in (0, pi/2]; default pi/4.
+    profile_slope_deviation : float or tuple of float
+        f_Ha [m] (ISO 1328-1 profile slope deviation), one value for every tooth or one per tooth:
+        material missing that grows linearly along the active profile, by f_Ha from its start to
+        the tip, with zero mean (positive: more missing towards the tip). See :mod:`model.hunting`.
+    profile_form_deviation : float or tuple of float
+        f_fa [m] (ISO 1328-1 profile form deviation, the range left after the slope), one value or
+        one per tooth, as a parabola along the active profile with zero mean: positive is convex
+        (material missing at both ends), negative hollow.
     """
 
     teeth: int
@@ -102,13 +110,22 @@ class GearBody:
     crack_tooth: int | None = None
     crack_depth: float = 0.0
     crack_angle: float = math.pi / 4
+    profile_slope_deviation: float | tuple[float, ...] = 0.0
+    profile_form_deviation: float | tuple[float, ...] = 0.0
 
     @property
     def deviates(self) -> bool:
-        """True when the body has per-tooth deviations (given or drawn), a runout, a spall or a crack:
-        they act over the hunting period."""
+        """True when the body has per-tooth deviations (given or drawn), profile deviations, a runout,
+        a spall or a crack: they act over the hunting period."""
         return (bool(self.flank_deviations) or self.tolerance_class is not None or self.runout > 0.0
-                or self.spall_tooth is not None or self.crack_tooth is not None)
+                or self.spall_tooth is not None or self.crack_tooth is not None
+                or any(v != 0.0 for v in self.profile_deviations("slope"))
+                or any(v != 0.0 for v in self.profile_deviations("form")))
+
+    def profile_deviations(self, kind: str) -> tuple[float, ...]:
+        """f_Ha (``kind="slope"``) or f_fa (``"form"``) of every tooth [m], one value per tooth."""
+        value = getattr(self, f"profile_{kind}_deviation")
+        return tuple(value) if isinstance(value, tuple) else (float(value),) * self.teeth
 
     @property
     def modified(self) -> bool:

@@ -60,6 +60,8 @@ _BODY_KEYS = {
     "crack_tooth": int,
     "crack_depth": float,  # q [m]
     "crack_angle": float,  # nu [rad]
+    "profile_slope_deviation": "per_tooth",  # f_Ha [m]: one number for every tooth, or one per tooth
+    "profile_form_deviation": "per_tooth",  # f_fa [m]
 }
 _BODY_NAMES = ("pinion", "gear")
 
@@ -78,7 +80,9 @@ def builtin_pairs() -> dict[str, str]:
     return out
 
 
-def _coerce(path: str, value: Any, kind: type) -> Any:
+def _coerce(path: str, value: Any, kind: Any) -> Any:
+    if kind == "per_tooth":  # a number for every tooth, or a list of one per tooth
+        return _coerce(path, value, list if isinstance(value, (list, tuple)) else float)
     if kind is list:
         if not isinstance(value, (list, tuple)):
             raise PairError(f"{path} must be a list of numbers [m] (got {value!r})")

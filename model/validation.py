@@ -123,6 +123,52 @@ def validate_pair(pair: GearPair) -> None:
         _validate_deviations(pair, label, body)
         _validate_spall(label, body, g)
         _validate_crack(label, body, g)
+    _validate_profile_deviations(pair, mesh)
+
+
+def profile_lengths(mesh) -> tuple[tuple[float, float], tuple[float, float], float]:
+    """((L_p, s_N,p), (L_g, s_N,g), T) [m]: each body's active profile (its roll length, from the
+    start of the active profile s_N to the tip) and the line of action T between the base circles."""
+    gp, gg = mesh.pinion, mesh.gear
+    start = (gp.base_radius * mesh.start_roll_pinion, gg.base_radius * mesh.start_roll_gear_end)
+    tips = [math.sqrt(b.tip_radius**2 - b.base_radius**2) for b in (gp, gg)]
+    return ((tips[0] - start[0], start[0]), (tips[1] - start[1], start[1]),
+            (gp.base_radius + gg.base_radius) * math.tan(mesh.pressure_angle))
+
+
+def _validate_profile_deviations(pair: GearPair, mesh) -> None:
+    """Profile slope and form deviations: one value or one per tooth, within the second-order contact
+    of model.hunting.
+
+    There the deviations bend the gap along the common tangent by D_2 = D'' q^2 - D' q^2 / s per body
+    (q = R_b / s), against the flanks' relative curvature kappa = 1/s_p + 1/s_g >= 4 / T. Each body's
+    |D_2| is held below 1/T = kappa_min / 4 at the start of the active profile, where q is largest:
+    q_N^2 (8 |f_fa| / L^2 + (|f_Ha| + 4 |f_fa|) / (L s_N)) <= 1 / T. At that limit the gap is within
+    0.5 % of the exact contact (10 um of form: 0.12 %; measured in tests/test_hunting.py).
+    """
+    (length_p, start_p), (length_g, start_g), line = profile_lengths(mesh)
+    limit = 0.25 * pair.module
+    for label, body, g, length, start in (("pinion", pair.pinion, mesh.pinion, length_p, start_p),
+                                          ("gear", pair.gear, mesh.gear, length_g, start_g)):
+        for kind in ("slope", "form"):
+            value = getattr(body, f"profile_{kind}_deviation")
+            if isinstance(value, tuple) and len(value) != body.teeth:
+                raise PairError(f"{label}.profile_{kind}_deviation needs one value for every tooth or one per tooth: "
+                                f"{body.teeth} (got {len(value)})")
+            for i, v in enumerate(body.profile_deviations(kind)):
+                if not abs(v) <= limit:
+                    raise PairError(f"{label}.profile_{kind}_deviation must be in [-0.25 module, 0.25 module] = "
+                                    f"[{-limit:g}, {limit:g}] m (got {v} on tooth {i})")
+        q2 = (g.base_radius / start) ** 2
+        for i, (slope, form) in enumerate(zip(body.profile_deviations("slope"), body.profile_deviations("form"))):
+            if q2 * (8 * abs(form) / length**2 + (abs(slope) + 4 * abs(form)) / (length * start)) > 1.0 / line:
+                slope_alone = length * start / (q2 * line)
+                form_alone = 1.0 / (q2 * line * (8 / length**2 + 4 / (length * start)))
+                raise PairError(
+                    f"{label}.profile_slope_deviation and {label}.profile_form_deviation of tooth {i} (f_Ha = {slope:g} m, "
+                    f"f_fa = {form:g} m) bend the flank more "
+                    f"than the contact model allows (their curvature must stay below a quarter of the flanks' relative "
+                    f"curvature): alone, |f_Ha| <= {slope_alone:.3g} m or |f_fa| <= {form_alone:.3g} m")
 
 
 def _validate_crack(label: str, body, g) -> None:

@@ -13,6 +13,10 @@
 * A spall over the whole flank is that tooth missing (a 0.75 mm deviation: another route); a spall
   over part of it is, position by position, the missing tooth or the ideal one, for as many
   positions as its roll length spans.
+* A root crack (Chen and Shao 2011): where its tooth meshes alone, 1/K_m grows by exactly the
+  compliance difference of an independent Cartesian integration of the cited model.
+* Profile slope and form deviations: their second-order gap against the exact contact of
+  model.flank_contact for the same flanks written as reliefs, on either body.
 * The pair file takes the deviations, checked on loading; the FMU refuses them for now.
 """
 
@@ -24,9 +28,9 @@ import pytest
 from beam_reference import cartesian_compliance
 from flank_bruteforce import brute_force_gap
 from gear_fmu.build import fmu_tables
-from model import PairError, build_model, load_pair, mesh_stiffness
-from model.hunting import hunting_cycles, hunting_period, runout_gap
-from model.separation import _flank_base_angles
+from model import ModelOptions, PairError, build_model, load_pair, mesh_stiffness
+from model.hunting import hunting_cycles, hunting_period, profile_gap, runout_gap
+from model.separation import _flank_base_angles, contact_radii
 from model.stiffness import crack_root_half_thickness
 
 Z = 50  # B-1.37: 50/50, a hunting period of 50 mesh cycles (one revolution)
@@ -221,3 +225,65 @@ def test_the_pair_file_checks_the_crack():
         load_pair("B-1.37", {"gear.crack_tooth": 1, "gear.crack_depth": 1e-3, "gear.crack_angle": 2.0})
     with pytest.raises(ValueError, match="not in the FMU yet"):
         fmu_tables(load_pair("B-1.37", {"pinion.crack_tooth": 3, "pinion.crack_depth": 1e-3}))
+
+
+def _as_relief(body: str, kind: str, amount: float, mesh):
+    """The same flank as a profile deviation of ``kind`` and as reliefs of model.flank_contact (exact
+    contact): slope f = a linear tip relief f from the start of the active profile, less f/2; form f =
+    parabolic tip and root reliefs f from the middle of the active profile, less f/3."""
+    geometry = getattr(mesh, body)
+    start = geometry.base_radius * (mesh.start_roll_pinion if body == "pinion" else mesh.start_roll_gear_end)
+    tip = math.sqrt(geometry.tip_radius**2 - geometry.base_radius**2)
+    diameter = lambda s: 2 * math.hypot(geometry.base_radius, s)  # noqa: E731
+    if kind == "slope":
+        return {f"{body}.tip_relief": amount, f"{body}.tip_relief_start_diameter": diameter(start) * (1 + 1e-9)}, amount / 2, (start, tip)
+    middle = diameter(0.5 * (start + tip))
+    return ({f"{body}.tip_relief": amount, f"{body}.tip_relief_start_diameter": middle, f"{body}.tip_relief_shape": "parabolic",
+             f"{body}.root_relief": amount, f"{body}.root_relief_start_diameter": middle, f"{body}.root_relief_shape": "parabolic"},
+            amount / 3, (start, tip))
+
+
+@pytest.mark.parametrize("body, kind, tolerance", [("pinion", "slope", 2e-10), ("gear", "slope", 2e-10),
+                                                   ("pinion", "form", 1.5e-8), ("gear", "form", 1.5e-8)])
+def test_profile_deviations_close_as_the_exact_contact_of_the_same_flank(body, kind, tolerance):
+    """On the theoretical path the second-order gap of model.hunting against the exact minimum
+    distance of model.flank_contact for the same flank written as reliefs (10 um). The constant the
+    relief adds is removed along the normal too, and so shifts the roll by it: it contributes
+    K (1 - D'(s)) at the contact, K = f/2 or f/3. The first-order gap alone is 48 nm (slope) and
+    0.75 um (form) off: both tolerances would fail it."""
+    amount = 10e-6
+    plain = build_model(load_pair("B-1.37"), ModelOptions(etc=False))
+    mesh = plain.mesh
+    relief, constant, (start, tip) = _as_relief(body, kind, amount, mesh)
+    exact = build_model(load_pair("B-1.37", relief), ModelOptions(etc=False))
+    deviated = build_model(load_pair("B-1.37", {f"{body}.profile_{kind}_deviation": amount}), ModelOptions(etc=False))
+    a = np.linspace(*mesh.pinion_tooth_range, 41)
+    radius = contact_radii(mesh, a)[0 if body == "pinion" else 1]
+    u = (np.sqrt(radius**2 - getattr(mesh, body).base_radius ** 2) - start) / (tip - start) - 0.5
+    slope = (amount if kind == "slope" else 8 * amount * u) / (tip - start)  # D'(s)
+    ours = profile_gap(deviated, a, 1, (0,))[0, :, 0] + constant * (1 - slope)
+    assert np.max(np.abs(ours - exact.tooth_gap(a))) < tolerance
+    first_order = (amount * u if kind == "slope" else amount * (4 * u * u - 1 / 3)) + constant
+    assert np.max(np.abs(first_order - exact.tooth_gap(a))) > 3 * tolerance
+
+
+def test_a_profile_slope_deviation_on_one_tooth_touches_only_its_cycles(nominal):
+    slope = [0.0] * Z
+    slope[7] = 8e-6
+    res = hunting_period(load_pair("B-1.37", {"pinion.profile_slope_deviation": slope}), 170.0)
+    changed = np.nonzero(np.any(res.static_transmission_error != nominal.static_transmission_error, axis=1))[0]
+    assert set(changed) <= {5, 6, 7, 8} and {6, 7} <= set(changed)
+    assert np.max(np.abs(res.static_transmission_error - nominal.static_transmission_error)) > 1e-6
+    _, amplitude = res.spectrum()
+    assert np.all(amplitude[1:5] > 1e-9) and amplitude[49] > 1e-4 * amplitude[50]
+
+
+def test_the_pair_file_checks_the_profile_deviations():
+    with pytest.raises(PairError, match="pinion.profile_slope_deviation needs one value for every tooth or one per tooth: 50"):
+        load_pair("B-1.37", {"pinion.profile_slope_deviation": [1e-6] * 3})
+    with pytest.raises(PairError, match=r"pinion.profile_slope_deviation and pinion.profile_form_deviation of tooth 0 .* "
+                                        r"alone, \|f_Ha\| <= 0.000358 m or \|f_fa\| <= 2.11e-05 m"):
+        load_pair("B-1.37", {"pinion.profile_form_deviation": 30e-6})
+    load_pair("B-1.37", {"pinion.profile_form_deviation": 20e-6, "gear.profile_slope_deviation": -3e-4})
+    with pytest.raises(ValueError, match="not in the FMU yet"):
+        fmu_tables(load_pair("B-1.37", {"pinion.profile_form_deviation": 5e-6}))
