@@ -8,7 +8,9 @@ up front; a warning is one line, ``gear-fmu: warning: ...``. No traceback is eve
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import math
 import os
 import sys
 import time
@@ -257,6 +259,7 @@ def _sweep_source(args):
                              f"{args.source} is swept as it was built")
         fmu = Path(args.source)
         tables = tables_from_fmu(fmu)
+        _check_runnable(fmu, tables)
         lo, hi = tables["torque"][0], tables["torque"][-1]
         torque = float(tables["nominal_torque"]) if args.torque is None else args.torque
         if not lo <= abs(torque) <= hi:
@@ -284,14 +287,55 @@ def _sweep_source(args):
     return cached_fmu(pair, torque_range, runtime=args.runtime, fmi_version=args.fmi), torque, {}
 
 
+def _check_runnable(fmu: Path, tables: dict) -> None:
+    """An FMU without a binary for this platform (a --source-only build) cannot be swept: say how to get one."""
+    import fmpy
+
+    platforms = set(fmpy.supported_platforms(str(fmu)))
+    if not platforms & {fmpy.platform, fmpy.platform_tuple}:
+        built = ", ".join(sorted(p for p in platforms if p not in ("c-code",))) or "none"
+        raise UsageError(f"{fmu} has no binary for this platform ({fmpy.platform_tuple}; binaries: {built}), so it cannot run: "
+                         f"it holds C sources only (built with --source-only); rebuild it with 'gear-fmu build "
+                         f"{tables['pair']} --runtime native' or compile its sources/ for this platform")
+
+
+def _sweep_range(args, tables: dict, torque: float):
+    """(fmin, fmax) [Hz]: as given, else around the FMU's f_n at the sweep torque (sweep.resonance_range);
+    a given range that leaves out f_n/4 .. 1.2 f_n warns once."""
+    from .sweep import misses_resonance, resonance_range, table_natural_frequency
+
+    fn = table_natural_frequency(tables, torque, not args.no_etc)
+    low, high = resonance_range(fn)
+    fmin = low if args.fmin is None else args.fmin
+    fmax = high if args.fmax is None else args.fmax
+    if (args.fmin is None) != (args.fmax is None) and not fmin < fmax:
+        given = f"--fmin {fmin:g}" if args.fmax is None else f"--fmax {fmax:g}"
+        raise UsageError(f"{given} Hz leaves no range against the default {'--fmax' if args.fmax is None else '--fmin'} "
+                         f"{high if args.fmax is None else low:g} Hz (around f_n = {fn:.0f} Hz); give both")
+    if (args.fmin is not None or args.fmax is not None) and misses_resonance(fmin, fmax, fn):
+        warnings.warn(f"the sweep {fmin:g}-{fmax:g} Hz misses f_n/4 .. 1.2 f_n = {fn / 4:.0f}-{1.2 * fn:.0f} Hz "
+                      f"(f_n = {fn:.0f} Hz at {torque:g} N.m): no resonance in range; leave out --fmin/--fmax "
+                      f"for {low:g}-{high:g} Hz")
+    return fmin, fmax
+
+
 def cmd_sweep(args) -> int:
+    from .fmu_info import tables_from_fmu
     from .sweep import SweepSettings, run_sweep, write_csv
 
-    settings = SweepSettings(fmin=args.fmin, fmax=args.fmax, steps=args.steps, direction=args.direction,
+    # the other settings are checked before the FMU is built; the range may follow from its f_n
+    for name, value in (("--fmin", args.fmin), ("--fmax", args.fmax)):
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            raise UsageError(f"{name} must be a finite mesh frequency > 0 Hz (got {value:g})")
+    given = args.fmin is not None and args.fmax is not None
+    provisional = (args.fmin, args.fmax) if given else (1.0, 2.0)
+    settings = SweepSettings(fmin=provisional[0], fmax=provisional[1], steps=args.steps, direction=args.direction,
                              transient_cycles=args.transient_cycles, recorded_cycles=args.recorded_cycles,
                              samples_per_cycle=args.samples_per_cycle)
     csv_path, plot_path = _output_file(args.csv, "--csv"), _output_file(args.plot, "--plot")
     fmu, torque, parameters = _sweep_source(args)
+    fmin, fmax = _sweep_range(args, tables_from_fmu(fmu), torque)
+    settings = dataclasses.replace(settings, fmin=fmin, fmax=fmax)
     result = run_sweep(fmu, torque, settings, via=args.via, etc=not args.no_etc, parameters=parameters,
                        progress=sys.stderr.isatty() and not args.json)
     if csv_path:
@@ -423,8 +467,10 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
                    help="built-in pair, TOML file or a built .fmu (default B-1.37)")
     _torque_option(p, "pinion torque T [N.m] (default 170, or just below a pair's triple-contact torque; "
                       "for an .fmu its nominal torque)", default=None)
-    p.add_argument("--fmin", type=float, default=d.fmin, help=f"lowest mesh frequency [Hz] (default {d.fmin:g})")
-    p.add_argument("--fmax", type=float, default=d.fmax, help=f"highest mesh frequency [Hz] (default {d.fmax:g})")
+    p.add_argument("--fmin", type=float, default=None,
+                   help="lowest mesh frequency [Hz] (default 0.2 f_n at the sweep torque, cut to one digit: 500 for B-1.37)")
+    p.add_argument("--fmax", type=float, default=None,
+                   help="highest mesh frequency [Hz] (default 1.2 f_n, rounded up to two digits: 3500 for B-1.37)")
     p.add_argument("--steps", type=int, default=d.steps, help=f"frequency steps per branch (default {d.steps})")
     p.add_argument("--direction", choices=["up", "down", "both"], default="both", help="sweep direction (default both)")
     p.add_argument("--via", choices=["fmu", "direct"], default="fmu",

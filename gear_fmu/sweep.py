@@ -245,6 +245,36 @@ def _progress_bar(total: int, enabled: bool):
     return bar, bar.update
 
 
+def table_natural_frequency(tables: dict, torque: float, etc: bool = True) -> float:
+    """f_n = sqrt(K0 / m_e) / (2 pi) [Hz] of an FMU's tables at |T| = ``torque`` [N m] (K0 interpolated
+    linearly in |T|, as the FMU does)."""
+    k0 = float(np.interp(abs(torque), tables["torque"], tables["etc" if etc else "no_etc"]["mean"]))
+    return math.sqrt(k0 / tables["equivalent_mass"]) / (2 * math.pi)
+
+
+def resonance_range(natural_frequency: float) -> tuple[float, float]:
+    """The default sweep range [Hz] around f_n: 0.2 f_n cut to one significant digit, up to 1.2 f_n
+    rounded up to two, so the primary resonance and its superharmonics f_n/2, f_n/3, f_n/4 lie inside
+    (B-1.37 at 170 N.m, f_n = 2908 Hz: 500-3500 Hz)."""
+    if not (math.isfinite(natural_frequency) and natural_frequency > 0.0):
+        raise ValueError(f"the natural frequency must be finite and > 0 Hz (got {natural_frequency})")
+    low = 0.2 * natural_frequency
+    low_scale = 10.0 ** math.floor(math.log10(low))
+    if low / low_scale < 1.0:  # log10 rounded up to a whole number just below a power of ten
+        low_scale /= 10.0
+    high = 1.2 * natural_frequency
+    high_scale = 10.0 ** (math.floor(math.log10(high)) - 1)
+    if high / high_scale < 10.0:
+        high_scale /= 10.0
+    return math.floor(low / low_scale) * low_scale, math.ceil(high / high_scale - 1e-9) * high_scale
+
+
+def misses_resonance(fmin: float, fmax: float, natural_frequency: float) -> bool:
+    """True when [fmin, fmax] [Hz] leaves out all of f_n/4 .. 1.2 f_n: no primary nor superharmonic
+    resonance in the sweep."""
+    return fmax < 0.25 * natural_frequency or fmin > 1.2 * natural_frequency
+
+
 def run_sweep(
     source,
     torque: float = 170.0,
@@ -289,8 +319,7 @@ def run_sweep(
         stepper = FmuStepper(source, params)
     else:
         stepper = DirectStepper(tables, params)
-    k0 = float(np.interp(abs(torque), tables["torque"], tables["etc" if etc else "no_etc"]["mean"]))
-    fn = math.sqrt(k0 / tables["equivalent_mass"]) / (2 * math.pi)
+    fn = table_natural_frequency(tables, torque, etc)
     result = SweepResult(pair=tables["pair"], torque=float(torque), etc=bool(etc), natural_frequency=fn, settings=settings, via=via)
     directions = ["up", "down"] if settings.direction == "both" else [settings.direction]
     bar, tick = _progress_bar(settings.steps * len(directions), progress)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from gear_fmu.cli import main
+from gear_fmu.sweep import resonance_range
 
 
 HCR = "hcr-40-60"
@@ -212,12 +213,16 @@ def test_a_pair_sweep_builds_a_table_that_covers_its_torque(cache, capsys):
 
 
 def test_sweep_of_pair_a_runs_in_triple_contact(cache, capsys):
-    """Pair A has three loaded pairs above T3 = 50.3 N.m: its default sweep runs at 170 N.m, no warning."""
-    assert main(["sweep", "A", "--steps", "3", "--fmin", "1000", "--fmax", "1200", "--direction", "up",
+    """Pair A has three loaded pairs above T3 = 50.3 N.m: its default sweep runs at 170 N.m, no
+    warning, over the range that follows its f_n (13.1 kHz: 2000-16000 Hz, not B-1.37's 500-3500)."""
+    assert main(["sweep", "A", "--steps", "3", "--direction", "up",
                  "--transient-cycles", "2", "--recorded-cycles", "1", "--json"]) == 0
     captured = capsys.readouterr()
     out = json.loads(captured.out)
     assert out["torque"] == 170.0 and captured.err == ""
+    fn = out["natural_frequency"]
+    assert out["settings"]["fmin"] <= fn / 4 and out["settings"]["fmax"] >= 1.2 * fn > 12000.0
+    assert (out["settings"]["fmin"], out["settings"]["fmax"]) == resonance_range(fn)
     assert out["down"] == {k: [] for k in out["down"]} and out["jump_down"] == []
     (fmu,) = cache.glob("A*.fmu")
     from gear_fmu.fmu_info import tables_from_fmu
@@ -301,3 +306,37 @@ def test_stiffness_over_the_hunting_period(capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["gear-fmu: error: per-tooth flank deviations, run-out, spalls and cracks are not in the FMU yet (its tables span one mesh "
                    "cycle); use model.hunting.hunting_period or 'gear-fmu stiffness --period hunting' for their STE"]
+
+
+def test_the_default_sweep_range_follows_f_n():
+    """0.2 f_n cut to one significant digit, 1.2 f_n rounded up to two."""
+    assert resonance_range(2908.0) == (500.0, 3500.0)  # B-1.37 at 170 N.m: the range of earlier versions
+    assert resonance_range(13000.0) == (2000.0, 16000.0)
+    assert resonance_range(1000.0) == (200.0, 1200.0)
+    assert resonance_range(99.3) == (10.0, 120.0)
+    for fn in np.geomspace(50.0, 5e4, 37):
+        low, high = resonance_range(fn)
+        assert 0.1 * fn < low <= 0.2 * fn and 1.2 * fn <= high < 1.3 * fn
+
+
+def test_a_given_range_that_misses_the_resonance_warns_once(fmus, capsys):
+    fmu = str(fmus["B-1.37"].path)
+    assert main(["sweep", fmu, "--fmin", "100", "--fmax", "400", "--steps", "2", "--direction", "up",
+                 "--transient-cycles", "1", "--recorded-cycles", "1"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("gear-fmu: warning: the sweep 100-400 Hz misses f_n/4 .. 1.2 f_n = 727-3490 Hz")
+    assert "leave out --fmin/--fmax for 500-3500 Hz" in err[0]
+    assert main(["sweep", fmu, "--fmin", "2000", "--fmax", "2100", "--steps", "2", "--direction", "up",
+                 "--transient-cycles", "1", "--recorded-cycles", "1"]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(["sweep", fmu, "--fmin", "4000"]) == 2
+    _one_error_line(capsys, "--fmin 4000 Hz leaves no range against the default --fmax 3500 Hz", "give both")
+
+
+def test_sweeping_a_source_only_fmu_says_how_to_get_a_binary(tmp_path, capsys):
+    fmu = tmp_path / "src.fmu"
+    assert main(["build", "B-1.37", "--runtime", "native", "--source-only", "-o", str(fmu)]) == 0
+    capsys.readouterr()
+    assert main(["sweep", str(fmu)]) == 2
+    _one_error_line(capsys, "has no binary for this platform", "--source-only",
+                    "gear-fmu build B-1.37 --runtime native")
