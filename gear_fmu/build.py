@@ -41,7 +41,7 @@ import numpy as np
 from model import GearPair, ModelOptions, build_model, stiffness_table
 from model.geometry import body_inertia
 
-from .variables import UNITS
+from .variables import UNITS, variables
 
 __all__ = ["FmuSpec", "fmu_tables", "build_fmu", "default_torque_range", "substitute", "DEFAULT_TORQUE_RANGE",
            "DEFAULT_TORQUES", "RUNTIMES"]
@@ -351,6 +351,8 @@ def build_fmu(
                             f"from {EXIT_GUARD} import hold_library_until_exit")
         source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
         source = substitute(source, "from gear_fmu.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}")
+        ranges = {v.name: (v.min, v.max) for v in variables(tables) if v.min is not None or v.max is not None}
+        source = substitute(source, "RANGES = {}  # @ranges", f"RANGES = {ranges!r}")
         source = substitute(source, "class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
         script = tmp / f"{module_name}.py"
         script.write_text(source, encoding="utf-8")

@@ -43,7 +43,7 @@ def _torque_range_option(p: argparse.ArgumentParser) -> None:
     lo, hi = DEFAULT_TORQUE_RANGE
     p.add_argument("--torque-range", nargs=2, type=float, metavar=("MIN", "MAX"), default=None,
                    help=f"|T| range of the FMU's stiffness table [N.m] (default {lo:g} {hi:g}, capped below the "
-                        "pair's triple-contact torque and widened to cover --torque)")
+                        "torque at which four pairs would share the load, and widened to cover --torque)")
 
 
 def _runtime_options(p: argparse.ArgumentParser) -> None:
@@ -421,12 +421,21 @@ def cmd_ssp(args) -> int:
 # ------------------------------------------------------------------ parser and entry point
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the project's one-line errors: ``gear-fmu: error: ...`` and a pointer to --help,
+    instead of the whole usage (the subcommands' parsers are of this class too)."""
+
+    def error(self, message: str):  # type: ignore[override]
+        root = self.prog.split()[0]
+        self.exit(2, f"{root}: error: {' '.join(message.split())} (see '{self.prog} --help')\n")
+
+
 def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     from . import __version__
     from .cache import cache_dir
     from .sweep import SweepSettings
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog=prog,
         description="Spur-gear mesh stiffness with extended tooth contact (Zheng et al. 2022) and its FMI co-simulation FMU.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
@@ -465,7 +474,7 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     p = sub.add_parser("sweep", help="stepped frequency sweep of the FMU (up, down or both) with fmpy")
     p.add_argument("source", nargs="?", default="B-1.37", metavar="PAIR_OR_FMU",
                    help="built-in pair, TOML file or a built .fmu (default B-1.37)")
-    _torque_option(p, "pinion torque T [N.m] (default 170, or just below a pair's triple-contact torque; "
+    _torque_option(p, "pinion torque T [N.m] (default 170, or just below the torque at which four pairs would share a pair's load; "
                       "for an .fmu its nominal torque)", default=None)
     p.add_argument("--fmin", type=float, default=None,
                    help="lowest mesh frequency [Hz] (default 0.2 f_n at the sweep torque, cut to one digit: 500 for B-1.37)")
@@ -563,7 +572,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def build_script_main(argv: list[str] | None = None) -> int:
     """``python build_fmu.py PAIR ...``: the build command on its own."""
-    parser = argparse.ArgumentParser(prog="build_fmu.py", description="Build the gear-mesh FMU of a spur pair.")
+    parser = _Parser(prog="build_fmu.py", description="Build the gear-mesh FMU of a spur pair.")
     _add_build_arguments(parser)
     parser.set_defaults(func=cmd_build)
     return _run(parser, argv, "build_fmu.py")

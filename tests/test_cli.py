@@ -340,3 +340,20 @@ def test_sweeping_a_source_only_fmu_says_how_to_get_a_binary(tmp_path, capsys):
     assert main(["sweep", str(fmu)]) == 2
     _one_error_line(capsys, "has no binary for this platform", "--source-only",
                     "gear-fmu build B-1.37 --runtime native")
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["sweep", "B-1.37", "--bogus"], "unrecognized arguments: --bogus (see 'gear-fmu --help')"),
+    ([], "the following arguments are required: command"),
+    (["stiffness"], "the following arguments are required: pair (see 'gear-fmu stiffness --help')"),
+    (["stiffness", "B-1.37", "--points", "x"], "argument --points: invalid int value: 'x'"),
+    (["build", "B-1.37", "--runtime", "x"], "argument --runtime: invalid choice: 'x'"),
+])
+def test_argument_errors_are_one_line_that_points_to_the_help(argv, fragment, capsys):
+    with pytest.raises(SystemExit) as done:
+        main(argv)
+    assert done.value.code == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert captured.out == "" and len(lines) == 1 and lines[0].startswith("gear-fmu: error: "), lines
+    assert fragment in lines[0] and "--help')" in lines[0]

@@ -259,6 +259,10 @@ def test_native_declares_the_python_runtimes_variables(native, fmus):
         n = c[name]
         assert (n["vr"], n["causality"], n["variability"], n["type"], n["unit"]) == \
                (p["vr"], p["causality"], p["variability"], p["type"], p["unit"]), name
+        assert (n["min"] is None, n["max"] is None) == (p["min"] is None, p["max"] is None), name  # the same ranges
+        for key in ("min", "max"):
+            if p[key] is not None:
+                assert float(n[key]) == float(p[key]), (name, key)
         if p["causality"] != "output":
             assert _start(n) == _start(p), name
         else:  # outputs: calculated at initialisation, no start value

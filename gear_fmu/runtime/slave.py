@@ -59,6 +59,10 @@ from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-i
 # literal, so the FMU needs no gear_fmu package and both runtimes declare the same units.
 from gear_fmu.variables import UNITS  # @units-import
 
+# The declared ranges {name: (min, max)} of gear_fmu.variables.variables(tables), which the build writes
+# in here as a literal, so that both runtimes' model descriptions state the same min and max.
+RANGES = {}  # @ranges
+
 TABLES_FILE = "tables.json"  # @tables-file
 
 
@@ -594,6 +598,13 @@ class GearMeshSlave(Fmi2Slave):
         children = list(root)
         position = next(i for i, c in enumerate(children) if c.tag == "CoSimulation") + 1
         root.insert(position, units)
+        for sv in root.find("ModelVariables"):
+            bounds = RANGES.get(sv.get("name"))
+            if bounds is not None:
+                typed = sv[0]
+                for key, value in zip(("min", "max"), bounds):
+                    if value is not None:
+                        typed.set(key, repr(float(value)) if typed.tag == "Real" else str(int(value)))
         index = {v.name: i + 1 for i, v in enumerate(self.vars.values())}
         for unknown in root.find("ModelStructure").find("Outputs"):
             name = list(self.vars.values())[int(unknown.get("index")) - 1].name
