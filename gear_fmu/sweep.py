@@ -51,6 +51,13 @@ __all__ = [
 ]
 
 
+# Bounds on a sweep's work: the default sweep integrates 6e4 cycles in a few seconds, about 15 000
+# mesh cycles a second through fmpy; 2e7 cycles are about 20 minutes. Each recorded sample keeps a
+# DTE and a contact state (16 bytes).
+MAX_SWEEP_CYCLES = 20_000_000
+MAX_SWEEP_SAMPLES = 20_000_000
+
+
 @dataclass(frozen=True)
 class SweepSettings:
     """Settings of a stepped sweep.
@@ -92,6 +99,17 @@ class SweepSettings:
             raise ValueError(f"recorded_cycles must be in [1, 10000] (got {self.recorded_cycles})")
         if not 8 <= self.samples_per_cycle <= 1024:
             raise ValueError(f"samples_per_cycle must be in [8, 1024] (got {self.samples_per_cycle})")
+        branches = 2 if self.direction == "both" else 1
+        cycles = self.steps * (self.transient_cycles + self.recorded_cycles) * branches
+        if cycles > MAX_SWEEP_CYCLES:
+            raise ValueError(f"the sweep would integrate {cycles:.3g} mesh cycles ({self.steps} steps x ({self.transient_cycles} "
+                             f"transient + {self.recorded_cycles} recorded) x {branches} branch(es)); the limit is "
+                             f"{MAX_SWEEP_CYCLES:.0e}, about 20 minutes through the FMU: fewer steps or cycles")
+        samples = self.steps * self.recorded_cycles * self.samples_per_cycle * branches
+        if samples > MAX_SWEEP_SAMPLES:
+            raise ValueError(f"the sweep would record {samples:.3g} samples ({self.steps} steps x {self.recorded_cycles} cycles x "
+                             f"{self.samples_per_cycle} per cycle x {branches} branch(es)); the limit is {MAX_SWEEP_SAMPLES:.0e} "
+                             f"(0.3 GB): fewer recorded cycles or samples per cycle")
 
     def frequencies(self, direction: str) -> np.ndarray:
         f = np.linspace(self.fmin, self.fmax, self.steps)

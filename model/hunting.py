@@ -103,6 +103,9 @@ from .tolerances import body_flank_deviations
 __all__ = ["HuntingPeriod", "hunting_period", "hunting_cycles", "runout_gap", "spalled", "crack_compliance", "profile_gap"]
 
 
+MAX_HUNTING_POSITIONS = 500_000  # positions over the whole period (about 2 kB each, measured on B-1.37)
+
+
 def hunting_cycles(teeth_pinion: int, teeth_gear: int) -> int:
     """Mesh cycles in the hunting period, lcm(z_p, z_g) = z_p z_g / gcd(z_p, z_g)."""
     return teeth_pinion * teeth_gear // math.gcd(teeth_pinion, teeth_gear)
@@ -272,6 +275,10 @@ def hunting_period(pair_or_model: GearPair | PairModel, torque: float = 170.0, p
     model = _as_model(pair_or_model, options)
     zp, zg = model.pair.pinion.teeth, model.pair.gear.teeth
     cycles = hunting_cycles(zp, zg)
+    if points * cycles > MAX_HUNTING_POSITIONS:
+        raise ValueError(f"the hunting period of {cycles} mesh cycles at {points} positions each is {points * cycles} "
+                         f"positions; the limit is {MAX_HUNTING_POSITIONS} (about 1 GB of load-sharing work): points <= "
+                         f"{MAX_HUNTING_POSITIONS // cycles}")
     alpha = mesh_positions(model, points)
     offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()))
     off = np.asarray(offsets)

@@ -28,12 +28,27 @@ __all__ = [
 ]
 
 
+MAX_POINTS = 100_000  # mesh positions per cycle (about 0.3 GB of working memory, measured on B-1.37)
+MAX_DFT_TERMS = 10_000_000  # harmonics x positions of fourier_content's DFT matrix (160 MB of complex numbers)
+
+
 def mesh_positions(model: PairModel, points: int) -> np.ndarray:
     """Uniform mesh positions alpha_s = beta1 + s (beta4 - beta1) / P, s = 1..P [rad] (Eq. 4.1)."""
-    if points < 8:
-        raise ValueError(f"points P must be >= 8 (got {points})")
+    if not 8 <= points <= MAX_POINTS:
+        raise ValueError(f"points P must be in [8, {MAX_POINTS}] (got {points}): each mesh position holds about 3 kB "
+                         f"of load-sharing work, so {MAX_POINTS} positions take about 0.3 GB and a few seconds")
     s = np.arange(1, points + 1)
     return model.mesh.beta1 + s * model.pitch / points
+
+
+def check_harmonics(points: int, harmonics: int) -> None:
+    """The number N of harmonics that ``points`` P samples give exactly (N < P/2), within the DFT's
+    memory bound; raises ValueError naming the limit."""
+    if not 1 <= harmonics < points / 2:
+        raise ValueError(f"harmonics N must be in [1, P/2) = [1, {points / 2:g}) (got {harmonics})")
+    if harmonics * points > MAX_DFT_TERMS:
+        raise ValueError(f"harmonics N = {harmonics} at P = {points} positions is a DFT of {harmonics * points:.3g} terms; the "
+                         f"limit is {MAX_DFT_TERMS:.0e} (160 MB): N <= {MAX_DFT_TERMS // points} at this P")
 
 
 def fourier_content(stiffness: np.ndarray, harmonics: int):
@@ -50,8 +65,7 @@ def fourier_content(stiffness: np.ndarray, harmonics: int):
         K_n [N/m] and psi_n [rad] for n = 1..harmonics.
     """
     points = len(stiffness)
-    if not 1 <= harmonics < points / 2:
-        raise ValueError(f"harmonics N must be in [1, P/2) = [1, {points / 2:g}) (got {harmonics})")
+    check_harmonics(points, harmonics)
     x = 2 * math.pi * np.arange(1, points + 1) / points
     n = np.arange(1, harmonics + 1)
     c = (np.exp(-1j * np.outer(n, x)) @ stiffness) / points
@@ -296,6 +310,7 @@ def mesh_stiffness(
     model = _as_model(pair_or_model, options)
     started = time.perf_counter()
     alpha = mesh_positions(model, points)
+    check_harmonics(points, harmonics)  # before any work
     return _result(model, alpha, float(torque), _evaluate(model, alpha, float(torque)), harmonics, started)
 
 
@@ -380,7 +395,7 @@ def stiffness_table(
     model = _as_model(pair_or_model, options)
     started = time.perf_counter()
     alpha = mesh_positions(model, points)
-    fourier_content(np.zeros(points), harmonics)  # checks the number of harmonics before any work
+    check_harmonics(points, harmonics)  # before any work
     evaluated = _evaluate_many(model, alpha, torques)
     results = [_result(model, alpha, float(t), e, harmonics, started) for t, e in zip(torques, evaluated)]
     phase = np.unwrap(np.array([r.harmonic_phase for r in results]), axis=0)

@@ -357,3 +357,17 @@ def test_argument_errors_are_one_line_that_points_to_the_help(argv, fragment, ca
     lines = captured.err.strip().splitlines()
     assert captured.out == "" and len(lines) == 1 and lines[0].startswith("gear-fmu: error: "), lines
     assert fragment in lines[0] and "--help')" in lines[0]
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["stiffness", "B-1.37", "--points", "10000000"], "points P must be in [8, 100000] (got 10000000)"),
+    (["stiffness", "B-1.37", "--points", "50000", "--harmonics", "1000"], "N <= 200 at this P"),
+    (["stiffness", "B-1.37", "--points", "20000", "--period", "hunting"], "the limit is 500000"),
+    (["sweep", "B-1.37", "--steps", "100000", "--transient-cycles", "1000"], "the limit is 2e+07, about 20 minutes"),
+    (["sweep", "B-1.37", "--recorded-cycles", "5000", "--samples-per-cycle", "1024"], "samples per cycle"),
+])
+def test_work_is_bounded_before_it_starts(argv, fragment, capsys):
+    """A size that would take gigabytes or hours is refused at once, with the limit and why (the
+    issue: --points 10000000 ran for minutes towards 18 GB)."""
+    assert main(argv) == 2
+    _one_error_line(capsys, fragment)
