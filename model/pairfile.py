@@ -39,6 +39,17 @@ _TOP_KEYS = {
     "damping_ratio": float,
     "plane": str,
 }
+# Keys every pair file states: no size or material is assumed (the others have the defaults of
+# model.pair.GearPair: tip_clearance 0.25, rack_tip_radius 0.38, half_backlash 10 um, damping_ratio
+# 0.04, plane "auto").
+REQUIRED_KEYS = {
+    "module": "m, in metres",
+    "pressure_angle": "degrees",
+    "face_width": "L, in metres",
+    "youngs_modulus": "E, in Pa",
+    "poisson_ratio": "nu",
+    "density": "kg/m^3",
+}
 _BODY_KEYS = {
     "teeth": int,
     "addendum": float,
@@ -114,8 +125,11 @@ def pair_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> GearPair:
     for key, kind in _TOP_KEYS.items():
         if key in data:
             top[key] = _coerce(key, data[key], kind)
-    if "module" not in top:
-        raise PairError(f"{source}: missing required key 'module' (m, in metres)")
+    missing = [f"{key} ({what})" for key, what in REQUIRED_KEYS.items() if key not in top]
+    if missing:
+        raise PairError(f"{source}: missing required key(s) {', '.join(missing)}: a pair file states its size and "
+                        f"material, nothing is assumed (steel is youngs_modulus = 206.8e9, poisson_ratio = 0.3, "
+                        f"density = 7850.0)")
     bodies = {}
     for body in _BODY_NAMES:
         raw = data.get(body)

@@ -6,6 +6,10 @@ from model import PairError, builtin_pairs, load_pair
 from model.pairfile import parse_overrides
 
 
+# What every pair file states besides its module and teeth.
+MATERIAL = ("pressure_angle = 20.0\nface_width = 0.02\nyoungs_modulus = 206.8e9\npoisson_ratio = 0.3\n"
+            "density = 7850.0\n")
+
 def test_builtin_pairs_listed_and_loadable():
     names = builtin_pairs()
     assert set(names) == {"A", "B-1.37", "B-1.75", "B-1.77", "reducer-25-50", "hcr-40-60"}
@@ -23,7 +27,7 @@ def test_paper_data():
 
 def test_toml_file_and_overrides(tmp_path):
     text = (tmp_path / "p.toml")
-    text.write_text('module = 0.002\n[pinion]\nteeth = 30\nbore_radius = 0.01\n[gear]\nteeth = 45\nbore_radius = 0.015\n')
+    text.write_text(f'{MATERIAL}module = 0.002\n[pinion]\nteeth = 30\nbore_radius = 0.01\n[gear]\nteeth = 45\nbore_radius = 0.015\n')
     pair = load_pair(text)
     assert pair.name == "p" and pair.gear.teeth == 45
     pair = load_pair(text, parse_overrides(["bore_radius=0.012", "gear.addendum=0.9", "plane=stress"]))
@@ -58,10 +62,10 @@ def test_bad_values_rejected(overrides, message):
 
 def test_unknown_keys_rejected(tmp_path):
     path = tmp_path / "bad.toml"
-    path.write_text('module = 0.002\nmodul = 3\n[pinion]\nteeth = 30\n[gear]\nteeth = 30\n')
+    path.write_text(f'{MATERIAL}module = 0.002\nmodul = 3\n[pinion]\nteeth = 30\n[gear]\nteeth = 30\n')
     with pytest.raises(PairError, match="unknown key"):
         load_pair(path)
-    path.write_text('module = 0.002\n[pinion]\nteeth = 30\nbore = 0.01\n[gear]\nteeth = 30\n')
+    path.write_text(f'{MATERIAL}module = 0.002\n[pinion]\nteeth = 30\nbore = 0.01\n[gear]\nteeth = 30\n')
     with pytest.raises(PairError, match=r"unknown key.*\[pinion\]"):
         load_pair(path)
     with pytest.raises(PairError, match="unknown key"):
@@ -84,6 +88,16 @@ def test_invalid_toml(tmp_path):
 
 def test_missing_required(tmp_path):
     path = tmp_path / "m.toml"
-    path.write_text("[pinion]\nteeth = 30\n[gear]\nteeth = 30\n")
-    with pytest.raises(PairError, match="module"):
+    path.write_text(f"{MATERIAL}[pinion]\nteeth = 30\n[gear]\nteeth = 30\n")
+    with pytest.raises(PairError, match=r"missing required key\(s\) module \(m, in metres\)"):
+        load_pair(path)
+
+
+@pytest.mark.parametrize("key", ["youngs_modulus", "poisson_ratio", "density", "face_width", "pressure_angle"])
+def test_a_pair_file_states_its_material_and_size(tmp_path, key):
+    """No silent steel and 20 mm: a file without one of them is an error naming it."""
+    path = tmp_path / "m.toml"
+    lines = [line for line in MATERIAL.splitlines() if not line.startswith(key)]
+    path.write_text("\n".join(lines) + "\nmodule = 0.002\n[pinion]\nteeth = 30\n[gear]\nteeth = 30\n")
+    with pytest.raises(PairError, match=rf"m.toml: missing required key\(s\) {key} .*nothing is assumed"):
         load_pair(path)
