@@ -188,7 +188,7 @@ def plot(series_by_master: dict[str, dict], path: Path) -> Path:
                      lw=0.8, label=f"load work + kinetic energy ({label})")
     axes[0].set_ylabel("speed [rad/s]")
     axes[1].set_ylabel("torque [N.m]")
-    axes[2].set_ylabel("DTE q [um]")
+    axes[2].set_ylabel("DTE q [µm]")
     axes[3].set_ylabel("energy [kJ]")
     axes[3].set_xlabel("time [ms]")
     for ax in axes:

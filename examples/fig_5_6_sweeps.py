@@ -29,7 +29,7 @@ def main(argv=None):
         ax.axvline(PAPER_FN[name], color="C3", lw=0.8, ls="--", label=f"paper f_n = {PAPER_FN[name]:.0f} Hz")
         ax.set_title(f"{name}, T = 170 N.m, f_n = {res.natural_frequency:.0f} Hz (ours)")
         ax.set_xlabel("mesh frequency [Hz]")
-        ax.set_ylabel("A_rms [um]")
+        ax.set_ylabel("A_rms [µm]")
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
         print(f"{name}: sweep via fmpy took {res.elapsed_seconds:.1f} s")

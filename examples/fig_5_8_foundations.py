@@ -41,7 +41,7 @@ def main(argv=None):
     axes[1].set_title("super-harmonic region (enlarged)")
     for ax in axes:
         ax.set_xlabel("mesh frequency [Hz]")
-        ax.set_ylabel("A_rms [um]")
+        ax.set_ylabel("A_rms [µm]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=6)
     save(fig, path)

@@ -58,7 +58,7 @@ def main(argv=None):
     mark_resonances(ax_w, res.natural_frequency, settings.fmin, settings.fmax)
     ax_w.set_title(f"B-1.75, T = {TORQUE:g} N.m through the FMU (fmpy): f_n = {res.natural_frequency:.0f} Hz")
     ax_w.set_xlabel("mesh frequency [Hz]")
-    ax_w.set_ylabel("A_rms [um]")
+    ax_w.set_ylabel("A_rms [µm]")
     ax_w.legend(fontsize=7)
     ax_w.grid(alpha=0.3)
     print(f"ECR {on.extended_contact_ratio:.4f}, K0 {on.mean_stiffness:.5e} N/m, f_n {res.natural_frequency:.1f} Hz; "

@@ -32,7 +32,7 @@ def main(argv=None):
                         label=f"T = {torque:g} N.m, ETC {'on' if etc else 'off'}")
     for ax, label in zip(axes, ("f_n/4", "f_n/3", "f_n/2", "f_n")):
         ax.set_title(f"f_m = {label} (f_n of the ETC stiffness)")
-        ax.set_xlabel("q [um]")
+        ax.set_xlabel("q [µm]")
         ax.set_ylabel("dq/dt [m/s]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=6)

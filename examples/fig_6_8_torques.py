@@ -28,7 +28,7 @@ def main(argv=None):
     for ax, title in zip(axes, ("(a) stepping up", "(b) stepping down")):
         ax.set_title(f"{title}: solid with ETC, dashed without")
         ax.set_xlabel("mesh frequency [Hz]")
-        ax.set_ylabel("A_rms [um]")
+        ax.set_ylabel("A_rms [µm]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
     save(fig, path)

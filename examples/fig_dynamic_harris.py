@@ -56,14 +56,14 @@ def main(argv=None):
         print(f"T = {t:.0f} N.m: peak A_rms unmodified {a * 1e6:.3f} um, relief {b * 1e6:.3f} um, "
               f"relief without epsilon {c * 1e6:.3f} um")
     ax.set_xlabel("pinion torque T [N.m]")
-    ax.set_ylabel("peak A_rms of the DTE, 2000-3300 Hz up [um]")
-    ax.set_title("B-1.37 at the primary resonance: 12 um tip relief on both bodies from d = 152.5 mm")
+    ax.set_ylabel("peak A_rms of the DTE, 2000-3300 Hz up [µm]")
+    ax.set_title("B-1.37 at the primary resonance: 12 µm tip relief on both bodies from d = 152.5 mm")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     for name, values in ste.items():
         ax_s.plot(TORQUES, values * 1e6, styles[name], label=name)
     ax_s.set_xlabel("pinion torque T [N.m]")
-    ax_s.set_ylabel("loaded STE peak-to-peak [um]")
+    ax_s.set_ylabel("loaded STE peak-to-peak [µm]")
     ax_s.set_title("the static Harris map of the same pairs")
     ax_s.legend(fontsize=8)
     ax_s.grid(alpha=0.3)

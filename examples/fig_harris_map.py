@@ -40,7 +40,7 @@ def main(argv=None):
                     "gear.tip_relief": amount * 1e-6, "gear.tip_relief_start_diameter": dg}
         model = build_model(load_pair("B-1.75", over))
         ptp = np.array([mesh_stiffness(model, float(t)).ste_peak_to_peak for t in torques])
-        line, = ax.plot(torques, ptp * 1e6, label=f"C_a = {amount:g} um" if amount else "no relief")
+        line, = ax.plot(torques, ptp * 1e6, label=f"C_a = {amount:g} µm" if amount else "no relief")
         if amount:
             best = torques[np.argmin(ptp)]
             ax.plot(best, ptp.min() * 1e6, "v", color=line.get_color())
@@ -53,15 +53,15 @@ def main(argv=None):
         if amount in (0.0, 6.0):
             r = mesh_stiffness(model, 200.0)
             ax_w.plot(r.mesh_position * 180 / np.pi, r.static_transmission_error * 1e6, color=line.get_color(),
-                      label=f"{'no relief' if not amount else f'C_a = {amount:g} um'}, 200 N.m")
+                      label=f"{'no relief' if not amount else f'C_a = {amount:g} µm'}, 200 N.m")
     ax.set_xlabel("pinion torque T [N.m]")
-    ax.set_ylabel("loaded STE peak-to-peak [um]")
+    ax.set_ylabel("loaded STE peak-to-peak [µm]")
     ax.set_title(f"B-1.75, long linear tip relief from d = {dp * 1e3:.2f} mm (HPSTC) on both bodies\n"
                  "(dashed: reliefs taken at the conjugate point)", fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     ax_w.set_xlabel("mesh position alpha [deg]")
-    ax_w.set_ylabel("loaded static transmission error [um]")
+    ax_w.set_ylabel("loaded static transmission error [µm]")
     ax_w.set_title("STE over one mesh cycle")
     ax_w.legend(fontsize=8)
     ax_w.grid(alpha=0.3)

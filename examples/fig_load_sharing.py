@@ -44,10 +44,10 @@ def main(argv=None):
     ax_n.step(r.mesh_position * deg, r.pairs_in_contact, where="mid", color="k", label="pairs in contact")
     ax_n.set_ylim(0.5, 3.5)
     ax_s = ax_n.twinx()
-    ax_s.plot(r.mesh_position * deg, r.static_transmission_error * 1e6, color="C5", label="loaded STE [um]")
-    ax_s.set_ylabel("loaded static transmission error [um]")
+    ax_s.plot(r.mesh_position * deg, r.static_transmission_error * 1e6, color="C5", label="loaded STE [µm]")
+    ax_s.set_ylabel("loaded static transmission error [µm]")
     ax_s.legend(fontsize=7, loc="lower right")
-    ax_n.set_title(f"A at 100 N.m: pairs in contact and loaded STE ({r.ste_peak_to_peak * 1e6:.2f} um p-p)")
+    ax_n.set_title(f"A at 100 N.m: pairs in contact and loaded STE ({r.ste_peak_to_peak * 1e6:.2f} µm p-p)")
     ax_n.set_ylabel("pairs in contact")
     for ax in axes.flat:
         ax.set_xlabel("mesh position alpha [deg]")

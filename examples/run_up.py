@@ -145,13 +145,16 @@ def _plot(run, centres, amps, sweep, fn, path: Path):
     fm_w, freq, spectra = waterfall(run)
     image = ax_w.pcolormesh(fm_w, freq, 20 * np.log10(spectra.T * 1e6 + 1e-9), shading="auto", cmap="viridis",
                             vmin=-60, vmax=20)
-    fig.colorbar(image, ax=ax_w, label="DTE amplitude [dB re 1 um]")
+    fig.colorbar(image, ax=ax_w, label="DTE amplitude [dB re 1 µm]")
+    top = 8000.0
+    label_box = dict(boxstyle="round,pad=0.2", ec="none", alpha=0.85)
     for k in ORDERS:
         ax_w.plot(fm_w, k * fm_w, "w--", lw=0.8)
-        ax_w.text(fm_w[-1], min(k * fm_w[-1], 7800), f" {k} f_m", color="w", fontsize=8, va="bottom", ha="right")
-    ax_w.axhline(fn, color="r", lw=0.8)
-    ax_w.text(fm_w[0], fn, " f_n", color="r", va="bottom", fontsize=8)
-    ax_w.set_ylim(0, 8000)
+        x = min(fm_w[-1], 0.92 * top / k)  # inside the axes: where the line leaves the top, or at its end
+        ax_w.text(x, k * x, f"{k} f_m", color="k", fontsize=8, va="center", ha="right", bbox={**label_box, "fc": "w"})
+    ax_w.axhline(fn, color="tab:red", lw=1.2)
+    ax_w.text(fm_w[0], fn, f" f_n = {fn:.0f} Hz", color="w", va="bottom", fontsize=8, bbox={**label_box, "fc": "tab:red"})
+    ax_w.set_ylim(0, top)
     ax_w.set_xlabel("mesh frequency f_m [Hz]")
     ax_w.set_ylabel("frequency [Hz]")
     ax_w.set_title("Run-up waterfall of the DTE (Campbell diagram)")
@@ -162,7 +165,7 @@ def _plot(run, centres, amps, sweep, fn, path: Path):
     for k in ORDERS:
         ax_o.axvline(fn / k, color="0.6", lw=0.8, ls=":")
     ax_o.set_xlabel("mesh frequency f_m [Hz]")
-    ax_o.set_ylabel("order amplitude [um]")
+    ax_o.set_ylabel("order amplitude [µm]")
     ax_o.set_title(f"Order tracking, B-1.37 at {TORQUE:g} N.m (f_n = {fn:.0f} Hz)")
     ax_o.legend(fontsize=7)
     ax_o.grid(alpha=0.3)

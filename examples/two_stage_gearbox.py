@@ -158,7 +158,7 @@ def plot(run: dict, mode: dict, path: Path) -> Path:
 
     fm1, fm2 = run["mesh_frequencies"]
     fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
-    labels = {"mesh1.dte": "stage-1 DTE [um]", "mesh2.dte": "stage-2 DTE [um]", "shaft.shaft_torque": "shaft torque [N.m]"}
+    labels = {"mesh1.dte": "stage-1 DTE [µm]", "mesh2.dte": "stage-2 DTE [µm]", "shaft.shaft_torque": "shaft torque [N.m]"}
     for ax, (name, (f, a)) in zip(axes, run["spectra"].items()):
         scale = 1e6 if "dte" in name else 1.0
         ax.semilogy(f, a * scale, lw=0.7, color="k")

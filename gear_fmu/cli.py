@@ -115,8 +115,9 @@ def cmd_pairs(args) -> int:
     if args.json:
         print(json.dumps(rows, indent=2))
     else:
+        width = max(len(r["name"]) for r in rows)
         for r in rows:
-            print(f"{r['name']:8s} ICR {r['involute_contact_ratio']:.3f}  {r['description']}")
+            print(f"{r['name']:{width}s}  ICR {r['involute_contact_ratio']:.3f}  {r['description']}")
     return 0
 
 

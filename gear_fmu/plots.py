@@ -20,34 +20,42 @@ __all__ = ["plot_sweep", "plot_contour", "mark_resonances"]
 
 
 def mark_resonances(ax, fn: float, fmin: float, fmax: float) -> None:
-    """Vertical lines at f_n and its fractions f_n/2, f_n/3, f_n/4 inside [fmin, fmax]."""
+    """Vertical lines at f_n and its fractions f_n/2, f_n/3, f_n/4 inside [fmin, fmax], labelled
+    along the line just below the top of the axes (the axes get the headroom)."""
+    ax.margins(y=0.14)
     for k, label in ((1, "f_n"), (2, "f_n/2"), (3, "f_n/3"), (4, "f_n/4")):
         f = fn / k
         if fmin <= f <= fmax:
             ax.axvline(f, color="0.55", lw=0.8, ls=":")
-            ax.text(f, 1.0, f" {label}", transform=ax.get_xaxis_transform(), va="top", fontsize=8, color="0.35")
+            ax.text(f, 0.985, f"{label} = {f:.0f} Hz ", transform=ax.get_xaxis_transform(), va="top", ha="right",
+                    rotation=90, fontsize=7.5, color="0.25")
 
 
-def _shade(ax, branch: Branch, flags: np.ndarray, band: tuple[float, float], color: str, label: str | None) -> None:
-    """Shade the frequencies where ``flags`` holds, in a horizontal band of the axes (fractions of its height)."""
+# The contact-state strip below a sweep: one row per branch, one colour per state and branch.
+_STATE_COLOURS = {("up", "apart"): "tab:orange", ("up", "back"): "tab:red",
+                  ("down", "apart"): "tab:purple", ("down", "back"): "tab:brown"}
+
+
+def _strip(ax, branch: Branch, flags: np.ndarray, row: int, color: str, label: str) -> None:
+    """Mark the frequencies where ``flags`` holds on row ``row`` of the contact-state strip."""
     if not flags.any():
         return
     order = np.argsort(branch.mesh_frequency)
-    ax.fill_between(branch.mesh_frequency[order], band[0], band[1], where=flags[order], step="mid", color=color,
-                    alpha=0.25, lw=0, transform=ax.get_xaxis_transform(), label=label)
+    ax.fill_between(branch.mesh_frequency[order], row - 0.4, row + 0.4, where=flags[order], step="mid", color=color,
+                    alpha=0.8, lw=0, label=label)
 
 
 def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title: str | None = None) -> Path:
     """A_rms against mesh frequency, both branches, f_n and its fractions marked.
 
     The up branch is a solid line with dots, the down branch a dashed line with open circles drawn
-    on top, so both stay visible where they coincide. Shaded bands mark where the teeth separate
-    (orange) and where the back flank is hit (red): the upper band for the up branch, the lower one
-    for the down branch.
+    on top, so both stay visible where they coincide. A strip below, with one row per branch of the
+    first result, marks where the teeth separate and where the back flank is hit, in a colour per
+    branch and state.
     """
     results = results if isinstance(results, list) else [results]
-    fig = Figure(figsize=(8, 4.6), layout="tight")
-    ax = fig.subplots()
+    fig = Figure(figsize=(8.5, 5.4), layout="tight")
+    ax, ax_state = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [5, 1]})
     for i, res in enumerate(results):
         color, down_color = f"C{2 * i}", f"C{2 * i + 1}"
         label = f"{res.pair}, T = {res.torque:g} N.m, ETC {'on' if res.etc else 'off'}"
@@ -56,18 +64,25 @@ def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title
         if res.down is not None:
             ax.plot(res.down.mesh_frequency, res.down.arms * 1e6, "o--", color=down_color, mfc="none", ms=4, lw=0.9,
                     label=f"{label}, down", zorder=4)
-        if i == 0:
-            for branch, band, tag in ((res.up, (0.5, 1.0), "up"), (res.down, (0.0, 0.5), "down")):
-                if branch is not None:
-                    _shade(ax, branch, branch.separation, band, "tab:orange", f"teeth apart ({tag} branch, {'upper' if tag == 'up' else 'lower'} band)")
-                    _shade(ax, branch, branch.back_contact, band, "tab:red", f"back-flank contact ({tag} branch)")
     first = results[0]
+    rows = [(d, getattr(first, d)) for d in ("up", "down") if getattr(first, d) is not None]
+    for row, (direction, branch) in enumerate(reversed(rows)):
+        _strip(ax_state, branch, branch.separation, row, _STATE_COLOURS[direction, "apart"], f"teeth apart ({direction})")
+        _strip(ax_state, branch, branch.back_contact, row, _STATE_COLOURS[direction, "back"], f"back-flank contact ({direction})")
+    ax_state.set_yticks(range(len(rows)), [f"{d} branch" for d, _ in reversed(rows)], fontsize=8)
+    ax_state.set_ylim(-0.6, len(rows) - 0.4)
+    if ax_state.get_legend_handles_labels()[0]:
+        ax_state.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.05))
+    else:
+        ax_state.text(0.5, 0.5, "the teeth stay in drive-flank contact on every step", transform=ax_state.transAxes,
+                      ha="center", va="center", fontsize=8, color="0.35")
+    ax_state.grid(alpha=0.3, axis="x")
     mark_resonances(ax, first.natural_frequency, first.settings.fmin, first.settings.fmax)
-    ax.set_xlabel("mesh frequency f_m [Hz]")
-    ax.set_ylabel("A_rms of the DTE [um]")
+    ax_state.set_xlabel("mesh frequency f_m [Hz]")
+    ax.set_ylabel("A_rms of the DTE [µm]")
     ax.set_title(title or f"Stepped sweep via {first.via}: {first.settings.transient_cycles} transient + "
                  f"{first.settings.recorded_cycles} recorded cycles per step; f_n = {first.natural_frequency:.0f} Hz")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3)
     return save(fig, path)
 
@@ -103,7 +118,7 @@ def plot_contour(results: list[SweepResult], path: str | Path, direction: str = 
         ax.set_xlabel("mesh frequency f_m [Hz]")
         ax.set_ylabel("pinion torque T [N.m]")
         ax.set_title(f"{group[0].pair}, ETC {'on' if etc else 'off'}, stepping {direction} (dots: f_n/k)")
-    fig.colorbar(mesh, ax=list(axes), label="A_rms [um] (one scale for all panels)")
+    fig.colorbar(mesh, ax=list(axes), label="A_rms [µm] (one scale for all panels)")
     if title:
         fig.suptitle(title)
     return save(fig, path)

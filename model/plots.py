@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from .mesh import MeshStiffness
 
-__all__ = ["plot_stiffness", "save", "pair_colour"]
+__all__ = ["plot_stiffness", "plot_hunting", "save", "pair_colour", "pair_label"]
 
 _PAIR_COLOURS = {-1: "C2", 0: "C0", 1: "C3", 2: "C1", 3: "C4"}
 
@@ -38,15 +38,27 @@ def save(fig, path: str | Path) -> Path:
     return path
 
 
+def pair_label(offset: int) -> str:
+    """The name of the tooth pair with ``tooth_offset`` j: the paper's pair j + 1 (j = 0 is pair 1, j = 1
+    pair 2), with the offset of the JSON and of ``MeshStiffness.tooth_offset`` beside it."""
+    if offset >= 0:
+        return f"pair {offset + 1} (offset {offset})"
+    return f"pair ahead of pair 1 (offset {offset})"
+
+
 def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: str | Path) -> Path:
-    """Mesh-stiffness waveform with and without ETC (top) and the load-sharing ratios (bottom)."""
-    fig = Figure(figsize=(7.5, 6.5), layout="tight")
+    """Mesh-stiffness waveform with and without ETC (top) and the load-sharing ratios (bottom).
+
+    Each pair keeps its colour (:func:`pair_colour`) and is named by the paper's number and by its
+    ``tooth_offset``; the legends sit beside the axes, off the curves."""
+    fig = Figure(figsize=(10.5, 6.5), layout="tight")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     deg = 180.0 / math.pi
     for res, style, label in ((without_etc, "--", "ETC off (theoretical intervals)"), (with_etc, "-", "ETC on")):
         ax1.plot(res.mesh_position * deg, res.mesh_stiffness / 1e8, style, label=f"{label}, K0 = {res.mean_stiffness / 1e8:.3f}e8 N/m")
         for offset, share in zip(res.tooth_offset, res.load_share):
-            ax2.plot(res.mesh_position * deg, share, style, color=pair_colour(offset), label=f"rho{offset + 1}, {label}")
+            ax2.plot(res.mesh_position * deg, share, style, color=pair_colour(offset),
+                     label=f"ρ of {pair_label(offset)}, {label}")
     for b in with_etc.beta[1:3]:
         for ax in (ax1, ax2):
             ax.axvline(b * deg, color="0.6", lw=0.8)
@@ -55,10 +67,10 @@ def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: st
         f"{with_etc.pair} at T = {with_etc.torque:g} N.m: ICR {with_etc.involute_contact_ratio:.3f}, "
         f"ECR {with_etc.extended_contact_ratio:.3f} ({with_etc.plane}, {with_etc.foundation} foundation)"
     )
-    ax1.legend(fontsize=8)
-    ax2.set_ylabel("load share rho = R_bp F / T")
-    ax2.set_xlabel("mesh position alpha (action angle of pinion tooth 1) [deg]")
-    ax2.legend(fontsize=7, ncol=2)
+    ax1.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax2.set_ylabel("load share ρ = R_bp F / T")
+    ax2.set_xlabel("mesh position α (action angle of pinion tooth 1) [deg]; grey: β2, β3")
+    ax2.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax2.set_ylim(-0.05, 1.05)
     return save(fig, path)
 
@@ -73,7 +85,7 @@ def plot_hunting(result, path: str | Path, orders: int | None = None) -> Path:
     ax.plot(angle, result.static_transmission_error.ravel() * 1e6, lw=0.8, label="loaded STE")
     ax.plot(angle, result.unloaded_transmission_error.ravel() * 1e6, lw=0.8, label="unloaded TE epsilon")
     ax.set_xlabel("gear rotation [deg]")
-    ax.set_ylabel("transmission error [um]")
+    ax.set_ylabel("transmission error [µm]")
     ax.set_title(f"{result.pair} at {result.torque:g} N.m over the hunting period ({result.cycles} mesh cycles)")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
@@ -86,6 +98,6 @@ def plot_hunting(result, path: str | Path, orders: int | None = None) -> Path:
     ax_s.set_yscale("log")
     ax_s.set_ylim(floor, 2 * peak)
     ax_s.set_xlabel("order (per gear revolution); the mesh order is z_g")
-    ax_s.set_ylabel("STE amplitude [um]")
+    ax_s.set_ylabel("STE amplitude [µm]")
     ax_s.grid(alpha=0.3)
     return save(fig, path)

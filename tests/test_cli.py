@@ -371,3 +371,10 @@ def test_work_is_bounded_before_it_starts(argv, fragment, capsys):
     issue: --points 10000000 ran for minutes towards 18 GB)."""
     assert main(argv) == 2
     _one_error_line(capsys, fragment)
+
+
+def test_pairs_columns_line_up_for_long_names(capsys):
+    assert main(["pairs"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert any(line.startswith("reducer-25-50 ") for line in lines)
+    assert len({line.index(" ICR ") for line in lines}) == 1

@@ -1,0 +1,85 @@
+"""The figures read as they should: what a reader relies on is checked on the artists.
+
+* Sweep: each branch's separation and back-flank contact get their own row and colour in the
+  contact-state strip, named by branch; the f_n labels lie inside the axes, below its top.
+* Stiffness: each load-share curve is named by the paper's pair number and by its tooth_offset; the
+  legends lie beside the axes, not over the curves.
+* No plot label says "um" for micrometres.
+"""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import re
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from gear_fmu import plots as sweep_plots
+from gear_fmu.sweep import Branch, SweepResult, SweepSettings
+from model import load_pair, mesh_stiffness, ModelOptions
+from model import plots as model_plots
+
+
+def _branch(direction, f, apart, back):
+    n = f.size
+    return Branch(direction, f, np.linspace(2e-6, 9e-6, n), np.zeros(n), np.zeros((n, 3)), np.zeros(n), apart, back)
+
+
+def _figure(monkeypatch):
+    """Capture the Figure a plot function saves."""
+    made = []
+    monkeypatch.setattr(sweep_plots, "save", lambda fig, path: made.append(fig) or Path(path))
+    monkeypatch.setattr(model_plots, "save", lambda fig, path: made.append(fig) or Path(path))
+    return made
+
+
+def test_the_sweep_strip_names_and_colours_each_branch(monkeypatch):
+    made = _figure(monkeypatch)
+    f = np.linspace(500.0, 3500.0, 31)
+    up = _branch("up", f, (f > 2600) & (f < 3100), np.zeros(31, bool))
+    down = _branch("down", f[::-1], ((f > 2100) & (f < 3100))[::-1], ((f > 2150) & (f < 2250))[::-1])
+    res = SweepResult(pair="B-1.37", torque=170.0, etc=True, natural_frequency=2908.0,
+                      settings=SweepSettings(fmin=500.0, fmax=3500.0, steps=31), via="fmu")
+    res.up, res.down = up, down
+    sweep_plots.plot_sweep(res, "x.png")
+    (fig,) = made
+    ax, strip = fig.axes
+    handles, labels = strip.get_legend_handles_labels()
+    assert sorted(labels) == ["back-flank contact (down)", "teeth apart (down)", "teeth apart (up)"]
+    colours = {label: tuple(h.get_facecolor()[0][:3]) for h, label in zip(handles, labels)}
+    assert len(set(colours.values())) == 3  # up and down separation no longer share a colour
+    assert [t.get_text() for t in strip.get_yticklabels()] == ["down branch", "up branch"]
+    fig.canvas.draw()
+    top = ax.get_window_extent().y1
+    marks = [t for t in ax.texts if t.get_text().startswith("f_n")]
+    assert len(marks) == 4 and all(t.get_window_extent().y1 <= top + 0.5 for t in marks)
+
+
+def test_the_stiffness_legends_name_the_offsets_and_sit_beside_the_curves(monkeypatch):
+    made = _figure(monkeypatch)
+    pair = load_pair("B-1.37")
+    on = mesh_stiffness(pair, 170.0, points=60)
+    off = mesh_stiffness(pair, 170.0, points=60, options=ModelOptions(etc=False))
+    model_plots.plot_stiffness(on, off, "x.png")
+    (fig,) = made
+    fig.canvas.draw()
+    ax1, ax2 = fig.axes
+    labels = [t.get_text() for t in ax2.get_legend().get_texts()]
+    assert "ρ of pair 1 (offset 0), ETC on" in labels and "ρ of pair 2 (offset 1), ETC on" in labels
+    for ax in (ax1, ax2):
+        assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1
+
+
+def test_no_plot_says_um_for_micrometres():
+    roots = [Path("gear_fmu/plots.py"), Path("model/plots.py"), *sorted(Path("examples").glob("*.py"))]
+    here = Path(__file__).resolve().parent.parent
+    plotting = re.compile(r"(set_ylabel|set_xlabel|set_title|label=|colorbar|\.text\()")
+    offenders = []
+    for path in roots:
+        for number, line in enumerate((here / path).read_text(encoding="utf-8").splitlines(), 1):
+            if plotting.search(line) and re.search(r"\[um\]|\d um\b|\} um\b", line):
+                offenders.append(f"{path}:{number}: {line.strip()}")
+    assert offenders == []
