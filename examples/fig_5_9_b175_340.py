@@ -22,7 +22,7 @@ from gear_fmu.cache import cached_fmu
 from gear_fmu.plots import mark_resonances
 from gear_fmu.sweep import SweepSettings, run_sweep
 from model import ModelOptions, build_model, load_pair, mesh_stiffness
-from model.plots import pair_colour, save
+from model.plots import pair_colour, pair_label, save
 
 TORQUE = 340.0
 
@@ -42,7 +42,7 @@ def main(argv=None):
     ax_k.set_ylabel("mesh stiffness K_m [1e8 N/m]")
     ax_k.set_title(f"B-1.75 at {TORQUE:g} N.m: up to {on.max_pairs_in_contact} pairs in contact")
     for offset, share in zip(on.tooth_offset, on.load_share):
-        ax_s.plot(on.mesh_position * deg, share, color=pair_colour(offset), label=f"pair {offset + 1}")
+        ax_s.plot(on.mesh_position * deg, share, color=pair_colour(offset), label=pair_label(offset))
     ax_s.set_ylabel("load share")
     ax_s.set_xlabel("mesh position alpha [deg]")
     for ax in (ax_k, ax_s):

@@ -16,7 +16,7 @@ import numpy as np
 
 from _common import output_path
 from model import build_model, load_pair, mesh_stiffness
-from model.plots import pair_colour, save
+from model.plots import pair_colour, pair_label, save
 
 
 def main(argv=None):
@@ -39,7 +39,7 @@ def main(argv=None):
     r = mesh_stiffness(model, 100.0, points=400)
     ax, ax_n = axes[2]
     for offset, share in zip(r.tooth_offset, r.load_share):
-        ax.plot(r.mesh_position * deg, share, color=pair_colour(offset), label=f"tooth pair {offset + 1} (offset {offset})")
+        ax.plot(r.mesh_position * deg, share, color=pair_colour(offset), label=pair_label(offset))
     ax.set_title(f"A at 100 N.m: ECR {r.extended_contact_ratio:.3f}, up to {r.max_pairs_in_contact} loaded pairs")
     ax_n.step(r.mesh_position * deg, r.pairs_in_contact, where="mid", color="k", label="pairs in contact")
     ax_n.set_ylim(0.5, 3.5)

@@ -43,8 +43,16 @@ from model.geometry import body_inertia
 
 from .variables import UNITS, variables
 
-__all__ = ["FmuSpec", "fmu_tables", "build_fmu", "default_torque_range", "substitute", "DEFAULT_TORQUE_RANGE",
-           "DEFAULT_TORQUES", "RUNTIMES"]
+__all__ = [
+    "FmuSpec",
+    "fmu_tables",
+    "build_fmu",
+    "default_torque_range",
+    "substitute",
+    "DEFAULT_TORQUE_RANGE",
+    "DEFAULT_TORQUES",
+    "RUNTIMES",
+]
 
 DEFAULT_TORQUE_RANGE = (10.0, 200.0)
 DEFAULT_TORQUES = 20
@@ -91,15 +99,23 @@ def fmu_tables(
     ``foundation="sainsot"`` uses the polynomial foundation instead of the ring series.
     """
     if pair.pinion.deviates or pair.gear.deviates:
-        raise ValueError("per-tooth flank deviations, run-out, spalls and cracks are not in the FMU yet (its tables span one mesh cycle); "
-                         "use model.hunting.hunting_period or 'gear-fmu stiffness --period hunting' for their STE")
+        raise ValueError(
+            "per-tooth flank deviations, run-out, spalls and cracks are not in the FMU yet (its tables span one mesh cycle); "
+            "use model.hunting.hunting_period or 'gear-fmu stiffness --period hunting' for their STE"
+        )
     lo, hi = (float(v) for v in torque_range)
     if not (0.0 < lo < hi):
         raise ValueError(f"--torque-range MIN MAX needs 0 < MIN < MAX N.m (got {lo}, {hi})")
     if not 2 <= torques <= 200:
         raise ValueError(f"--torques must be in [2, 200] (got {torques})")
     grid = np.linspace(lo, hi, torques)
-    out = {"format": FORMAT, "pair": pair.name, "torque": grid.tolist(), "harmonics": TABLE_HARMONICS, "foundation": foundation}
+    out = {
+        "format": FORMAT,
+        "pair": pair.name,
+        "torque": grid.tolist(),
+        "harmonics": TABLE_HARMONICS,
+        "foundation": foundation,
+    }
     with_etc = build_model(pair, ModelOptions(etc=True, foundation=foundation))
     # The foundation series does not depend on ETC: the second table reuses the first model's.
     without_etc = dataclasses.replace(with_etc, options=dataclasses.replace(with_etc.options, etc=False))
@@ -169,7 +185,8 @@ def default_torque_range(pair: GearPair, covering: float | None = None) -> tuple
         raise ContactRatioError(
             f"pair {pair.name!r} at torque {abs(float(covering)):g} N.m: above {limit:.4g} N.m the extended contact "
             f"ratio reaches {MAX_LOADED_PAIRS} ({MAX_LOADED_PAIRS + 1} loaded tooth pairs, not modelled); "
-            f"choose --torque below {limit:.4g}")
+            f"choose --torque below {limit:.4g}"
+        )
     hi = round_down(limit * (1 - 1e-3))
     if lo >= hi:
         lo = hi / 20.0
@@ -190,8 +207,9 @@ def _installed_builder():
     return FmuBuilder if any(binaries.rglob("*.so")) or any(binaries.rglob("*.dll")) else None
 
 
-def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: int, compiled_kernel=None,
-                         platforms=None) -> FmuSpec:
+def _build_in_subprocess(
+    pair: GearPair, output: Path, torque_range, torques: int, compiled_kernel=None, platforms=None
+) -> FmuSpec:
     import pickle
     import subprocess
 
@@ -208,8 +226,9 @@ def _build_in_subprocess(pair: GearPair, output: Path, torque_range, torques: in
         return pickle.loads(job.read_bytes())
 
 
-def _compile_kernel_libraries(tables: dict, folder: Path, name: str, wanted: bool | None,
-                               platforms=None) -> dict[str, str]:
+def _compile_kernel_libraries(
+    tables: dict, folder: Path, name: str, wanted: bool | None, platforms=None
+) -> dict[str, str]:
     """The C kernel libraries for the Python runtime (see ``build_fmu``), compiled into
     ``folder/<platform>/<name><ext>``; returns platform -> that path relative to ``folder`` (empty
     when not wanted, or when no compiler is found for a build that did not ask for one)."""
@@ -218,8 +237,10 @@ def _compile_kernel_libraries(tables: dict, folder: Path, name: str, wanted: boo
 
     if wanted is False:
         if platforms is not None:
-            raise ValueError("--platforms chooses the platforms of the compiled kernel library: "
-                             "it cannot go with --no-kernel-library")
+            raise ValueError(
+                "--platforms chooses the platforms of the compiled kernel library: "
+                "it cannot go with --no-kernel-library"
+            )
         return {}
     if platforms is None and find_compiler() is None:
         if wanted:
@@ -233,8 +254,11 @@ def _compile_kernel_libraries(tables: dict, folder: Path, name: str, wanted: boo
         except NativeBuildError as exc:
             if wanted or platforms is not None:
                 raise
-            warnings.warn(f"the kernel library could not be compiled, the FMU uses the numba kernel instead: {exc}",
-                          RuntimeWarning, stacklevel=3)
+            warnings.warn(
+                f"the kernel library could not be compiled, the FMU uses the numba kernel instead: {exc}",
+                RuntimeWarning,
+                stacklevel=3,
+            )
             return {}
         out[platform] = relative
     return out
@@ -305,21 +329,30 @@ def build_fmu(
     if fmi_version not in (2, 3):
         raise ValueError(f"--fmi must be 2 or 3 (got {fmi_version})")
     if runtime == "python" and (fmi_version != 2 or source_only):
-        raise ValueError("the python runtime builds FMI 2.0 FMUs with binaries only; "
-                         "use --runtime native for --fmi 3 or --source-only")
+        raise ValueError(
+            "the python runtime builds FMI 2.0 FMUs with binaries only; "
+            "use --runtime native for --fmi 3 or --source-only"
+        )
     if runtime == "native":
         from .native_export import build_native_fmu
 
         tables = tables if tables is not None else fmu_tables(pair, torque_range, torques)
         model_name = f"GearMesh_{_slug(pair.name)}"
         output = Path(output) if output else Path(f"{model_name}.fmu")
-        path, token = build_native_fmu(tables, model_name, _tables_digest(tables), output, fmi_version, source_only,
-                                       platforms)
+        path, token = build_native_fmu(
+            tables, model_name, _tables_digest(tables), output, fmi_version, source_only, platforms
+        )
         from .platforms import parse_platforms
 
-        return FmuSpec(path=path, model_name=model_name, module_name=model_name,
-                       tables=dict(tables, model_name=model_name, guid=token), runtime="native",
-                       fmi_version=fmi_version, platforms=() if source_only else parse_platforms(platforms, fmi_version))
+        return FmuSpec(
+            path=path,
+            model_name=model_name,
+            module_name=model_name,
+            tables=dict(tables, model_name=model_name, guid=token),
+            runtime="native",
+            fmi_version=fmi_version,
+            platforms=() if source_only else parse_platforms(platforms, fmi_version),
+        )
 
     FmuBuilder = _installed_builder()
     if FmuBuilder is None:
@@ -335,31 +368,38 @@ def build_fmu(
     tables["guid"] = str(uuid.uuid5(uuid.NAMESPACE_URL, f"gear-fmu:{digest}"))
     output = Path(output) if output else Path(f"{model_name}.fmu")
     output.parent.mkdir(parents=True, exist_ok=True)
-    runtime = resources.files("gear_fmu.runtime")
-    with tempfile.TemporaryDirectory(prefix="gear_fmu_build_") as tmp:
-        tmp = Path(tmp)
+    runtime_files = resources.files("gear_fmu.runtime")
+    with tempfile.TemporaryDirectory(prefix="gear_fmu_build_") as folder:
+        tmp = Path(folder)
         kernel_module = f"{module_name}_kernel"
         tables_file = f"{module_name}_tables.json"
-        source = runtime.joinpath("slave.py").read_text(encoding="utf-8")
+        source = runtime_files.joinpath("slave.py").read_text(encoding="utf-8")
         source = substitute(source, 'KERNEL_FILE = "kernel.py"  # @kernel-file', f'KERNEL_FILE = "{kernel_module}.py"')
         extra = []
         libraries = _compile_kernel_libraries(tables, tmp / "kernels", kernel_module, compiled_kernel, platforms)
         if libraries:
-            source = substitute(source, "KERNEL_LIBRARIES = {}  # @kernel-libraries", f"KERNEL_LIBRARIES = {libraries!r}")
+            source = substitute(
+                source, "KERNEL_LIBRARIES: dict = {}  # @kernel-libraries", f"KERNEL_LIBRARIES = {libraries!r}"
+            )
             extra.extend(sorted((tmp / "kernels").iterdir()))  # one folder per platform, under resources/
-        source = substitute(source, "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
-                            f"from {EXIT_GUARD} import hold_library_until_exit")
+        source = substitute(
+            source,
+            "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
+            f"from {EXIT_GUARD} import hold_library_until_exit",
+        )
         source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
         source = substitute(source, "from gear_fmu.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}")
         ranges = {v.name: (v.min, v.max) for v in variables(tables) if v.min is not None or v.max is not None}
-        source = substitute(source, "RANGES = {}  # @ranges", f"RANGES = {ranges!r}")
+        source = substitute(source, "RANGES: dict = {}  # @ranges", f"RANGES = {ranges!r}")
         source = substitute(source, "class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
         script = tmp / f"{module_name}.py"
         script.write_text(source, encoding="utf-8")
-        (tmp / f"{kernel_module}.py").write_text(runtime.joinpath("kernel.py").read_text(encoding="utf-8"), encoding="utf-8")
+        (tmp / f"{kernel_module}.py").write_text(
+            runtime_files.joinpath("kernel.py").read_text(encoding="utf-8"), encoding="utf-8"
+        )
         (tmp / tables_file).write_text(json.dumps(tables, sort_keys=True, indent=1), encoding="utf-8")
         guard = tmp / f"{EXIT_GUARD}.py"
-        guard.write_text(runtime.joinpath("exit_guard.py").read_text(encoding="utf-8"), encoding="utf-8")
+        guard.write_text(runtime_files.joinpath("exit_guard.py").read_text(encoding="utf-8"), encoding="utf-8")
         built = FmuBuilder.build_FMU(
             script,
             dest=tmp / "out",
@@ -373,5 +413,11 @@ def build_fmu(
             if f"binaries/linux64/{model_name}.so" not in z.namelist():
                 raise RuntimeError(f"the FMU built for {pair.name!r} lacks binaries/linux64/{model_name}.so")
         shutil.copyfile(built, output)
-    return FmuSpec(path=output, model_name=model_name, module_name=module_name, tables=tables,
-                   kernel_library=bool(libraries), platforms=tuple(libraries))
+    return FmuSpec(
+        path=output,
+        model_name=model_name,
+        module_name=module_name,
+        tables=tables,
+        kernel_library=bool(libraries),
+        platforms=tuple(libraries),
+    )

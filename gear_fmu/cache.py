@@ -55,13 +55,26 @@ def cache_key(tables: dict, runtime: str, fmi_version: int) -> str:
     """The digest a cached FMU is filed under (16 hex digits)."""
     from . import __version__
 
-    key = json.dumps({"tables": tables, "runtime": runtime, "fmi": fmi_version, "version": __version__,
-                      "code": runtime_sources_digest(runtime)}, sort_keys=True)
+    key = json.dumps(
+        {
+            "tables": tables,
+            "runtime": runtime,
+            "fmi": fmi_version,
+            "version": __version__,
+            "code": runtime_sources_digest(runtime),
+        },
+        sort_keys=True,
+    )
     return hashlib.sha256(key.encode()).hexdigest()[:16]
 
 
-def cached_fmu(pair, torque_range=DEFAULT_TORQUE_RANGE, torques: int = DEFAULT_TORQUES, runtime: str = "python",
-               fmi_version: int = 2) -> Path:
+def cached_fmu(
+    pair,
+    torque_range=DEFAULT_TORQUE_RANGE,
+    torques: int = DEFAULT_TORQUES,
+    runtime: str = "python",
+    fmi_version: int = 2,
+) -> Path:
     """The FMU of a pair, built once and then reused (see the module docstring for the key).
 
     Raises
@@ -80,8 +93,9 @@ def cached_fmu(pair, torque_range=DEFAULT_TORQUE_RANGE, torques: int = DEFAULT_T
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.touch()
     except OSError as exc:
-        raise CacheError(f"the FMU cache {folder} is not writable ({exc.strerror or exc}); "
-                         "set GEAR_FMU_CACHE to a writable folder") from None
+        raise CacheError(
+            f"the FMU cache {folder} is not writable ({exc.strerror or exc}); set GEAR_FMU_CACHE to a writable folder"
+        ) from None
     try:
         build_fmu(pair, tmp, torque_range, torques, runtime=runtime, fmi_version=fmi_version, tables=tables)
         os.replace(tmp, path)  # atomic: parallel workers never see a half-written FMU

@@ -16,6 +16,7 @@ import sys
 import time
 import warnings
 from pathlib import Path
+from typing import NoReturn
 
 __all__ = ["main", "build_parser", "build_script_main"]
 
@@ -41,17 +42,29 @@ def _torque_range_option(p: argparse.ArgumentParser) -> None:
     from .build import DEFAULT_TORQUE_RANGE
 
     lo, hi = DEFAULT_TORQUE_RANGE
-    p.add_argument("--torque-range", nargs=2, type=float, metavar=("MIN", "MAX"), default=None,
-                   help=f"|T| range of the FMU's stiffness table [N.m] (default {lo:g} {hi:g}, capped below the "
-                        "torque at which four pairs would share the load, and widened to cover --torque)")
+    p.add_argument(
+        "--torque-range",
+        nargs=2,
+        type=float,
+        metavar=("MIN", "MAX"),
+        default=None,
+        help=f"|T| range of the FMU's stiffness table [N.m] (default {lo:g} {hi:g}, capped below the "
+        "torque at which four pairs would share the load, and widened to cover --torque)",
+    )
 
 
 def _runtime_options(p: argparse.ArgumentParser) -> None:
     from .build import RUNTIMES
 
-    p.add_argument("--runtime", choices=RUNTIMES, default="python",
-                   help="FMU run time: the PythonFMU slave (default, the reference) or plain C (no Python needed)")
-    p.add_argument("--fmi", type=int, choices=[2, 3], default=2, help="FMI version (3 needs --runtime native; default 2)")
+    p.add_argument(
+        "--runtime",
+        choices=RUNTIMES,
+        default="python",
+        help="FMU run time: the PythonFMU slave (default, the reference) or plain C (no Python needed)",
+    )
+    p.add_argument(
+        "--fmi", type=int, choices=[2, 3], default=2, help="FMI version (3 needs --runtime native; default 2)"
+    )
 
 
 PAIR_SET_HELP = "override a field of the pair, e.g. bore_radius=0.03 (both bodies) or pinion.addendum=0.9"
@@ -63,17 +76,26 @@ def _add_build_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("pair", help="built-in pair name (see 'gear-fmu pairs') or path to a TOML file")
     p.add_argument("-o", "--output", metavar="FILE.fmu", help="where to write the FMU (default GearMesh_<pair>.fmu)")
     _torque_range_option(p)
-    p.add_argument("--torques", type=int, default=DEFAULT_TORQUES, help=f"torque grid points (default {DEFAULT_TORQUES})")
+    p.add_argument(
+        "--torques", type=int, default=DEFAULT_TORQUES, help=f"torque grid points (default {DEFAULT_TORQUES})"
+    )
     _set_option(p, PAIR_SET_HELP)
     _runtime_options(p)
     p.add_argument("--source-only", action="store_true", help="native runtime: write the C sources without a binary")
-    p.add_argument("--platforms", metavar="LIST", default=None,
-                   help="platforms to compile for, comma-separated FMI 3.0 tuples or 'all': x86_64-linux, "
-                        "aarch64-linux, x86_64-windows, x86_64-darwin, aarch64-darwin (default: this machine's); "
-                        "the native binaries, or the python runtime's kernel library")
-    p.add_argument("--no-kernel-library", action="store_true",
-                   help="python runtime: leave out the kernel compiled as a C library (the FMU then compiles its "
-                        "kernel with numba, cached on disk; by default the library is built when a C compiler is found)")
+    p.add_argument(
+        "--platforms",
+        metavar="LIST",
+        default=None,
+        help="platforms to compile for, comma-separated FMI 3.0 tuples or 'all': x86_64-linux, "
+        "aarch64-linux, x86_64-windows, x86_64-darwin, aarch64-darwin (default: this machine's); "
+        "the native binaries, or the python runtime's kernel library",
+    )
+    p.add_argument(
+        "--no-kernel-library",
+        action="store_true",
+        help="python runtime: leave out the kernel compiled as a C library (the FMU then compiles its "
+        "kernel with numba, cached on disk; by default the library is built when a C compiler is found)",
+    )
 
 
 # ------------------------------------------------------------------ checks made before any work
@@ -81,8 +103,10 @@ def _add_build_arguments(p: argparse.ArgumentParser) -> None:
 
 def _pair_source(text: str, command: str) -> str:
     if str(text).lower().endswith(".fmu"):
-        raise UsageError(f"'{command}' takes a gear pair (a built-in name or a .toml file), not an FMU ({text}); "
-                         "for a built FMU use 'gear-fmu info' or 'gear-fmu sweep'")
+        raise UsageError(
+            f"'{command}' takes a gear pair (a built-in name or a .toml file), not an FMU ({text}); "
+            "for a built FMU use 'gear-fmu info' or 'gear-fmu sweep'"
+        )
     return text
 
 
@@ -108,7 +132,7 @@ def _output_file(path: str | None, option: str) -> Path | None:
 def cmd_pairs(args) -> int:
     from model import builtin_pairs, load_pair, mesh_geometry
 
-    rows = []
+    rows: list[dict] = []
     for name, desc in builtin_pairs().items():
         mesh = mesh_geometry(load_pair(name))
         rows.append({"name": name, "involute_contact_ratio": mesh.contact_ratio, "description": desc})
@@ -129,23 +153,35 @@ def cmd_stiffness(args) -> int:
 
     _output_file(args.plot, "--plot")
     pair = load_pair(_pair_source(args.pair, "stiffness"), parse_overrides(args.set))
-    options = ModelOptions(etc=not args.no_etc, foundation=args.foundation, hertz=args.hertz,
-                           stiffness_definition=args.definition, relief_contact=args.relief_contact)
+    options = ModelOptions(
+        etc=not args.no_etc,
+        foundation=args.foundation,
+        hertz=args.hertz,
+        stiffness_definition=args.definition,
+        relief_contact=args.relief_contact,
+    )
     started = time.perf_counter()
     model = build_model(pair, options)
     if args.period == "hunting":
         return _hunting(model, args, started)
     if pair.pinion.deviates or pair.gear.deviates:
-        warnings.warn("the one-cycle results describe the nominal teeth; --period hunting includes the flank "
-                      "and profile deviations, the run-out, the spalls and the cracks")
+        warnings.warn(
+            "the one-cycle results describe the nominal teeth; --period hunting includes the flank "
+            "and profile deviations, the run-out, the spalls and the cracks",
+            stacklevel=1,
+        )
     result = mesh_stiffness(model, args.torque, points=args.points, harmonics=args.harmonics)
     elapsed = time.perf_counter() - started
     result = dataclasses.replace(result, elapsed_seconds=elapsed)
     if args.plot:
         from model.plots import plot_stiffness
 
-        other = mesh_stiffness(build_model(pair, dataclasses.replace(options, etc=not options.etc)), args.torque,
-                               points=args.points, harmonics=args.harmonics)
+        other = mesh_stiffness(
+            build_model(pair, dataclasses.replace(options, etc=not options.etc)),
+            args.torque,
+            points=args.points,
+            harmonics=args.harmonics,
+        )
         with_etc, without = (result, other) if options.etc else (other, result)
         plot_stiffness(with_etc, without, args.plot)
     if args.json:
@@ -157,7 +193,9 @@ def cmd_stiffness(args) -> int:
     print(f"foundation / plane        {result.foundation} / plane {result.plane}")
     print(f"involute contact ratio    {result.involute_contact_ratio:.4f}")
     print(f"extended contact ratio    {result.extended_contact_ratio:.4f}")
-    print(f"loaded pairs              {result.max_pairs_in_contact} at most (tooth offsets {list(result.tooth_offset)})")
+    print(
+        f"loaded pairs              {result.max_pairs_in_contact} at most (tooth offsets {list(result.tooth_offset)})"
+    )
     print(f"loaded STE peak-to-peak   {result.ste_peak_to_peak * 1e6:.4f} um")
     print(f"mean mesh stiffness K0    {result.mean_stiffness:.5e} N/m")
     for n, (a, ph) in enumerate(zip(result.harmonic_amplitude, result.harmonic_phase), start=1):
@@ -229,19 +267,30 @@ def cmd_build(args) -> int:
         if args.source_only:
             raise UsageError("--source-only writes no binaries: leave out --platforms")
         if args.no_kernel_library:
-            raise UsageError("--platforms chooses the platforms of the kernel library: it cannot go with "
-                             "--no-kernel-library")
+            raise UsageError(
+                "--platforms chooses the platforms of the kernel library: it cannot go with --no-kernel-library"
+            )
         require_toolchains(parse_platforms(args.platforms, args.fmi))  # before the tables are computed
-    spec = build_fmu(pair, output, _table_range(pair, args.torque_range, None), args.torques, runtime=args.runtime,
-                     fmi_version=args.fmi, source_only=args.source_only,
-                     compiled_kernel=False if args.no_kernel_library else None, platforms=args.platforms)
+    spec = build_fmu(
+        pair,
+        output,
+        _table_range(pair, args.torque_range, None),
+        args.torques,
+        runtime=args.runtime,
+        fmi_version=args.fmi,
+        source_only=args.source_only,
+        compiled_kernel=False if args.no_kernel_library else None,
+        platforms=args.platforms,
+    )
     what = "sources only, no binary" if args.source_only else f"runtime {spec.runtime}"
     if spec.platforms:
         what += ", " + " ".join(spec.platforms)
     if spec.runtime == "python":
         what += ", kernel compiled in" if spec.kernel_library else ", numba kernel"
     lo, hi = spec.tables["torque"][0], spec.tables["torque"][-1]
-    print(f"built {spec.path} (FMI {spec.fmi_version}.0, {what}, model {spec.model_name}, torque table {lo:g}-{hi:g} N.m)")
+    print(
+        f"built {spec.path} (FMI {spec.fmi_version}.0, {what}, model {spec.model_name}, torque table {lo:g}-{hi:g} N.m)"
+    )
     return 0
 
 
@@ -256,17 +305,21 @@ def _sweep_source(args):
     overrides = parse_overrides(args.set)
     if str(args.source).lower().endswith(".fmu"):
         if args.runtime != "python" or args.fmi != 2 or args.torque_range is not None:
-            raise UsageError("--runtime, --fmi and --torque-range choose how a pair's FMU is built; "
-                             f"{args.source} is swept as it was built")
+            raise UsageError(
+                "--runtime, --fmi and --torque-range choose how a pair's FMU is built; "
+                f"{args.source} is swept as it was built"
+            )
         fmu = Path(args.source)
         tables = tables_from_fmu(fmu)
         _check_runnable(fmu, tables)
         lo, hi = tables["torque"][0], tables["torque"][-1]
         torque = float(tables["nominal_torque"]) if args.torque is None else args.torque
         if not lo <= abs(torque) <= hi:
-            raise UsageError(f"--torque {torque:g} N.m is outside the stiffness table of {fmu.name} [{lo:g}, {hi:g}] N.m; "
-                             f"rebuild it with 'gear-fmu build {tables['pair']} --torque-range "
-                             f"{min(lo, abs(torque)):g} {max(hi, abs(torque)):g}'")
+            raise UsageError(
+                f"--torque {torque:g} N.m is outside the stiffness table of {fmu.name} [{lo:g}, {hi:g}] N.m; "
+                f"rebuild it with 'gear-fmu build {tables['pair']} --torque-range "
+                f"{min(lo, abs(torque)):g} {max(hi, abs(torque)):g}'"
+            )
         return fmu, torque, overrides
     if args.runtime == "native" and args.via == "direct":
         raise UsageError("--via direct runs the Python slave in this process; sweep the native FMU with --via fmu")
@@ -279,8 +332,11 @@ def _sweep_source(args):
         top = default_range[1]
         torque = min(DEFAULT_TORQUE, top)
         if torque < DEFAULT_TORQUE:
-            warnings.warn(f"pair {pair.name}: four tooth pairs would share the load just above {top:g} N.m (the model "
-                          f"covers up to three): sweeping at {torque:g} N.m instead of {DEFAULT_TORQUE:g} (choose with --torque)")
+            warnings.warn(
+                f"pair {pair.name}: four tooth pairs would share the load just above {top:g} N.m (the model "
+                f"covers up to three): sweeping at {torque:g} N.m instead of {DEFAULT_TORQUE:g} (choose with --torque)",
+                stacklevel=1,
+            )
         if args.torque_range is None:
             torque_range = default_range  # it holds the default torque already
     if torque_range is None:
@@ -295,9 +351,11 @@ def _check_runnable(fmu: Path, tables: dict) -> None:
     platforms = set(fmpy.supported_platforms(str(fmu)))
     if not platforms & {fmpy.platform, fmpy.platform_tuple}:
         built = ", ".join(sorted(p for p in platforms if p not in ("c-code",))) or "none"
-        raise UsageError(f"{fmu} has no binary for this platform ({fmpy.platform_tuple}; binaries: {built}), so it cannot run: "
-                         f"it holds C sources only (built with --source-only); rebuild it with 'gear-fmu build "
-                         f"{tables['pair']} --runtime native' or compile its sources/ for this platform")
+        raise UsageError(
+            f"{fmu} has no binary for this platform ({fmpy.platform_tuple}; binaries: {built}), so it cannot run: "
+            f"it holds C sources only (built with --source-only); rebuild it with 'gear-fmu build "
+            f"{tables['pair']} --runtime native' or compile its sources/ for this platform"
+        )
 
 
 def _sweep_range(args, tables: dict, torque: float):
@@ -311,12 +369,17 @@ def _sweep_range(args, tables: dict, torque: float):
     fmax = high if args.fmax is None else args.fmax
     if (args.fmin is None) != (args.fmax is None) and not fmin < fmax:
         given = f"--fmin {fmin:g}" if args.fmax is None else f"--fmax {fmax:g}"
-        raise UsageError(f"{given} Hz leaves no range against the default {'--fmax' if args.fmax is None else '--fmin'} "
-                         f"{high if args.fmax is None else low:g} Hz (around f_n = {fn:.0f} Hz); give both")
+        raise UsageError(
+            f"{given} Hz leaves no range against the default {'--fmax' if args.fmax is None else '--fmin'} "
+            f"{high if args.fmax is None else low:g} Hz (around f_n = {fn:.0f} Hz); give both"
+        )
     if (args.fmin is not None or args.fmax is not None) and misses_resonance(fmin, fmax, fn):
-        warnings.warn(f"the sweep {fmin:g}-{fmax:g} Hz misses f_n/4 .. 1.2 f_n = {fn / 4:.0f}-{1.2 * fn:.0f} Hz "
-                      f"(f_n = {fn:.0f} Hz at {torque:g} N.m): no resonance in range; leave out --fmin/--fmax "
-                      f"for {low:g}-{high:g} Hz")
+        warnings.warn(
+            f"the sweep {fmin:g}-{fmax:g} Hz misses f_n/4 .. 1.2 f_n = {fn / 4:.0f}-{1.2 * fn:.0f} Hz "
+            f"(f_n = {fn:.0f} Hz at {torque:g} N.m): no resonance in range; leave out --fmin/--fmax "
+            f"for {low:g}-{high:g} Hz",
+            stacklevel=1,
+        )
     return fmin, fmax
 
 
@@ -330,15 +393,28 @@ def cmd_sweep(args) -> int:
             raise UsageError(f"{name} must be a finite mesh frequency > 0 Hz (got {value:g})")
     given = args.fmin is not None and args.fmax is not None
     provisional = (args.fmin, args.fmax) if given else (1.0, 2.0)
-    settings = SweepSettings(fmin=provisional[0], fmax=provisional[1], steps=args.steps, direction=args.direction,
-                             transient_cycles=args.transient_cycles, recorded_cycles=args.recorded_cycles,
-                             samples_per_cycle=args.samples_per_cycle)
+    settings = SweepSettings(
+        fmin=provisional[0],
+        fmax=provisional[1],
+        steps=args.steps,
+        direction=args.direction,
+        transient_cycles=args.transient_cycles,
+        recorded_cycles=args.recorded_cycles,
+        samples_per_cycle=args.samples_per_cycle,
+    )
     csv_path, plot_path = _output_file(args.csv, "--csv"), _output_file(args.plot, "--plot")
     fmu, torque, parameters = _sweep_source(args)
     fmin, fmax = _sweep_range(args, tables_from_fmu(fmu), torque)
     settings = dataclasses.replace(settings, fmin=fmin, fmax=fmax)
-    result = run_sweep(fmu, torque, settings, via=args.via, etc=not args.no_etc, parameters=parameters,
-                       progress=sys.stderr.isatty() and not args.json)
+    result = run_sweep(
+        fmu,
+        torque,
+        settings,
+        via=args.via,
+        etc=not args.no_etc,
+        parameters=parameters,
+        progress=sys.stderr.isatty() and not args.json,
+    )
     if csv_path:
         write_csv(result.rows(), csv_path)
     if plot_path:
@@ -348,13 +424,17 @@ def cmd_sweep(args) -> int:
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0
-    print(f"{result.pair} at T = {result.torque:g} N.m, ETC {'on' if result.etc else 'off'}, via {result.via}: "
-          f"f_n = {result.natural_frequency:.0f} Hz, {settings.steps} steps {settings.fmin:g}-{settings.fmax:g} Hz")
+    print(
+        f"{result.pair} at T = {result.torque:g} N.m, ETC {'on' if result.etc else 'off'}, via {result.via}: "
+        f"f_n = {result.natural_frequency:.0f} Hz, {settings.steps} steps {settings.fmin:g}-{settings.fmax:g} Hz"
+    )
     for b in result.branches():
         i = int(b.arms.argmax())
         jumps = f"jumps at {', '.join(f'{f:.0f}' for f in b.jumps)} Hz" if b.jumps else "no jump"
-        print(f"  {b.direction:4s}: peak A_rms {b.arms[i] * 1e6:.2f} um at {b.mesh_frequency[i]:.0f} Hz; {jumps}; "
-              f"teeth apart at {int(b.separation.sum())} steps, back-flank contact at {int(b.back_contact.sum())}")
+        print(
+            f"  {b.direction:4s}: peak A_rms {b.arms[i] * 1e6:.2f} um at {b.mesh_frequency[i]:.0f} Hz; {jumps}; "
+            f"teeth apart at {int(b.separation.sum())} steps, back-flank contact at {int(b.back_contact.sum())}"
+        )
     print(f"  sweep took {result.elapsed_seconds:.2f} s (FMU {fmu})")
     for label, path in (("csv", csv_path), ("plot", plot_path)):
         if path:
@@ -379,16 +459,22 @@ def cmd_info(args) -> int:
         print(json.dumps(info))
         return 0
     lo, hi = info["torque_range"]
-    print(f"{args.fmu}: pair {info['pair']}, {info['runtime']} runtime, FMI {info['fmi_version']}, model {info['model_name']}")
+    print(
+        f"{args.fmu}: pair {info['pair']}, {info['runtime']} runtime, FMI {info['fmi_version']}, model {info['model_name']}"
+    )
     print(f"  binaries: {', '.join(info['binaries']) or 'none (sources only)'}")
-    print(f"  stiffness table |T| {lo:g}..{hi:g} N.m ({info['torque_points']} points); teeth {info['teeth'][0]}/"
-          f"{info['teeth'][1]}; equivalent mass {info['equivalent_mass']:.5g} kg")
+    print(
+        f"  stiffness table |T| {lo:g}..{hi:g} N.m ({info['torque_points']} points); teeth {info['teeth'][0]}/"
+        f"{info['teeth'][1]}; equivalent mass {info['equivalent_mass']:.5g} kg"
+    )
     for group in ("parameters", "inputs", "outputs"):
         print(f"  {group}:")
         for v in info[group]:
             rng = f"[{_fmt(v['min'])}, {_fmt(v['max'])}]" if v["min"] is not None or v["max"] is not None else ""
-            print(f"    {v['name']:20s} {v['type']:8s} {v['unit'] or '-':6s} start {_fmt(v['start']):10s} {rng:22s} "
-                  f"{v['description'] or ''}")
+            print(
+                f"    {v['name']:20s} {v['type']:8s} {v['unit'] or '-':6s} start {_fmt(v['start']):10s} {rng:22s} "
+                f"{v['description'] or ''}"
+            )
     return 0
 
 
@@ -410,12 +496,14 @@ def cmd_ssp(args) -> int:
     from .systems import DEFAULT_EXPERIMENTS, system_by_name
 
     output = _output_file(args.output, "-o")
-    if output.suffix != ".ssp":
+    if output is None or output.suffix != ".ssp":
         raise UsageError(f"-o {output} must end in .ssp")
     stop, step = DEFAULT_EXPERIMENTS[args.system]
     path = write_ssp(system_by_name(args.system, args.runtime), output, stop, step)
-    print(f"wrote {path} (system {args.system}, mesh runtime {args.runtime}; run it with a {step:g} s step, "
-          f"default experiment 0-{stop:g} s)")
+    print(
+        f"wrote {path} (system {args.system}, mesh runtime {args.runtime}; run it with a {step:g} s step, "
+        f"default experiment 0-{stop:g} s)"
+    )
     return 0
 
 
@@ -426,7 +514,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse with the project's one-line errors: ``gear-fmu: error: ...`` and a pointer to --help,
     instead of the whole usage (the subcommands' parsers are of this class too)."""
 
-    def error(self, message: str):  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         root = self.prog.split()[0]
         self.exit(2, f"{root}: error: {' '.join(message.split())} (see '{self.prog} --help')\n")
 
@@ -438,7 +526,8 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
 
     parser = _Parser(
         prog=prog,
-        description="Spur-gear mesh stiffness with extended tooth contact (Zheng et al. 2022) and its FMI co-simulation FMU.")
+        description="Spur-gear mesh stiffness with extended tooth contact (Zheng et al. 2022) and its FMI co-simulation FMU.",
+    )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -455,14 +544,26 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     p.add_argument("--harmonics", type=int, default=4, help="Fourier harmonics N (default 4)")
     p.add_argument("--foundation", choices=["series", "sainsot"], default="series", help="fillet-foundation model")
     p.add_argument("--hertz", choices=["load", "constant"], default="load", help="Hertz contact law")
-    p.add_argument("--definition", choices=["paper", "transmission_error"], default="paper",
-                   help="mesh stiffness as sum F_j/delta_j (Eq. 3.1) or load / loaded transmission error")
-    p.add_argument("--period", choices=["cycle", "hunting"], default="cycle",
-                   help="one mesh cycle of ideal teeth (default) or the hunting period lcm(z_p, z_g) with the "
-                        "pair's per-tooth flank deviations (or tolerance_class), profile deviations, runout, spall and root crack")
-    p.add_argument("--relief-contact", choices=["exact", "conjugate"], default="exact",
-                   help="a relieved pair's gap where the modified profiles really touch (default) or the reliefs "
-                        "added at the involutes' conjugate point (the first-order rule, for comparison)")
+    p.add_argument(
+        "--definition",
+        choices=["paper", "transmission_error"],
+        default="paper",
+        help="mesh stiffness as sum F_j/delta_j (Eq. 3.1) or load / loaded transmission error",
+    )
+    p.add_argument(
+        "--period",
+        choices=["cycle", "hunting"],
+        default="cycle",
+        help="one mesh cycle of ideal teeth (default) or the hunting period lcm(z_p, z_g) with the "
+        "pair's per-tooth flank deviations (or tolerance_class), profile deviations, runout, spall and root crack",
+    )
+    p.add_argument(
+        "--relief-contact",
+        choices=["exact", "conjugate"],
+        default="exact",
+        help="a relieved pair's gap where the modified profiles really touch (default) or the reliefs "
+        "added at the involutes' conjugate point (the first-order rule, for comparison)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     p.add_argument("--plot", metavar="FILE.png", help="draw the waveform with and without ETC and the load shares")
     p.set_defaults(func=cmd_stiffness)
@@ -473,22 +574,55 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
 
     d = SweepSettings()
     p = sub.add_parser("sweep", help="stepped frequency sweep of the FMU (up, down or both) with fmpy")
-    p.add_argument("source", nargs="?", default="B-1.37", metavar="PAIR_OR_FMU",
-                   help="built-in pair, TOML file or a built .fmu (default B-1.37)")
-    _torque_option(p, "pinion torque T [N.m] (default 170, or just below the torque at which four pairs would share a pair's load; "
-                      "for an .fmu its nominal torque)", default=None)
-    p.add_argument("--fmin", type=float, default=None,
-                   help="lowest mesh frequency [Hz] (default 0.2 f_n at the sweep torque, cut to one digit: 500 for B-1.37)")
-    p.add_argument("--fmax", type=float, default=None,
-                   help="highest mesh frequency [Hz] (default 1.2 f_n, rounded up to two digits: 3500 for B-1.37)")
+    p.add_argument(
+        "source",
+        nargs="?",
+        default="B-1.37",
+        metavar="PAIR_OR_FMU",
+        help="built-in pair, TOML file or a built .fmu (default B-1.37)",
+    )
+    _torque_option(
+        p,
+        "pinion torque T [N.m] (default 170, or just below the torque at which four pairs would share a pair's load; "
+        "for an .fmu its nominal torque)",
+        default=None,
+    )
+    p.add_argument(
+        "--fmin",
+        type=float,
+        default=None,
+        help="lowest mesh frequency [Hz] (default 0.2 f_n at the sweep torque, cut to one digit: 500 for B-1.37)",
+    )
+    p.add_argument(
+        "--fmax",
+        type=float,
+        default=None,
+        help="highest mesh frequency [Hz] (default 1.2 f_n, rounded up to two digits: 3500 for B-1.37)",
+    )
     p.add_argument("--steps", type=int, default=d.steps, help=f"frequency steps per branch (default {d.steps})")
     p.add_argument("--direction", choices=["up", "down", "both"], default="both", help="sweep direction (default both)")
-    p.add_argument("--via", choices=["fmu", "direct"], default="fmu",
-                   help="through the FMU with fmpy (default) or the Python slave in this process (python runtime only)")
+    p.add_argument(
+        "--via",
+        choices=["fmu", "direct"],
+        default="fmu",
+        help="through the FMU with fmpy (default) or the Python slave in this process (python runtime only)",
+    )
     p.add_argument("--no-etc", action="store_true", help="use the stiffness without extended tooth contact")
-    p.add_argument("--transient-cycles", type=int, default=d.transient_cycles, help=f"cycles before recording (default {d.transient_cycles})")
-    p.add_argument("--recorded-cycles", type=int, default=d.recorded_cycles, help=f"cycles recorded (default {d.recorded_cycles})")
-    p.add_argument("--samples-per-cycle", type=int, default=d.samples_per_cycle, help=f"samples per recorded cycle (default {d.samples_per_cycle})")
+    p.add_argument(
+        "--transient-cycles",
+        type=int,
+        default=d.transient_cycles,
+        help=f"cycles before recording (default {d.transient_cycles})",
+    )
+    p.add_argument(
+        "--recorded-cycles", type=int, default=d.recorded_cycles, help=f"cycles recorded (default {d.recorded_cycles})"
+    )
+    p.add_argument(
+        "--samples-per-cycle",
+        type=int,
+        default=d.samples_per_cycle,
+        help=f"samples per recorded cycle (default {d.samples_per_cycle})",
+    )
     _set_option(p, "override a pair field (for a pair) or set an FMU parameter (for an .fmu), e.g. half_backlash=2e-5")
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     p.add_argument("--csv", metavar="FILE", help="write the tidy table of both branches")
@@ -502,7 +636,9 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_info)
 
-    p = sub.add_parser("ssp", help="write the drivetrain or the two-stage reducer as an SSP 1.0 archive (FMUs, structure, parameters)")
+    p = sub.add_parser(
+        "ssp", help="write the drivetrain or the two-stage reducer as an SSP 1.0 archive (FMUs, structure, parameters)"
+    )
     p.add_argument("system", choices=["drivetrain", "two-stage"])
     p.add_argument("-o", "--output", required=True, metavar="FILE.ssp", help="the archive to write")
     p.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of the mesh FMUs")
@@ -524,8 +660,18 @@ def _errors():
     from .host import FMUInitializationError
     from .native_export import NativeBuildError
 
-    return (PairError, ContactRatioError, ValueError, FileNotFoundError, KeyError, NativeBuildError, CacheError,
-            FMUInitializationError, FMICallException, OSError)
+    return (
+        PairError,
+        ContactRatioError,
+        ValueError,
+        FileNotFoundError,
+        KeyError,
+        NativeBuildError,
+        CacheError,
+        FMUInitializationError,
+        FMICallException,
+        OSError,
+    )
 
 
 def _one_line(exc: BaseException) -> str:
@@ -561,8 +707,11 @@ def _run(parser: argparse.ArgumentParser, argv: list[str] | None, prog: str) -> 
         except Exception as exc:  # noqa: BLE001 - a CLI never shows a traceback
             if os.environ.get("GEAR_FMU_DEBUG"):
                 raise
-            print(f"{prog}: error: internal error ({type(exc).__name__}: {_one_line(exc)}); please report it "
-                  "(GEAR_FMU_DEBUG=1 shows the traceback)", file=sys.stderr)
+            print(
+                f"{prog}: error: internal error ({type(exc).__name__}: {_one_line(exc)}); please report it "
+                "(GEAR_FMU_DEBUG=1 shows the traceback)",
+                file=sys.stderr,
+            )
             return 70
 
 

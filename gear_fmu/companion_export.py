@@ -17,8 +17,7 @@ from importlib import resources
 from pathlib import Path
 from xml.etree.ElementTree import SubElement, indent, tostring
 
-from .native_export import (_log_categories, _number, _root, _standard_header, _unit_definitions, _zip,
-                            compile_binaries)
+from .native_export import _log_categories, _number, _root, _standard_header, _unit_definitions, _zip, compile_binaries
 
 __all__ = ["CompanionVariable", "COMPANIONS", "companion_variables", "build_native_companion"]
 
@@ -39,36 +38,45 @@ class CompanionVariable:
 P, I, O = "parameter", "input", "output"
 V = CompanionVariable
 COMPANIONS: dict[str, tuple[str, tuple[CompanionVariable, ...]]] = {
-    "motor": ("Motor", (
-        V("stall_torque", P, "Torque at zero speed T_stall", "N.m", 200.0),
-        V("no_load_speed", P, "Speed at zero torque w_0, > 0", "rad/s", 400.0),
-        V("speed", I, "Shaft speed w", "rad/s"),
-        V("torque", O, "Shaft torque T_stall (1 - w / w_0)", "N.m"),
-    )),
-    "load": ("Load", (
-        V("inertia", P, "Load inertia J, > 0", "kg.m2", 0.05),
-        V("viscous", P, "Viscous coefficient c, >= 0", "N.m.s/rad", 0.5),
-        V("load_torque", P, "Constant resisting torque T_c", "N.m", 100.0),
-        V("load_step_time", P, "Time of the load step", "s", 1e9),
-        V("load_step_torque", P, "T_c after the step", "N.m", 100.0),
-        V("initial_speed", P, "Speed at t = 0", "rad/s", 0.0),
-        V("torque", I, "Driving torque from the gear", "N.m"),
-        V("speed", O, "Load speed w", "rad/s"),
-        V("work", O, "Energy consumed by the load since t = 0, int (c w^2 + T_c w) dt", "J"),
-        V("input_work", O, "Work of the driving torque since t = 0, int T w dt", "J"),
-        V("kinetic_energy", O, "J w^2 / 2", "J"),
-    )),
-    "shaft": ("Shaft", (
-        V("inertia", P, "Inertia J of the gear end, > 0", "kg.m2", 0.0077),
-        V("stiffness", P, "Torsional stiffness k, >= 0", "N.m/rad", 2.0e4),
-        V("damping", P, "Torsional damping c, >= 0", "N.m.s/rad", 1.0),
-        V("initial_twist", P, "Twist phi at t = 0", "rad", 0.0),
-        V("initial_speed", P, "Speed w at t = 0", "rad/s", 0.0),
-        V("torque", I, "Torque on the gear end", "N.m"),
-        V("output_speed", I, "Speed of the output end w_out", "rad/s"),
-        V("speed", O, "Speed of the gear end w", "rad/s"),
-        V("shaft_torque", O, "Torque the shaft passes to the output end, k phi + c (w - w_out)", "N.m"),
-    )),
+    "motor": (
+        "Motor",
+        (
+            V("stall_torque", P, "Torque at zero speed T_stall", "N.m", 200.0),
+            V("no_load_speed", P, "Speed at zero torque w_0, > 0", "rad/s", 400.0),
+            V("speed", I, "Shaft speed w", "rad/s"),
+            V("torque", O, "Shaft torque T_stall (1 - w / w_0)", "N.m"),
+        ),
+    ),
+    "load": (
+        "Load",
+        (
+            V("inertia", P, "Load inertia J, > 0", "kg.m2", 0.05),
+            V("viscous", P, "Viscous coefficient c, >= 0", "N.m.s/rad", 0.5),
+            V("load_torque", P, "Constant resisting torque T_c", "N.m", 100.0),
+            V("load_step_time", P, "Time of the load step", "s", 1e9),
+            V("load_step_torque", P, "T_c after the step", "N.m", 100.0),
+            V("initial_speed", P, "Speed at t = 0", "rad/s", 0.0),
+            V("torque", I, "Driving torque from the gear", "N.m"),
+            V("speed", O, "Load speed w", "rad/s"),
+            V("work", O, "Energy consumed by the load since t = 0, int (c w^2 + T_c w) dt", "J"),
+            V("input_work", O, "Work of the driving torque since t = 0, int T w dt", "J"),
+            V("kinetic_energy", O, "J w^2 / 2", "J"),
+        ),
+    ),
+    "shaft": (
+        "Shaft",
+        (
+            V("inertia", P, "Inertia J of the gear end, > 0", "kg.m2", 0.0077),
+            V("stiffness", P, "Torsional stiffness k, >= 0", "N.m/rad", 2.0e4),
+            V("damping", P, "Torsional damping c, >= 0", "N.m.s/rad", 1.0),
+            V("initial_twist", P, "Twist phi at t = 0", "rad", 0.0),
+            V("initial_speed", P, "Speed w at t = 0", "rad/s", 0.0),
+            V("torque", I, "Torque on the gear end", "N.m"),
+            V("output_speed", I, "Speed of the output end w_out", "rad/s"),
+            V("speed", O, "Speed of the gear end w", "rad/s"),
+            V("shaft_torque", O, "Torque the shaft passes to the output end, k phi + c (w - w_out)", "N.m"),
+        ),
+    ),
 }
 # Outputs that read an input directly (FMI ModelStructure dependencies).
 FEEDTHROUGH = {("motor", "torque"): "speed", ("shaft", "shaft_torque"): "output_speed"}
@@ -111,11 +119,23 @@ def _config_header(name: str, token: str) -> str:
 def _model_description(name: str, token: str) -> bytes:
     model, variables = COMPANIONS[name]
     root = _root(2, model, token, f"gear-fmu {name} companion (native runtime)")
-    cosim = SubElement(root, "CoSimulation", {
-        "modelIdentifier": model, "needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
-        "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
-        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false",
-        "canInterpolateInputs": "false", "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false"})
+    cosim = SubElement(
+        root,
+        "CoSimulation",
+        {
+            "modelIdentifier": model,
+            "needsExecutionTool": "false",
+            "canHandleVariableCommunicationStepSize": "true",
+            "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canNotUseMemoryManagementFunctions": "true",
+            "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true",
+            "providesDirectionalDerivative": "false",
+            "canInterpolateInputs": "false",
+            "maxOutputDerivativeOrder": "0",
+            "canRunAsynchronuously": "false",
+        },
+    )
     files = SubElement(cosim, "SourceFiles")  # for tools that compile sources/ themselves
     for unit in _units(name):
         SubElement(files, "File", name=unit)
@@ -123,8 +143,13 @@ def _model_description(name: str, token: str) -> bytes:
     _log_categories(root)
     model_vars = SubElement(root, "ModelVariables")
     for i, v in enumerate(variables):
-        attrs = {"name": v.name, "valueReference": str(i), "description": v.description, "causality": v.causality,
-                 "variability": "fixed" if v.causality == P else "continuous"}
+        attrs = {
+            "name": v.name,
+            "valueReference": str(i),
+            "description": v.description,
+            "causality": v.causality,
+            "variability": "fixed" if v.causality == P else "continuous",
+        }
         if v.causality == O:
             attrs["initial"] = "calculated"
         sv = SubElement(model_vars, "ScalarVariable", attrs)

@@ -49,13 +49,20 @@ def describe_fmu(path) -> dict:
     with zipfile.ZipFile(path) as z:
         binaries = sorted({n.split("/")[1] for n in z.namelist() if n.startswith("binaries/") and n.count("/") >= 2})
     md = read_model_description(str(path))
-    groups = {"parameter": [], "input": [], "output": []}
+    groups: dict[str, list[dict]] = {"parameter": [], "input": [], "output": []}
     for v in md.modelVariables:
         if v.causality in groups:
-            groups[v.causality].append({
-                "name": v.name, "type": v.type, "unit": v.unit or (v.declaredType.unit if v.declaredType else None),
-                "start": v.start, "min": v.min, "max": v.max, "description": v.description,
-            })
+            groups[v.causality].append(
+                {
+                    "name": v.name,
+                    "type": v.type,
+                    "unit": v.unit or (v.declaredType.unit if v.declaredType else None),
+                    "start": v.start,
+                    "min": v.min,
+                    "max": v.max,
+                    "description": v.description,
+                }
+            )
     return {
         "path": str(path),
         "pair": tables["pair"],

@@ -22,8 +22,9 @@ def harmonic_amplitudes(samples: np.ndarray, samples_per_cycle: int, orders: int
     return 2.0 * np.abs(basis @ samples) / n
 
 
-def jump_frequencies(frequency: np.ndarray, amplitude: np.ndarray, factor: float = JUMP_FACTOR,
-                     window: float = JUMP_WINDOW) -> list[float]:
+def jump_frequencies(
+    frequency: np.ndarray, amplitude: np.ndarray, factor: float = JUMP_FACTOR, window: float = JUMP_WINDOW
+) -> list[float]:
     """Frequencies [Hz] where a stepped sweep jumps: the amplitude changes by more than ``factor``
     within ``window`` (a fraction of the frequency, and at least one step).
 

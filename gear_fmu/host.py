@@ -9,22 +9,22 @@ from __future__ import annotations
 
 import numbers
 import shutil
+from collections.abc import Iterable
+from ctypes import byref
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable
-
-from ctypes import byref
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import (
     FMU2Slave,
+    calloc,
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
+    free,
 )
-from fmpy.fmi2 import calloc, free
 from fmpy.fmi3 import FMU3Slave
 
 __all__ = ["MeshFMU", "OUTPUTS", "FMUInitializationError", "ParameterError", "coerce_start_values"]
@@ -32,6 +32,7 @@ __all__ = ["MeshFMU", "OUTPUTS", "FMUInitializationError", "ParameterError", "co
 
 class FMUInitializationError(RuntimeError):
     """The FMU refused its parameters; the message carries the FMU's own log."""
+
 
 class ParameterError(ValueError):
     """A start value the FMU does not take: unknown name, not settable, or of the wrong kind."""
@@ -60,8 +61,10 @@ def coerce_start_values(declared: dict[str, tuple[str, str]], values: dict) -> d
             raise ParameterError(f"the FMU has no parameter or input {name!r}; settable: {', '.join(settable)}")
         kind, causality = _KINDS.get(declared[name][0]), declared[name][1]
         if causality not in ("parameter", "input"):
-            raise ParameterError(f"{name} is {'an output' if causality == 'output' else 'not settable'} ({causality}); "
-                            f"settable: {', '.join(settable)}")
+            raise ParameterError(
+                f"{name} is {'an output' if causality == 'output' else 'not settable'} ({causality}); "
+                f"settable: {', '.join(settable)}"
+            )
         is_bool = isinstance(value, (bool, np.bool_))
         if kind == "Boolean":
             if not is_bool:
@@ -120,8 +123,9 @@ class MeshFMU:
             raise FileNotFoundError(f"FMU not found: {self.path}")
         self.description = read_model_description(str(self.path))
         self._vars = {v.name: v for v in self.description.modelVariables}
-        self.parameters = coerce_start_values({n: (v.type, v.causality) for n, v in self._vars.items()},
-                                              dict(self.parameters))
+        self.parameters = coerce_start_values(
+            {n: (v.type, v.causality) for n, v in self._vars.items()}, dict(self.parameters)
+        )
         self._dir = extract(str(self.path))
         self.fmi_version = 3 if self.description.fmiVersion.startswith("3") else 2
         self.messages: list[tuple[int, str]] = []
@@ -135,9 +139,21 @@ class MeshFMU:
             self._callbacks = self._make_callbacks()
             self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
             self._fmu.setupExperiment(startTime=self.start_time)
-            self.set_reals, self.get_reals_vr, self.get_integers_vr = self._fmu.setReal, self._fmu.getReal, self._fmu.getInteger
-            self._setters = {"Real": self._fmu.setReal, "Integer": self._fmu.setInteger, "Boolean": self._fmu.setBoolean}
-            self._getters = {"Real": self._fmu.getReal, "Integer": self._fmu.getInteger, "Boolean": self._fmu.getBoolean}
+            self.set_reals, self.get_reals_vr, self.get_integers_vr = (
+                self._fmu.setReal,
+                self._fmu.getReal,
+                self._fmu.getInteger,
+            )
+            self._setters = {
+                "Real": self._fmu.setReal,
+                "Integer": self._fmu.setInteger,
+                "Boolean": self._fmu.setBoolean,
+            }
+            self._getters = {
+                "Real": self._fmu.getReal,
+                "Integer": self._fmu.getInteger,
+                "Boolean": self._fmu.getBoolean,
+            }
         else:
             self._fmu = FMU3Slave(
                 guid=self.description.instantiationToken,
@@ -150,9 +166,21 @@ class MeshFMU:
                 self.messages.append((int(status), message.decode("utf-8", "replace")))
 
             self._fmu.instantiate(loggingOn=True, logMessage=log_message)
-            self.set_reals, self.get_reals_vr, self.get_integers_vr = self._fmu.setFloat64, self._fmu.getFloat64, self._fmu.getInt32
-            self._setters = {"Float64": self._fmu.setFloat64, "Int32": self._fmu.setInt32, "Boolean": self._fmu.setBoolean}
-            self._getters = {"Float64": self._fmu.getFloat64, "Int32": self._fmu.getInt32, "Boolean": self._fmu.getBoolean}
+            self.set_reals, self.get_reals_vr, self.get_integers_vr = (
+                self._fmu.setFloat64,
+                self._fmu.getFloat64,
+                self._fmu.getInt32,
+            )
+            self._setters = {
+                "Float64": self._fmu.setFloat64,
+                "Int32": self._fmu.setInt32,
+                "Boolean": self._fmu.setBoolean,
+            }
+            self._getters = {
+                "Float64": self._fmu.getFloat64,
+                "Int32": self._fmu.getInt32,
+                "Boolean": self._fmu.getBoolean,
+            }
         try:
             if self.fmi_version == 2:
                 self._fmu.enterInitializationMode()
@@ -263,7 +291,7 @@ class MeshFMU:
                 self._fmu = None
                 shutil.rmtree(self._dir, ignore_errors=True)
 
-    def __enter__(self) -> "MeshFMU":
+    def __enter__(self) -> MeshFMU:
         return self
 
     def __exit__(self, *exc) -> None:

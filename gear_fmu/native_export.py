@@ -29,8 +29,19 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 from .variables import DISPLAY_UNITS, TIME_VALUE_REFERENCE, UNITS, Variable, variables
 
-__all__ = ["NativeBuildError", "CompilerNotFoundError", "find_compiler", "config_header", "tables_header", "model_description",
-           "build_native_fmu", "compile_binaries", "compile_kernel_library", "SOURCES", "CFLAGS"]
+__all__ = [
+    "NativeBuildError",
+    "CompilerNotFoundError",
+    "find_compiler",
+    "config_header",
+    "tables_header",
+    "model_description",
+    "build_native_fmu",
+    "compile_binaries",
+    "compile_kernel_library",
+    "SOURCES",
+    "CFLAGS",
+]
 
 GENERATION_TOOL = "gear-fmu native exporter"
 MODEL_SOURCES = ("gearmesh.c", "gm_state.c", "gearmesh.h", "gm_model.h")
@@ -41,8 +52,17 @@ STANDARD_HEADERS = {
     3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"),
 }
 SOURCES = {v: (*MODEL_SOURCES[:2], WRAPPERS[v]) for v in (2, 3)}  # the translation units
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off", "-Wall", "-Wextra",
-          "-pedantic")
+CFLAGS = (
+    "-std=c99",
+    "-O2",
+    "-fPIC",
+    "-shared",
+    "-fvisibility=hidden",
+    "-ffp-contract=off",
+    "-Wall",
+    "-Wextra",
+    "-pedantic",
+)
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
 
@@ -105,6 +125,7 @@ def config_header(tables: dict, model_identifier: str, token: str, fmi_version: 
     ]
     for var in variables(tables):
         if var.causality in ("input", "parameter"):
+            assert var.start is not None  # every input and parameter has a start value
             value = int(var.start) if var.type in ("Integer", "Boolean") else _c_double(var.start)
             lines.append(f"#define GM_START_{var.name.upper()} {value}")
     lines += ["", "/* Value references (modelDescription.xml) */"]
@@ -118,6 +139,7 @@ def config_header(tables: dict, model_identifier: str, token: str, fmi_version: 
 
 def tables_header(tables: dict) -> str:
     """``tables.h``: the torque grid [N m] and rows K0, K_n cos psi_n, K_n sin psi_n [N/m] per torque."""
+
     def rows(key: str) -> list[str]:
         t = tables[key]
         out = []
@@ -135,7 +157,9 @@ def tables_header(tables: dict) -> str:
         "#define GEARMESH_TABLES_H",
         "",
         "/* |T| grid [N m], ascending */",
-        "static const double GM_TORQUE_GRID[GM_TORQUE_POINTS] = {" + ", ".join(_c_double(v) for v in tables["torque"]) + "};",
+        "static const double GM_TORQUE_GRID[GM_TORQUE_POINTS] = {"
+        + ", ".join(_c_double(v) for v in tables["torque"])
+        + "};",
         "",
         "/* with extended tooth contact */",
         "static const double GM_TABLE_ETC[GM_TORQUE_POINTS][GM_COEF_SIZE] = {",
@@ -240,16 +264,25 @@ def model_description(tables: dict, model_identifier: str, token: str, fmi_versi
         "providesDirectionalDerivative" if fmi_version == 2 else "providesDirectionalDerivatives": "false",
     }
     if fmi_version == 2:
-        cosim_attrs.update(canInterpolateInputs="false", canRunAsynchronuously="false",
-                           canNotUseMemoryManagementFunctions="true", canGetAndSetFMUstate="true",
-                           canSerializeFMUstate="true")
+        cosim_attrs.update(
+            canInterpolateInputs="false",
+            canRunAsynchronuously="false",
+            canNotUseMemoryManagementFunctions="true",
+            canGetAndSetFMUstate="true",
+            canSerializeFMUstate="true",
+        )
         cosim = SubElement(root, "CoSimulation", cosim_attrs)
         files = SubElement(cosim, "SourceFiles")
         for name in SOURCES[2]:
             SubElement(files, "File", name=name)
     else:
-        cosim_attrs.update(canGetAndSetFMUState="true", canSerializeFMUState="true", hasEventMode="false",
-                           providesIntermediateUpdate="false", canReturnEarlyAfterIntermediateUpdate="false")
+        cosim_attrs.update(
+            canGetAndSetFMUState="true",
+            canSerializeFMUState="true",
+            hasEventMode="false",
+            providesIntermediateUpdate="false",
+            canReturnEarlyAfterIntermediateUpdate="false",
+        )
         SubElement(root, "CoSimulation", cosim_attrs)
     _unit_definitions(root, {v.unit for v in vars_ if v.unit} | ({"s"} if fmi_version == 3 else set()))
     _log_categories(root)
@@ -257,8 +290,13 @@ def model_description(tables: dict, model_identifier: str, token: str, fmi_versi
     model_vars = SubElement(root, "ModelVariables")
     if fmi_version == 2:
         for var in vars_:
-            attrs = {"name": var.name, "valueReference": str(var.value_reference), "description": var.description,
-                     "causality": var.causality, "variability": var.variability}
+            attrs = {
+                "name": var.name,
+                "valueReference": str(var.value_reference),
+                "description": var.description,
+                "causality": var.causality,
+                "variability": var.variability,
+            }
             if var.initial:
                 attrs["initial"] = var.initial
             sv = SubElement(model_vars, "ScalarVariable", attrs)
@@ -274,12 +312,25 @@ def model_description(tables: dict, model_identifier: str, token: str, fmi_versi
             SubElement(outputs, "Unknown", index=str(index[var.name]), dependencies=deps)
             SubElement(initial, "Unknown", index=str(index[var.name]))
     else:
-        SubElement(model_vars, "Float64", name="time", valueReference=str(TIME_VALUE_REFERENCE),
-                   causality="independent", variability="continuous", description="Simulation time", unit="s")
+        SubElement(
+            model_vars,
+            "Float64",
+            name="time",
+            valueReference=str(TIME_VALUE_REFERENCE),
+            causality="independent",
+            variability="continuous",
+            description="Simulation time",
+            unit="s",
+        )
         fmi3_type = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
         for var in vars_:
-            attrs = {"name": var.name, "valueReference": str(var.value_reference), "description": var.description,
-                     "causality": var.causality, "variability": var.variability}
+            attrs = {
+                "name": var.name,
+                "valueReference": str(var.value_reference),
+                "description": var.description,
+                "causality": var.causality,
+                "variability": var.variability,
+            }
             if var.initial:
                 attrs["initial"] = var.initial
             attrs.update(_type_attributes(var))
@@ -387,14 +438,17 @@ def kernel_sources(tables: dict) -> dict[str, bytes]:
     return sources
 
 
-def compile_kernel_library(tables: dict, output: Path, compiler: str | None = None, platform: str | None = None) -> None:
+def compile_kernel_library(
+    tables: dict, output: Path, compiler: str | None = None, platform: str | None = None
+) -> None:
     """Compile the integrator kernel (``kernel_abi.c`` over ``gearmesh.c``) with a pair's tables into
     the shared library ``output`` for ``platform`` (default this machine's), which the PythonFMU
     slave calls through ctypes."""
     from .platforms import compile_shared_library, host_platform
 
-    compile_shared_library(kernel_sources(tables), (KERNEL_SOURCE,), platform or host_platform(), output, output.name,
-                           compiler)
+    compile_shared_library(
+        kernel_sources(tables), (KERNEL_SOURCE,), platform or host_platform(), output, output.name, compiler
+    )
 
 
 def _zip(members: dict[str, bytes], output: Path) -> None:
@@ -410,8 +464,15 @@ def _zip(members: dict[str, bytes], output: Path) -> None:
     os.replace(tmp, output)
 
 
-def build_native_fmu(tables: dict, model_identifier: str, digest: str, output: Path, fmi_version: int = 2,
-                     source_only: bool = False, platforms=None) -> tuple[Path, str]:
+def build_native_fmu(
+    tables: dict,
+    model_identifier: str,
+    digest: str,
+    output: Path,
+    fmi_version: int = 2,
+    source_only: bool = False,
+    platforms=None,
+) -> tuple[Path, str]:
     """Write the native FMU of ``tables`` to ``output``; returns (path, token).
 
     ``digest`` is the hash of the tables; with the runtime sources' hash it makes the token, so the
@@ -429,7 +490,8 @@ def build_native_fmu(tables: dict, model_identifier: str, digest: str, output: P
     if not source_only and compiler is None and platforms is None:
         raise CompilerNotFoundError(
             "no C compiler found (looked for $CC, cc, gcc, clang): install one (e.g. 'apt-get install gcc') "
-            "or build with --source-only")
+            "or build with --source-only"
+        )
     guid = uuid.uuid5(uuid.NAMESPACE_URL, f"gear-fmu:native:fmi{fmi_version}:{digest}:{runtime_digest()}")
     token = str(guid) if fmi_version == 2 else "{" + str(guid) + "}"
     meta = dict(tables, model_name=model_identifier, guid=token, runtime="native", fmi_version=fmi_version)
@@ -444,4 +506,3 @@ def build_native_fmu(tables: dict, model_identifier: str, digest: str, output: P
         members.update({f"binaries/{name}": data for name, data in binaries.items()})
     _zip(members, Path(output))
     return Path(output), token
-

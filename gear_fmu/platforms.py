@@ -30,18 +30,34 @@ import struct
 import subprocess
 import sys
 import tempfile
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Mapping, Sequence
 
 from .native_export import CompilerNotFoundError, NativeBuildError
 
-__all__ = ["PLATFORMS", "FMI2_FOLDERS", "Target", "TARGETS", "ToolchainMissingError", "host_platform",
-           "parse_platforms", "binary_folders", "require_toolchains", "compile_shared_library", "universal_binary", "COMMON_FLAGS"]
+__all__ = [
+    "PLATFORMS",
+    "FMI2_FOLDERS",
+    "Target",
+    "TARGETS",
+    "ToolchainMissingError",
+    "host_platform",
+    "parse_platforms",
+    "binary_folders",
+    "require_toolchains",
+    "compile_shared_library",
+    "universal_binary",
+    "COMMON_FLAGS",
+]
 
 PLATFORMS = ("x86_64-linux", "aarch64-linux", "x86_64-windows", "x86_64-darwin", "aarch64-darwin")
-FMI2_FOLDERS = {"x86_64-linux": "linux64", "x86_64-windows": "win64", "x86_64-darwin": "darwin64",
-                "aarch64-darwin": "darwin64"}
+FMI2_FOLDERS = {
+    "x86_64-linux": "linux64",
+    "x86_64-windows": "win64",
+    "x86_64-darwin": "darwin64",
+    "aarch64-darwin": "darwin64",
+}
 # Warnings and strictness as before; -ffp-contract=off on every target (no FMA: the same bits).
 COMMON_FLAGS = ("-std=c99", "-O2", "-fvisibility=hidden", "-ffp-contract=off", "-Wall", "-Wextra", "-pedantic")
 MACOS_MINIMUM = {"x86_64-darwin": "10.13", "aarch64-darwin": "11.0"}
@@ -77,8 +93,9 @@ def host_platform() -> str:
     """The FMI 3.0 platform tuple of this machine (``x86_64-linux`` here)."""
     machine = _platform.machine().lower()
     arch = {"amd64": "x86_64", "x86_64": "x86_64", "arm64": "aarch64", "aarch64": "aarch64"}.get(machine, machine)
-    system = {"win32": "windows", "darwin": "darwin"}.get(sys.platform, "linux" if sys.platform.startswith("linux")
-                                                            else sys.platform)
+    system = {"win32": "windows", "darwin": "darwin"}.get(
+        sys.platform, "linux" if sys.platform.startswith("linux") else sys.platform
+    )
     return f"{arch}-{system}"
 
 
@@ -107,8 +124,10 @@ def parse_platforms(value: str | Sequence[str] | None, fmi_version: int) -> tupl
     if unknown:
         raise ValueError(f"--platforms: unknown platform {unknown[0]!r}; choose from {', '.join(PLATFORMS)}, or 'all'")
     if fmi_version == 2 and "aarch64-linux" in items:
-        raise ValueError("--platforms: FMI 2.0 has no binary folder name for aarch64-linux (only linux64, win64 and "
-                         "darwin64); build it with --fmi 3")
+        raise ValueError(
+            "--platforms: FMI 2.0 has no binary folder name for aarch64-linux (only linux64, win64 and "
+            "darwin64); build it with --fmi 3"
+        )
     return tuple(p for p in PLATFORMS if p in items)
 
 
@@ -169,8 +188,14 @@ def _flags(platform: str, name: str) -> list[str]:
     return [*COMMON_FLAGS, "-fPIC", "-shared"]
 
 
-def compile_shared_library(sources: Mapping[str, bytes], units: Sequence[str], platform: str, output: Path,
-                           name: str, compiler: str | None = None) -> None:
+def compile_shared_library(
+    sources: Mapping[str, bytes],
+    units: Sequence[str],
+    platform: str,
+    output: Path,
+    name: str,
+    compiler: str | None = None,
+) -> None:
     """Compile the translation ``units`` of ``sources`` (file name -> bytes) into the shared library
     ``output`` for ``platform``; ``name`` is the library's file name as shipped (macOS install name).
     ``compiler`` overrides the C compiler of this machine's own platform.
@@ -182,11 +207,11 @@ def compile_shared_library(sources: Mapping[str, bytes], units: Sequence[str], p
     RuntimeError
         When the compiler fails (its message included).
     """
-    compiler = [compiler] if compiler and platform == host_platform() else _compiler(platform)
+    command = [compiler] if compiler and platform == host_platform() else _compiler(platform)
     with tempfile.TemporaryDirectory(prefix="gear_fmu_cc_") as tmp:
         for file, data in sources.items():
             (Path(tmp) / file).write_bytes(data)
-        cmd = [*compiler, *_flags(platform, name), "-I.", "-o", "binary" + TARGETS[platform].extension, *units]
+        cmd = [*command, *_flags(platform, name), "-I.", "-o", "binary" + TARGETS[platform].extension, *units]
         if not platform.endswith("darwin"):
             cmd.append("-lm")  # in libSystem on macOS
         env = dict(os.environ)

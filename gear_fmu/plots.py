@@ -20,20 +20,27 @@ __all__ = ["plot_sweep", "plot_contour", "mark_resonances"]
 
 
 def mark_resonances(ax, fn: float, fmin: float, fmax: float) -> None:
-    """Vertical lines at f_n and its fractions f_n/2, f_n/3, f_n/4 inside [fmin, fmax], labelled
-    along the line just below the top of the axes (the axes get the headroom)."""
-    ax.margins(y=0.14)
+    """Vertical lines at f_n and its fractions f_n/2, f_n/3, f_n/4 inside [fmin, fmax], named on a
+    second frequency axis along the top, where no curve can cover the names."""
+    ticks, names = [], []
     for k, label in ((1, "f_n"), (2, "f_n/2"), (3, "f_n/3"), (4, "f_n/4")):
         f = fn / k
         if fmin <= f <= fmax:
             ax.axvline(f, color="0.55", lw=0.8, ls=":")
-            ax.text(f, 0.985, f"{label} = {f:.0f} Hz ", transform=ax.get_xaxis_transform(), va="top", ha="right",
-                    rotation=90, fontsize=7.5, color="0.25")
+            ticks.append(f)
+            names.append(f"{label}\n{f:.0f} Hz")
+    top = ax.secondary_xaxis("top")
+    top.set_xticks(ticks, names, fontsize=7, color="0.3")
+    top.tick_params(length=3, pad=1)
 
 
 # The contact-state strip below a sweep: one row per branch, one colour per state and branch.
-_STATE_COLOURS = {("up", "apart"): "tab:orange", ("up", "back"): "tab:red",
-                  ("down", "apart"): "tab:purple", ("down", "back"): "tab:brown"}
+_STATE_COLOURS = {
+    ("up", "apart"): "tab:orange",
+    ("up", "back"): "tab:red",
+    ("down", "apart"): "tab:purple",
+    ("down", "back"): "tab:brown",
+}
 
 
 def _strip(ax, branch: Branch, flags: np.ndarray, row: int, color: str, label: str) -> None:
@@ -41,8 +48,17 @@ def _strip(ax, branch: Branch, flags: np.ndarray, row: int, color: str, label: s
     if not flags.any():
         return
     order = np.argsort(branch.mesh_frequency)
-    ax.fill_between(branch.mesh_frequency[order], row - 0.4, row + 0.4, where=flags[order], step="mid", color=color,
-                    alpha=0.8, lw=0, label=label)
+    ax.fill_between(
+        branch.mesh_frequency[order],
+        row - 0.4,
+        row + 0.4,
+        where=flags[order],
+        step="mid",
+        color=color,
+        alpha=0.8,
+        lw=0,
+        label=label,
+    )
 
 
 def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title: str | None = None) -> Path:
@@ -60,28 +76,66 @@ def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title
         color, down_color = f"C{2 * i}", f"C{2 * i + 1}"
         label = f"{res.pair}, T = {res.torque:g} N.m, ETC {'on' if res.etc else 'off'}"
         if res.up is not None:
-            ax.plot(res.up.mesh_frequency, res.up.arms * 1e6, ".-", color=color, ms=3, lw=1.0, label=f"{label}, up", zorder=3)
+            ax.plot(
+                res.up.mesh_frequency,
+                res.up.arms * 1e6,
+                ".-",
+                color=color,
+                ms=3,
+                lw=1.0,
+                label=f"{label}, up",
+                zorder=3,
+            )
         if res.down is not None:
-            ax.plot(res.down.mesh_frequency, res.down.arms * 1e6, "o--", color=down_color, mfc="none", ms=4, lw=0.9,
-                    label=f"{label}, down", zorder=4)
+            ax.plot(
+                res.down.mesh_frequency,
+                res.down.arms * 1e6,
+                "o--",
+                color=down_color,
+                mfc="none",
+                ms=4,
+                lw=0.9,
+                label=f"{label}, down",
+                zorder=4,
+            )
     first = results[0]
     rows = [(d, getattr(first, d)) for d in ("up", "down") if getattr(first, d) is not None]
     for row, (direction, branch) in enumerate(reversed(rows)):
-        _strip(ax_state, branch, branch.separation, row, _STATE_COLOURS[direction, "apart"], f"teeth apart ({direction})")
-        _strip(ax_state, branch, branch.back_contact, row, _STATE_COLOURS[direction, "back"], f"back-flank contact ({direction})")
+        _strip(
+            ax_state, branch, branch.separation, row, _STATE_COLOURS[direction, "apart"], f"teeth apart ({direction})"
+        )
+        _strip(
+            ax_state,
+            branch,
+            branch.back_contact,
+            row,
+            _STATE_COLOURS[direction, "back"],
+            f"back-flank contact ({direction})",
+        )
     ax_state.set_yticks(range(len(rows)), [f"{d} branch" for d, _ in reversed(rows)], fontsize=8)
     ax_state.set_ylim(-0.6, len(rows) - 0.4)
     if ax_state.get_legend_handles_labels()[0]:
         ax_state.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.05))
     else:
-        ax_state.text(0.5, 0.5, "the teeth stay in drive-flank contact on every step", transform=ax_state.transAxes,
-                      ha="center", va="center", fontsize=8, color="0.35")
+        ax_state.text(
+            0.5,
+            0.5,
+            "the teeth stay in drive-flank contact on every step",
+            transform=ax_state.transAxes,
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="0.35",
+        )
     ax_state.grid(alpha=0.3, axis="x")
     mark_resonances(ax, first.natural_frequency, first.settings.fmin, first.settings.fmax)
     ax_state.set_xlabel("mesh frequency f_m [Hz]")
     ax.set_ylabel("A_rms of the DTE [µm]")
-    ax.set_title(title or f"Stepped sweep via {first.via}: {first.settings.transient_cycles} transient + "
-                 f"{first.settings.recorded_cycles} recorded cycles per step; f_n = {first.natural_frequency:.0f} Hz")
+    ax.set_title(
+        title
+        or f"Stepped sweep via {first.via}: {first.settings.transient_cycles} transient + "
+        f"{first.settings.recorded_cycles} recorded cycles per step; f_n = {first.natural_frequency:.0f} Hz"
+    )
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3)
     return save(fig, path)
@@ -99,7 +153,9 @@ def plot_contour(results: list[SweepResult], path: str | Path, direction: str = 
     for etc, group in sorted(groups.items(), reverse=True):
         group = sorted(group, key=lambda r: r.torque)
         if len(group) < 2:
-            raise ValueError(f"a contour needs at least two torques per ETC setting (ETC {'on' if etc else 'off'} has {len(group)})")
+            raise ValueError(
+                f"a contour needs at least two torques per ETC setting (ETC {'on' if etc else 'off'} has {len(group)})"
+            )
         branches = [getattr(r, direction) for r in group]
         freq = branches[0].mesh_frequency
         order = np.argsort(freq)

@@ -71,15 +71,22 @@ def write_ssp(system: System, path: Path | str, stop_time: float, step: float) -
     path = Path(path)
     if path.suffix != ".ssp":
         raise ValueError(f"an SSP archive ends in .ssp (got {path.name})")
-    root = Element("ssd:SystemStructureDescription",
-                   {"xmlns:ssd": SSD, "xmlns:ssc": SSC, "xmlns:ssv": SSV, "name": system.name, "version": "1.0"})
+    root = Element(
+        "ssd:SystemStructureDescription",
+        {"xmlns:ssd": SSD, "xmlns:ssc": SSC, "xmlns:ssv": SSV, "name": system.name, "version": "1.0"},
+    )
     ssd_system = SubElement(root, "ssd:System", name=system.name)
     elements = SubElement(ssd_system, "ssd:Elements")
     files: dict[str, bytes] = {}
     for comp in system.components:
         variables = _variables(comp.fmu)
-        element = SubElement(elements, "ssd:Component", name=comp.name, source=f"resources/{comp.name}.fmu",
-                             type="application/x-fmu-sharedlibrary")
+        element = SubElement(
+            elements,
+            "ssd:Component",
+            name=comp.name,
+            source=f"resources/{comp.name}.fmu",
+            type="application/x-fmu-sharedlibrary",
+        )
         connectors = SubElement(element, "ssd:Connectors")
         names = {k.input: "input" for k in system.connections if k.target == comp.name}
         names.update({k.output: "output" for k in system.connections if k.source == comp.name})
@@ -97,8 +104,14 @@ def write_ssp(system: System, path: Path | str, stop_time: float, step: float) -
             files[f"resources/{comp.name}.ssv"] = _parameter_set(comp.name, comp.parameters)
     connections = SubElement(ssd_system, "ssd:Connections")
     for k in system.connections:
-        SubElement(connections, "ssd:Connection", startElement=k.source, startConnector=k.output,
-                   endElement=k.target, endConnector=k.input)
+        SubElement(
+            connections,
+            "ssd:Connection",
+            startElement=k.source,
+            startConnector=k.output,
+            endElement=k.target,
+            endConnector=k.input,
+        )
     SubElement(root, "ssd:DefaultExperiment", startTime="0.0", stopTime=repr(float(stop_time)))
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".part")

@@ -44,7 +44,11 @@ class FmuStepper:
         tables = tables_from_fmu(path)
         self.teeth_gear = int(tables["teeth_gear"])
         self._raw = self.fmu.raw
-        self._set_reals, self._get_reals, self._get_integers = self.fmu.set_reals, self.fmu.get_reals_vr, self.fmu.get_integers_vr
+        self._set_reals, self._get_reals, self._get_integers = (
+            self.fmu.set_reals,
+            self.fmu.get_reals_vr,
+            self.fmu.get_integers_vr,
+        )
         self._vr_speed = [self.fmu.vr("gear_speed")]
         self._vr_real = [self.fmu.vr("dte"), self.fmu.vr("dte_rate")]
         self._vr_contact = [self.fmu.vr("contact_state")]

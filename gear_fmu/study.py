@@ -128,18 +128,20 @@ def run_study(
     for case in cases:
         key = (case.pair, case.overrides)
         if key not in sources:
-            fmu = cached_fmu(load_pair(case.pair, dict(case.overrides)), torque_range, runtime=runtime,
-                             fmi_version=fmi_version)
+            fmu = cached_fmu(
+                load_pair(case.pair, dict(case.overrides)), torque_range, runtime=runtime, fmi_version=fmi_version
+            )
             sources[key] = str(fmu) if via == "fmu" else tables_from_fmu(fmu)
     if via == "direct":
         warm_kernel()
     own = executor is None
     workers = min(len(cases), os.cpu_count() or 1) if own else None
-    if own:
-        executor = ProcessPoolExecutor(max_workers=workers)
+    pool: Executor = ProcessPoolExecutor(max_workers=workers) if executor is None else executor
     try:
         started = time.perf_counter()
-        futures = [executor.submit(_sweep_case, sources[(c.pair, c.overrides)], c.torque, settings, via, c.etc) for c in cases]
+        futures = [
+            pool.submit(_sweep_case, sources[(c.pair, c.overrides)], c.torque, settings, via, c.etc) for c in cases
+        ]
         results = StudyResults(f.result() for f in futures)
         results.wall_seconds = time.perf_counter() - started
         results.serial_seconds = sum(r.elapsed_seconds for r in results)
@@ -147,7 +149,7 @@ def run_study(
         return results
     finally:
         if own:
-            executor.shutdown()
+            pool.shutdown()
 
 
 def study_rows(results: list[SweepResult]) -> list[dict]:

@@ -30,9 +30,9 @@ from __future__ import annotations
 import csv
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -102,14 +102,18 @@ class SweepSettings:
         branches = 2 if self.direction == "both" else 1
         cycles = self.steps * (self.transient_cycles + self.recorded_cycles) * branches
         if cycles > MAX_SWEEP_CYCLES:
-            raise ValueError(f"the sweep would integrate {cycles:.3g} mesh cycles ({self.steps} steps x ({self.transient_cycles} "
-                             f"transient + {self.recorded_cycles} recorded) x {branches} branch(es)); the limit is "
-                             f"{MAX_SWEEP_CYCLES:.0e}, about 20 minutes through the FMU: fewer steps or cycles")
+            raise ValueError(
+                f"the sweep would integrate {cycles:.3g} mesh cycles ({self.steps} steps x ({self.transient_cycles} "
+                f"transient + {self.recorded_cycles} recorded) x {branches} branch(es)); the limit is "
+                f"{MAX_SWEEP_CYCLES:.0e}, about 20 minutes through the FMU: fewer steps or cycles"
+            )
         samples = self.steps * self.recorded_cycles * self.samples_per_cycle * branches
         if samples > MAX_SWEEP_SAMPLES:
-            raise ValueError(f"the sweep would record {samples:.3g} samples ({self.steps} steps x {self.recorded_cycles} cycles x "
-                             f"{self.samples_per_cycle} per cycle x {branches} branch(es)); the limit is {MAX_SWEEP_SAMPLES:.0e} "
-                             f"(0.3 GB): fewer recorded cycles or samples per cycle")
+            raise ValueError(
+                f"the sweep would record {samples:.3g} samples ({self.steps} steps x {self.recorded_cycles} cycles x "
+                f"{self.samples_per_cycle} per cycle x {branches} branch(es)); the limit is {MAX_SWEEP_SAMPLES:.0e} "
+                f"(0.3 GB): fewer recorded cycles or samples per cycle"
+            )
 
     def frequencies(self, direction: str) -> np.ndarray:
         f = np.linspace(self.fmin, self.fmax, self.steps)
@@ -135,7 +139,7 @@ class Branch:
         return jump_frequencies(self.mesh_frequency, self.arms)
 
     @classmethod
-    def empty(cls, direction: str) -> "Branch":
+    def empty(cls, direction: str) -> Branch:
         """A branch that was not run (``--direction up`` has an empty down branch)."""
         z = np.empty(0)
         return cls(direction, z, z, z, np.empty((0, 3)), z, z.astype(bool), z.astype(bool))
@@ -193,13 +197,23 @@ class SweepResult:
         rows = []
         for b in self.branches():
             for i, f in enumerate(b.mesh_frequency):
-                rows.append({
-                    "pair": self.pair, "torque": self.torque, "etc": self.etc, "via": self.via,
-                    "direction": b.direction, "mesh_frequency": float(f), "arms": float(b.arms[i]),
-                    "rms": float(b.rms[i]), "a1": float(b.amplitudes[i, 0]), "a2": float(b.amplitudes[i, 1]),
-                    "a3": float(b.amplitudes[i, 2]), "separation": bool(b.separation[i]),
-                    "back_contact": bool(b.back_contact[i]),
-                })
+                rows.append(
+                    {
+                        "pair": self.pair,
+                        "torque": self.torque,
+                        "etc": self.etc,
+                        "via": self.via,
+                        "direction": b.direction,
+                        "mesh_frequency": float(f),
+                        "arms": float(b.arms[i]),
+                        "rms": float(b.rms[i]),
+                        "a1": float(b.amplitudes[i, 0]),
+                        "a2": float(b.amplitudes[i, 1]),
+                        "a3": float(b.amplitudes[i, 2]),
+                        "separation": bool(b.separation[i]),
+                        "back_contact": bool(b.back_contact[i]),
+                    }
+                )
         return rows
 
 
@@ -215,11 +229,16 @@ def write_csv(rows: list[dict], path) -> Path:
 
 
 # Set by run_sweep itself: the torque, the ETC choice and the swept gear speed.
-SWEEP_CONTROLLED = {"pinion_torque": "the sweep's torque argument (--torque)", "etc_enabled": "the etc argument (--no-etc)",
-                    "gear_speed": "the sweep itself"}
+SWEEP_CONTROLLED = {
+    "pinion_torque": "the sweep's torque argument (--torque)",
+    "etc_enabled": "the etc argument (--no-etc)",
+    "gear_speed": "the sweep itself",
+}
 
 
-def sweep_branch(stepper: Stepper, settings: SweepSettings, direction: str, progress: Callable[[], None] | None = None) -> Branch:
+def sweep_branch(
+    stepper: Stepper, settings: SweepSettings, direction: str, progress: Callable[[], None] | None = None
+) -> Branch:
     """Run one branch on a running mesh, carrying its state along."""
     freqs = settings.frequencies(direction)
     spc, rec = settings.samples_per_cycle, settings.recorded_cycles
@@ -330,7 +349,10 @@ def run_sweep(
         if name in (parameters or {}):
             raise ValueError(f"{name} cannot be given as an FMU parameter here: it is set by {SWEEP_CONTROLLED[name]}")
     params = dict(parameters or {})
-    params.update(pinion_torque=float(torque), etc_enabled=bool(etc), gear_speed=2 * math.pi * first / int(tables["teeth_gear"]))
+    params.update(
+        pinion_torque=float(torque), etc_enabled=bool(etc), gear_speed=2 * math.pi * first / int(tables["teeth_gear"])
+    )
+    stepper: FmuStepper | DirectStepper
     if via == "fmu":
         if isinstance(source, dict):
             raise ValueError("via='fmu' needs the path of an FMU, not its tables")
@@ -338,7 +360,9 @@ def run_sweep(
     else:
         stepper = DirectStepper(tables, params)
     fn = table_natural_frequency(tables, torque, etc)
-    result = SweepResult(pair=tables["pair"], torque=float(torque), etc=bool(etc), natural_frequency=fn, settings=settings, via=via)
+    result = SweepResult(
+        pair=tables["pair"], torque=float(torque), etc=bool(etc), natural_frequency=fn, settings=settings, via=via
+    )
     directions = ["up", "down"] if settings.direction == "both" else [settings.direction]
     bar, tick = _progress_bar(settings.steps * len(directions), progress)
     started = time.perf_counter()
@@ -378,7 +402,11 @@ def steady_orbit(
     targets = np.sort(np.asarray(frequencies, dtype=float))
     spacing = (settings.fmax - settings.fmin) / (settings.steps - 1)
     params = dict(parameters or {})
-    params.update(pinion_torque=float(torque), etc_enabled=bool(etc), gear_speed=2 * math.pi * settings.fmin / int(tables["teeth_gear"]))
+    params.update(
+        pinion_torque=float(torque),
+        etc_enabled=bool(etc),
+        gear_speed=2 * math.pi * settings.fmin / int(tables["teeth_gear"]),
+    )
     stepper = FmuStepper(source, params) if via == "fmu" else DirectStepper(tables, params)
     out = np.empty((len(targets), cycles * samples_per_cycle, 2))
     try:

@@ -18,9 +18,9 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -73,7 +73,9 @@ def _steps(stop_time: float, step: float) -> int:
     return int(round(stop_time / step))
 
 
-def run_fmpy(system: System, stop_time: float, step: float, record: Mapping[str, Sequence[str]]) -> dict[str, np.ndarray]:
+def run_fmpy(
+    system: System, stop_time: float, step: float, record: Mapping[str, Sequence[str]]
+) -> dict[str, np.ndarray]:
     """Fixed-step Jacobi co-simulation with fmpy; returns {"time", "component.variable": array}."""
     from .host import MeshFMU
 
@@ -89,14 +91,16 @@ def run_fmpy(system: System, stop_time: float, step: float, record: Mapping[str,
             fmus[comp.name] = MeshFMU(comp.fmu, comp.name, parameters=start)
         keys = [(name, var) for name, variables in record.items() for var in variables]
         rows = np.empty((steps + 1, len(keys)))
-        links = [(fmus[k.source], fmus[k.source].vr(k.output), fmus[k.target], fmus[k.target].vr(k.input))
-                 for k in system.connections]
+        links = [
+            (fmus[k.source], fmus[k.source].vr(k.output), fmus[k.target], fmus[k.target].vr(k.input))
+            for k in system.connections
+        ]
         readers = [(fmus[name], [fmus[name].vr(v) for v in variables]) for name, variables in record.items()]
         for i in range(steps + 1):
             col = 0
             for fmu, vrs in readers:
                 values = fmu.get_reals_vr(vrs)
-                rows[i, col:col + len(vrs)] = values
+                rows[i, col : col + len(vrs)] = values
                 col += len(vrs)
             if i == steps:
                 break
@@ -149,8 +153,9 @@ def _set_initial(ex, index: int, variable, value) -> None:
         raise TypeError(f"unsupported variable type {variable.type}")
 
 
-def run_libcosim(system: System | None, stop_time: float, step: float, record: Mapping[str, Sequence[str]],
-                 ssp: Path | None = None) -> dict[str, np.ndarray]:
+def run_libcosim(
+    system: System | None, stop_time: float, step: float, record: Mapping[str, Sequence[str]], ssp: Path | None = None
+) -> dict[str, np.ndarray]:
     """The same under libcosimpy: the system wired by hand, or loaded from an SSP archive ``ssp``.
 
     libcosim's last-value observer has no values before the first step, so the t = 0 row is NaN;
@@ -176,16 +181,22 @@ def _run_libcosim(system, stop_time, step, record, ssp):
         idx = {s.name.decode(): s.index for s in ex.slave_infos()}
     else:
         ex = CosimExecution.from_step_size(step_ns)
-        idx = {c.name: ex.add_local_slave(CosimLocalSlave(fmu_path=str(c.fmu), instance_name=c.name))
-               for c in system.components}
+        idx = {
+            c.name: ex.add_local_slave(CosimLocalSlave(fmu_path=str(c.fmu), instance_name=c.name))
+            for c in system.components
+        }
     variables = {name: {v.name.decode(): v for v in ex.slave_variables(i)} for name, i in idx.items()}
     if ssp is None:
         for comp in system.components:
             for key, value in comp.parameters.items():
                 _set_initial(ex, idx[comp.name], variables[comp.name][key], value)
         for k in system.connections:
-            ex.connect_real_variables(idx[k.source], variables[k.source][k.output].reference,
-                                      idx[k.target], variables[k.target][k.input].reference)
+            ex.connect_real_variables(
+                idx[k.source],
+                variables[k.source][k.output].reference,
+                idx[k.target],
+                variables[k.target][k.input].reference,
+            )
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer)
     keys = [(name, var) for name, names in record.items() for var in names]
@@ -196,7 +207,7 @@ def _run_libcosim(system, stop_time, step, record, ssp):
         col = 0
         for name in record:
             values = observer.last_real_values(idx[name], refs[name])
-            rows[i, col:col + len(values)] = values
+            rows[i, col : col + len(values)] = values
             col += len(values)
     out = {"time": np.arange(steps + 1) * step}
     out.update({f"{name}.{var}": rows[:, j] for j, (name, var) in enumerate(keys)})

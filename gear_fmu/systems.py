@@ -28,13 +28,31 @@ from pathlib import Path
 from .system import Component, Connection, System
 from .variables import MASS_MODELS
 
-__all__ = ["MOTOR", "ROTOR_INERTIA", "LOAD", "SHAFT", "DEFAULT_EXPERIMENTS", "companion_fmu", "drivetrain_fmus",
-           "drivetrain_system", "two_stage_fmus", "two_stage_system", "system_by_name", "SYSTEM_NAMES"]
+__all__ = [
+    "MOTOR",
+    "ROTOR_INERTIA",
+    "LOAD",
+    "SHAFT",
+    "DEFAULT_EXPERIMENTS",
+    "companion_fmu",
+    "drivetrain_fmus",
+    "drivetrain_system",
+    "two_stage_fmus",
+    "two_stage_system",
+    "system_by_name",
+    "SYSTEM_NAMES",
+]
 
 MOTOR = {"stall_torque": 200.0, "no_load_speed": 400.0}
 ROTOR_INERTIA = 0.001  # kg.m2, the motor rotor, carried by the first pinion
-LOAD = {"inertia": 0.05, "viscous": 0.5, "load_torque": 100.0, "initial_speed": 0.0,
-        "load_step_time": 0.15, "load_step_torque": 150.0}
+LOAD = {
+    "inertia": 0.05,
+    "viscous": 0.5,
+    "load_torque": 100.0,
+    "initial_speed": 0.0,
+    "load_step_time": 0.15,
+    "load_step_torque": 150.0,
+}
 SHAFT = {"stiffness": 2.0e4, "damping": 1.0}
 # (stop time, communication step) [s]: the drivetrain's coupling needs about 1e-5 s at its 2.7 kHz
 # mesh mode, the two-stage reducer's 5e-6 s at its 5.2 kHz stage-2 mode (1e-5 s diverges).
@@ -54,9 +72,9 @@ def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python"
         target = folder / f"{name}-native-{source_digest(name)[:12]}.fmu"
         if not target.is_file():
             folder.mkdir(parents=True, exist_ok=True)
-            tmp = target.with_name(target.name + ".part")
-            build_native_companion(name, tmp)
-            tmp.replace(target)
+            partial = target.with_name(target.name + ".part")
+            build_native_companion(name, partial)
+            partial.replace(target)
         return target
     if runtime != "python":
         raise ValueError(f"runtime must be python or native (got {runtime!r})")
@@ -95,8 +113,11 @@ def _mesh(pair_name: str, torque_range, runtime: str) -> Path:
 
 def drivetrain_fmus(runtime: str = "python", folder: Path | None = None) -> dict[str, Path]:
     """motor, load and mesh FMUs of the drivetrain (the mesh table reaches above the stall torque)."""
-    return {"mesh": _mesh("reducer-25-50", (10.0, 250.0), runtime),
-            "motor": companion_fmu("motor", folder, runtime), "load": companion_fmu("load", folder, runtime)}
+    return {
+        "mesh": _mesh("reducer-25-50", (10.0, 250.0), runtime),
+        "motor": companion_fmu("motor", folder, runtime),
+        "load": companion_fmu("load", folder, runtime),
+    }
 
 
 def drivetrain_system(paths: dict[str, Path], mass_model: str = "pinion", mesh=None, motor=None, load=None) -> System:
@@ -105,26 +126,38 @@ def drivetrain_system(paths: dict[str, Path], mass_model: str = "pinion", mesh=N
     # The mesh's inputs start at what the motor and the load give at t = 0 (the pinion mass model
     # takes its initial pinion speed from the initial gear speed; a master that starts every input
     # at its start value then begins in a consistent state).
-    mesh_start = {"mass_model": MASS_MODELS[mass_model], "extra_pinion_inertia": ROTOR_INERTIA,
-                  "gear_speed": load_start["initial_speed"], "pinion_torque": motor_start["stall_torque"],
-                  **(mesh or {})}
+    mesh_start = {
+        "mass_model": MASS_MODELS[mass_model],
+        "extra_pinion_inertia": ROTOR_INERTIA,
+        "gear_speed": load_start["initial_speed"],
+        "pinion_torque": motor_start["stall_torque"],
+        **(mesh or {}),
+    }
     return System(
         name="drivetrain",
-        components=(Component("motor", paths["motor"], motor_start),
-                    Component("load", paths["load"], load_start),
-                    Component("mesh", paths["mesh"], mesh_start)),
-        connections=(Connection("motor", "torque", "mesh", "pinion_torque"),
-                     Connection("mesh", "pinion_speed", "motor", "speed"),
-                     Connection("mesh", "gear_torque", "load", "torque"),
-                     Connection("load", "speed", "mesh", "gear_speed")),
+        components=(
+            Component("motor", paths["motor"], motor_start),
+            Component("load", paths["load"], load_start),
+            Component("mesh", paths["mesh"], mesh_start),
+        ),
+        connections=(
+            Connection("motor", "torque", "mesh", "pinion_torque"),
+            Connection("mesh", "pinion_speed", "motor", "speed"),
+            Connection("mesh", "gear_torque", "load", "torque"),
+            Connection("load", "speed", "mesh", "gear_speed"),
+        ),
     )
 
 
 def two_stage_fmus(runtime: str = "python", folder: Path | None = None) -> dict[str, Path]:
     """motor, shaft, load and both mesh FMUs of the two-stage reducer."""
-    return {"mesh1": _mesh("reducer-25-50", (10.0, 250.0), runtime), "mesh2": _mesh("hcr-40-60", (10.0, 450.0), runtime),
-            "motor": companion_fmu("motor", folder, runtime), "shaft": companion_fmu("shaft", folder, runtime),
-            "load": companion_fmu("load", folder, runtime)}
+    return {
+        "mesh1": _mesh("reducer-25-50", (10.0, 250.0), runtime),
+        "mesh2": _mesh("hcr-40-60", (10.0, 450.0), runtime),
+        "motor": companion_fmu("motor", folder, runtime),
+        "shaft": companion_fmu("shaft", folder, runtime),
+        "load": companion_fmu("load", folder, runtime),
+    }
 
 
 def two_stage_system(paths: dict[str, Path], mesh1=None, mesh2=None, shaft=None, load=None, motor=None) -> System:
@@ -137,11 +170,25 @@ def two_stage_system(paths: dict[str, Path], mesh1=None, mesh2=None, shaft=None,
         components=(
             Component("motor", paths["motor"], {**MOTOR, **(motor or {})}),
             Component("shaft", paths["shaft"], {"inertia": gear1, **SHAFT, **(shaft or {})}),
-            Component("load", paths["load"], {**LOAD, "load_step_time": 1e9, "load_step_torque": LOAD["load_torque"],
-                                              **(load or {})}),
-            Component("mesh1", paths["mesh1"], {"mass_model": 1, "extra_pinion_inertia": ROTOR_INERTIA, "gear_speed": 0.0,
-                                                "pinion_torque": MOTOR["stall_torque"], **(mesh1 or {})}),
-            Component("mesh2", paths["mesh2"], {"mass_model": 1, "gear_speed": 0.0, "pinion_torque": 0.0, **(mesh2 or {})}),
+            Component(
+                "load",
+                paths["load"],
+                {**LOAD, "load_step_time": 1e9, "load_step_torque": LOAD["load_torque"], **(load or {})},
+            ),
+            Component(
+                "mesh1",
+                paths["mesh1"],
+                {
+                    "mass_model": 1,
+                    "extra_pinion_inertia": ROTOR_INERTIA,
+                    "gear_speed": 0.0,
+                    "pinion_torque": MOTOR["stall_torque"],
+                    **(mesh1 or {}),
+                },
+            ),
+            Component(
+                "mesh2", paths["mesh2"], {"mass_model": 1, "gear_speed": 0.0, "pinion_torque": 0.0, **(mesh2 or {})}
+            ),
         ),
         connections=(
             Connection("motor", "torque", "mesh1", "pinion_torque"),

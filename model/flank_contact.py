@@ -96,12 +96,28 @@ def _flank_vector(body: BodyGeometry, relief: Relief) -> np.ndarray:
     the tip circle, cut at the corners of its linear reliefs."""
     rb = body.base_radius
     low = max(rb, body.root_radius)
-    s_lo, s_hi = math.sqrt(max(low * low - rb * rb, 0.0)), math.sqrt(body.tip_radius ** 2 - rb * rb)
+    s_lo, s_hi = math.sqrt(max(low * low - rb * rb, 0.0)), math.sqrt(body.tip_radius**2 - rb * rb)
     bounds = [s_lo] + sorted(c for c in relief_breaks(relief) if s_lo < c < s_hi) + [s_hi]
-    return np.array([rb, body.tip_radius, body.base_half_angle, s_lo, s_hi,
-                     relief.tip_amount, relief.tip_start, relief.tip_end, relief.tip_exponent,
-                     relief.root_amount, relief.root_start, relief.root_end, relief.root_exponent,
-                     len(bounds)] + bounds, dtype=np.float64)
+    return np.array(
+        [
+            rb,
+            body.tip_radius,
+            body.base_half_angle,
+            s_lo,
+            s_hi,
+            relief.tip_amount,
+            relief.tip_start,
+            relief.tip_end,
+            relief.tip_exponent,
+            relief.root_amount,
+            relief.root_start,
+            relief.root_end,
+            relief.root_exponent,
+            len(bounds),
+        ]
+        + bounds,
+        dtype=np.float64,
+    )
 
 
 @njit(cache=True)
@@ -113,7 +129,7 @@ def _power(u, e):
         return u
     if e == 2.0:
         return u * u
-    return u ** e
+    return u**e
 
 
 @njit(cache=True)
@@ -165,9 +181,14 @@ def _curve(f, theta, s, side):
     # M' = (k - i C') e ; M'' = (k' - i C'' - (1 + C') (C' + i k) / rb) e
     ar, ai = k, -c1
     br, bi = k1 - (1.0 + c1) * c1 / rb, -c2 - (1.0 + c1) * k / rb
-    return (rb * co - s * si, rb * si + s * co,
-            ar * co - ai * si, ar * si + ai * co,
-            br * co - bi * si, br * si + bi * co)
+    return (
+        rb * co - s * si,
+        rb * si + s * co,
+        ar * co - ai * si,
+        ar * si + ai * co,
+        br * co - bi * si,
+        br * si + bi * co,
+    )
 
 
 @njit(cache=True)
@@ -236,8 +257,7 @@ def _distance(f, theta, corners, land, x, y):
             best, bx, by, keff, foot = d, corners[j, 0], corners[j, 1], 1.0 / d if d > 0.0 else 0.0, f[_PIECES + j]
     # the tip land: X outside the tip circle, between the corner's and the centre line's rays
     r = math.sqrt(r2)
-    if (r - f[_RA] < best and r >= f[_RA] and land[0] * y - land[1] * x <= 0.0
-            and land[2] * y - land[3] * x >= 0.0):
+    if r - f[_RA] < best and r >= f[_RA] and land[0] * y - land[1] * x <= 0.0 and land[2] * y - land[3] * x >= 0.0:
         return r - f[_RA], x / r, y / r, 1.0 / r, f[_HI]
     if best > 0.0:
         return best, (x - bx) / best, (y - by) / best, keff, foot
@@ -266,8 +286,9 @@ def _side(own, th_own, mate, th_mate, shift, s_guess):
         corners[j, 0], corners[j, 1] = _point(mate, th_mate, mate[_PIECES + j])
     r_tip = math.hypot(corners[n_m - 1, 0], corners[n_m - 1, 1])
     centre_line = th_mate - mate[_HALF]
-    land = np.array([corners[n_m - 1, 0] / r_tip, corners[n_m - 1, 1] / r_tip,
-                     math.cos(centre_line), math.sin(centre_line)])
+    land = np.array(
+        [corners[n_m - 1, 0] / r_tip, corners[n_m - 1, 1] / r_tip, math.cos(centre_line), math.sin(centre_line)]
+    )
     best, s_best, s_mate = math.inf, s_guess, 0.0
     n = int(own[_NPIECE])
     p = 0
@@ -341,8 +362,7 @@ def _gaps(pinion, gear, theta_p, theta_g, guess_p, guess_g, centre_distance):
     n = theta_p.shape[0]
     gap, roll_p, roll_g = np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
-        gap[i], roll_p[i], roll_g[i], at_tip = _side(pinion, theta_p[i], gear, theta_g[i],
-                                                     -centre_distance, guess_p[i])
+        gap[i], roll_p[i], roll_g[i], at_tip = _side(pinion, theta_p[i], gear, theta_g[i], -centre_distance, guess_p[i])
         if at_tip:
             # the pinion's corner is nearest: its tip land, just behind it, may be nearer still,
             # and only the search over the gear's flank sees it
@@ -365,10 +385,15 @@ def modified_contact(mesh: MeshGeometry, relief_pinion: Relief, relief_gear: Rel
     # to (the conjugate point on the theoretical path, the closing tip corner outside it)
     r_p, r_g = contact_radii(mesh, flat)
     guess_p, guess_g = roll_length(gp.base_radius, r_p), roll_length(gg.base_radius, r_g)
-    out = _gaps(_flank_vector(gp, relief_pinion), _flank_vector(gg, relief_gear),
-                np.ascontiguousarray(theta_p, dtype=float), np.ascontiguousarray(theta_g, dtype=float),
-                np.ascontiguousarray(guess_p, dtype=float), np.ascontiguousarray(guess_g, dtype=float),
-                float(mesh.centre_distance))
+    out = _gaps(
+        _flank_vector(gp, relief_pinion),
+        _flank_vector(gg, relief_gear),
+        np.ascontiguousarray(theta_p, dtype=float),
+        np.ascontiguousarray(theta_g, dtype=float),
+        np.ascontiguousarray(guess_p, dtype=float),
+        np.ascontiguousarray(guess_g, dtype=float),
+        float(mesh.centre_distance),
+    )
     return tuple(v.reshape(a.shape) for v in out)
 
 

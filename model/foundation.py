@@ -48,6 +48,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -111,8 +112,8 @@ def _transfer_coupled(n: np.ndarray, kappa: float, h: float):
     d = np.concatenate([n, kappa + n + 1, n, -(kappa - n + 1)], axis=-1)
     # The decaying terms are scaled to 1 at the bore, the growing ones to 1 at R_f, so that no
     # power of h overflows (values at the other boundary underflow harmlessly to 0).
-    val_in = np.where(q < 0, 1.0, rho**np.abs(q))
-    val_out = np.where(q < 0, rho**np.abs(q), 1.0)
+    val_in = np.where(q < 0, 1.0, rho ** np.abs(q))
+    val_out = np.where(q < 0, rho ** np.abs(q), 1.0)
     srr, srt = _hooke_tractions(nn, q, c, d, kappa)
     m = np.stack([c * val_in, d * val_in, srr * val_out, srt * val_out], axis=1)
     rhs = np.zeros((len(n), 4, 2))
@@ -167,8 +168,10 @@ def _transfer_one(kappa: float, h: float) -> np.ndarray:
 
     def disp(r):
         ln = math.log(r)
-        return (np.array([(kappa - 2) * r**2, (rho / r) ** 2, 2 * kappa * ln - 1.0, 1.0]),
-                np.array([(kappa + 2) * r**2, (rho / r) ** 2, -1.0 - 2 * kappa * ln, -1.0]))
+        return (
+            np.array([(kappa - 2) * r**2, (rho / r) ** 2, 2 * kappa * ln - 1.0, 1.0]),
+            np.array([(kappa + 2) * r**2, (rho / r) ** 2, -1.0 - 2 * kappa * ln, -1.0]),
+        )
 
     # Tractions at r = 1 from Hooke's law (see _hooke_tractions), term by term.
     srr = np.array([2.0, -2.0 * rho**2, kappa + 3.0, 0.0])
@@ -410,8 +413,12 @@ def _term_products(n: np.ndarray, kappa: float, theta_f: float):
         cs = cx[:, :, None] * sy[:, None, :] + sx[:, :, None] * cy[:, None, :]
         return np.stack([0.5 * (cc + ss), 0.5 * (cc - ss), 0.5 * cs])
 
-    k = math.pi * (t11 * (product("A", "A") + product("B", "B")) - t12 * product("B", "C")
-                   - t21 * product("C", "B") + t22 * product("C", "C"))
+    k = math.pi * (
+        t11 * (product("A", "A") + product("B", "B"))
+        - t12 * product("B", "C")
+        - t21 * product("C", "B")
+        + t22 * product("C", "C")
+    )
     l = math.pi * (t11 * (product("B", "A") - product("A", "B")) + t12 * product("A", "C") - t21 * product("C", "A"))
     return k, l
 
@@ -566,14 +573,16 @@ def ring_compliance(
         raise ValueError(f"method must be 'tail' or 'brute' (got {method!r})")
     shifts = [s * pitch for s in range(-coupling_range, coupling_range + 1)]
     theta_f = body.fillet_half_angle
-    total = None
+    total: np.ndarray | None = None
     change = math.inf
     start = 0
     if method == "tail":
-        slowest = min(w for s in shifts for w in (_wrapped(s), _wrapped(s + 2 * theta_f), _wrapped(s - 2 * theta_f))
-                      if w > 1e-12)
+        slowest = min(
+            w for s in shifts for w in (_wrapped(s), _wrapped(s + 2 * theta_f), _wrapped(s - 2 * theta_f)) if w > 1e-12
+        )
         start = max(1024, 2 * _decoupled_order(h), math.ceil(8.0 / slowest))
-        exact, summed = 0.0, 0
+        exact: Any = 0.0  # becomes the summed terms' array
+        summed = 0
         while start <= max_terms:
             exact = exact + _exact_terms(np.arange(summed, start), kappa, h, theta_f, shifts)
             summed = start
@@ -599,8 +608,13 @@ def ring_compliance(
                 break
             block = start  # doubling
     if change >= tolerance:
-        warnings.warn(f"fillet-foundation series not converged: change {change:.2e} after {start} terms", RuntimeWarning)
+        warnings.warn(
+            f"fillet-foundation series not converged: change {change:.2e} after {start} terms",
+            RuntimeWarning,
+            stacklevel=1,
+        )
     shear = youngs_modulus / (2.0 * (1.0 + poisson_ratio))
+    assert total is not None  # both methods end with the summed series
     return RingCompliance(
         shifted=total,
         shear_modulus=shear,
@@ -626,8 +640,10 @@ def sainsot_range_problem(body: BodyGeometry, label: str = "body") -> str | None
     (h_lo, h_hi), (t_lo, t_hi) = SAINSOT_BOUNDS["h"], SAINSOT_BOUNDS["theta_f"]
     if h_lo <= h <= h_hi and t_lo <= tf <= t_hi:
         return None
-    return (f"Sainsot's polynomial is fitted for h in [{h_lo}, {h_hi}] and theta_f in [{t_lo}, {t_hi}] rad; "
-            f"the {label} has h = {h:.3f}, theta_f = {tf:.4f}")
+    return (
+        f"Sainsot's polynomial is fitted for h in [{h_lo}, {h_hi}] and theta_f in [{t_lo}, {t_hi}] rad; "
+        f"the {label} has h = {h:.3f}, theta_f = {tf:.4f}"
+    )
 
 
 def sainsot_compliance(body: BodyGeometry, alpha_f, arm, youngs_modulus: float, face_width: float, warn: bool = True):
@@ -652,8 +668,11 @@ def sainsot_compliance(body: BodyGeometry, alpha_f, arm, youngs_modulus: float, 
 def check_sainsot_range(mesh: MeshGeometry, plane: str) -> None:
     """Warn (SainsotRangeWarning) when Sainsot's polynomial is used outside what it was fitted for."""
     if plane != "strain":
-        warnings.warn("Sainsot's polynomial was fitted in plane strain; this pair is evaluated in plane stress",
-                      SainsotRangeWarning, stacklevel=3)
+        warnings.warn(
+            "Sainsot's polynomial was fitted in plane strain; this pair is evaluated in plane stress",
+            SainsotRangeWarning,
+            stacklevel=3,
+        )
     for label, body in (("pinion", mesh.pinion), ("gear", mesh.gear)):
         problem = sainsot_range_problem(body, label)
         if problem:

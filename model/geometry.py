@@ -166,7 +166,9 @@ def mesh_geometry(pair: GearPair) -> MeshGeometry:
     beta4 = a + 3 * math.pi / (2 * zp)
     start_roll_pinion = beta2 - 2 * math.pi / zp + gp.base_half_angle
     end_roll_pinion = beta3 + gp.base_half_angle
-    end_roll_gear = ((gp.base_radius + gg.base_radius) * math.tan(a) - gp.base_radius * end_roll_pinion) / gg.base_radius
+    end_roll_gear = (
+        (gp.base_radius + gg.base_radius) * math.tan(a) - gp.base_radius * end_roll_pinion
+    ) / gg.base_radius
     return MeshGeometry(
         pinion=gp,
         gear=gg,

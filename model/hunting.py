@@ -94,13 +94,21 @@ import numpy as np
 
 from .loadshare import ModelOptions, PairModel
 from .mesh import _as_model, _summarise, mesh_positions
-from .pair import GearPair
 from .modification import roll_length
+from .pair import GearPair
 from .separation import _flank_base_angles, contact_radii
 from .stiffness import cracked_tooth_compliance, tooth_compliance
 from .tolerances import body_flank_deviations
 
-__all__ = ["HuntingPeriod", "hunting_period", "hunting_cycles", "runout_gap", "spalled", "crack_compliance", "profile_gap"]
+__all__ = [
+    "HuntingPeriod",
+    "hunting_period",
+    "hunting_cycles",
+    "runout_gap",
+    "spalled",
+    "crack_compliance",
+    "profile_gap",
+]
 
 
 MAX_HUNTING_POSITIONS = 500_000  # positions over the whole period (about 2 kB each, measured on B-1.37)
@@ -154,7 +162,9 @@ class HuntingPeriod:
         keep = amplitude > 1e-3 * amplitude[1:].max() if amplitude.size > 1 else amplitude > 0
         keep[0] = False
         return {
-            "pair": self.pair, "torque": self.torque, "cycles": self.cycles,
+            "pair": self.pair,
+            "torque": self.torque,
+            "cycles": self.cycles,
             "gear_angle": self.gear_angle.ravel().tolist(),
             "mesh_stiffness": self.mesh_stiffness.ravel().tolist(),
             "static_transmission_error": self.static_transmission_error.ravel().tolist(),
@@ -179,8 +189,9 @@ def runout_gap(model: PairModel, alpha, cycles: int) -> np.ndarray:
         psi = centre_line + turning * body.runout_phase
         return 0.5 * body.runout * (np.cos(psi) * t[0] + np.sin(psi) * t[1])
 
-    return (along_t(pair.gear, theta_g - mesh.gear.base_half_angle, -1.0)
-            - along_t(pair.pinion, theta_p - gp.base_half_angle, 1.0))
+    return along_t(pair.gear, theta_g - mesh.gear.base_half_angle, -1.0) - along_t(
+        pair.pinion, theta_p - gp.base_half_angle, 1.0
+    )
 
 
 def spalled(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray:
@@ -225,7 +236,9 @@ def profile_gap(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray | N
         value = slope * u + form * (4.0 * u * u - 1.0 / 3.0)  # D
         first = (slope + 8.0 * form * u) / length  # D' = dD/ds
         second = 8.0 * form / length**2  # D''
-        parts.append((roll, s_tip, geometry.base_radius / np.maximum(roll, 1e-300), value - first * value, first, second))
+        parts.append(
+            (roll, s_tip, geometry.base_radius / np.maximum(roll, 1e-300), value - first * value, first, second)
+        )
     (s_p, tip_p, q_p, d_p, d1_p, d2_p), (s_g, tip_g, q_g, d_g, d1_g, d2_g) = parts
     d0 = d_p + d_g
     kappa = 1.0 / s_p + 1.0 / s_g
@@ -251,14 +264,16 @@ def crack_compliance(model: PairModel, alpha, cycles: int, offsets) -> np.ndarra
     args = (pair.youngs_modulus, pair.poisson_ratio, pair.face_width)
     for body, geometry, load_point in ((pair.pinion, mesh.pinion, a_p), (pair.gear, mesh.gear, a_g)):
         if body.crack_tooth is not None:
-            extra = (cracked_tooth_compliance(geometry, load_point, *args, body.crack_depth, body.crack_angle)
-                     - tooth_compliance(geometry, load_point, *args))
+            extra = cracked_tooth_compliance(
+                geometry, load_point, *args, body.crack_depth, body.crack_angle
+            ) - tooth_compliance(geometry, load_point, *args)
             out = out + np.where((m + off) % body.teeth == body.crack_tooth, extra, 0.0)
     return out
 
 
-def hunting_period(pair_or_model: GearPair | PairModel, torque: float = 170.0, points: int = 100,
-                   options: ModelOptions | None = None) -> HuntingPeriod:
+def hunting_period(
+    pair_or_model: GearPair | PairModel, torque: float = 170.0, points: int = 100, options: ModelOptions | None = None
+) -> HuntingPeriod:
     """The loaded mesh over the hunting period with the pair's per-tooth flank deviations (given or
     drawn for a tolerance class), profile slope and form deviations, run-out, spalls and root cracks.
 
@@ -276,9 +291,11 @@ def hunting_period(pair_or_model: GearPair | PairModel, torque: float = 170.0, p
     zp, zg = model.pair.pinion.teeth, model.pair.gear.teeth
     cycles = hunting_cycles(zp, zg)
     if points * cycles > MAX_HUNTING_POSITIONS:
-        raise ValueError(f"the hunting period of {cycles} mesh cycles at {points} positions each is {points * cycles} "
-                         f"positions; the limit is {MAX_HUNTING_POSITIONS} (about 1 GB of load-sharing work): points <= "
-                         f"{MAX_HUNTING_POSITIONS // cycles}")
+        raise ValueError(
+            f"the hunting period of {cycles} mesh cycles at {points} positions each is {points * cycles} "
+            f"positions; the limit is {MAX_HUNTING_POSITIONS} (about 1 GB of load-sharing work): points <= "
+            f"{MAX_HUNTING_POSITIONS // cycles}"
+        )
     alpha = mesh_positions(model, points)
     offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()))
     off = np.asarray(offsets)
@@ -291,13 +308,24 @@ def hunting_period(pair_or_model: GearPair | PairModel, torque: float = 170.0, p
         extra = extra + profile
     extra = np.where(spalled(model, alpha, cycles, offsets), np.inf, extra)
     w = float(torque) / model.mesh.pinion.base_radius
-    sol = model.share(alpha, w, offsets, extra_gap=extra, extra_compliance=crack_compliance(model, alpha, cycles, offsets))
+    sol = model.share(
+        alpha, w, offsets, extra_gap=extra, extra_compliance=crack_compliance(model, alpha, cycles, offsets)
+    )
     k = np.empty((cycles, points))
     epsilon = np.empty_like(k)
     pairs = np.empty((cycles, points), dtype=int)
     for i in range(cycles):
-        k[i], _, _, pairs[i], _, _, epsilon[i] = _summarise(model, offsets, sol.force[i], sol.deflection[i],
-                                                            sol.approach[i], w, (math.nan, math.nan), loaded=True)
-    return HuntingPeriod(pair=model.pair.name, torque=float(torque), cycles=cycles, teeth_gear=zg,
-                         mesh_position=alpha, mesh_stiffness=k, static_transmission_error=sol.approach,
-                         unloaded_transmission_error=epsilon, pairs_in_contact=pairs)
+        k[i], _, _, pairs[i], _, _, epsilon[i] = _summarise(
+            model, offsets, sol.force[i], sol.deflection[i], sol.approach[i], w, (math.nan, math.nan), loaded=True
+        )
+    return HuntingPeriod(
+        pair=model.pair.name,
+        torque=float(torque),
+        cycles=cycles,
+        teeth_gear=zg,
+        mesh_position=alpha,
+        mesh_stiffness=k,
+        static_transmission_error=sol.approach,
+        unloaded_transmission_error=epsilon,
+        pairs_in_contact=pairs,
+    )

@@ -54,9 +54,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .flank_contact import modified_gap
 from .foundation import RingCompliance, check_sainsot_range, cornell_plane, ring_compliance, sainsot_compliance
 from .geometry import MeshGeometry, mesh_geometry, moment_arm, rolls_at
-from .flank_contact import modified_gap
 from .modification import Relief, pair_reliefs, relief_at, roll_length
 from .pair import GearPair
 from .separation import approach_contact, recess_contact
@@ -203,7 +203,9 @@ class PairModel:
         """d delta_h / dF [m/N]; |F| is floored at ``floor`` where the 0.9 power law is singular."""
         p = self.pair
         if self.options.hertz == "constant":
-            return np.full(np.shape(force), 1.0 / constant_hertz_stiffness(p.youngs_modulus, p.poisson_ratio, p.face_width))
+            return np.full(
+                np.shape(force), 1.0 / constant_hertz_stiffness(p.youngs_modulus, p.poisson_ratio, p.face_width)
+            )
         return 0.9 * _hertz_scale(p.youngs_modulus, p.face_width) * np.maximum(np.abs(force), floor) ** -0.1
 
     def _points(self, pinion_action):
@@ -256,6 +258,7 @@ class PairModel:
             diag = diag + sainsot_compliance(mg.pinion, ap, up, p.youngs_modulus, p.face_width, warn=False)
             diag = diag + sainsot_compliance(mg.gear, ag, ug, p.youngs_modulus, p.face_width, warn=False)
             return diag[..., None] * np.eye(len(offsets))
+        assert self.ring_pinion is not None and self.ring_gear is not None  # the series foundation has its rings
         c = self.ring_pinion.compliance_matrix(ap, up, offsets) + self.ring_gear.compliance_matrix(ag, ug, -offsets)
         return c + diag[..., None] * np.eye(len(offsets))
 
@@ -264,7 +267,9 @@ class PairModel:
         distinct angle (every tooth beyond an end of the path is evaluated at that end)."""
         p = self.pair
         values, inverse = np.unique(np.asarray(alpha_f, dtype=float), return_inverse=True)
-        return tooth_compliance(body, values, p.youngs_modulus, p.poisson_ratio, p.face_width)[inverse.reshape(np.shape(alpha_f))]
+        return tooth_compliance(body, values, p.youngs_modulus, p.poisson_ratio, p.face_width)[
+            inverse.reshape(np.shape(alpha_f))
+        ]
 
     def tooth_gap(self, action) -> np.ndarray:
         """Unloaded normal gap g [m] of the tooth pair whose pinion tooth has action angle ``action``.
@@ -305,8 +310,17 @@ class PairModel:
             gap = gap + relief_at(self.relief_pinion, s_p) + relief_at(self.relief_gear, s_g)
         return gap
 
-    def share(self, alpha, load, offsets=None, exclude: int | None = None,
-              interval=None, keep: bool = False, extra_gap=None, extra_compliance=None) -> LoadSharing:
+    def share(
+        self,
+        alpha,
+        load,
+        offsets=None,
+        exclude: int | None = None,
+        interval=None,
+        keep: bool = False,
+        extra_gap=None,
+        extra_compliance=None,
+    ) -> LoadSharing:
         """Solve the load sharing at mesh positions ``alpha`` for a line-of-action load W [N] > 0.
 
         Parameters
@@ -347,9 +361,13 @@ class PairModel:
         action, gap, c = self._parts(alpha, offsets, keep)
         extra = None if extra_gap is None else np.asarray(extra_gap, dtype=float)
         soft = None if extra_compliance is None else np.asarray(extra_compliance, dtype=float)
-        shape = np.broadcast_shapes(alpha.shape, w.shape, *(() if interval is None else (np.shape(interval[0]), np.shape(interval[1]))),
-                                    *(() if extra is None else (extra.shape[:-1],)),
-                                    *(() if soft is None else (soft.shape[:-1],)))
+        shape = np.broadcast_shapes(
+            alpha.shape,
+            w.shape,
+            *(() if interval is None else (np.shape(interval[0]), np.shape(interval[1]))),
+            *(() if extra is None else (extra.shape[:-1],)),
+            *(() if soft is None else (soft.shape[:-1],)),
+        )
         n = len(offsets)
         if shape != alpha.shape:  # several loads or intervals at these positions
             action = np.broadcast_to(action, shape + (n,))
@@ -370,10 +388,13 @@ class PairModel:
         if exclude is not None:
             allowed = allowed & (off != exclude)
             start = None if start is None else start & allowed
-        force, approach = self._solve(c, np.where(allowed, gap, np.inf), w if w.shape == shape else np.broadcast_to(w, shape),
-                                      start)
+        force, approach = self._solve(
+            c, np.where(allowed, gap, np.inf), w if w.shape == shape else np.broadcast_to(w, shape), start
+        )
         deflection = self.deflection(c, force)
-        return LoadSharing(offsets=offsets, force=force, deflection=deflection, gap=gap, approach=approach, compliance=c)
+        return LoadSharing(
+            offsets=offsets, force=force, deflection=deflection, gap=gap, approach=approach, compliance=c
+        )
 
     def _parts(self, alpha: np.ndarray, offsets: tuple[int, ...], keep: bool = False):
         """Action angles, gaps and compliances (beam part where the gap is finite) of the teeth ``offsets``.
@@ -505,6 +526,7 @@ class PairModel:
             return np.min(others, axis=-1) - gap[..., offs.index(0)]
         sol = self.share(action, load, offs, exclude=0, keep=keep)
         own = offs.index(0)
+        assert sol.compliance is not None  # share() always returns it
         c_row = sol.compliance[..., own, :]
         pushed = np.einsum("...k,...k->...", c_row, sol.force)
         r = sol.approach - pushed - sol.gap[..., own]
@@ -548,9 +570,9 @@ class PairModel:
         if len(rows):
             r_all = self._contact_residual(x, loads[rows, None], keep=True)
             residual = {int(i): r_all[k] for k, i in enumerate(rows)}
-        for i in np.nonzero(loads <= 0.0)[0]:
+        for unloaded in np.nonzero(loads <= 0.0)[0]:
             if self.modified:
-                residual[int(i)] = self._contact_residual(x, 0.0)
+                residual[int(unloaded)] = self._contact_residual(x, 0.0)
         brackets = []  # (row, end, lo, hi, f_lo, f_hi)
         for i, r in residual.items():
             load = float(loads[i])
@@ -582,7 +604,9 @@ class PairModel:
             if zero:
                 roots = _bisect_predicate(lambda a: self._contact_residual(a, 0.0) >= 0.0, lo_b, hi_b)
             else:
-                roots = _illinois(lambda a, index: self._contact_residual(a, loads[row[index]]), lo_b, hi_b, f_lo, f_hi)[0]
+                roots = _illinois(
+                    lambda a, index, row=row: self._contact_residual(a, loads[row[index]]), lo_b, hi_b, f_lo, f_hi
+                )[0]
             a_in[row[end == 0]] = roots[end == 0]
             a_out[row[end == 1]] = roots[end == 1]
         for i in range(len(loads)):
@@ -648,8 +672,17 @@ def contact_ratio_torque(model: PairModel, ratio: float, upper: float = 1e5, rto
     f_hi = excess(upper)
     if f_hi < 0.0:
         return math.inf
-    b, a, f_b = _illinois(lambda t, index: np.array([excess(float(t[0]))]), [0.0], [upper], [f_lo], [f_hi],
-                          xtol=0.0, ftol=0.0, rtol=rtol, iterations=200)
+    b, a, f_b = _illinois(
+        lambda t, index: np.array([excess(float(t[0]))]),
+        [0.0],
+        [upper],
+        [f_lo],
+        [f_hi],
+        xtol=0.0,
+        ftol=0.0,
+        rtol=rtol,
+        iterations=200,
+    )
     return float(b[0] if f_b[0] >= 0.0 else a[0])
 
 
@@ -730,9 +763,19 @@ def build_model(pair: GearPair, options: ModelOptions | None = None) -> PairMode
     if options.foundation == "series":
         args = (pair.youngs_modulus, pair.poisson_ratio, pair.face_width, plane, options.series_tolerance)
         ring_p = ring_compliance(mesh.pinion, *args, coupling_range=options.coupling_range)
-        ring_g = ring_p if mesh.gear == mesh.pinion else ring_compliance(mesh.gear, *args, coupling_range=options.coupling_range)
+        ring_g = (
+            ring_p
+            if mesh.gear == mesh.pinion
+            else ring_compliance(mesh.gear, *args, coupling_range=options.coupling_range)
+        )
     relief_p, relief_g = pair_reliefs(pair, mesh)
     return PairModel(
-        pair=pair, options=options, mesh=mesh, plane=plane, ring_pinion=ring_p, ring_gear=ring_g,
-        relief_pinion=relief_p, relief_gear=relief_g,
+        pair=pair,
+        options=options,
+        mesh=mesh,
+        plane=plane,
+        ring_pinion=ring_p,
+        ring_gear=ring_g,
+        relief_pinion=relief_p,
+        relief_gear=relief_g,
     )

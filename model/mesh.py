@@ -35,8 +35,10 @@ MAX_DFT_TERMS = 10_000_000  # harmonics x positions of fourier_content's DFT mat
 def mesh_positions(model: PairModel, points: int) -> np.ndarray:
     """Uniform mesh positions alpha_s = beta1 + s (beta4 - beta1) / P, s = 1..P [rad] (Eq. 4.1)."""
     if not 8 <= points <= MAX_POINTS:
-        raise ValueError(f"points P must be in [8, {MAX_POINTS}] (got {points}): each mesh position holds about 3 kB "
-                         f"of load-sharing work, so {MAX_POINTS} positions take about 0.3 GB and a few seconds")
+        raise ValueError(
+            f"points P must be in [8, {MAX_POINTS}] (got {points}): each mesh position holds about 3 kB "
+            f"of load-sharing work, so {MAX_POINTS} positions take about 0.3 GB and a few seconds"
+        )
     s = np.arange(1, points + 1)
     return model.mesh.beta1 + s * model.pitch / points
 
@@ -47,8 +49,10 @@ def check_harmonics(points: int, harmonics: int) -> None:
     if not 1 <= harmonics < points / 2:
         raise ValueError(f"harmonics N must be in [1, P/2) = [1, {points / 2:g}) (got {harmonics})")
     if harmonics * points > MAX_DFT_TERMS:
-        raise ValueError(f"harmonics N = {harmonics} at P = {points} positions is a DFT of {harmonics * points:.3g} terms; the "
-                         f"limit is {MAX_DFT_TERMS:.0e} (160 MB): N <= {MAX_DFT_TERMS // points} at this P")
+        raise ValueError(
+            f"harmonics N = {harmonics} at P = {points} positions is a DFT of {harmonics * points:.3g} terms; the "
+            f"limit is {MAX_DFT_TERMS:.0e} (160 MB): N <= {MAX_DFT_TERMS // points} at this P"
+        )
 
 
 def fourier_content(stiffness: np.ndarray, harmonics: int):
@@ -190,16 +194,25 @@ def _evaluate_many(model: PairModel, alpha: np.ndarray, torques) -> list:
     out = [None] * len(torques)
     loaded = np.nonzero(loads > 0.0)[0]
     if len(loaded):
-        offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()),
-                                          (float(np.min(a_in[loaded])), float(np.max(a_out[loaded]))))
+        offsets = model.candidate_offsets(
+            float(alpha.min()), float(alpha.max()), (float(np.min(a_in[loaded])), float(np.max(a_out[loaded])))
+        )
         chunk = max(1, _ROWS_PER_SOLVE // len(alpha))  # torques per solve, to bound its memory
         for first in range(0, len(loaded), chunk):
-            rows = loaded[first:first + chunk]
+            rows = loaded[first : first + chunk]
             w = loads[rows]
             sol = model.share(alpha, w[:, None], offsets, interval=(a_in[rows, None], a_out[rows, None]), keep=True)
             for k, i in enumerate(rows):
-                out[i] = _summarise(model, offsets, sol.force[k], sol.deflection[k], sol.approach[k], w[k],
-                                    model.bounds_of((float(a_in[i]), float(a_out[i]))), loaded=True)
+                out[i] = _summarise(
+                    model,
+                    offsets,
+                    sol.force[k],
+                    sol.deflection[k],
+                    sol.approach[k],
+                    w[k],
+                    model.bounds_of((float(a_in[i]), float(a_out[i]))),
+                    loaded=True,
+                )
     for i in np.nonzero(loads <= 0.0)[0]:
         offsets = model.candidate_offsets(float(alpha.min()), float(alpha.max()))
         off = np.asarray(offsets)
@@ -219,8 +232,16 @@ def _evaluate_many(model: PairModel, alpha: np.ndarray, torques) -> list:
         else:
             force = touching / np.count_nonzero(touching, axis=-1, keepdims=True)
             deflection = None
-        out[i] = _summarise(model, offsets, force, deflection, approach, 1.0,
-                            model.bounds_of((float(a_in[i]), float(a_out[i]))), loaded=False)
+        out[i] = _summarise(
+            model,
+            offsets,
+            force,
+            deflection,
+            approach,
+            1.0,
+            model.bounds_of((float(a_in[i]), float(a_out[i]))),
+            loaded=False,
+        )
     return out
 
 
@@ -305,7 +326,11 @@ def mesh_stiffness(
     -------
     MeshStiffness
     """
-    if isinstance(torque, (bool, np.bool_)) or not isinstance(torque, numbers.Real) or not (math.isfinite(torque) and torque >= 0.0):
+    if (
+        isinstance(torque, (bool, np.bool_))
+        or not isinstance(torque, numbers.Real)
+        or not (math.isfinite(torque) and torque >= 0.0)
+    ):
         raise ValueError(f"torque must be a finite number >= 0 N.m (got {torque!r})")
     model = _as_model(pair_or_model, options)
     started = time.perf_counter()
@@ -314,7 +339,9 @@ def mesh_stiffness(
     return _result(model, alpha, float(torque), _evaluate(model, alpha, float(torque)), harmonics, started)
 
 
-def _result(model: PairModel, alpha: np.ndarray, torque: float, evaluated, harmonics: int, started: float) -> MeshStiffness:
+def _result(
+    model: PairModel, alpha: np.ndarray, torque: float, evaluated, harmonics: int, started: float
+) -> MeshStiffness:
     """The MeshStiffness of one torque from its :func:`_evaluate` tuple."""
     k, offsets, rho, pairs, approach, bounds, epsilon = evaluated
     k0, amp, phase = fourier_content(k, harmonics)

@@ -100,6 +100,13 @@ def relief_breaks(relief: Relief) -> tuple[float, ...]:
     return tuple(out)
 
 
+def _required(diameter: float | None) -> float:
+    """A relief's start diameter [m], which model.validation requires with every amount."""
+    if diameter is None:
+        raise ValueError("a relief amount needs its start diameter")
+    return diameter
+
+
 def body_relief(body: GearBody, geom: BodyGeometry, active_start_roll: float) -> Relief:
     """The :class:`Relief` of one body.
 
@@ -113,18 +120,18 @@ def body_relief(body: GearBody, geom: BodyGeometry, active_start_roll: float) ->
         Roll angle tan(alpha) of the start of the active profile on this body [rad].
     """
     rb = geom.base_radius
-    kw = {}
+    kw: dict = {}
     if body.tip_relief > 0.0:
         kw.update(
             tip_amount=body.tip_relief,
-            tip_start=float(roll_length(rb, body.tip_relief_start_diameter / 2)),
+            tip_start=float(roll_length(rb, _required(body.tip_relief_start_diameter) / 2)),
             tip_end=float(roll_length(rb, geom.tip_radius)),
             tip_exponent=RELIEF_SHAPES[body.tip_relief_shape],
         )
     if body.root_relief > 0.0:
         kw.update(
             root_amount=body.root_relief,
-            root_start=float(roll_length(rb, body.root_relief_start_diameter / 2)),
+            root_start=float(roll_length(rb, _required(body.root_relief_start_diameter) / 2)),
             root_end=rb * active_start_roll,
             root_exponent=RELIEF_SHAPES[body.root_relief_shape],
         )

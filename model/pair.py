@@ -117,10 +117,15 @@ class GearBody:
     def deviates(self) -> bool:
         """True when the body has per-tooth deviations (given or drawn), profile deviations, a runout,
         a spall or a crack: they act over the hunting period."""
-        return (bool(self.flank_deviations) or self.tolerance_class is not None or self.runout > 0.0
-                or self.spall_tooth is not None or self.crack_tooth is not None
-                or any(v != 0.0 for v in self.profile_deviations("slope"))
-                or any(v != 0.0 for v in self.profile_deviations("form")))
+        return (
+            bool(self.flank_deviations)
+            or self.tolerance_class is not None
+            or self.runout > 0.0
+            or self.spall_tooth is not None
+            or self.crack_tooth is not None
+            or any(v != 0.0 for v in self.profile_deviations("slope"))
+            or any(v != 0.0 for v in self.profile_deviations("form"))
+        )
 
     def profile_deviations(self, kind: str) -> tuple[float, ...]:
         """f_Ha (``kind="slope"``) or f_fa (``"form"``) of every tooth [m], one value per tooth."""

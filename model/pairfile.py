@@ -15,9 +15,10 @@ from __future__ import annotations
 import copy
 import math
 import tomllib
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from .pair import GearBody, GearPair, PairError
 from .validation import PLAIN_NAME, validate_pair
@@ -127,9 +128,11 @@ def pair_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> GearPair:
             top[key] = _coerce(key, data[key], kind)
     missing = [f"{key} ({what})" for key, what in REQUIRED_KEYS.items() if key not in top]
     if missing:
-        raise PairError(f"{source}: missing required key(s) {', '.join(missing)}: a pair file states its size and "
-                        f"material, nothing is assumed (steel is youngs_modulus = 206.8e9, poisson_ratio = 0.3, "
-                        f"density = 7850.0)")
+        raise PairError(
+            f"{source}: missing required key(s) {', '.join(missing)}: a pair file states its size and "
+            f"material, nothing is assumed (steel is youngs_modulus = 206.8e9, poisson_ratio = 0.3, "
+            f"density = 7850.0)"
+        )
     bodies = {}
     for body in _BODY_NAMES:
         raw = data.get(body)
@@ -166,7 +169,9 @@ def _set_dotted(data: dict, key: str, value: Any) -> None:
         data[key] = value
         return
     if len(parts) != 2 or parts[0] not in _BODY_NAMES or parts[1] not in _BODY_KEYS:
-        raise PairError(f"--set: unknown key {key!r}; use pinion.<key> or gear.<key> with <key> in {sorted(_BODY_KEYS)}")
+        raise PairError(
+            f"--set: unknown key {key!r}; use pinion.<key> or gear.<key> with <key> in {sorted(_BODY_KEYS)}"
+        )
     data.setdefault(parts[0], {})[parts[1]] = value
 
 

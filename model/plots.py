@@ -55,10 +55,20 @@ def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: st
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     deg = 180.0 / math.pi
     for res, style, label in ((without_etc, "--", "ETC off (theoretical intervals)"), (with_etc, "-", "ETC on")):
-        ax1.plot(res.mesh_position * deg, res.mesh_stiffness / 1e8, style, label=f"{label}, K0 = {res.mean_stiffness / 1e8:.3f}e8 N/m")
+        ax1.plot(
+            res.mesh_position * deg,
+            res.mesh_stiffness / 1e8,
+            style,
+            label=f"{label}, K0 = {res.mean_stiffness / 1e8:.3f}e8 N/m",
+        )
         for offset, share in zip(res.tooth_offset, res.load_share):
-            ax2.plot(res.mesh_position * deg, share, style, color=pair_colour(offset),
-                     label=f"ρ of {pair_label(offset)}, {label}")
+            ax2.plot(
+                res.mesh_position * deg,
+                share,
+                style,
+                color=pair_colour(offset),
+                label=f"ρ of {pair_label(offset)}, {label}",
+            )
     for b in with_etc.beta[1:3]:
         for ax in (ax1, ax2):
             ax.axvline(b * deg, color="0.6", lw=0.8)

@@ -11,8 +11,14 @@ import numpy as np
 
 from .geometry import BodyGeometry
 
-__all__ = ["tooth_compliance", "cracked_tooth_compliance", "crack_root_half_thickness", "crack_tip_half_thickness",
-           "hertz_deflection", "constant_hertz_stiffness"]
+__all__ = [
+    "tooth_compliance",
+    "cracked_tooth_compliance",
+    "crack_root_half_thickness",
+    "crack_tip_half_thickness",
+    "hertz_deflection",
+    "constant_hertz_stiffness",
+]
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(24)
 
@@ -120,8 +126,9 @@ def _crack_limit_angle(theta_b: float, tau_end: float, eta: float) -> float:
     return hi
 
 
-def _beam_quadrature(lower, upper, a, theta_b: float, youngs_modulus: float, poisson_ratio: float,
-                     face_width: float, eta: float | None):
+def _beam_quadrature(
+    lower, upper, a, theta_b: float, youngs_modulus: float, poisson_ratio: float, face_width: float, eta: float | None
+):
     """Energy integrals of Eqs. 2.2-2.4 over tau in [lower, upper] (24-point Gauss), for sections of
     width 2 h_x (``eta`` None) or, cracked, h_x + h_q with h_q = eta R_b (see cracked_tooth_compliance)."""
     span = np.maximum(upper - lower, 0.0)
@@ -139,8 +146,15 @@ def _beam_quadrature(lower, upper, a, theta_b: float, youngs_modulus: float, poi
     return np.sum((axial + bending + shear) * weight, axis=-1)
 
 
-def cracked_tooth_compliance(body: BodyGeometry, alpha_f, youngs_modulus: float, poisson_ratio: float,
-                             face_width: float, depth: float, angle: float):
+def cracked_tooth_compliance(
+    body: BodyGeometry,
+    alpha_f,
+    youngs_modulus: float,
+    poisson_ratio: float,
+    face_width: float,
+    depth: float,
+    angle: float,
+):
     r"""Beam compliance of a tooth with a root crack [m/N]: Eqs. 2.2-2.4 with the cracked sections of
     Tian (2004), Wu, Zuo and Parey (2008) and Chen and Shao (2011).
 
@@ -174,8 +188,10 @@ def cracked_tooth_compliance(body: BodyGeometry, alpha_f, youngs_modulus: float,
     tau_end = _beam_root_angle(body)
     eta = crack_tip_half_thickness(body, depth, angle) / body.base_radius
     if not eta > 0.0:
-        raise ValueError(f"the crack tip must stay short of the tooth's centre line: q sin(nu) < h_c = "
-                         f"{crack_root_half_thickness(body):.6g} m (got q = {depth}, nu = {angle})")
+        raise ValueError(
+            f"the crack tip must stay short of the tooth's centre line: q sin(nu) < h_c = "
+            f"{crack_root_half_thickness(body):.6g} m (got q = {depth}, nu = {angle})"
+        )
     lower = -alpha_f
     upper = np.full_like(lower, tau_end)
     split = np.clip(_crack_limit_angle(theta_b, tau_end, eta), lower, upper)

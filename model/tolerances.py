@@ -28,8 +28,13 @@ import math
 
 import numpy as np
 
-__all__ = ["TOLERANCE_CLASSES", "single_pitch_tolerance", "pitch_deviations", "flank_deviations_from_pitch",
-           "body_flank_deviations"]
+__all__ = [
+    "TOLERANCE_CLASSES",
+    "single_pitch_tolerance",
+    "pitch_deviations",
+    "flank_deviations_from_pitch",
+    "body_flank_deviations",
+]
 
 TOLERANCE_CLASSES = range(1, 12)
 
@@ -84,4 +89,6 @@ def body_flank_deviations(pair, body) -> np.ndarray:
     if body.tolerance_class is None:
         return np.zeros(body.teeth)
     tolerance = single_pitch_tolerance(pair.module * body.teeth, pair.module, body.tolerance_class)
-    return flank_deviations_from_pitch(pitch_deviations(body.teeth, tolerance, body.deviation_seed), pair.pressure_angle)
+    return flank_deviations_from_pitch(
+        pitch_deviations(body.teeth, tolerance, body.deviation_seed), pair.pressure_angle
+    )

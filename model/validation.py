@@ -24,14 +24,22 @@ PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]{0,79}")
 def _warn_implausible(pair: GearPair) -> None:
     """Warn about values that pass the range checks but look like a unit slip (SI units are expected)."""
     if pair.youngs_modulus < 1e9:
-        warnings.warn(PlausibilityWarning(f"youngs_modulus = {pair.youngs_modulus:g} Pa is below 1e9 Pa: in MPa or GPa? "
-                                          "(SI units: steel is about 2.06e11 Pa)"), stacklevel=3)
+        warnings.warn(
+            PlausibilityWarning(
+                f"youngs_modulus = {pair.youngs_modulus:g} Pa is below 1e9 Pa: in MPa or GPa? "
+                "(SI units: steel is about 2.06e11 Pa)"
+            ),
+            stacklevel=3,
+        )
     if pair.face_width > 1.0:
-        warnings.warn(PlausibilityWarning(f"face_width = {pair.face_width:g} m is above 1 m: in mm? (SI units: metres)"),
-                      stacklevel=3)
+        warnings.warn(
+            PlausibilityWarning(f"face_width = {pair.face_width:g} m is above 1 m: in mm? (SI units: metres)"),
+            stacklevel=3,
+        )
     if pair.module > 0.1:
-        warnings.warn(PlausibilityWarning(f"module = {pair.module:g} m is above 0.1 m: in mm? (SI units: metres)"),
-                      stacklevel=3)
+        warnings.warn(
+            PlausibilityWarning(f"module = {pair.module:g} m is above 0.1 m: in mm? (SI units: metres)"), stacklevel=3
+        )
 
 
 def _positive(name: str, value: float) -> None:
@@ -48,8 +56,10 @@ def validate_pair(pair: GearPair) -> None:
     """
     _warn_implausible(pair)
     if not PLAIN_NAME.fullmatch(pair.name):
-        raise PairError(f"name must be a plain file name of letters, digits and . _ + - (got {pair.name!r}); "
-                        "it names the pair's FMU and cache files")
+        raise PairError(
+            f"name must be a plain file name of letters, digits and . _ + - (got {pair.name!r}); "
+            "it names the pair's FMU and cache files"
+        )
     _positive("module", pair.module)
     _positive("face_width", pair.face_width)
     _positive("youngs_modulus", pair.youngs_modulus)
@@ -111,7 +121,7 @@ def validate_pair(pair: GearPair) -> None:
             f"involute contact ratio must be >= 1 for continuous drive (got {mesh.contact_ratio:.4f}); "
             "increase the addenda or the tooth numbers"
         )
-    for label, body, mate in (("pinion", pair.pinion, pair.gear), ("gear", pair.gear, pair.pinion)):
+    for label, mate in (("pinion", pair.gear), ("gear", pair.pinion)):
         if mate.addendum >= 1.0 + pair.tip_clearance:
             raise PairError(
                 f"{'gear' if label == 'pinion' else 'pinion'}.addendum ha* = {mate.addendum} must be below "
@@ -132,8 +142,11 @@ def profile_lengths(mesh) -> tuple[tuple[float, float], tuple[float, float], flo
     gp, gg = mesh.pinion, mesh.gear
     start = (gp.base_radius * mesh.start_roll_pinion, gg.base_radius * mesh.start_roll_gear_end)
     tips = [math.sqrt(b.tip_radius**2 - b.base_radius**2) for b in (gp, gg)]
-    return ((tips[0] - start[0], start[0]), (tips[1] - start[1], start[1]),
-            (gp.base_radius + gg.base_radius) * math.tan(mesh.pressure_angle))
+    return (
+        (tips[0] - start[0], start[0]),
+        (tips[1] - start[1], start[1]),
+        (gp.base_radius + gg.base_radius) * math.tan(mesh.pressure_angle),
+    )
 
 
 def _validate_profile_deviations(pair: GearPair, mesh) -> None:
@@ -148,17 +161,23 @@ def _validate_profile_deviations(pair: GearPair, mesh) -> None:
     """
     (length_p, start_p), (length_g, start_g), line = profile_lengths(mesh)
     limit = 0.25 * pair.module
-    for label, body, g, length, start in (("pinion", pair.pinion, mesh.pinion, length_p, start_p),
-                                          ("gear", pair.gear, mesh.gear, length_g, start_g)):
+    for label, body, g, length, start in (
+        ("pinion", pair.pinion, mesh.pinion, length_p, start_p),
+        ("gear", pair.gear, mesh.gear, length_g, start_g),
+    ):
         for kind in ("slope", "form"):
             value = getattr(body, f"profile_{kind}_deviation")
             if isinstance(value, tuple) and len(value) != body.teeth:
-                raise PairError(f"{label}.profile_{kind}_deviation needs one value for every tooth or one per tooth: "
-                                f"{body.teeth} (got {len(value)})")
+                raise PairError(
+                    f"{label}.profile_{kind}_deviation needs one value for every tooth or one per tooth: "
+                    f"{body.teeth} (got {len(value)})"
+                )
             for i, v in enumerate(body.profile_deviations(kind)):
                 if not abs(v) <= limit:
-                    raise PairError(f"{label}.profile_{kind}_deviation must be in [-0.25 module, 0.25 module] = "
-                                    f"[{-limit:g}, {limit:g}] m (got {v} on tooth {i})")
+                    raise PairError(
+                        f"{label}.profile_{kind}_deviation must be in [-0.25 module, 0.25 module] = "
+                        f"[{-limit:g}, {limit:g}] m (got {v} on tooth {i})"
+                    )
         q2 = (g.base_radius / start) ** 2
         for i, (slope, form) in enumerate(zip(body.profile_deviations("slope"), body.profile_deviations("form"))):
             if q2 * (8 * abs(form) / length**2 + (abs(slope) + 4 * abs(form)) / (length * start)) > 1.0 / line:
@@ -168,7 +187,8 @@ def _validate_profile_deviations(pair: GearPair, mesh) -> None:
                     f"{label}.profile_slope_deviation and {label}.profile_form_deviation of tooth {i} (f_Ha = {slope:g} m, "
                     f"f_fa = {form:g} m) bend the flank more "
                     f"than the contact model allows (their curvature must stay below a quarter of the flanks' relative "
-                    f"curvature): alone, |f_Ha| <= {slope_alone:.3g} m or |f_fa| <= {form_alone:.3g} m")
+                    f"curvature): alone, |f_Ha| <= {slope_alone:.3g} m or |f_fa| <= {form_alone:.3g} m"
+                )
 
 
 def _validate_crack(label: str, body, g) -> None:
@@ -177,14 +197,24 @@ def _validate_crack(label: str, body, g) -> None:
         if body.crack_depth != 0.0:
             raise PairError(f"{label}.crack_depth needs {label}.crack_tooth (the tooth with the crack)")
         return
-    if isinstance(body.crack_tooth, bool) or not isinstance(body.crack_tooth, int) or not 0 <= body.crack_tooth < body.teeth:
-        raise PairError(f"{label}.crack_tooth must be a tooth index in [0, {body.teeth - 1}] (got {body.crack_tooth!r})")
+    if (
+        isinstance(body.crack_tooth, bool)
+        or not isinstance(body.crack_tooth, int)
+        or not 0 <= body.crack_tooth < body.teeth
+    ):
+        raise PairError(
+            f"{label}.crack_tooth must be a tooth index in [0, {body.teeth - 1}] (got {body.crack_tooth!r})"
+        )
     if not 0.0 < body.crack_angle <= math.pi / 2:
-        raise PairError(f"{label}.crack_angle nu must be in (0, pi/2] rad, from the tooth's centre line (got {body.crack_angle})")
+        raise PairError(
+            f"{label}.crack_angle nu must be in (0, pi/2] rad, from the tooth's centre line (got {body.crack_angle})"
+        )
     limit = crack_root_half_thickness(g) / math.sin(body.crack_angle)
     if not 0.0 < body.crack_depth < limit:
-        raise PairError(f"{label}.crack_depth q must be in (0, h_c / sin(nu) = {limit:.6g}) m: the crack tip stays "
-                        f"short of the tooth's centre line (got {body.crack_depth})")
+        raise PairError(
+            f"{label}.crack_depth q must be in (0, h_c / sin(nu) = {limit:.6g}) m: the crack tip stays "
+            f"short of the tooth's centre line (got {body.crack_depth})"
+        )
 
 
 def _validate_spall(label: str, body, g) -> None:
@@ -193,13 +223,21 @@ def _validate_spall(label: str, body, g) -> None:
         if body.spall_diameters:
             raise PairError(f"{label}.spall_diameters needs {label}.spall_tooth (the tooth with the spall)")
         return
-    if isinstance(body.spall_tooth, bool) or not isinstance(body.spall_tooth, int) or not 0 <= body.spall_tooth < body.teeth:
-        raise PairError(f"{label}.spall_tooth must be a tooth index in [0, {body.teeth - 1}] (got {body.spall_tooth!r})")
+    if (
+        isinstance(body.spall_tooth, bool)
+        or not isinstance(body.spall_tooth, int)
+        or not 0 <= body.spall_tooth < body.teeth
+    ):
+        raise PairError(
+            f"{label}.spall_tooth must be a tooth index in [0, {body.teeth - 1}] (got {body.spall_tooth!r})"
+        )
     low, tip = 2 * max(g.base_radius, g.root_radius), 2 * g.tip_radius
     d = body.spall_diameters
     if len(d) != 2 or not low <= d[0] < d[1] <= tip:
-        raise PairError(f"{label}.spall_diameters must be two diameters d_from < d_to in [{low:.6g}, {tip:.6g}] m "
-                        f"(the flank, from max(base, root) to the tip; got {list(d)})")
+        raise PairError(
+            f"{label}.spall_diameters must be two diameters d_from < d_to in [{low:.6g}, {tip:.6g}] m "
+            f"(the flank, from max(base, root) to the tip; got {list(d)})"
+        )
 
 
 def _validate_deviations(pair: GearPair, label: str, body) -> None:
@@ -210,12 +248,16 @@ def _validate_deviations(pair: GearPair, label: str, body) -> None:
     limit = 0.25 * pair.module
     for i, v in enumerate(e):
         if not abs(v) <= limit:
-            raise PairError(f"{label}.flank_deviations[{i}] must be in [-0.25 module, 0.25 module] = "
-                            f"[{-limit:g}, {limit:g}] m (got {v})")
+            raise PairError(
+                f"{label}.flank_deviations[{i}] must be in [-0.25 module, 0.25 module] = "
+                f"[{-limit:g}, {limit:g}] m (got {v})"
+            )
     if body.tolerance_class is not None:
         if body.tolerance_class not in range(1, 12):
-            raise PairError(f"{label}.tolerance_class must be an ISO 1328-1 flank tolerance class in [1, 11] "
-                            f"(got {body.tolerance_class!r})")
+            raise PairError(
+                f"{label}.tolerance_class must be an ISO 1328-1 flank tolerance class in [1, 11] "
+                f"(got {body.tolerance_class!r})"
+            )
         if e:
             raise PairError(f"{label}: give flank_deviations or tolerance_class, not both")
     if isinstance(body.deviation_seed, bool) or not isinstance(body.deviation_seed, int) or body.deviation_seed < 0:
@@ -245,7 +287,11 @@ def _validate_relief(pair: GearPair, label: str, body, g, sap_diameter: float) -
                 f"{label}.{kind}_relief_start_diameter must be in ({low_name} {low:.6g}, tip diameter {da:.6g}) m "
                 f"(got {start:g})"
             )
-    if body.tip_relief > 0.0 and body.root_relief > 0.0 and body.root_relief_start_diameter > body.tip_relief_start_diameter:
+    if (
+        body.tip_relief > 0.0
+        and body.root_relief > 0.0
+        and body.root_relief_start_diameter > body.tip_relief_start_diameter
+    ):
         raise PairError(
             f"{label}.root_relief_start_diameter ({body.root_relief_start_diameter:g} m) must not lie above "
             f"{label}.tip_relief_start_diameter ({body.tip_relief_start_diameter:g} m): the reliefs would overlap"

@@ -29,6 +29,8 @@ from gear_fmu.native_export import find_compiler
 from gear_fmu.system import libcosim_available, run_fmpy, run_libcosim
 from gear_fmu.systems import companion_fmu, drivetrain_fmus, drivetrain_system
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 needs_compiler = pytest.mark.skipif(find_compiler() is None, reason="no C compiler on this machine")
 INPUTS = {"motor": ["speed"], "load": ["torque"], "shaft": ["torque", "output_speed"]}
 

@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "drivetrain_cosim.py"
 
 

@@ -69,6 +69,7 @@ def coefficients(tables, torque, harmonics=4, etc=True, ute=False):
     return np.array([*stiffness, *epsilon])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("relief, torque, zeta", [(0.0, 170.0, 0.04), (12e-6, 60.0, 0.02)])
 def test_kernel_matches_dop853_reference_with_separation(tables_b137, tables_relieved, relief, torque, zeta):
     """200 mesh cycles near resonance with tooth separation: DTE error < 0.5 % of the static deflection,

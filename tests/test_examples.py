@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 

@@ -12,6 +12,10 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import pytest
+
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 
 CHILD = Path(__file__).with_name("exit_child.py")
 

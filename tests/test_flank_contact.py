@@ -74,6 +74,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_the_gap_is_the_smallest_distance_between_the_profiles(case):
     name, overrides = CASES[case]

@@ -13,7 +13,7 @@ import pytest
 from gear_fmu.runtime import kernel as package_kernel
 from gear_fmu.runtime import slave
 
-pytestmark = pytest.mark.skipif(not package_kernel.COMPILED, reason="numba is not installed")
+pytestmark = [pytest.mark.slow, pytest.mark.skipif(not package_kernel.COMPILED, reason="numba is not installed")]
 
 CHILD = """
 import json

@@ -18,7 +18,7 @@ from gear_fmu.native_export import find_compiler
 from gear_fmu.runtime import kernel, slave
 from model import load_pair
 
-pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler: no kernel library is built")
+pytestmark = [pytest.mark.slow, pytest.mark.skipif(find_compiler() is None, reason="no C compiler: no kernel library is built")]
 
 
 @pytest.fixture(scope="module")

@@ -29,6 +29,8 @@ from gear_fmu.host import FMUInitializationError, MeshFMU
 from gear_fmu.native_export import CFLAGS, SOURCES, find_compiler
 from model import load_pair
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 COMPILER = find_compiler()
 needs_compiler = pytest.mark.skipif(COMPILER is None, reason="no C compiler on this machine (cc, gcc or clang)")
 HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_host.c"

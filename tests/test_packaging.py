@@ -10,6 +10,8 @@ from importlib import metadata
 
 import pytest
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 
 def test_installed_distribution_has_runtime_files_and_pairs():
     # The installed copy, not a build's egg-info that may sit in the source tree (on sys.path here).

@@ -31,6 +31,8 @@ from model import load_pair
 from binary_formats import fat_slices, kind, macho
 from hosts import host_for, value_references
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 MODEL = "GearMesh_B_1_37"
 OUTPUTS = ["dte", "dte_rate", "mesh_force", "mesh_stiffness", "mesh_potential_energy", "input_work"]
 

@@ -1,7 +1,7 @@
 """The figures read as they should: what a reader relies on is checked on the artists.
 
 * Sweep: each branch's separation and back-flank contact get their own row and colour in the
-  contact-state strip, named by branch; the f_n labels lie inside the axes, below its top.
+  contact-state strip, named by branch; f_n and its fractions are named on an axis along the top.
 * Stiffness: each load-share curve is named by the paper's pair number and by its tooth_offset; the
   legends lie beside the axes, not over the curves.
 * No plot label says "um" for micrometres.
@@ -52,10 +52,11 @@ def test_the_sweep_strip_names_and_colours_each_branch(monkeypatch):
     colours = {label: tuple(h.get_facecolor()[0][:3]) for h, label in zip(handles, labels)}
     assert len(set(colours.values())) == 3  # up and down separation no longer share a colour
     assert [t.get_text() for t in strip.get_yticklabels()] == ["down branch", "up branch"]
-    fig.canvas.draw()
-    top = ax.get_window_extent().y1
-    marks = [t for t in ax.texts if t.get_text().startswith("f_n")]
-    assert len(marks) == 4 and all(t.get_window_extent().y1 <= top + 0.5 for t in marks)
+    (top,) = ax.child_axes  # the resonances are named on a frequency axis along the top, off the curves
+    names = [t.get_text() for t in top.get_xticklabels()]
+    assert names == ["f_n\n2908 Hz", "f_n/2\n1454 Hz", "f_n/3\n969 Hz", "f_n/4\n727 Hz"]
+    assert np.allclose(top.get_xticks(), [2908.0, 1454.0, 969.333, 727.0], atol=0.01)
+    assert not ax.texts
 
 
 def test_the_stiffness_legends_name_the_offsets_and_sit_beside_the_curves(monkeypatch):

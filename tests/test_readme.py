@@ -3,6 +3,8 @@
 import re
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -23,6 +25,7 @@ def test_quick_start_has_two_commands_and_ci_runs_the_test_one():
     assert any("pip install --quiet '.[test]'" in line for line in ci)
 
 
+@pytest.mark.slow
 def test_the_python_api_block_runs(tmp_path, monkeypatch):
     """The README's Python API block, as written, in a scratch folder (its out/ paths land there).
     Its platforms="all" line needs the cross toolchains; without them it is left out, and said so."""

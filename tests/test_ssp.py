@@ -10,6 +10,8 @@ from gear_fmu.ssp import fmpy_parameter_set, run_fmpy_ssp, write_ssp
 from gear_fmu.system import run_fmpy, run_libcosim
 from gear_fmu.systems import drivetrain_fmus, drivetrain_system, two_stage_fmus, two_stage_system
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 
 @pytest.fixture(scope="module")
 def cache(module_cache):

@@ -27,6 +27,8 @@ from model import load_pair
 
 from hosts import HEADERS
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 FUZZ = __import__("pathlib").Path(__file__).parent / "c_host" / "state_fuzz.c"
 SANITIZERS = ("-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all")
 

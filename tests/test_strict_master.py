@@ -28,6 +28,8 @@ from gear_fmu.systems import ROTOR_INERTIA, drivetrain_fmus, drivetrain_system
 
 from hosts import host_for, parameter_arguments, value_references
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 STEP = 1e-5
 OUTPUTS = ["dte", "dte_rate", "mesh_force", "pinion_speed", "gear_torque", "mesh_stiffness"]
 LIBPYTHON = Path(sysconfig.get_config_var("LIBDIR") or "") / (sysconfig.get_config_var("LDLIBRARY") or "")

@@ -10,6 +10,8 @@ from gear_fmu.study import StudyCase, run_study, study_rows
 from gear_fmu.fmu_info import tables_from_fmu
 from gear_fmu.sweep import SweepSettings, run_sweep, write_csv
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 SETTINGS = SweepSettings(fmin=1200.0, fmax=1700.0, steps=6, direction="up", transient_cycles=10, recorded_cycles=4)
 CASES = [StudyCase("B-1.37", 100.0, True), StudyCase("B-1.37", 170.0, True), StudyCase("B-1.37", 100.0, False), StudyCase("B-1.37", 170.0, False)]
 

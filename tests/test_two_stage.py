@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
+
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "two_stage_gearbox.py"
 
 

@@ -12,8 +12,8 @@ file in C, operation for operation (squares as products, so both give the same b
 
 import math
 
-from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 
 
 class Load(Fmi2Slave):
@@ -34,20 +34,55 @@ class Load(Fmi2Slave):
         P, F = Fmi2Causality.parameter, Fmi2Variability.fixed
         O, C = Fmi2Causality.output, Fmi2Variability.continuous
         self.register_variable(Real("inertia", causality=P, variability=F, description="J [kg.m2]"))
-        self.register_variable(Real("viscous", causality=P, variability=F, description="Viscous coefficient c [N.m.s/rad]"))
-        self.register_variable(Real("load_torque", causality=P, variability=F, description="Constant resisting torque T_c [N.m]"))
-        self.register_variable(Real("load_step_time", causality=P, variability=F, description="Time of the load step [s]"))
-        self.register_variable(Real("load_step_torque", causality=P, variability=F, description="T_c after the step [N.m]"))
+        self.register_variable(
+            Real("viscous", causality=P, variability=F, description="Viscous coefficient c [N.m.s/rad]")
+        )
+        self.register_variable(
+            Real("load_torque", causality=P, variability=F, description="Constant resisting torque T_c [N.m]")
+        )
+        self.register_variable(
+            Real("load_step_time", causality=P, variability=F, description="Time of the load step [s]")
+        )
+        self.register_variable(
+            Real("load_step_torque", causality=P, variability=F, description="T_c after the step [N.m]")
+        )
         self.register_variable(Real("initial_speed", causality=P, variability=F, description="Speed at t = 0 [rad/s]"))
-        self.register_variable(Real("torque", causality=Fmi2Causality.input, variability=C,
-                                    description="Driving torque from the gear [N.m]"))
-        self.register_variable(Real("speed", causality=O, variability=C, initial=Fmi2Initial.exact, description="Load speed [rad/s]"))
-        self.register_variable(Real("work", causality=O, variability=C, initial=Fmi2Initial.exact,
-                                    description="Energy consumed by the load since t = 0, int (c w^2 + T_c w) dt [J]"))
-        self.register_variable(Real("input_work", causality=O, variability=C, initial=Fmi2Initial.exact,
-                                    description="Work of the driving torque since t = 0, int T w dt [J]"))
-        self.register_variable(Real("kinetic_energy", causality=O, variability=C, initial=Fmi2Initial.exact,
-                                    description="J w^2 / 2 [J]", getter=lambda: 0.5 * self.inertia * (self.speed * self.speed)))
+        self.register_variable(
+            Real(
+                "torque", causality=Fmi2Causality.input, variability=C, description="Driving torque from the gear [N.m]"
+            )
+        )
+        self.register_variable(
+            Real("speed", causality=O, variability=C, initial=Fmi2Initial.exact, description="Load speed [rad/s]")
+        )
+        self.register_variable(
+            Real(
+                "work",
+                causality=O,
+                variability=C,
+                initial=Fmi2Initial.exact,
+                description="Energy consumed by the load since t = 0, int (c w^2 + T_c w) dt [J]",
+            )
+        )
+        self.register_variable(
+            Real(
+                "input_work",
+                causality=O,
+                variability=C,
+                initial=Fmi2Initial.exact,
+                description="Work of the driving torque since t = 0, int T w dt [J]",
+            )
+        )
+        self.register_variable(
+            Real(
+                "kinetic_energy",
+                causality=O,
+                variability=C,
+                initial=Fmi2Initial.exact,
+                description="J w^2 / 2 [J]",
+                getter=lambda: 0.5 * self.inertia * (self.speed * self.speed),
+            )
+        )
 
         hold_library_until_exit(self.resources, "Load")  # PythonFMU 0.7 aborts hosts at exit without it
 

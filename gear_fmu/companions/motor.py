@@ -3,8 +3,8 @@
 gear_fmu/native/motor.c is this file in C.
 """
 
-from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 
 
 class Motor(Fmi2Slave):
@@ -15,15 +15,40 @@ class Motor(Fmi2Slave):
         self.stall_torque = 200.0
         self.no_load_speed = 400.0
         self.speed = 0.0
-        self.register_variable(Real("stall_torque", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-                                    description="Torque at zero speed [N.m]"))
-        self.register_variable(Real("no_load_speed", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-                                    description="Speed at zero torque [rad/s]"))
-        self.register_variable(Real("speed", causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
-                                    description="Shaft speed [rad/s]"))
-        self.register_variable(Real("torque", causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
-                                    initial=Fmi2Initial.exact, description="Shaft torque [N.m]",
-                                    getter=lambda: self.stall_torque * (1.0 - self.speed / self.no_load_speed)))
+        self.register_variable(
+            Real(
+                "stall_torque",
+                causality=Fmi2Causality.parameter,
+                variability=Fmi2Variability.fixed,
+                description="Torque at zero speed [N.m]",
+            )
+        )
+        self.register_variable(
+            Real(
+                "no_load_speed",
+                causality=Fmi2Causality.parameter,
+                variability=Fmi2Variability.fixed,
+                description="Speed at zero torque [rad/s]",
+            )
+        )
+        self.register_variable(
+            Real(
+                "speed",
+                causality=Fmi2Causality.input,
+                variability=Fmi2Variability.continuous,
+                description="Shaft speed [rad/s]",
+            )
+        )
+        self.register_variable(
+            Real(
+                "torque",
+                causality=Fmi2Causality.output,
+                variability=Fmi2Variability.continuous,
+                initial=Fmi2Initial.exact,
+                description="Shaft torque [N.m]",
+                getter=lambda: self.stall_torque * (1.0 - self.speed / self.no_load_speed),
+            )
+        )
 
         hold_library_until_exit(self.resources, "Motor")  # PythonFMU 0.7 aborts hosts at exit without it
 

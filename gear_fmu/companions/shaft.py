@@ -9,14 +9,16 @@ gear_fmu/native/shaft.c is this file in C, operation for operation.
 
 import math
 
-from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 
 SUBSTEPS = 16
 
 
 class Shaft(Fmi2Slave):
-    description = "Torsional shaft with a gear inertia at its input end; speed and shaft torque from torque and output speed"
+    description = (
+        "Torsional shaft with a gear inertia at its input end; speed and shaft torque from torque and output speed"
+    )
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -32,17 +34,37 @@ class Shaft(Fmi2Slave):
         P, F = Fmi2Causality.parameter, Fmi2Variability.fixed
         I, O, C = Fmi2Causality.input, Fmi2Causality.output, Fmi2Variability.continuous
         self.register_variable(Real("inertia", causality=P, variability=F, description="J of the gear end [kg.m2]"))
-        self.register_variable(Real("stiffness", causality=P, variability=F, description="Torsional stiffness k [N.m/rad]"))
-        self.register_variable(Real("damping", causality=P, variability=F, description="Torsional damping c [N.m.s/rad]"))
+        self.register_variable(
+            Real("stiffness", causality=P, variability=F, description="Torsional stiffness k [N.m/rad]")
+        )
+        self.register_variable(
+            Real("damping", causality=P, variability=F, description="Torsional damping c [N.m.s/rad]")
+        )
         self.register_variable(Real("initial_twist", causality=P, variability=F, description="phi at t = 0 [rad]"))
         self.register_variable(Real("initial_speed", causality=P, variability=F, description="w at t = 0 [rad/s]"))
         self.register_variable(Real("torque", causality=I, variability=C, description="Torque on the gear end [N.m]"))
-        self.register_variable(Real("output_speed", causality=I, variability=C, description="Speed of the output end [rad/s]"))
-        self.register_variable(Real("speed", causality=O, variability=C, initial=Fmi2Initial.exact,
-                                    description="Speed of the gear end [rad/s]"))
-        self.register_variable(Real("shaft_torque", causality=O, variability=C, initial=Fmi2Initial.exact,
-                                    description="Torque the shaft passes to the output end, k phi + c phi' [N.m]",
-                                    getter=lambda: self.stiffness * self.twist + self.damping * (self.speed - self.output_speed)))
+        self.register_variable(
+            Real("output_speed", causality=I, variability=C, description="Speed of the output end [rad/s]")
+        )
+        self.register_variable(
+            Real(
+                "speed",
+                causality=O,
+                variability=C,
+                initial=Fmi2Initial.exact,
+                description="Speed of the gear end [rad/s]",
+            )
+        )
+        self.register_variable(
+            Real(
+                "shaft_torque",
+                causality=O,
+                variability=C,
+                initial=Fmi2Initial.exact,
+                description="Torque the shaft passes to the output end, k phi + c phi' [N.m]",
+                getter=lambda: self.stiffness * self.twist + self.damping * (self.speed - self.output_speed),
+            )
+        )
 
         hold_library_until_exit(self.resources, "Shaft")  # PythonFMU 0.7 aborts hosts at exit without it
 

@@ -20,7 +20,7 @@ import os
 import sys
 
 # Process-wide on purpose: it mirrors the library's own process-wide state.
-_EXIT_HOOKS = {}
+_EXIT_HOOKS: dict = {}
 
 
 def _library_path(resources, model_identifier):

@@ -116,7 +116,7 @@ MAX_EVENTS_PER_STEP = 16
 # kernel never gets there: a call's phases start in [0, 2 pi) and advance by at most pi/4 per
 # sub-step (steps_per_cycle >= 8) over at most 2e6 sub-steps, so |x| < 2 pi + 2e6 pi/4 < 2^19 pi.
 _INVPIO2 = 6.36619772367581382433e-01  # 2/pi, 0x3FE45F306DC9C883
-_PIO2_1 = 1.57079632673412561417e+00  # first 33 bits of pi/2, 0x3FF921FB54400000
+_PIO2_1 = 1.57079632673412561417e00  # first 33 bits of pi/2, 0x3FF921FB54400000
 _PIO2_2 = 6.07710050630396597660e-11  # next 33 bits, 0x3DD0B4611A600000
 _PIO2_2T = 2.02226624879595063154e-21  # pi/2 - (PIO2_1 + PIO2_2), 0x3BA3198A2E037073
 _PIO2_3 = 2.02226624871116645580e-21  # third 33 bits, 0x3BA3198A2E000000
@@ -195,11 +195,13 @@ def _harmonic_terms(coef, harmonics, c1, s1, terms):
         cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
     return k
 
+
 @_jit
 def stiffness(coef, harmonics, x):
     """K_m(x) [N/m], K0 + sum_n (a_n cos n x + b_n sin n x) for n = 1..harmonics."""
     c, s = cos_sin(x)
     return _harmonic_terms(coef, harmonics, c, s, np.empty(harmonics))
+
 
 @_jit
 def _curvature_terms(coef, harmonics, c1, s1, terms):
@@ -216,6 +218,7 @@ def _curvature_terms(coef, harmonics, c1, s1, terms):
         d += term
         cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
     return d
+
 
 @_jit
 def _unloaded(coef, harmonics, c1, s1):
@@ -234,18 +237,23 @@ def _unloaded(coef, harmonics, c1, s1):
         cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
     return e, de
 
+
 @_jit
 def unloaded_error(coef, harmonics, x):
     """(epsilon(x) [m], d epsilon / dx [m/rad]): the unloaded transmission error at the phase x."""
     c, s = cos_sin(x)
     return _unloaded(coef, harmonics, c, s)
 
+
 @_jit
 def _excitation(coef, harmonics, x, accel_scale):
     """(K_m(x) [N/m], epsilon''(x) accel_scale [m/s^2]) at one phase (the event sub-steps' points)."""
     c, s = cos_sin(x)
     scratch = np.empty(harmonics)
-    return _harmonic_terms(coef, harmonics, c, s, scratch), _curvature_terms(coef, harmonics, c, s, scratch) * accel_scale
+    return _harmonic_terms(coef, harmonics, c, s, scratch), _curvature_terms(
+        coef, harmonics, c, s, scratch
+    ) * accel_scale
+
 
 @_jit
 def _twice_cosines(ch, sh, harmonics, out):
@@ -256,6 +264,7 @@ def _twice_cosines(ch, sh, harmonics, out):
     for n in range(harmonics):
         out[n] = 2.0 * cn
         cn, sn = cn * ch - sn * sh, sn * ch + cn * sh
+
 
 @_jit
 def _substep_terms(constant, harmonics, twice_cos, start, mid):
@@ -282,6 +291,7 @@ def _substep_terms(constant, harmonics, twice_cos, start, mid):
         mid[n] = twice_cos[n] * y_end - y_mid
     return k_mid, k_end
 
+
 @_jit
 def _anchor(coef, harmonics, c, s, ch, sh, start, mid):
     """Set the harmonic terms at the phase with cosine and sine c, s (start) and half a sub-step
@@ -290,12 +300,14 @@ def _anchor(coef, harmonics, c, s, ch, sh, start, mid):
     _harmonic_terms(coef, harmonics, c * ch - s * sh, s * ch + c * sh, mid)
     return k
 
+
 @_jit
 def _anchor_curvature(coef, harmonics, c, s, ch, sh, start, mid):
     """``_anchor`` for the curvature terms of epsilon; returns epsilon'' at c, s [m/rad^2]."""
     d = _curvature_terms(coef, harmonics, c, s, start)
     _curvature_terms(coef, harmonics, c * ch - s * sh, s * ch + c * sh, mid)
     return d
+
 
 @_jit
 def _rk4(q, v, h, k_start, k_mid, k_end, e_start, e_mid, e_end, mode, b, inv_mass, load_accel, gamma):
@@ -335,12 +347,14 @@ def _rk4(q, v, h, k_start, k_mid, k_end, e_start, e_mid, e_end, mode, b, inv_mas
     square = h6 * ((v * v + v4 * v4) + 2.0 * (v2 * v2 + v3 * v3))
     return q + h6 * ((v + v4) + 2.0 * (v2 + v3)), v + h6 * ((a1 + a4) + 2.0 * (a2 + a3)), square
 
+
 @_jit
 def _damping_of(mode, p):
     """The damping coefficient acting in contact state ``mode`` [N s/m]."""
     if mode != 0 or p[DAMP_APART] > 0.0:
         return p[DAMPING]
     return 0.0
+
 
 @_jit
 def _contact(q, b):
@@ -350,6 +364,7 @@ def _contact(q, b):
     if q < -b:
         return -1
     return 0
+
 
 @_jit
 def _entered(level, v, b):
@@ -363,6 +378,7 @@ def _entered(level, v, b):
     if v < 0.0:
         return -1
     return 0
+
 
 @_jit
 def _crossing(q0, v0, q1, v1, h, level):
@@ -383,6 +399,7 @@ def _crossing(q0, v0, q1, v1, h, level):
             hi = s
     return 0.5 * (lo + hi) * h
 
+
 @_jit
 def outputs(state, coef, harmonics, p):
     """Store K_m(x), epsilon(x), the mesh force K_m N(u) + c u' (c per the contact state) and the
@@ -391,6 +408,7 @@ def outputs(state, coef, harmonics, p):
     k = _harmonic_terms(coef, harmonics, c, s, np.empty(harmonics))
     e, de = _unloaded(coef, harmonics, c, s)
     _store_outputs(state, k, state[DTE] - e, state[DTE_RATE] - p[PHASE_RATE] * de, e, p)
+
 
 @_jit
 def _store_outputs(state, k, u, w, e, p):
@@ -418,10 +436,12 @@ def _store_outputs(state, k, u, w, e, p):
     state[UTE] = e
     state[STE] = e + (math.copysign(b, load) + load / k) if load != 0.0 else e
 
+
 @_jit
 def _gamma(mode, p, inv_mass):
     """c/m in contact state ``mode`` [1/s]."""
     return _damping_of(mode, p) * inv_mass
+
 
 @_jit
 def advance(state, coef, harmonics, p, duration):
@@ -461,10 +481,10 @@ def advance(state, coef, harmonics, p, duration):
     ch, sh = cos_sin(0.5 * rate * h_nominal)
     terms = np.empty(5 * harmonics)
     twice_cos = terms[:harmonics]  # 2 cos(n rate h / 2), n = 1..harmonics
-    start = terms[harmonics:2 * harmonics]
-    mid = terms[2 * harmonics:3 * harmonics]
-    e_start = terms[3 * harmonics:4 * harmonics]
-    e_mid = terms[4 * harmonics:]
+    start = terms[harmonics : 2 * harmonics]
+    mid = terms[2 * harmonics : 3 * harmonics]
+    e_start = terms[3 * harmonics : 4 * harmonics]
+    e_mid = terms[4 * harmonics :]
     _twice_cosines(ch, sh, harmonics, twice_cos)
     c0, s0 = cos_sin(x0)
     k0 = _anchor(coef, harmonics, c0, s0, ch, sh, start, mid)
@@ -562,8 +582,15 @@ def advance(state, coef, harmonics, p, duration):
     dissipated = state[DISSIPATED] + dissipated
     input_work = state[INPUT_WORK] + load * ((dte - q_start) + line * duration)
     output_work = state[OUTPUT_WORK] + line * (load * duration - p[MASS] * (dte_rate - v_start))
-    if not (math.isfinite(time) and math.isfinite(dissipated) and math.isfinite(input_work)
-            and math.isfinite(output_work) and math.isfinite(x) and math.isfinite(dte) and math.isfinite(dte_rate)):
+    if not (
+        math.isfinite(time)
+        and math.isfinite(dissipated)
+        and math.isfinite(input_work)
+        and math.isfinite(output_work)
+        and math.isfinite(x)
+        and math.isfinite(dte)
+        and math.isfinite(dte_rate)
+    ):
         return -1  # an energy or the phase overflowed: the state is kept
     state[TIME] = time
     state[DISSIPATED] = dissipated
@@ -575,6 +602,7 @@ def advance(state, coef, harmonics, p, duration):
     state[CONTACT] = float(mode)
     _store_outputs(state, k0, q, v, eps, p)  # k0: K_m at the step's end, from the sub-steps' own terms
     return events
+
 
 @_jit
 def interpolate(grid, table, value, out):

@@ -48,20 +48,22 @@ import platform
 import sys
 import tempfile
 import uuid
+from typing import Any
 
 import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
-from pythonfmu.enums import Fmi2Status
 from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
 
 from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import
+
 # The unit definitions (base-unit exponents): the build writes gear_fmu.variables.UNITS in here as a
 # literal, so the FMU needs no gear_fmu package and both runtimes declare the same units.
 from gear_fmu.variables import UNITS  # @units-import
 
 # The declared ranges {name: (min, max)} of gear_fmu.variables.variables(tables), which the build writes
 # in here as a literal, so that both runtimes' model descriptions state the same min and max.
-RANGES = {}  # @ranges
+RANGES: dict = {}  # @ranges
 
 TABLES_FILE = "tables.json"  # @tables-file
 
@@ -131,8 +133,12 @@ def load_kernel(path):
 class _Binding(ctypes.Structure):
     """kernel_abi.c's gk_binding: one instance's arrays for gk_bound_advance."""
 
-    _fields_ = [("state", ctypes.c_void_p), ("coef", ctypes.c_void_p), ("p", ctypes.c_void_p),
-                ("harmonics", ctypes.c_longlong)]
+    _fields_ = [
+        ("state", ctypes.c_void_p),
+        ("coef", ctypes.c_void_p),
+        ("p", ctypes.c_void_p),
+        ("harmonics", ctypes.c_longlong),
+    ]
 
 
 class CompiledKernel:
@@ -195,8 +201,18 @@ class CompiledKernel:
         return self._interpolate(1 if etc else 0, value, out.ctypes.data)
 
     def sweep_point(self, state, coef, harmonics, p, period, transient_cycles, samples_per_cycle, q_out, contact_out):
-        return self._sweep(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data, period, transient_cycles,
-                           samples_per_cycle, len(q_out), q_out.ctypes.data, contact_out.ctypes.data)
+        return self._sweep(
+            state.ctypes.data,
+            coef.ctypes.data,
+            harmonics,
+            p.ctypes.data,
+            period,
+            transient_cycles,
+            samples_per_cycle,
+            len(q_out),
+            q_out.ctypes.data,
+            contact_out.ctypes.data,
+        )
 
 
 def load_compiled_kernel(library_path, kernel_path):
@@ -205,8 +221,9 @@ def load_compiled_kernel(library_path, kernel_path):
     if not library_path or not os.path.isfile(library_path):
         return None
     try:
-        twin = _import_kernel(kernel_path, f"gear_fmu_kernel_{_kernel_source(kernel_path)[1]}_interpreted", False,
-                              interpreted=True)
+        twin = _import_kernel(
+            kernel_path, f"gear_fmu_kernel_{_kernel_source(kernel_path)[1]}_interpreted", False, interpreted=True
+        )
         return CompiledKernel(ctypes.CDLL(library_path), twin)
     except (OSError, AttributeError):
         return None
@@ -222,19 +239,20 @@ def _kernel_source(path):
 _HERE = os.path.dirname(os.path.abspath(__file__))
 KERNEL_FILE = "kernel.py"  # @kernel-file
 # platform tuple -> the compiled kernel library for it, relative to the resources (set by the exporter)
-KERNEL_LIBRARIES = {}  # @kernel-libraries
+KERNEL_LIBRARIES: dict = {}  # @kernel-libraries
 # The kernel in use, loaded by each instance from its own resources (``use_kernel``). Not at import:
 # PythonFMU 0.7 may run this module again for a later instance with a stale __file__ (the folder
 # of an FMU unpacked and deleted before), and a file read failing during the import kills the host.
-kernel = None
+kernel: Any = None
 
 
 def platform_tuple():
     """This process's FMI 3.0 platform tuple (x86_64-linux, x86_64-windows, aarch64-darwin, ...)."""
     machine = platform.machine().lower()
     arch = {"amd64": "x86_64", "arm64": "aarch64"}.get(machine, machine)
-    system = {"win32": "windows", "darwin": "darwin"}.get(sys.platform, "linux" if sys.platform.startswith("linux")
-                                                            else sys.platform)
+    system = {"win32": "windows", "darwin": "darwin"}.get(
+        sys.platform, "linux" if sys.platform.startswith("linux") else sys.platform
+    )
     return f"{arch}-{system}"
 
 
@@ -254,6 +272,7 @@ MAX_SUBSTEPS_PER_CALL = 2_000_000
 # Outputs that read the gear_speed input directly (in the paper mass model).
 DIRECT_FEEDTHROUGH = ("pinion_speed", "mesh_frequency", "pinion_kinetic_energy")
 
+
 def never_raises(fallback):
     """Decorate an FMI entry point: an exception is logged as an error and ``fallback(self, *args)`` returned.
 
@@ -268,19 +287,22 @@ def never_raises(fallback):
 
         # Wrappers of the exact arity for the per-step calls (no argument tuple to build each time).
         if method.__code__.co_argcount == 2:
+
             def guarded(self, a):
                 try:
                     return method(self, a)
                 except Exception as exc:  # noqa: BLE001 - the host process must survive any bug here
                     return failed(self, exc, (a,))
         elif method.__code__.co_argcount == 3:
-            def guarded(self, a, b):
+
+            def guarded(self, a, b):  # type: ignore[misc]  # one arity per wrapped method
                 try:
                     return method(self, a, b)
                 except Exception as exc:  # noqa: BLE001
                     return failed(self, exc, (a, b))
         else:
-            def guarded(self, *args):
+
+            def guarded(self, *args):  # type: ignore[misc]
                 try:
                     return method(self, *args)
                 except Exception as exc:  # noqa: BLE001
@@ -350,8 +372,16 @@ class GearMeshSlave(Fmi2Slave):
         for key in ("etc", "no_etc"):
             t = data[key]
             # one row per torque: K0, K_n cos, K_n sin, then epsilon's e_0, e_n, f_n (kernel.py's layout)
-            self._tables[key] = np.column_stack([t["mean"], np.asarray(t["cos"]), np.asarray(t["sin"]),
-                                                 t["ute_mean"], np.asarray(t["ute_cos"]), np.asarray(t["ute_sin"])])
+            self._tables[key] = np.column_stack(
+                [
+                    t["mean"],
+                    np.asarray(t["cos"]),
+                    np.asarray(t["sin"]),
+                    t["ute_mean"],
+                    np.asarray(t["ute_cos"]),
+                    np.asarray(t["ute_sin"]),
+                ]
+            )
         self._hmax = int(data["harmonics"])
 
         # Parameters (fixed), inputs, and their defaults.
@@ -393,89 +423,391 @@ class GearMeshSlave(Fmi2Slave):
         self._initialize_state()
 
         P, I, O = Fmi2Causality.parameter, Fmi2Causality.input, Fmi2Causality.output
-        fixed, cont, const, disc = Fmi2Variability.fixed, Fmi2Variability.continuous, Fmi2Variability.constant, Fmi2Variability.discrete
+        fixed, cont, const, disc = (
+            Fmi2Variability.fixed,
+            Fmi2Variability.continuous,
+            Fmi2Variability.constant,
+            Fmi2Variability.discrete,
+        )
         exact = Fmi2Initial.exact
         reg = self.register_variable
-        reg(UnitReal("pinion_torque", unit="N.m", causality=I, variability=cont,
-                     description="Torque applied to the pinion shaft, driving (negative: back flank loaded)"))
-        reg(UnitReal("gear_speed", unit="rad/s", causality=I, variability=cont,
-                     description="Angular speed of the gear shaft, positive in the driven direction; sets fm = z_g w_g / 2pi"))
-        reg(UnitReal("pinion_speed", unit="rad/s", causality=O, variability=cont, initial=exact,
-                     description="Pinion shaft speed (R_bg w_g + dq/dt) / R_bp", getter=self._pinion_speed))
-        reg(UnitReal("gear_torque", unit="N.m", causality=O, variability=cont, initial=exact,
-                     description="Torque the mesh puts on the gear shaft, R_bg x mesh force", getter=lambda: self._base_g * self._state[kernel.FORCE]))
-        reg(UnitReal("dte", unit="m", causality=O, variability=cont, initial=exact,
-                     description="Dynamic transmission error q along the line of action", getter=functools.partial(self._state.item, kernel.DTE)))
-        reg(UnitReal("dte_rate", unit="m/s", causality=O, variability=cont, initial=exact,
-                     description="Rate dq/dt of the dynamic transmission error", getter=functools.partial(self._state.item, kernel.DTE_RATE)))
-        reg(UnitReal("mesh_force", unit="N", causality=O, variability=cont, initial=exact,
-                     description="Mesh force along the line of action, K_m N(q) + c dq/dt", getter=functools.partial(self._state.item, kernel.FORCE)))
-        reg(UnitReal("mesh_stiffness", unit="N/m", causality=O, variability=cont, initial=exact,
-                     description="Instantaneous mesh stiffness K_m(t) from the Fourier table", getter=functools.partial(self._state.item, kernel.STIFFNESS)))
-        reg(Integer("contact_state", causality=O, variability=disc, initial=exact,
-                    description="1 drive-flank contact, 0 teeth apart, -1 back-flank contact", getter=lambda item=self._state.item, i=kernel.CONTACT: int(item(i))))
-        reg(UnitReal("mesh_frequency", unit="Hz", causality=O, variability=cont, initial=exact,
-                     description="Mesh frequency z_g w_g / (2 pi)", getter=lambda: self._teeth_g * self.gear_speed / (2 * math.pi)))
-        reg(UnitReal("damping_ratio", causality=P, variability=fixed, description="Mesh damping ratio zeta, c = 2 zeta sqrt(m_e K0), in [0, 1)"))
-        reg(UnitReal("half_backlash", unit="m", causality=P, variability=fixed, description="Half backlash b along the line of action, >= 0 (2b total)"))
-        reg(Boolean("etc_enabled", causality=P, variability=fixed, description="Use the stiffness with extended tooth contact (else theoretical intervals)"))
-        reg(Boolean("damping_when_apart", causality=P, variability=fixed, description="Keep the mesh damping while the teeth are apart (the paper's choice)"))
-        reg(Integer("harmonics", causality=P, variability=fixed, description=f"Mesh-stiffness harmonics N used, 1..{self._hmax}"))
-        reg(Integer("steps_per_cycle", causality=P, variability=fixed, description="Integrator sub-steps per mesh cycle and per natural period, 8..4096"))
-        reg(Boolean("static_start", causality=P, variability=fixed, description="Start from the static deflection (else from initial_dte, initial_dte_rate)"))
-        reg(UnitReal("initial_dte", unit="m", causality=P, variability=fixed, description="Initial DTE q(0) when static_start is false"))
-        reg(UnitReal("initial_dte_rate", unit="m/s", causality=P, variability=fixed, description="Initial dq/dt(0) when static_start is false"))
-        reg(UnitReal("initial_mesh_phase", unit="rad", causality=P, variability=fixed, description="Mesh phase at t = 0 (2 pi per mesh cycle; 0: pair 1 at the pitch point)"))
-        reg(UnitReal("equivalent_mass", unit="kg", causality=Fmi2Causality.local, variability=const, description="Equivalent mass m_e of the pair"))
-        reg(UnitReal("torque_table_min", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Lowest |T| of the stiffness table"))
-        reg(UnitReal("torque_table_max", unit="N.m", causality=Fmi2Causality.local, variability=const, description="Highest |T| of the stiffness table"))
-        reg(Integer("mass_model", causality=P, variability=fixed,
-                    description="0 paper: m_e q'' + c q' + K_m N(q) = T/R_bp, gear speed sets the mean motion (Eq. 3.7); "
-                                "1 pinion: the FMU holds the pinion, J_p w_p' = T - R_bp F, the gear inertia is the connected model's"))
-        reg(Integer("damping_reference", causality=P, variability=fixed,
-                    description="Mass m of c = 2 zeta sqrt(m K0): 0 the pair's m_e (the same c in both mass models), "
-                                "1 the mass the FMU integrates (m_e with the extra pinion inertia, or J_p / R_bp^2)"))
-        reg(UnitReal("extra_pinion_inertia", unit="kg.m2", causality=P, variability=fixed,
-                     description="Inertia added to the pinion body (a motor rotor on a torque-only motor model), >= 0"))
-        reg(UnitReal("pinion_inertia", unit="kg.m2", causality=Fmi2Causality.local, variability=const, description="Polar inertia J_p of the pinion body"))
-        reg(UnitReal("gear_inertia", unit="kg.m2", causality=Fmi2Causality.local, variability=const, description="Polar inertia J_g of the gear body"))
-        reg(UnitReal("mesh_dissipated_energy", unit="J", causality=O, variability=cont, initial=exact,
-                     description="Energy the mesh damping has dissipated since t = 0, int c dq/dt^2 dt (also apart when damping_when_apart)",
-                     getter=functools.partial(self._state.item, kernel.DISSIPATED)))
-        reg(UnitReal("mesh_potential_energy", unit="J", causality=O, variability=cont, initial=exact,
-                     description="Elastic energy of the mesh, K_m N(q)^2 / 2", getter=functools.partial(self._state.item, kernel.POTENTIAL)))
-        reg(UnitReal("input_work", unit="J", causality=O, variability=cont, initial=exact,
-                     description="Work of the pinion torque since t = 0, int T w_p dt", getter=functools.partial(self._state.item, kernel.INPUT_WORK)))
-        reg(UnitReal("output_work", unit="J", causality=O, variability=cont, initial=exact,
-                     description="Work the mesh has done on the gear shaft since t = 0, int R_bg F w_g dt",
-                     getter=functools.partial(self._state.item, kernel.OUTPUT_WORK)))
-        reg(UnitReal("pinion_kinetic_energy", unit="J", causality=O, variability=cont, initial=exact,
-                     description="Kinetic energy of the pinion (body and extra inertia), J_p w_p^2 / 2",
-                     getter=self._pinion_kinetic_energy))
-        reg(UnitReal("mesh_damping", unit="N.s/m", causality=O, variability=cont, initial=exact,
-                     description="Mesh damping coefficient c in use", getter=lambda: self._params[kernel.DAMPING]))
-        reg(UnitReal("unloaded_transmission_error", unit="m", causality=O, variability=cont, initial=exact,
-                     description="Unloaded transmission error epsilon(x) of the mesh phase (relief, ETC gaps): the mesh force is "
-                                 "K_m N(q - epsilon) + c (dq/dt - d epsilon/dt)",
-                     getter=functools.partial(self._state.item, kernel.UTE)))
-        reg(UnitReal("static_transmission_error", unit="m", causality=O, variability=cont, initial=exact,
-                     description="Quasi-static DTE at the current torque and mesh phase, epsilon + b sign(T) + (T/R_bp)/K_m: "
-                                 "the loaded STE plus the backlash offset",
-                     getter=functools.partial(self._state.item, kernel.STE)))
-        reg(Boolean("unloaded_error_enabled", causality=P, variability=fixed,
-                    description="Include the unloaded transmission error epsilon in the mesh force (Eqs. 3.4, 3.6); "
-                                "false: the paper's Eq. 3.7, which neglects it"))
+        reg(
+            UnitReal(
+                "pinion_torque",
+                unit="N.m",
+                causality=I,
+                variability=cont,
+                description="Torque applied to the pinion shaft, driving (negative: back flank loaded)",
+            )
+        )
+        reg(
+            UnitReal(
+                "gear_speed",
+                unit="rad/s",
+                causality=I,
+                variability=cont,
+                description="Angular speed of the gear shaft, positive in the driven direction; sets fm = z_g w_g / 2pi",
+            )
+        )
+        reg(
+            UnitReal(
+                "pinion_speed",
+                unit="rad/s",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Pinion shaft speed (R_bg w_g + dq/dt) / R_bp",
+                getter=self._pinion_speed,
+            )
+        )
+        reg(
+            UnitReal(
+                "gear_torque",
+                unit="N.m",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Torque the mesh puts on the gear shaft, R_bg x mesh force",
+                getter=lambda: self._base_g * self._state[kernel.FORCE],
+            )
+        )
+        reg(
+            UnitReal(
+                "dte",
+                unit="m",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Dynamic transmission error q along the line of action",
+                getter=functools.partial(self._state.item, kernel.DTE),
+            )
+        )
+        reg(
+            UnitReal(
+                "dte_rate",
+                unit="m/s",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Rate dq/dt of the dynamic transmission error",
+                getter=functools.partial(self._state.item, kernel.DTE_RATE),
+            )
+        )
+        reg(
+            UnitReal(
+                "mesh_force",
+                unit="N",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Mesh force along the line of action, K_m N(q) + c dq/dt",
+                getter=functools.partial(self._state.item, kernel.FORCE),
+            )
+        )
+        reg(
+            UnitReal(
+                "mesh_stiffness",
+                unit="N/m",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Instantaneous mesh stiffness K_m(t) from the Fourier table",
+                getter=functools.partial(self._state.item, kernel.STIFFNESS),
+            )
+        )
+        reg(
+            Integer(
+                "contact_state",
+                causality=O,
+                variability=disc,
+                initial=exact,
+                description="1 drive-flank contact, 0 teeth apart, -1 back-flank contact",
+                getter=lambda item=self._state.item, i=kernel.CONTACT: int(item(i)),
+            )
+        )
+        reg(
+            UnitReal(
+                "mesh_frequency",
+                unit="Hz",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Mesh frequency z_g w_g / (2 pi)",
+                getter=lambda: self._teeth_g * self.gear_speed / (2 * math.pi),
+            )
+        )
+        reg(
+            UnitReal(
+                "damping_ratio",
+                causality=P,
+                variability=fixed,
+                description="Mesh damping ratio zeta, c = 2 zeta sqrt(m_e K0), in [0, 1)",
+            )
+        )
+        reg(
+            UnitReal(
+                "half_backlash",
+                unit="m",
+                causality=P,
+                variability=fixed,
+                description="Half backlash b along the line of action, >= 0 (2b total)",
+            )
+        )
+        reg(
+            Boolean(
+                "etc_enabled",
+                causality=P,
+                variability=fixed,
+                description="Use the stiffness with extended tooth contact (else theoretical intervals)",
+            )
+        )
+        reg(
+            Boolean(
+                "damping_when_apart",
+                causality=P,
+                variability=fixed,
+                description="Keep the mesh damping while the teeth are apart (the paper's choice)",
+            )
+        )
+        reg(
+            Integer(
+                "harmonics",
+                causality=P,
+                variability=fixed,
+                description=f"Mesh-stiffness harmonics N used, 1..{self._hmax}",
+            )
+        )
+        reg(
+            Integer(
+                "steps_per_cycle",
+                causality=P,
+                variability=fixed,
+                description="Integrator sub-steps per mesh cycle and per natural period, 8..4096",
+            )
+        )
+        reg(
+            Boolean(
+                "static_start",
+                causality=P,
+                variability=fixed,
+                description="Start from the static deflection (else from initial_dte, initial_dte_rate)",
+            )
+        )
+        reg(
+            UnitReal(
+                "initial_dte",
+                unit="m",
+                causality=P,
+                variability=fixed,
+                description="Initial DTE q(0) when static_start is false",
+            )
+        )
+        reg(
+            UnitReal(
+                "initial_dte_rate",
+                unit="m/s",
+                causality=P,
+                variability=fixed,
+                description="Initial dq/dt(0) when static_start is false",
+            )
+        )
+        reg(
+            UnitReal(
+                "initial_mesh_phase",
+                unit="rad",
+                causality=P,
+                variability=fixed,
+                description="Mesh phase at t = 0 (2 pi per mesh cycle; 0: pair 1 at the pitch point)",
+            )
+        )
+        reg(
+            UnitReal(
+                "equivalent_mass",
+                unit="kg",
+                causality=Fmi2Causality.local,
+                variability=const,
+                description="Equivalent mass m_e of the pair",
+            )
+        )
+        reg(
+            UnitReal(
+                "torque_table_min",
+                unit="N.m",
+                causality=Fmi2Causality.local,
+                variability=const,
+                description="Lowest |T| of the stiffness table",
+            )
+        )
+        reg(
+            UnitReal(
+                "torque_table_max",
+                unit="N.m",
+                causality=Fmi2Causality.local,
+                variability=const,
+                description="Highest |T| of the stiffness table",
+            )
+        )
+        reg(
+            Integer(
+                "mass_model",
+                causality=P,
+                variability=fixed,
+                description="0 paper: m_e q'' + c q' + K_m N(q) = T/R_bp, gear speed sets the mean motion (Eq. 3.7); "
+                "1 pinion: the FMU holds the pinion, J_p w_p' = T - R_bp F, the gear inertia is the connected model's",
+            )
+        )
+        reg(
+            Integer(
+                "damping_reference",
+                causality=P,
+                variability=fixed,
+                description="Mass m of c = 2 zeta sqrt(m K0): 0 the pair's m_e (the same c in both mass models), "
+                "1 the mass the FMU integrates (m_e with the extra pinion inertia, or J_p / R_bp^2)",
+            )
+        )
+        reg(
+            UnitReal(
+                "extra_pinion_inertia",
+                unit="kg.m2",
+                causality=P,
+                variability=fixed,
+                description="Inertia added to the pinion body (a motor rotor on a torque-only motor model), >= 0",
+            )
+        )
+        reg(
+            UnitReal(
+                "pinion_inertia",
+                unit="kg.m2",
+                causality=Fmi2Causality.local,
+                variability=const,
+                description="Polar inertia J_p of the pinion body",
+            )
+        )
+        reg(
+            UnitReal(
+                "gear_inertia",
+                unit="kg.m2",
+                causality=Fmi2Causality.local,
+                variability=const,
+                description="Polar inertia J_g of the gear body",
+            )
+        )
+        reg(
+            UnitReal(
+                "mesh_dissipated_energy",
+                unit="J",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Energy the mesh damping has dissipated since t = 0, int c dq/dt^2 dt (also apart when damping_when_apart)",
+                getter=functools.partial(self._state.item, kernel.DISSIPATED),
+            )
+        )
+        reg(
+            UnitReal(
+                "mesh_potential_energy",
+                unit="J",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Elastic energy of the mesh, K_m N(q)^2 / 2",
+                getter=functools.partial(self._state.item, kernel.POTENTIAL),
+            )
+        )
+        reg(
+            UnitReal(
+                "input_work",
+                unit="J",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Work of the pinion torque since t = 0, int T w_p dt",
+                getter=functools.partial(self._state.item, kernel.INPUT_WORK),
+            )
+        )
+        reg(
+            UnitReal(
+                "output_work",
+                unit="J",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Work the mesh has done on the gear shaft since t = 0, int R_bg F w_g dt",
+                getter=functools.partial(self._state.item, kernel.OUTPUT_WORK),
+            )
+        )
+        reg(
+            UnitReal(
+                "pinion_kinetic_energy",
+                unit="J",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Kinetic energy of the pinion (body and extra inertia), J_p w_p^2 / 2",
+                getter=self._pinion_kinetic_energy,
+            )
+        )
+        reg(
+            UnitReal(
+                "mesh_damping",
+                unit="N.s/m",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Mesh damping coefficient c in use",
+                getter=lambda: self._params[kernel.DAMPING],
+            )
+        )
+        reg(
+            UnitReal(
+                "unloaded_transmission_error",
+                unit="m",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Unloaded transmission error epsilon(x) of the mesh phase (relief, ETC gaps): the mesh force is "
+                "K_m N(q - epsilon) + c (dq/dt - d epsilon/dt)",
+                getter=functools.partial(self._state.item, kernel.UTE),
+            )
+        )
+        reg(
+            UnitReal(
+                "static_transmission_error",
+                unit="m",
+                causality=O,
+                variability=cont,
+                initial=exact,
+                description="Quasi-static DTE at the current torque and mesh phase, epsilon + b sign(T) + (T/R_bp)/K_m: "
+                "the loaded STE plus the backlash offset",
+                getter=functools.partial(self._state.item, kernel.STE),
+            )
+        )
+        reg(
+            Boolean(
+                "unloaded_error_enabled",
+                causality=P,
+                variability=fixed,
+                description="Include the unloaded transmission error epsilon in the mesh force (Eqs. 3.4, 3.6); "
+                "false: the paper's Eq. 3.7, which neglects it",
+            )
+        )
         self._fixed_refs = frozenset(vr for vr, v in self.vars.items() if v.causality == P)
         # The inputs a master sets every step: always settable, so setReal skips the checks for them.
         self._real_inputs = frozenset(vr for vr, v in self.vars.items() if v.causality == I and isinstance(v, Real))
         # Getters by type, for the per-step reads of the outputs (an unknown reference takes the checked path).
-        self._getters = {kind: {vr: v.getter for vr, v in self.vars.items() if isinstance(v, kind)}
-                         for kind in (Real, Integer, Boolean)}
+        self._getters = {
+            kind: {vr: v.getter for vr, v in self.vars.items() if isinstance(v, kind)}
+            for kind in (Real, Integer, Boolean)
+        }
         # The outputs whose getters return a float (or int) as they are, for the per-step reads.
-        self._real_getters = {vr: v.getter for vr, v in self.vars.items()
-                              if isinstance(v, Real) and v.causality == Fmi2Causality.output}
-        self._integer_getters = {vr: v.getter for vr, v in self.vars.items()
-                                 if isinstance(v, Integer) and v.causality == Fmi2Causality.output}
+        self._real_getters = {
+            vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real) and v.causality == Fmi2Causality.output
+        }
+        self._integer_getters = {
+            vr: v.getter
+            for vr, v in self.vars.items()
+            if isinstance(v, Integer) and v.causality == Fmi2Causality.output
+        }
         try:
             hold_library_until_exit(self.resources, self.modelName)
         except OSError as exc:  # the FMU still runs; only the exit-time safeguard is missing
@@ -493,8 +825,10 @@ class GearMeshSlave(Fmi2Slave):
             if var is None:
                 self.log(f"value reference {vr} is not a variable of this FMU; the value is refused", Fmi2Status.error)
             elif not isinstance(var, kind):
-                self.log(f"value reference {vr} ({var.name}) is not {type_name} variable; the value is refused",
-                         Fmi2Status.error)
+                self.log(
+                    f"value reference {vr} ({var.name}) is not {type_name} variable; the value is refused",
+                    Fmi2Status.error,
+                )
             elif var.causality == Fmi2Causality.output:
                 self.log(f"{var.name} is an output and cannot be set; the value is refused", Fmi2Status.error)
             elif var.causality == Fmi2Causality.local:
@@ -586,10 +920,10 @@ class GearMeshSlave(Fmi2Slave):
         return [""] * len(vrs)
 
     # ---------------------------------------------------------------- model description
-    def to_xml(self, model_options=dict()):
+    def to_xml(self, model_options=None):
         from xml.etree.ElementTree import Element, SubElement
 
-        root = super().to_xml(model_options)
+        root = super().to_xml(model_options if model_options is not None else {})
         root.attrib.pop("generationDateAndTime", None)  # keeps the build deterministic
         units = Element("UnitDefinitions")
         for name, base in UNITS.items():
@@ -624,7 +958,9 @@ class GearMeshSlave(Fmi2Slave):
         if not (math.isfinite(self.damping_ratio) and 0.0 <= self.damping_ratio < 1.0):
             problems.append(f"damping_ratio must be in [0, 1) (got {self.damping_ratio})")
         if not (math.isfinite(self.half_backlash) and 0.0 <= self.half_backlash <= 0.1 * self._data["module"]):
-            problems.append(f"half_backlash must be in [0, {0.1 * self._data['module']:g}] m (got {self.half_backlash})")
+            problems.append(
+                f"half_backlash must be in [0, {0.1 * self._data['module']:g}] m (got {self.half_backlash})"
+            )
         if not (1 <= int(self.harmonics) <= self._hmax):
             problems.append(f"harmonics must be in [1, {self._hmax}] (got {self.harmonics})")
         if not (8 <= int(self.steps_per_cycle) <= 4096):
@@ -651,7 +987,7 @@ class GearMeshSlave(Fmi2Slave):
         n, hmax = int(self.harmonics), self._hmax
         coef, buffer = self._coef, self._coef_buffer
         if not self.unloaded_error_enabled:  # the paper's Eq. 3.7: epsilon = 0
-            buffer[2 * hmax + 1:] = 0.0
+            buffer[2 * hmax + 1 :] = 0.0
         for block in (0, 1):  # K_m, then epsilon: mean, n cosines, n sines of the table's hmax each
             src, dst = block * (2 * hmax + 1), block * (2 * n + 1)
             coef[dst] = buffer[src]
@@ -737,8 +1073,9 @@ class GearMeshSlave(Fmi2Slave):
             # the host dies later. The instance refuses to run instead: every doStep is discarded with
             # this message (PythonFMU cannot return fmi2Error from exitInitializationMode).
             self._refusal = "invalid parameter: " + "; ".join(problems)
-            self.log(f"{self._refusal}; every doStep is refused, free the instance and set valid values",
-                     Fmi2Status.error)
+            self.log(
+                f"{self._refusal}; every doStep is refused, free the instance and set valid values", Fmi2Status.error
+            )
             return
         self._refusal = None
         self._initialize_state()
@@ -872,8 +1209,20 @@ class GearMeshSlave(Fmi2Slave):
             self._prepare(current_time, period)
         except StepRefused as refused:
             raise RuntimeError(f"sweep point refused at t = {current_time:g} s: {refused}") from None
-        if kernel.sweep_point(self._state, self._coef, self._harmonics, self._params, period, transient_cycles,
-                              samples_per_cycle, q_out, contact_out) < 0:
+        if (
+            kernel.sweep_point(
+                self._state,
+                self._coef,
+                self._harmonics,
+                self._params,
+                period,
+                transient_cycles,
+                samples_per_cycle,
+                q_out,
+                contact_out,
+            )
+            < 0
+        ):
             raise RuntimeError(f"the integration diverged in the sweep point from t = {current_time:g} s")
         return float(self._state[kernel.TIME])
 
@@ -894,10 +1243,20 @@ class GearMeshSlave(Fmi2Slave):
             "guid": str(self.guid),
             "inputs": [self.pinion_torque, self.gear_speed],
             "parameters": [
-                self.damping_ratio, self.half_backlash, bool(self.etc_enabled), bool(self.damping_when_apart),
-                int(self.harmonics), int(self.steps_per_cycle), bool(self.static_start), self.initial_dte,
-                self.initial_dte_rate, self.initial_mesh_phase, int(self.mass_model), int(self.damping_reference),
-                self.extra_pinion_inertia, bool(self.unloaded_error_enabled),
+                self.damping_ratio,
+                self.half_backlash,
+                bool(self.etc_enabled),
+                bool(self.damping_when_apart),
+                int(self.harmonics),
+                int(self.steps_per_cycle),
+                bool(self.static_start),
+                self.initial_dte,
+                self.initial_dte_rate,
+                self.initial_mesh_phase,
+                int(self.mass_model),
+                int(self.damping_reference),
+                self.extra_pinion_inertia,
+                bool(self.unloaded_error_enabled),
             ],
             "state": self._state.tolist(),
             "params": self._params.tolist(),
@@ -917,8 +1276,11 @@ class GearMeshSlave(Fmi2Slave):
     @never_raises(_nothing)
     def _set_fmu_state(self, state):
         if not isinstance(state, dict) or "_invalid" in state or state.get("guid") != str(self.guid):
-            reason = state.get("_invalid") if isinstance(state, dict) and "_invalid" in state else \
-                "the state belongs to another FMU (its GUID differs)"
+            reason = (
+                state.get("_invalid")
+                if isinstance(state, dict) and "_invalid" in state
+                else "the state belongs to another FMU (its GUID differs)"
+            )
             self.log(f"FMU state refused: {reason}; the current state is kept", Fmi2Status.error)
             return
         problem = self._layout_problem(state)
@@ -934,11 +1296,26 @@ class GearMeshSlave(Fmi2Slave):
         if problem is not None:
             self.log(f"FMU state refused: it is corrupt: {problem}; the current state is kept", Fmi2Status.error)
 
-    _PARAMETER_KINDS = ("real", "real", "bool", "bool", "int", "int", "bool", "real", "real", "real", "int", "int", "real",
-                        "bool")
+    _PARAMETER_KINDS = (
+        "real",
+        "real",
+        "bool",
+        "bool",
+        "int",
+        "int",
+        "bool",
+        "real",
+        "real",
+        "real",
+        "int",
+        "int",
+        "real",
+        "bool",
+    )
 
     def _layout_problem(self, state):
         """What is wrong with the fields of a state to restore (types, sizes, finiteness), or None."""
+
         def number(v):  # a real number: int or float (numpy's float64 is one), not a bool
             return isinstance(v, (int, float)) and not isinstance(v, bool)
 
@@ -954,22 +1331,39 @@ class GearMeshSlave(Fmi2Slave):
             if problem:
                 return problem
         parameters = state.get("parameters")
-        kinds = {"real": number, "int": lambda v: isinstance(v, int) and not isinstance(v, bool),
-                 "bool": lambda v: isinstance(v, bool)}
-        if not (isinstance(parameters, list) and len(parameters) == len(self._PARAMETER_KINDS)
-                and all(kinds[k](v) for v, k in zip(parameters, self._PARAMETER_KINDS))):
+        kinds = {
+            "real": number,
+            "int": lambda v: isinstance(v, int) and not isinstance(v, bool),
+            "bool": lambda v: isinstance(v, bool),
+        }
+        if not (
+            isinstance(parameters, list)
+            and len(parameters) == len(self._PARAMETER_KINDS)
+            and all(kinds[k](v) for v, k in zip(parameters, self._PARAMETER_KINDS))
+        ):
             return f"parameters must be a list of {len(self._PARAMETER_KINDS)} values of the FMU's parameter types"
         bad = next((i for i, v in enumerate(parameters) if isinstance(v, float) and not math.isfinite(v)), None)
         if bad is not None:
             return f"parameters[{bad}] must be finite (got {parameters[bad]})"
         coef = state.get("coef")
-        if not (isinstance(coef, list) and len(coef) % 4 == 2 and 6 <= len(coef) <= 4 * self._hmax + 2
-                and all(number(v) and math.isfinite(v) for v in coef)):
+        if not (
+            isinstance(coef, list)
+            and len(coef) % 4 == 2
+            and 6 <= len(coef) <= 4 * self._hmax + 2
+            and all(number(v) and math.isfinite(v) for v in coef)
+        ):
             return f"coef must be a list of 4 N + 2 finite numbers, N in [1, {self._hmax}]"
         flags = state.get("flags")
-        if not (isinstance(flags, list) and len(flags) == 5 and isinstance(flags[0], bool) and flags[1] in (-1, 0, 1)
-                and not isinstance(flags[1], (bool, float)) and isinstance(flags[2], bool) and number(flags[3])
-                and (flags[4] is None or isinstance(flags[4], str))):
+        if not (
+            isinstance(flags, list)
+            and len(flags) == 5
+            and isinstance(flags[0], bool)
+            and flags[1] in (-1, 0, 1)
+            and not isinstance(flags[1], (bool, float))
+            and isinstance(flags[2], bool)
+            and number(flags[3])
+            and (flags[4] is None or isinstance(flags[4], str))
+        ):
             return "flags must be [initialized, clamp in {-1, 0, 1}, reversal noted, torque, refusal]"
         if state["state"][kernel.CONTACT] not in (-1.0, 0.0, 1.0):
             return f"the contact state must be -1, 0 or 1 (got {state['state'][kernel.CONTACT]})"
@@ -1012,10 +1406,22 @@ class GearMeshSlave(Fmi2Slave):
     def _apply_state(self, state):
         """Put a state (checked by _layout_problem) into this instance."""
         self.pinion_torque, self.gear_speed = state["inputs"]
-        (self.damping_ratio, self.half_backlash, self.etc_enabled, self.damping_when_apart, self.harmonics,
-         self.steps_per_cycle, self.static_start, self.initial_dte, self.initial_dte_rate,
-         self.initial_mesh_phase, self.mass_model, self.damping_reference, self.extra_pinion_inertia,
-         self.unloaded_error_enabled) = state["parameters"]
+        (
+            self.damping_ratio,
+            self.half_backlash,
+            self.etc_enabled,
+            self.damping_when_apart,
+            self.harmonics,
+            self.steps_per_cycle,
+            self.static_start,
+            self.initial_dte,
+            self.initial_dte_rate,
+            self.initial_mesh_phase,
+            self.mass_model,
+            self.damping_reference,
+            self.extra_pinion_inertia,
+            self.unloaded_error_enabled,
+        ) = state["parameters"]
         self._state[:] = state["state"]
         self._params[:] = state["params"]
         self._coef = np.array(state["coef"], dtype=float)
