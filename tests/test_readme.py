@@ -45,3 +45,51 @@ def test_the_python_api_block_runs(tmp_path, monkeypatch):
     assert namespace["sweep"].up.arms.size == 300 and (tmp_path / "out" / "drivetrain.ssp").is_file()
     assert namespace["native_system"].component("motor").fmu.name.startswith("motor-native")
     assert len(namespace["results"]) == 6 and (tmp_path / "out" / "contour.png").is_file()
+
+
+def _code_blocks() -> list[tuple[str, str, str]]:
+    """(section, language, code) of every fenced block in the README."""
+    text = (ROOT / "README.md").read_text()
+    out = []
+    for section in text.split("\n## ")[1:]:
+        title = section.split("\n", 1)[0]
+        out += [(title, lang, code) for lang, code in re.findall(r"```(\w*)\n(.*?)```", section, re.S)]
+    return out
+
+
+def test_every_readme_code_block_is_run_by_a_test():
+    """A new block must get its test here: the three known blocks are the Quick start (test_readme,
+    .ci/run), the Python API block and the build commands of "Use the FMU in other tools"."""
+    known = {("Quick start", "sh"), ("Python API", "python"), ("Use the FMU in other tools", "sh")}
+    blocks = {(title, lang) for title, lang, _ in _code_blocks()}
+    assert blocks == known, blocks ^ known
+    assert len(_code_blocks()) == 3
+
+
+@pytest.mark.slow
+def test_the_build_commands_block_runs(tmp_path, monkeypatch, capsys):
+    """Each line of the README's build block, through the CLI, in a scratch folder; the
+    --platforms lines need the cross toolchains and are left out without them, as the API block's."""
+    import shlex
+
+    from gear_fmu.cli import main
+    from gear_fmu.platforms import PLATFORMS, ToolchainMissingError, require_toolchains
+
+    (code,) = [code for title, lang, code in _code_blocks() if title == "Use the FMU in other tools"]
+    lines = [line.split("#", 1)[0].strip() for line in code.splitlines() if line.strip()]
+    try:
+        require_toolchains(PLATFORMS)
+    except ToolchainMissingError:
+        lines = [line for line in lines if "--platforms" not in line]
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("GEAR_FMU_CACHE", str(tmp_path / "cache"))
+    assert len(lines) >= 3
+    for line in lines:
+        argv = shlex.split(line)
+        assert argv[0] == "gear-fmu", line
+        before = set(tmp_path.rglob("*.fmu"))
+        assert main(argv[1:]) == 0, line
+        made = set(tmp_path.rglob("*.fmu")) - before - set((tmp_path / "cache").rglob("*.fmu"))
+        out = tmp_path / argv[argv.index("-o") + 1] if "-o" in argv else tmp_path / "GearMesh_B_1_37.fmu"
+        assert made == {out}, line
+    capsys.readouterr()
