@@ -236,9 +236,10 @@ def profile_gap(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray | N
         value = slope * u + form * (4.0 * u * u - 1.0 / 3.0)  # D
         first = (slope + 8.0 * form * u) / length  # D' = dD/ds
         second = 8.0 * form / length**2  # D''
-        parts.append(
-            (roll, s_tip, geometry.base_radius / np.maximum(roll, 1e-300), value - first * value, first, second)
-        )
+        # the tangent model holds where the involutes touch; elsewhere (a tip corner, maybe below the
+        # base circle) any finite roll keeps its arithmetic quiet, and d0 is taken instead
+        touch_roll = np.where(on_path & (roll > 0.0), roll, s_tip)
+        parts.append((touch_roll, s_tip, geometry.base_radius / touch_roll, value - first * value, first, second))
     (s_p, tip_p, q_p, d_p, d1_p, d2_p), (s_g, tip_g, q_g, d_g, d1_g, d2_g) = parts
     d0 = d_p + d_g
     kappa = 1.0 / s_p + 1.0 / s_g
