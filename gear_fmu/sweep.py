@@ -292,7 +292,12 @@ def table_natural_frequency(tables: dict, torque: float, etc: bool = True) -> fl
 def resonance_range(natural_frequency: float) -> tuple[float, float]:
     """The default sweep range [Hz] around f_n: 0.2 f_n cut to one significant digit, up to 1.2 f_n
     rounded up to two, so the primary resonance and its superharmonics f_n/2, f_n/3, f_n/4 lie inside
-    (B-1.37 at 170 N.m, f_n = 2908 Hz: 500-3500 Hz)."""
+    (B-1.37 at 170 N.m, f_n = 2908 Hz: 500-3500 Hz).
+
+    >>> resonance_range(2908.0)
+    (500.0, 3500.0)
+    >>> resonance_range(13134.0)  # pair A at 170 N.m
+    (2000.0, 16000.0)"""
     if not (math.isfinite(natural_frequency) and natural_frequency > 0.0):
         raise ValueError(f"the natural frequency must be finite and > 0 Hz (got {natural_frequency})")
     low = 0.2 * natural_frequency

@@ -115,7 +115,11 @@ MAX_HUNTING_POSITIONS = 500_000  # positions over the whole period (about 2 kB e
 
 
 def hunting_cycles(teeth_pinion: int, teeth_gear: int) -> int:
-    """Mesh cycles in the hunting period, lcm(z_p, z_g) = z_p z_g / gcd(z_p, z_g)."""
+    """Mesh cycles in the hunting period, lcm(z_p, z_g) = z_p z_g / gcd(z_p, z_g).
+
+    >>> hunting_cycles(50, 50), hunting_cycles(25, 50), hunting_cycles(17, 23)
+    (50, 50, 391)
+    """
     return teeth_pinion * teeth_gear // math.gcd(teeth_pinion, teeth_gear)
 
 

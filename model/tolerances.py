@@ -57,6 +57,9 @@ def single_pitch_tolerance(reference_diameter: float, module: float, tolerance_c
         d = m_n z and m_n [m].
     tolerance_class : int
         Flank tolerance class A, 1 to 11.
+
+    >>> single_pitch_tolerance(0.15, 0.003, 5), single_pitch_tolerance(0.15, 0.003, 6)  # B-1.37's pinion
+    (6.5e-06, 9e-06)
     """
     if tolerance_class not in TOLERANCE_CLASSES:
         raise ValueError(f"tolerance_class must be an integer in [1, 11] (got {tolerance_class!r})")

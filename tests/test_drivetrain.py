@@ -166,6 +166,7 @@ def test_json_contract_and_stdout_is_only_json_with_libcosim(tmp_path):
                                   "balance_error"}
     assert math.isfinite(out["mesh_mode_frequency"]) and out["lumped_mode_frequency"] == pytest.approx(2681.0, rel=1e-3)
     assert "[debug]" not in done.stderr and "[info]" not in done.stderr
+    assert "runs backwards" not in done.stderr  # a start from rest is no reversal (issue 20)
 
 
 def test_without_libcosimpy_the_example_falls_back_to_fmpy(drivetrain, capsys, tmp_path, monkeypatch):
