@@ -345,17 +345,24 @@ def _sweep_source(args):
 
 
 def _check_runnable(fmu: Path, tables: dict) -> None:
-    """An FMU without a binary for this platform (a --source-only build) cannot be swept: say how to get one."""
+    """An FMU without a binary for this platform (a --source-only build, or one for other platforms)
+    cannot be swept here: say how to get one."""
     import fmpy
 
     platforms = set(fmpy.supported_platforms(str(fmu)))
-    if not platforms & {fmpy.platform, fmpy.platform_tuple}:
-        built = ", ".join(sorted(p for p in platforms if p not in ("c-code",))) or "none"
+    if platforms & {fmpy.platform, fmpy.platform_tuple}:
+        return
+    binaries = sorted(p for p in platforms if p != "c-code")
+    rebuild = f"gear-fmu build {tables['pair']} --runtime native"
+    if not binaries:
         raise UsageError(
-            f"{fmu} has no binary for this platform ({fmpy.platform_tuple}; binaries: {built}), so it cannot run: "
-            f"it holds C sources only (built with --source-only); rebuild it with 'gear-fmu build "
-            f"{tables['pair']} --runtime native' or compile its sources/ for this platform"
+            f"{fmu} has no binary, so it cannot run here ({fmpy.platform_tuple}): it holds C sources only (built "
+            f"with --source-only); rebuild it with '{rebuild}' or compile its sources/ for this platform"
         )
+    raise UsageError(
+        f"{fmu} has binaries for {', '.join(binaries)} only, not for this platform ({fmpy.platform_tuple}); rebuild "
+        f"it with '{rebuild} --platforms {fmpy.platform_tuple},...' or run it there"
+    )
 
 
 def _sweep_range(args, tables: dict, torque: float):

@@ -338,8 +338,8 @@ def test_sweeping_a_source_only_fmu_says_how_to_get_a_binary(tmp_path, capsys):
     assert main(["build", "B-1.37", "--runtime", "native", "--source-only", "-o", str(fmu)]) == 0
     capsys.readouterr()
     assert main(["sweep", str(fmu)]) == 2
-    _one_error_line(capsys, "has no binary for this platform", "--source-only",
-                    "gear-fmu build B-1.37 --runtime native")
+    _one_error_line(capsys, "has no binary, so it cannot run here", "--source-only",
+                    "'gear-fmu build B-1.37 --runtime native'")
 
 
 @pytest.mark.parametrize("argv, fragment", [
