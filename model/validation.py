@@ -191,20 +191,19 @@ def _validate_profile_deviations(pair: GearPair, mesh) -> None:
                 )
 
 
+def _check_tooth_index(name: str, value, teeth: int) -> None:
+    """A tooth index: a whole number (not a bool) in [0, z - 1]."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < teeth:
+        raise PairError(f"{name} must be a tooth index in [0, {teeth - 1}] (got {value!r})")
+
+
 def _validate_crack(label: str, body, g) -> None:
     """A root crack: a tooth index, a depth whose tip stays short of the centre line, an angle."""
     if body.crack_tooth is None:
         if body.crack_depth != 0.0:
             raise PairError(f"{label}.crack_depth needs {label}.crack_tooth (the tooth with the crack)")
         return
-    if (
-        isinstance(body.crack_tooth, bool)
-        or not isinstance(body.crack_tooth, int)
-        or not 0 <= body.crack_tooth < body.teeth
-    ):
-        raise PairError(
-            f"{label}.crack_tooth must be a tooth index in [0, {body.teeth - 1}] (got {body.crack_tooth!r})"
-        )
+    _check_tooth_index(f"{label}.crack_tooth", body.crack_tooth, body.teeth)
     if not 0.0 < body.crack_angle <= math.pi / 2:
         raise PairError(
             f"{label}.crack_angle nu must be in (0, pi/2] rad, from the tooth's centre line (got {body.crack_angle})"
@@ -223,14 +222,7 @@ def _validate_spall(label: str, body, g) -> None:
         if body.spall_diameters:
             raise PairError(f"{label}.spall_diameters needs {label}.spall_tooth (the tooth with the spall)")
         return
-    if (
-        isinstance(body.spall_tooth, bool)
-        or not isinstance(body.spall_tooth, int)
-        or not 0 <= body.spall_tooth < body.teeth
-    ):
-        raise PairError(
-            f"{label}.spall_tooth must be a tooth index in [0, {body.teeth - 1}] (got {body.spall_tooth!r})"
-        )
+    _check_tooth_index(f"{label}.spall_tooth", body.spall_tooth, body.teeth)
     low, tip = 2 * max(g.base_radius, g.root_radius), 2 * g.tip_radius
     d = body.spall_diameters
     if len(d) != 2 or not low <= d[0] < d[1] <= tip:
