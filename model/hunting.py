@@ -30,10 +30,10 @@ which also holds the line of action and the contact ratio where they were.
 
 **A spall.** A pit on one tooth's drive flank (``GearBody.spall_tooth``, between the diameters
 ``spall_diameters``) carries no load: while that tooth's contact lies in it, its pair's gap is
-infinite. The contact is taken where the unmodified flanks meet
-(:func:`model.separation.contact_radii`): the conjugate point on the theoretical path, and in the
-extended zones the mating tip corner on the flank or the body's own tip corner. A spall over the whole flank is
-the tooth missing.
+infinite. The contact is where the unloaded pair touches (:meth:`PairModel.contact_rolls`): where
+the unmodified flanks meet (the conjugate point on the theoretical path, in the extended zones the
+mating tip corner on the flank or the body's own tip corner), or on a relieved pair the closest
+points of the modified profiles. A spall over the whole flank is the tooth missing.
 
 **Profile slope and form deviations.** ``GearBody.profile_slope_deviation`` f_Ha and
 ``profile_form_deviation`` f_fa (ISO 1328-1), one value for all teeth or one per tooth, remove
@@ -68,8 +68,12 @@ alone overstates 10 um of slope on B-1.37 by up to 48 nm near the start of the a
 where q_p is largest, and 10 um of form by 0.75 um; the second-order gap agrees with the exact
 contact of the same flank written as a relief (:mod:`model.flank_contact`) to 0.1 nm and 12 nm
 (0.12 %) respectively (tests/test_hunting.py). :mod:`model.validation` keeps kappa + D_2 above
-kappa / 2. In the extended zones a tip corner touches, which has no tangent to tilt, and the gap is
-d_0 at the two contact points of :func:`model.separation.contact_radii`.
+kappa / 2. Elsewhere the gap is d_0 at the two points where the unloaded pair touches
+(:meth:`PairModel.contact_rolls`): in the extended zones a tip corner, which has no tangent to
+tilt; on a relieved stretch the closest points of the modified profiles, which a steep relief
+moves by up to a millimetre from the conjugate point (taking D there instead was 0.39 um off for
+10 um of slope under 20 um of tip relief), and whose relief slope, tens of times the deviation's,
+leaves the deviation's own shift of the contact a higher order.
 
 **A root crack.** A cracked tooth (``GearBody.crack_tooth``, ``crack_depth`` q, ``crack_angle``
 nu) has the beam compliance of :func:`model.stiffness.cracked_tooth_compliance` (Chen and Shao
@@ -94,9 +98,9 @@ import numpy as np
 
 from .loadshare import ModelOptions, PairModel
 from .mesh import _as_model, _summarise, mesh_positions
-from .modification import roll_length
+from .modification import relief_breaks, roll_length
 from .pair import GearPair
-from .separation import _flank_base_angles, contact_radii
+from .separation import _flank_base_angles
 from .stiffness import cracked_tooth_compliance, tooth_compliance
 from .tolerances import body_flank_deviations
 
@@ -204,13 +208,13 @@ def spalled(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray:
     alpha = np.asarray(alpha, dtype=float)
     off = np.asarray(offsets)
     m = np.arange(cycles)[:, None, None]
-    r_p, r_g = contact_radii(model.mesh, alpha[:, None] - off * model.pitch)  # (points, n)
+    rolls = model.contact_rolls(alpha[:, None] - off * model.pitch)  # (points, n) each
     out = np.zeros((cycles, alpha.size, off.size), dtype=bool)
-    for body, radius in ((pair.pinion, r_p), (pair.gear, r_g)):
+    for body, geometry, roll in zip((pair.pinion, pair.gear), (model.mesh.pinion, model.mesh.gear), rolls):
         if body.spall_tooth is not None:
             tooth = (m + off) % body.teeth == body.spall_tooth
-            d_from, d_to = body.spall_diameters
-            out |= tooth & (radius >= d_from / 2) & (radius <= d_to / 2)
+            s_from, s_to = (roll_length(geometry.base_radius, d / 2) for d in body.spall_diameters)
+            out |= tooth & (roll >= s_from) & (roll <= s_to)
     return out
 
 
@@ -224,15 +228,18 @@ def profile_gap(model: PairModel, alpha, cycles: int, offsets) -> np.ndarray | N
     off = np.asarray(offsets)
     m = np.arange(cycles)[:, None, None]
     action = np.asarray(alpha, dtype=float)[:, None] - off * model.pitch
-    radii = contact_radii(mesh, action)  # (points, n) each
+    rolls = model.contact_rolls(action)  # (points, n) each
     lo, hi = mesh.pinion_tooth_range
+    # the tangent model of two smooth touching flanks: on the theoretical path, not on a relief's corner
     on_path = (action >= lo) & (action <= hi)
+    for relief, roll in zip((model.relief_pinion, model.relief_gear), rolls):
+        for corner in relief_breaks(relief):
+            on_path &= roll != corner
     parts = []
-    for (body, geometry, start_roll), radius in zip(bodies, radii):
+    for (body, geometry, start_roll), roll in zip(bodies, rolls):
         s_start = geometry.base_radius * start_roll
         s_tip = roll_length(geometry.base_radius, geometry.tip_radius)
         length = s_tip - s_start
-        roll = roll_length(geometry.base_radius, radius)
         u = (roll - s_start) / length - 0.5
         tooth = (m + off) % body.teeth
         slope = np.asarray(body.profile_deviations("slope"))[tooth]

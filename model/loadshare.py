@@ -54,12 +54,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .flank_contact import modified_gap
+from .flank_contact import modified_contact, modified_gap
 from .foundation import RingCompliance, check_sainsot_range, cornell_plane, ring_compliance, sainsot_compliance
 from .geometry import MeshGeometry, mesh_geometry, moment_arm, rolls_at
 from .modification import Relief, pair_reliefs, relief_at, roll_length
 from .pair import GearPair
-from .separation import approach_contact, recess_contact
+from .separation import approach_contact, contact_radii, recess_contact
 from .stiffness import _hertz_scale, constant_hertz_stiffness, tooth_compliance
 
 __all__ = [
@@ -309,6 +309,24 @@ class PairModel:
                 s_g = np.where(after, roll_length(gg.base_radius, r_rec), s_g)
             gap = gap + relief_at(self.relief_pinion, s_p) + relief_at(self.relief_gear, s_g)
         return gap
+
+    def contact_rolls(self, action) -> tuple[np.ndarray, np.ndarray]:
+        """Roll lengths s_p, s_g [m], on the pinion and the gear flank, of where the unloaded tooth pair
+        of pinion action angle ``action`` [rad] touches or comes nearest.
+
+        For a relieved pair (``relief_contact="exact"``) the closest points of the modified profiles
+        (:func:`model.flank_contact.modified_contact`), which a steep relief moves by up to a
+        millimetre; otherwise where the unmodified flanks meet (:func:`model.separation.contact_radii`).
+        """
+        a = np.asarray(action, dtype=float)
+        mg = self.mesh
+        r_p, r_g = contact_radii(mg, a)
+        s_p, s_g = roll_length(mg.pinion.base_radius, r_p), roll_length(mg.gear.base_radius, r_g)
+        if self.modified and self.options.relief_contact == "exact":
+            w_lo, w_hi = self.search_window()
+            near = (a >= w_lo) & (a <= w_hi)
+            _, s_p[near], s_g[near] = modified_contact(mg, self.relief_pinion, self.relief_gear, a[near])
+        return s_p, s_g
 
     def share(
         self,

@@ -287,3 +287,43 @@ def test_the_pair_file_checks_the_profile_deviations():
     load_pair("B-1.37", {"pinion.profile_form_deviation": 20e-6, "gear.profile_slope_deviation": -3e-4})
     with pytest.raises(ValueError, match="not in the FMU yet"):
         fmu_tables(load_pair("B-1.37", {"pinion.profile_form_deviation": 5e-6}))
+
+
+@pytest.mark.slow
+def test_a_profile_deviation_under_a_relief_is_taken_where_the_relieved_flanks_touch():
+    """10 um of pinion slope under 20 um of linear pinion tip relief from d = 153.0 mm: the gap the
+    deviation adds, against the brute force of tests/flank_bruteforce.py with both modifications in
+    one sampled profile (the deviation plus f/2 there, so that nothing is added beyond the involute;
+    turning a flank back by f/2 more shifts its roll by f/2, which moves D by D' f/2 = 4 nm). Where
+    the relief acts, the conjugate point is up to a millimetre from where the flanks touch: taking D
+    there was 0.39 um off; taken at the touching point it is within 1.5 % of the deviation."""
+    import flank_bruteforce
+
+    amount = 10e-6
+    relief = {"pinion.tip_relief": 20e-6, "pinion.tip_relief_start_diameter": 0.1530}
+    relieved = build_model(load_pair("B-1.37", relief), ModelOptions(etc=False))
+    deviated = build_model(load_pair("B-1.37", {**relief, "pinion.profile_slope_deviation": amount}),
+                           ModelOptions(etc=False))
+    mesh = relieved.mesh
+    g = mesh.pinion
+    start = g.base_radius * mesh.start_roll_pinion
+    length = math.sqrt(g.tip_radius**2 - g.base_radius**2) - start
+    plain = flank_bruteforce.relief_at
+
+    def with_deviation(r, s):
+        extra = amount * ((np.asarray(s) - start) / length - 0.5) + amount / 2 if r is relieved.relief_pinion else 0.0
+        return plain(r, s) + extra
+
+    lo, hi = mesh.pinion_tooth_range
+    a = np.concatenate([np.linspace(lo, hi, 7)[1:-1], np.linspace(0.376, hi, 5)])
+    ours = profile_gap(deviated, a, 1, (0,))[0, :, 0]
+    try:
+        flank_bruteforce.relief_at = with_deviation
+        both = np.array([flank_bruteforce.brute_force_gap(mesh, relieved.relief_pinion, relieved.relief_gear, x) for x in a])
+    finally:
+        flank_bruteforce.relief_at = plain
+    truth = both - amount / 2 - relieved.tooth_gap(a)
+    relieved_stretch = relieved.contact_rolls(a)[0] >= relieved.relief_pinion.tip_start
+    assert relieved_stretch.sum() >= 3 and (~relieved_stretch).sum() >= 3
+    assert np.max(np.abs(ours - truth)[~relieved_stretch]) < 5e-9  # the involutes touch: the 4 nm of f/2
+    assert np.max(np.abs(ours - truth)[relieved_stretch]) < 0.015 * amount
