@@ -84,11 +84,12 @@ _ROLL_TOLERANCE = 1e-14  # m of roll length: a Newton step this small has conver
 _GAP_TOLERANCE = 1e-13  # m: the search stops once the gap is known to this
 _LOCAL = 1e-4  # m of roll length: a bracket this narrow is where h is convex
 
-# A flank as a float64 vector: [R_b, r_a, theta_b, s_lo, s_hi, 8 relief numbers, piece bounds...]
-_RB, _RA, _HALF, _LO, _HI = 0, 1, 2, 3, 4
-_REL = 5  # C_a, s_Ca, s_a, e_a, C_f, s_Cf, s_N, e_f
-_NPIECE = 13  # number of piece bounds that follow (2 to 4)
-_PIECES = 14
+# A flank as a float64 vector: [R_b, r_a, theta_b, 8 relief numbers, n, n piece bounds from the
+# flank's lowest roll length to the tip circle's]
+_RB, _RA, _HALF = 0, 1, 2
+_REL = 3  # C_a, s_Ca, s_a, e_a, C_f, s_Cf, s_N, e_f
+_NPIECE = 11  # number n of piece bounds that follow (2 to 4)
+_PIECES = 12
 
 
 def _flank_vector(body: BodyGeometry, relief: Relief) -> np.ndarray:
@@ -103,8 +104,6 @@ def _flank_vector(body: BodyGeometry, relief: Relief) -> np.ndarray:
             rb,
             body.tip_radius,
             body.base_half_angle,
-            s_lo,
-            s_hi,
             relief.tip_amount,
             relief.tip_start,
             relief.tip_end,
@@ -258,7 +257,7 @@ def _distance(f, theta, corners, land, x, y):
     # the tip land: X outside the tip circle, between the corner's and the centre line's rays
     r = math.sqrt(r2)
     if r - f[_RA] < best and r >= f[_RA] and land[0] * y - land[1] * x <= 0.0 and land[2] * y - land[3] * x >= 0.0:
-        return r - f[_RA], x / r, y / r, 1.0 / r, f[_HI]
+        return r - f[_RA], x / r, y / r, 1.0 / r, f[_PIECES + int(f[_NPIECE]) - 1]
     if best > 0.0:
         return best, (x - bx) / best, (y - by) / best, keff, foot
     return 0.0, 0.0, 0.0, keff, foot
@@ -352,7 +351,7 @@ def _side(own, th_own, mate, th_mate, shift, s_guess):
         if d < best:
             best, s_best, s_mate = d, s, foot
         break
-    return best, s_best, s_mate, s_best == own[_HI]
+    return best, s_best, s_mate, s_best == own[_PIECES + n - 1]
 
 
 @njit(cache=True)
