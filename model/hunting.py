@@ -112,6 +112,8 @@ __all__ = [
     "spalled",
     "crack_compliance",
     "profile_gap",
+    "band_limited_knots",
+    "mesh_synchronous_content",
 ]
 
 
@@ -341,3 +343,70 @@ def hunting_period(
         unloaded_transmission_error=epsilon,
         pairs_in_contact=pairs,
     )
+
+
+def _hunting_spectrum(samples, cycles: int, harmonics: int) -> tuple[np.ndarray, int]:
+    """The complex Fourier coefficients C_k, k = 0..harmonics L, of f(X) = sum_k C_k e^{i k X / L}
+    (and conjugates) sampled over the hunting period: ``samples`` flat, cycle by cycle, the i-th at
+    X_i = (i + 1) 2 pi / P (Eq. 4.1's positions s = 1..P, as :func:`model.mesh.fourier_content`
+    places them). The DFT F_k = sum_i f_i e^{-2 pi i k i / (L P)} of f_i = f(X_i) is
+    L P C_k e^{i k 2 pi / (L P)}, exact for k < L P / 2."""
+    values = np.asarray(samples, dtype=float).ravel()
+    total = values.size
+    if cycles < 1 or total % cycles:
+        raise ValueError(f"{total} samples do not tile {cycles} mesh cycles")
+    points = total // cycles
+    top = harmonics * cycles
+    if not (1 <= harmonics and 2 * top < total):
+        raise ValueError(f"mesh order {harmonics} needs more than {2 * harmonics} positions per cycle (got {points})")
+    k = np.arange(top + 1)
+    spectrum = np.fft.rfft(values)[: top + 1] / total * np.exp(-2j * np.pi * k / total)
+    return spectrum, top
+
+
+def band_limited_knots(samples, cycles: int, harmonics: int = 8, knots_per_cycle: int = 32) -> np.ndarray:
+    """A hunting-period signal band-limited to mesh order ``harmonics``, and its first two
+    derivatives, at evenly spaced knots: the FMU's tabulated K_m and epsilon over the hunting period.
+
+    Parameters
+    ----------
+    samples : array_like
+        f at the positions of :func:`hunting_period`, (cycles, P) or flat: the i-th at mesh phase
+        X_i = (i + 1) 2 pi / P [rad], 2 pi per mesh cycle (the FMU's phase, 0 at Eq. 4.1's s = 0).
+    cycles : int
+        L, the mesh cycles of the period.
+    harmonics : int
+        The band limit in mesh orders N: the terms e^{i k X / L} with k <= N L are kept, which is
+        the FMU's Fourier truncation of an ideal pair (k = n L, n <= N) plus every shaft order and
+        sideband below it.
+    knots_per_cycle : int
+        M knots per mesh cycle, at X_j = j h, h = 2 pi / M, j = 0..M L - 1; M > 2 N.
+
+    Returns
+    -------
+    ndarray, shape (M L, 3)
+        f(X_j), h f'(X_j) and h^2 f''(X_j) (the derivatives in X, exact for the band-limited series:
+        the spectrum times i k / L and -(k / L)^2), the data of the kernel's Hermite interpolants.
+    """
+    spectrum, top = _hunting_spectrum(samples, cycles, harmonics)
+    if not 2 * harmonics < knots_per_cycle:
+        raise ValueError(f"knots_per_cycle must exceed 2 N = {2 * harmonics} (got {knots_per_cycle})")
+    count = knots_per_cycle * cycles
+    h = 2 * math.pi / knots_per_cycle
+    omega = np.arange(top + 1) / cycles * h  # k h / L: the phase a term turns per knot
+    full = np.zeros(count // 2 + 1, dtype=complex)
+    out = np.empty((count, 3))
+    for column, factor in enumerate((np.ones_like(omega), 1j * omega, -(omega**2))):
+        full[: top + 1] = spectrum * factor * count
+        out[:, column] = np.fft.irfft(full, n=count)
+    return out
+
+
+def mesh_synchronous_content(samples, cycles: int, harmonics: int = 8) -> tuple[float, np.ndarray, np.ndarray]:
+    """The mesh-order part of a hunting-period signal: its mean, and the cosine and sine
+    coefficients of the mesh harmonics n = 1..N (the terms k = n L of :func:`band_limited_knots`),
+    in the layout of :class:`model.mesh.StiffnessTable` (K_n cos psi_n, K_n sin psi_n). For teeth
+    without deviations it is the one-cycle Fourier content of :func:`model.mesh.fourier_content`."""
+    spectrum, _ = _hunting_spectrum(samples, cycles, harmonics)
+    c = spectrum[cycles * np.arange(1, harmonics + 1)]
+    return float(spectrum[0].real), 2 * c.real, -2 * c.imag
