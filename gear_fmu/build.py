@@ -60,6 +60,10 @@ TABLE_HARMONICS = 8
 # The exit guard's module name inside an FMU: the same code in every FMU, so one shared name is right.
 EXIT_GUARD = "pythonfmu_exit_guard"
 FORMAT = 3  # 2: the body inertias J_p, J_g (the pinion mass model); 3: the unloaded transmission error
+# Knots per mesh cycle of a hunting-period FMU's tables (model.hunting.band_limited_knots): 32 resolve
+# mesh order 8 by Hermite interpolation to 1e-3 of that harmonic's amplitude (measured in
+# tests/test_hunting_fmu.py), at 5 doubles per knot per torque and ETC setting.
+KNOTS_PER_CYCLE = 32
 RUNTIMES = ("python", "native")
 
 
@@ -97,12 +101,17 @@ def fmu_tables(
     uniform grid of ``torques`` values over ``torque_range`` [N.m], with and without ETC, and the
     same Fourier content of the unloaded transmission error epsilon [m] (``ute_*``).
     ``foundation="sainsot"`` uses the polynomial foundation instead of the ring series.
+
+    A pair with per-tooth deviations, run-out, a spall or a crack repeats only over its hunting
+    period of L = lcm(z_p, z_g) mesh cycles: its tables add ``hunting`` = {"cycles": L,
+    "knots_per_cycle": M, "etc": array, "no_etc": array}, each array (torques, M L, 5) with K_m and
+    epsilon band-limited to mesh order 8 and their derivatives at the knots
+    (:func:`model.hunting.band_limited_knots`, the layout of kernel.py's KNOT_VALUES), from
+    :func:`model.hunting.hunting_period` at each torque. The Fourier block then holds the
+    mesh-synchronous part of the same data (:func:`model.hunting.mesh_synchronous_content`: its K0
+    sets the damping and the sub-step limit); its extended contact ratio is the nominal teeth's.
     """
-    if pair.pinion.deviates or pair.gear.deviates:
-        raise ValueError(
-            "per-tooth flank deviations, run-out, spalls and cracks are not in the FMU yet (its tables span one mesh cycle); "
-            "use model.hunting.hunting_period or 'gear-fmu stiffness --period hunting' for their STE"
-        )
+    hunting = pair.pinion.deviates or pair.gear.deviates
     lo, hi = (float(v) for v in torque_range)
     if not (0.0 < lo < hi):
         raise ValueError(f"--torque-range MIN MAX needs 0 < MIN < MAX N.m (got {lo}, {hi})")
@@ -131,6 +140,13 @@ def fmu_tables(
             "ute_cos": table.ute_cosine.tolist(),
             "ute_sin": table.ute_sine.tolist(),
         }
+        if hunting:
+            knots = _hunting_tables(model, grid, points, out[key])
+            out.setdefault("hunting", {"knots_per_cycle": KNOTS_PER_CYCLE})[key] = knots
+    if hunting:
+        from model.hunting import hunting_cycles
+
+        out["hunting"]["cycles"] = hunting_cycles(pair.pinion.teeth, pair.gear.teeth)
     mesh = model.mesh
     out.update(
         equivalent_mass=table.equivalent_mass,
@@ -147,6 +163,60 @@ def fmu_tables(
         involute_contact_ratio=mesh.contact_ratio,
     )
     return out
+
+
+def _hunting_tables(model, grid, points: int, block: dict) -> np.ndarray:
+    """The hunting-period knots (torques, M L, 5) of one ETC setting, and its mesh-synchronous
+    Fourier content written into ``block`` (see ``fmu_tables``)."""
+    from model.hunting import band_limited_knots, hunting_period, mesh_synchronous_content
+
+    knots = []
+    columns: dict[str, list] = {"mean": [], "cos": [], "sin": [], "ute_mean": [], "ute_cos": [], "ute_sin": []}
+    for torque in grid:
+        with np.errstate(divide="ignore", invalid="ignore"):  # K_m = 0 where no pair is loaded (below)
+            period = hunting_period(model, float(torque), points=points)
+        epsilon = _bridged(period.unloaded_transmission_error, period.mesh_stiffness)
+        k = band_limited_knots(period.mesh_stiffness, period.cycles, TABLE_HARMONICS, KNOTS_PER_CYCLE)
+        e = band_limited_knots(epsilon, period.cycles, TABLE_HARMONICS, KNOTS_PER_CYCLE)
+        knots.append(np.column_stack([k[:, 0], k[:, 1], e[:, 0], e[:, 1], e[:, 2]]))
+        for prefix, values in (("", period.mesh_stiffness), ("ute_", epsilon)):
+            mean, cos, sin = mesh_synchronous_content(values, period.cycles, TABLE_HARMONICS)
+            columns[prefix + "mean"].append(mean)
+            columns[prefix + "cos"].append(cos.tolist())
+            columns[prefix + "sin"].append(sin.tolist())
+    block.update(columns)
+    return np.ascontiguousarray(knots, dtype=float)
+
+
+def _bridged(epsilon: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
+    """epsilon with the positions where no pair carries load (K_m = 0) bridged linearly from their
+    neighbours over the period.
+
+    Without ETC a spall in single contact leaves no pair in its theoretical interval: the mesh
+    carries nothing there (K_m = 0, a free flight of the DTE until the next pair's interval starts),
+    and epsilon = Delta - W / K_m is undefined. The force K_m N(q - epsilon) is zero whatever epsilon
+    is, so any smooth epsilon is exact there; a straight bridge keeps the band-limited series free
+    of the infinities.
+    """
+    flat = np.asarray(epsilon, dtype=float).ravel().copy()
+    loose = ~(np.asarray(stiffness).ravel() > 0.0) | ~np.isfinite(flat)
+    if loose.any():
+        index = np.arange(flat.size)
+        period = flat.size
+        good = index[~loose]
+        flat[loose] = np.interp(index[loose], good, flat[good], period=period)
+    return flat.reshape(np.shape(epsilon))
+
+
+def json_tables(tables: dict) -> tuple[dict, np.ndarray | None]:
+    """The JSON part of FMU tables, and a hunting FMU's knots as one array (2, torques, M L, 5), ETC
+    first, or None: the knots go into a binary resource (``hunting_file``) instead of the JSON."""
+    hunting = tables.get("hunting")
+    if hunting is None:
+        return tables, None
+    knots = np.stack([np.asarray(hunting["etc"], dtype=float), np.asarray(hunting["no_etc"], dtype=float)])
+    meta = {"cycles": int(hunting["cycles"]), "knots_per_cycle": int(hunting["knots_per_cycle"])}
+    return dict(tables, hunting=meta), knots
 
 
 def round_down(value: float, digits: int = 3) -> float:
@@ -277,7 +347,11 @@ def substitute(template: str, old: str, new: str) -> str:
 
 
 def _tables_digest(tables: dict) -> str:
-    return hashlib.sha256(json.dumps(tables, sort_keys=True).encode()).hexdigest()
+    plain, knots = json_tables(tables)
+    digest = hashlib.sha256(json.dumps(plain, sort_keys=True).encode())
+    if knots is not None:
+        digest.update(np.ascontiguousarray(knots, dtype="<f8").tobytes())
+    return digest.hexdigest()
 
 
 def build_fmu(
@@ -397,13 +471,20 @@ def build_fmu(
         (tmp / f"{kernel_module}.py").write_text(
             runtime_files.joinpath("kernel.py").read_text(encoding="utf-8"), encoding="utf-8"
         )
-        (tmp / tables_file).write_text(json.dumps(tables, sort_keys=True, indent=1), encoding="utf-8")
+        plain, knots = json_tables(tables)
+        tables_files = [tmp / tables_file]
+        if knots is not None:  # a hunting FMU: its knots as a binary .npy resource (a few MB)
+            knots_file = f"{module_name}_hunting.npy"
+            plain = dict(plain, hunting=dict(plain["hunting"], file=knots_file))
+            np.save(tmp / knots_file, np.ascontiguousarray(knots, dtype="<f8"), allow_pickle=False)
+            tables_files.append(tmp / knots_file)
+        (tmp / tables_file).write_text(json.dumps(plain, sort_keys=True, indent=1), encoding="utf-8")
         guard = tmp / f"{EXIT_GUARD}.py"
         guard.write_text(runtime_files.joinpath("exit_guard.py").read_text(encoding="utf-8"), encoding="utf-8")
         built = FmuBuilder.build_FMU(
             script,
             dest=tmp / "out",
-            project_files=[tmp / f"{kernel_module}.py", tmp / tables_file, guard, *extra],
+            project_files=[tmp / f"{kernel_module}.py", *tables_files, guard, *extra],
             canGetAndSetFMUstate=True,
             canSerializeFMUstate=True,
         )

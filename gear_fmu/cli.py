@@ -288,6 +288,9 @@ def cmd_build(args) -> int:
     if spec.runtime == "python":
         what += ", kernel compiled in" if spec.kernel_library else ", numba kernel"
     lo, hi = spec.tables["torque"][0], spec.tables["torque"][-1]
+    hunting = spec.tables.get("hunting")
+    if hunting:  # per-tooth deviations: the excitation repeats only over the hunting period
+        what += f", hunting period of {hunting['cycles']} mesh cycles"
     print(
         f"built {spec.path} (FMI {spec.fmi_version}.0, {what}, model {spec.model_name}, torque table {lo:g}-{hi:g} N.m)"
     )

@@ -27,6 +27,8 @@ from importlib import resources
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
+import numpy as np
+
 from .variables import DISPLAY_UNITS, TIME_VALUE_REFERENCE, UNITS, Variable, variables
 
 __all__ = [
@@ -111,6 +113,7 @@ def config_header(tables: dict, model_identifier: str, token: str, fmi_version: 
         "/* Table sizes */",
         f"#define GM_TORQUE_POINTS {len(tables['torque'])}",
         f"#define GM_TABLE_HARMONICS {int(tables['harmonics'])}",
+        *_hunting_sizes(tables),
         "",
         f"/* Pair {tables['pair']} (SI units) */",
         f"#define GM_EQUIVALENT_MASS {_c_double(tables['equivalent_mass'])}      /* m_e [kg] */",
@@ -137,8 +140,45 @@ def config_header(tables: dict, model_identifier: str, token: str, fmi_version: 
     return "\n".join(lines)
 
 
-def tables_header(tables: dict) -> str:
-    """``tables.h``: the torque grid [N m] and rows K0, K_n cos psi_n, K_n sin psi_n [N/m] per torque."""
+def _hunting_sizes(tables: dict) -> list[str]:
+    """config.h's sizes of a hunting FMU's knots (0 knots and 1 cycle for a one-cycle FMU)."""
+    hunting = tables.get("hunting")
+    cycles = int(hunting["cycles"]) if hunting else 1
+    per_cycle = int(hunting["knots_per_cycle"]) if hunting else 0
+    return [
+        f"#define GM_HUNTING_CYCLES {cycles}  /* L mesh cycles of the phase period */",
+        f"#define GM_KNOTS_PER_CYCLE {per_cycle}",
+        f"#define GM_HUNTING_KNOTS {cycles * per_cycle}  /* knots over the period; 0: the Fourier path */",
+    ]
+
+
+def _knot_arrays(tables: dict, embed: bool) -> list[str]:
+    """tables.h's hunting knots (kernel.py's KNOT_VALUES layout, flat per torque row), or null
+    pointers for the kernel library, whose caller passes its own copy (``embed`` False)."""
+    hunting = tables.get("hunting")
+    if not hunting:
+        return []
+    if not embed:
+        return [
+            "/* the slave passes its copy of the knots to the kernel library */",
+            "static const double *const GM_KNOTS_ETC = 0;",
+            "static const double *const GM_KNOTS_NO_ETC = 0;",
+            "",
+        ]
+    out = []
+    for key, label in (("etc", "with"), ("no_etc", "without")):
+        values = np.asarray(hunting[key], dtype=float).ravel()
+        out.append(f"/* hunting knots {label} extended tooth contact: torque row, knot, value */")
+        out.append(f"static const double GM_KNOTS_{key.upper()}[{values.size}] = {{")
+        for start in range(0, values.size, 5):
+            out.append("    " + ", ".join(_c_double(v) for v in values[start : start + 5]) + ",")
+        out += ["};", ""]
+    return out
+
+
+def tables_header(tables: dict, embed_knots: bool = True) -> str:
+    """``tables.h``: the torque grid [N m] and rows K0, K_n cos psi_n, K_n sin psi_n [N/m] per torque,
+    and a hunting FMU's knots (``embed_knots``)."""
 
     def rows(key: str) -> list[str]:
         t = tables[key]
@@ -171,6 +211,7 @@ def tables_header(tables: dict) -> str:
         *rows("no_etc"),
         "};",
         "",
+        *_knot_arrays(tables, embed_knots),
         "#endif",
         "",
     ]
@@ -434,7 +475,7 @@ def kernel_sources(tables: dict) -> dict[str, bytes]:
     native = resources.files("gear_fmu.native")
     sources = {name: native.joinpath(name).read_bytes() for name in (*MODEL_SOURCES, KERNEL_SOURCE)}
     sources["config.h"] = config_header(tables, "gear_fmu_kernel", "kernel", 2).encode()
-    sources["tables.h"] = tables_header(tables).encode()
+    sources["tables.h"] = tables_header(tables, embed_knots=False).encode()
     return sources
 
 
@@ -494,7 +535,10 @@ def build_native_fmu(
         )
     guid = uuid.uuid5(uuid.NAMESPACE_URL, f"gear-fmu:native:fmi{fmi_version}:{digest}:{runtime_digest()}")
     token = str(guid) if fmi_version == 2 else "{" + str(guid) + "}"
-    meta = dict(tables, model_name=model_identifier, guid=token, runtime="native", fmi_version=fmi_version)
+    from .build import json_tables
+
+    plain, _ = json_tables(tables)  # a hunting FMU's knots are compiled into its binaries (tables.h)
+    meta = dict(plain, model_name=model_identifier, guid=token, runtime="native", fmi_version=fmi_version)
     sources = source_files(tables, model_identifier, token, fmi_version)
     members = {
         "modelDescription.xml": model_description(tables, model_identifier, token, fmi_version),

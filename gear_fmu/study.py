@@ -66,12 +66,12 @@ def warm_kernel() -> None:
 
     kernel = slave.use_kernel(None)
     state, params = kernel.new_state(), kernel.new_params()
-    params[:] = [1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
+    params[:8] = [1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
     coef = np.zeros(6)  # one harmonic: K0, a_1, b_1, e_0, e_1, f_1
     coef[4] = 1e-9  # a harmonic in epsilon, so its terms are compiled too
     q, contact = np.zeros(1), np.zeros(1, dtype=np.int64)
-    kernel.sweep_point(state, coef, 1, params, 1.0, 1, 1, q, contact)
-    kernel.outputs(state, coef, 1, params)
+    kernel.sweep_point(state, coef, 1, params, kernel.NO_KNOTS, 1.0, 1, 1, q, contact)
+    kernel.outputs(state, coef, 1, params, kernel.NO_KNOTS)
     kernel.unloaded_error(coef, 1, 0.5)
     kernel.interpolate(np.array([0.0, 1.0]), np.zeros((2, 6)), 0.5, np.zeros(6))
 

@@ -95,6 +95,9 @@ def variables(tables: dict) -> tuple[Variable, ...]:
     they are calculated at initialisation.
     """
     hmax = int(tables["harmonics"])
+    # A hunting-period FMU's tables are band-limited to mesh order hmax at build time: N is fixed there.
+    hunting = "hunting" in tables
+    hmin = hmax if hunting else 1
     grid = tables["torque"]
     backlash_max = 0.1 * float(tables["module"])
     V = Variable
@@ -236,9 +239,11 @@ def variables(tables: dict) -> tuple[Variable, ...]:
             "Integer",
             "parameter",
             "fixed",
-            f"Mesh-stiffness harmonics N used, 1..{hmax}",
-            start=min(4, hmax),
-            min=1,
+            f"Mesh-stiffness harmonics N used, 1..{hmax}"
+            if not hunting
+            else f"Mesh orders N of the hunting-period tables ({hmax}, fixed at build time)",
+            start=hmax if hunting else min(4, hmax),
+            min=hmin,
             max=hmax,
         ),
         V(
@@ -289,7 +294,10 @@ def variables(tables: dict) -> tuple[Variable, ...]:
             "Real",
             "parameter",
             "fixed",
-            "Mesh phase at t = 0 (2 pi per mesh cycle; 0: pair 1 at the pitch point)",
+            "Mesh phase at t = 0 (2 pi per mesh cycle; 0: pair 1 at the pitch point)"
+            if not hunting
+            else f"Mesh phase at t = 0 (2 pi per mesh cycle, over the hunting period of {tables['hunting']['cycles']} "
+            "cycles: at 2 pi m + x, cycle m at x, with pinion tooth m mod z_p and gear tooth m mod z_g as pair 1)",
             unit="rad",
             display_unit="deg",
             start=0.0,

@@ -302,10 +302,10 @@ def test_stiffness_over_the_hunting_period(capsys, tmp_path):
     assert orders[1] > 0.05 * orders[50]  # the once-per-revolution impulse
     assert main(["stiffness", "B-1.37", "--set", f"pinion.flank_deviations={deviations}"]) == 0
     assert "warning: the one-cycle results describe the nominal teeth" in capsys.readouterr().err
-    assert main(["build", "B-1.37", "--set", f"pinion.flank_deviations={deviations}", "-o", str(tmp_path / "x.fmu")]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["gear-fmu: error: per-tooth flank deviations, run-out, spalls and cracks are not in the FMU yet (its tables span one mesh "
-                   "cycle); use model.hunting.hunting_period or 'gear-fmu stiffness --period hunting' for their STE"]
+    # the FMU carries them over the hunting period (tests/test_hunting_fmu.py checks its dynamics)
+    assert main(["build", "B-1.37", "--set", f"pinion.flank_deviations={deviations}", "--torques", "3",
+                 "-o", str(tmp_path / "x.fmu")]) == 0
+    assert "hunting period of 50 mesh cycles" in capsys.readouterr().out
 
 
 def test_the_default_sweep_range_follows_f_n():

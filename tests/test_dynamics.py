@@ -85,7 +85,7 @@ def test_kernel_matches_dop853_reference_with_separation(tables_b137, tables_rel
     load = torque / rbp
     static = load / coef[0]
     p = kernel.new_params()
-    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 1.0, 1.0 / (64 * fm), 0.0]
+    p[:8] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 1.0, 1.0 / (64 * fm), 0.0]
     state = kernel.new_state()
     e0, de0 = kernel.unloaded_error(coef, n, 0.0)
     q0 = b + e0 + load / kernel.stiffness(coef, n, 0.0)
@@ -96,7 +96,7 @@ def test_kernel_matches_dop853_reference_with_separation(tables_b137, tables_rel
     q = [q0]
     modes = [1]
     for _ in times[1:]:
-        assert kernel.advance(state, coef, n, p, step) >= 0
+        assert kernel.advance(state, coef, n, p, kernel.NO_KNOTS, step) >= 0
         q.append(state[1])
         modes.append(state[4])
     if relief:
@@ -115,14 +115,14 @@ def test_compiled_and_python_kernels_agree(tables_b137):
     coef = coefficients(tables_b137, 120.0, 4)
     p = kernel.new_params()
     mass = tables_b137["equivalent_mass"]
-    p[:] = [mass, 2 * 0.04 * math.sqrt(mass * coef[0]), 1700.0, 2 * math.pi * 2500.0, 1e-5, 1.0, 1 / (64 * 2500.0), 0.0]
+    p[:8] = [mass, 2 * 0.04 * math.sqrt(mass * coef[0]), 1700.0, 2 * math.pi * 2500.0, 1e-5, 1.0, 1 / (64 * 2500.0), 0.0]
     twin = kernel.interpreted()
     assert not twin.COMPILED
     a, b = kernel.new_state(), kernel.new_state()
     a[:5] = b[:5] = [0.0, 1.5e-5, 0.0, 0.3, 1.0]
     for _ in range(300):
-        kernel.advance(a, coef, 4, p, 1e-4)
-        twin.advance(b, coef, 4, p, 1e-4)
+        kernel.advance(a, coef, 4, p, kernel.NO_KNOTS, 1e-4)
+        twin.advance(b, coef, 4, p, twin.NO_KNOTS, 1e-4)
     assert np.array_equal(a, b)
     assert kernel.stiffness(coef, 4, 1.234) == twin.stiffness(coef, 4, 1.234)
 
@@ -191,10 +191,10 @@ def test_stiffness_recurrence_matches_the_fourier_sum(tables_b137, mesh_frequenc
     rate = 2 * math.pi * mesh_frequency
     h = min(1 / (64 * mesh_frequency), 1 / (64 * fn))
     p = kernel.new_params()
-    p[:] = [mass, 2 * 0.05 * math.sqrt(mass * coef[0]), 170.0 / tables_b137["base_radius_pinion"], rate, 0.0, 1.0, h, 0.0]
+    p[:8] = [mass, 2 * 0.05 * math.sqrt(mass * coef[0]), 170.0 / tables_b137["base_radius_pinion"], rate, 0.0, 1.0, h, 0.0]
     state = kernel.new_state()
     state[kernel.PHASE], state[kernel.CONTACT], state[kernel.DTE] = 0.3, 1.0, p[kernel.LOAD] / coef[0]
-    assert kernel.advance(state, coef, 8, p, substeps * h) >= 0
+    assert kernel.advance(state, coef, 8, p, kernel.NO_KNOTS, substeps * h) >= 0
     x = 0.3 + rate * substeps * h
     n = np.arange(1, 9)
     exact = coef[0] + np.sum(coef[1:9] * np.cos(n * x) + coef[9:17] * np.sin(n * x))
@@ -362,12 +362,12 @@ def _constant_stiffness_run(q0, v0, load, b, k=2.5e8, m=0.75, periods=20, subste
     period = 2 * math.pi / w
     coef = np.array([k, 0.0, 0.0, 0.0, 0.0, 0.0])  # one zero harmonic, no epsilon
     p = kernel.new_params()
-    p[:] = [m, 0.0, load, 0.0, b, 1.0, period / substeps, 0.0]
+    p[:8] = [m, 0.0, load, 0.0, b, 1.0, period / substeps, 0.0]
     s = kernel.new_state()
     s[:5] = [0.0, q0, v0, 0.0, float(kernel.contact_state(q0, b))]
     t, q, modes, events = [], [], [], 0
     for _ in range(periods * samples):
-        e = kernel.advance(s, coef, 1, p, period / samples)
+        e = kernel.advance(s, coef, 1, p, kernel.NO_KNOTS, period / samples)
         assert e >= 0
         events += e
         t.append(s[0])
@@ -401,7 +401,7 @@ def test_kernel_matches_dop853_reference_without_damping_when_apart(tables_b137)
     fm = 0.9 * math.sqrt(coef[0] / mass) / (2 * math.pi)
     load = torque / rbp
     p = kernel.new_params()
-    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 0.0, 1.0 / (64 * fm), 0.0]
+    p[:8] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), load, 2 * math.pi * fm, b, 0.0, 1.0 / (64 * fm), 0.0]
     q0 = b + load / kernel.stiffness(coef, n, 0.0)
     state = kernel.new_state()
     state[:5] = [0.0, 1.6 * q0, 0.0, 0.0, 1.0]  # kicked: it separates in the first cycles
@@ -409,7 +409,7 @@ def test_kernel_matches_dop853_reference_without_damping_when_apart(tables_b137)
     times = np.arange(0.0, 100 / fm, step)
     q, modes = [state[1]], [1]
     for _ in times[1:]:
-        assert kernel.advance(state, coef, n, p, step) >= 0
+        assert kernel.advance(state, coef, n, p, kernel.NO_KNOTS, step) >= 0
         q.append(state[1])
         modes.append(state[4])
     ref_q, _ = reference_dte(coef, n, mass, p[1], load, p[3], b, 1.6 * q0, 0.0, 0.0, times, damp_apart=False)

@@ -24,9 +24,9 @@ import math
 
 import numpy as np
 import pytest
-
 from beam_reference import cartesian_compliance
 from flank_bruteforce import brute_force_gap
+
 from gear_fmu.build import fmu_tables
 from model import ModelOptions, PairError, build_model, load_pair, mesh_stiffness
 from model.hunting import hunting_cycles, hunting_period, profile_gap, runout_gap
@@ -83,15 +83,13 @@ def test_a_deviation_on_one_tooth(nominal):
     assert np.all(plain[1:Z] < 1e-12 * plain[Z])  # ideal teeth: the mesh order and its multiples alone
 
 
-def test_the_pair_file_checks_the_deviations_and_the_fmu_refuses_them():
+def test_the_pair_file_checks_the_deviations():
     with pytest.raises(PairError, match="pinion.flank_deviations needs one value per tooth: 50"):
         load_pair("B-1.37", {"pinion.flank_deviations": [1e-6, 2e-6]})
     with pytest.raises(PairError, match=r"gear.flank_deviations\[3\] must be in \[-0.25 module"):
         load_pair("B-1.37", {"gear.flank_deviations": [0.0, 0.0, 0.0, 1.0] + [0.0] * 46})
     with pytest.raises(PairError, match=r"flank_deviations\[0\] must be a number"):
         load_pair("B-1.37", {"pinion.flank_deviations": ["x"] + [0.0] * 49})
-    with pytest.raises(ValueError, match="per-tooth flank deviations, run-out, spalls and cracks are not in the FMU yet"):
-        fmu_tables(load_pair("B-1.37", {"pinion.flank_deviations": [1e-6] + [0.0] * 49}))
 
 
 @pytest.mark.parametrize("body, phase", [("pinion", 3.8), ("gear", 1.8)])
@@ -138,8 +136,7 @@ def test_the_pair_file_checks_the_runout():
         load_pair("B-1.37", {"pinion.runout": -1e-6})
     with pytest.raises(PairError, match="gear.runout_phase must be finite"):
         load_pair("B-1.37", {"gear.runout": 1e-5, "gear.runout_phase": float("inf")})
-    with pytest.raises(ValueError, match="run-out, spalls and cracks are not in the FMU yet"):
-        fmu_tables(load_pair("B-1.37", {"gear.runout": 1e-5}))
+    assert fmu_tables(load_pair("B-1.37", {"gear.runout": 1e-5}), torques=2)["hunting"]["cycles"] == 50  # the FMU over the hunting period
 
 
 def test_a_spall_over_the_whole_flank_is_the_tooth_missing(nominal):
@@ -174,8 +171,7 @@ def test_the_pair_file_checks_the_spall():
         load_pair("B-1.37", {"gear.spall_tooth": 3, "gear.spall_diameters": [0.151, 0.1495]})
     with pytest.raises(PairError, match="pinion.spall_diameters needs pinion.spall_tooth"):
         load_pair("B-1.37", {"pinion.spall_diameters": [0.1495, 0.151]})
-    with pytest.raises(ValueError, match="not in the FMU yet"):
-        fmu_tables(load_pair("B-1.37", {"pinion.spall_tooth": 3, "pinion.spall_diameters": [0.1495, 0.151]}))
+    assert fmu_tables(load_pair("B-1.37", {"pinion.spall_tooth": 3, "pinion.spall_diameters": [0.1495, 0.151]}), torques=2)["hunting"]["cycles"] == 50  # the FMU over the hunting period
 
 
 @pytest.mark.parametrize("fraction", [0.3, 0.8])
@@ -223,8 +219,7 @@ def test_the_pair_file_checks_the_crack():
         load_pair("B-1.37", {"gear.crack_tooth": 1, "gear.crack_depth": 5e-3})
     with pytest.raises(PairError, match=r"gear.crack_angle nu must be in \(0, pi/2\] rad"):
         load_pair("B-1.37", {"gear.crack_tooth": 1, "gear.crack_depth": 1e-3, "gear.crack_angle": 2.0})
-    with pytest.raises(ValueError, match="not in the FMU yet"):
-        fmu_tables(load_pair("B-1.37", {"pinion.crack_tooth": 3, "pinion.crack_depth": 1e-3}))
+    assert fmu_tables(load_pair("B-1.37", {"pinion.crack_tooth": 3, "pinion.crack_depth": 1e-3}), torques=2)["hunting"]["cycles"] == 50  # the FMU over the hunting period
 
 
 def _as_relief(body: str, kind: str, amount: float, mesh):
@@ -285,8 +280,7 @@ def test_the_pair_file_checks_the_profile_deviations():
                                         r"alone, \|f_Ha\| <= 0.000358 m or \|f_fa\| <= 2.11e-05 m"):
         load_pair("B-1.37", {"pinion.profile_form_deviation": 30e-6})
     load_pair("B-1.37", {"pinion.profile_form_deviation": 20e-6, "gear.profile_slope_deviation": -3e-4})
-    with pytest.raises(ValueError, match="not in the FMU yet"):
-        fmu_tables(load_pair("B-1.37", {"pinion.profile_form_deviation": 5e-6}))
+    assert fmu_tables(load_pair("B-1.37", {"pinion.profile_form_deviation": 5e-6}), torques=2)["hunting"]["cycles"] == 50  # the FMU over the hunting period
 
 
 @pytest.mark.slow

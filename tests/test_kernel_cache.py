@@ -21,9 +21,9 @@ import numpy as np
 from gear_fmu.runtime import slave
 k = slave.use_kernel(None)
 state, p = k.new_state(), k.new_params()
-p[:] = [1.0, 0.1, 100.0, 1000.0, 0.0, 1.0, 1e-5, 0.0]
+p[:8] = [1.0, 0.1, 100.0, 1000.0, 0.0, 1.0, 1e-5, 0.0]
 state[1], state[4] = 1.0, 1.0
-k.advance(state, np.array([1e8, 1e6, 0.0, 0.0, 1e-7, 0.0]), 1, p, 1e-4)  # K0, a1, b1, e0, e1, f1
+k.advance(state, np.array([1e8, 1e6, 0.0, 0.0, 1e-7, 0.0]), 1, p, k.NO_KNOTS, 1e-4)  # K0, a1, b1, e0, e1, f1
 stats = k.advance.stats
 print(json.dumps({"hits": sum(stats.cache_hits.values()), "misses": sum(stats.cache_misses.values()),
                   "file": k.__file__, "q": state[1]}))
@@ -55,8 +55,8 @@ def test_without_a_writable_folder_the_kernel_loads_in_place_quietly(tmp_path, m
         warnings.simplefilter("error")
         module = slave.load_kernel(str(source))
         state, p = module.new_state(), module.new_params()
-        p[:] = [1.0, 0.1, 100.0, 1000.0, 0.0, 1.0, 1e-5, 0.0]
+        p[:8] = [1.0, 0.1, 100.0, 1000.0, 0.0, 1.0, 1e-5, 0.0]
         state[1], state[4] = 1.0, 1.0
-        assert module.advance(state, np.array([1e8, 1e6, 0.0, 0.0, 0.0, 0.0]), 1, p, 1e-4) >= 0
+        assert module.advance(state, np.array([1e8, 1e6, 0.0, 0.0, 0.0, 0.0]), 1, p, module.NO_KNOTS, 1e-4) >= 0
     assert module.__file__ == str(source) and module._CACHE is False and module.COMPILED
     assert not (blocked.parent / "kernels").exists()

@@ -40,7 +40,7 @@ def _setup(tables, speed, zeta, b, torque):
     p = kernel.new_params()
     rate = tables["teeth_gear"] * speed
     fn = math.sqrt(coef[0] / mass) / (2 * math.pi)
-    p[:] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), torque / tables["base_radius_pinion"], rate, b, 1.0,
+    p[:8] = [mass, 2 * zeta * math.sqrt(mass * coef[0]), torque / tables["base_radius_pinion"], rate, b, 1.0,
             min(2 * math.pi / (64 * abs(rate)), 1 / (64 * fn)), tables["base_radius_gear"] * speed]
     state = kernel.new_state()
     state[kernel.DTE] = b + p[kernel.LOAD] / coef[0]
@@ -63,7 +63,7 @@ def test_library_advance_is_bit_identical_to_kernel_py(library, speed, zeta, b, 
         state = start.copy()
         out, events = [], 0
         for _ in range(600 if name != "python" else 150):
-            events += k.advance(state, coef, harmonics, p, 3e-5)
+            events += k.advance(state, coef, harmonics, p, k.NO_KNOTS, 3e-5)
             out.append(state.copy())
         runs[name] = (np.array(out), events)
     assert np.array_equal(runs["library"][0], runs["numba"][0])
@@ -83,14 +83,14 @@ def test_library_sweep_point_equals_stepping_and_numba(library):
     for k in (compiled, kernel):
         state = start.copy()
         q, contact = np.empty(n), np.empty(n, dtype=np.int64)
-        assert k.sweep_point(state, coef, harmonics, p, period, 40, spc, q, contact) == 0
+        assert k.sweep_point(state, coef, harmonics, p, k.NO_KNOTS, period, 40, spc, q, contact) == 0
         results.append((state, q, contact))
     stepped = start.copy()
     for _ in range(40):
-        compiled.advance(stepped, coef, harmonics, p, period)
+        compiled.advance(stepped, coef, harmonics, p, compiled.NO_KNOTS, period)
     q_step = []
     for _ in range(n):
-        compiled.advance(stepped, coef, harmonics, p, period / spc)
+        compiled.advance(stepped, coef, harmonics, p, compiled.NO_KNOTS, period / spc)
         q_step.append(stepped[kernel.DTE])
     (s_lib, q_lib, c_lib), (s_nb, q_nb, c_nb) = results
     assert np.array_equal(q_lib, q_nb) and np.array_equal(c_lib, c_nb) and np.array_equal(s_lib, s_nb)

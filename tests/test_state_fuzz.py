@@ -42,13 +42,21 @@ def _sanitizer_flags(cc: str, folder) -> list[str]:
     return list(SANITIZERS) if ran else []
 
 
-@pytest.fixture(scope="module")
-def fuzzer(tmp_path_factory):
+# The one-cycle B-1.37, and a hunting-period one (a crack and a pitch error: the knot tables, whose
+# indices the saved phase and torque decide) with 3 torques.
+FUZZED = {"one-cycle": ({}, 20), "hunting": ({"pinion.crack_tooth": 25, "pinion.crack_depth": 2e-3,
+                                            "pinion.flank_deviations": [0.0] * 10 + [5e-6] + [0.0] * 39}, 3)}
+
+
+@pytest.fixture(scope="module", params=sorted(FUZZED))
+def fuzzer(tmp_path_factory, request):
     cc = find_compiler()
     if cc is None:
         pytest.skip("no C compiler on this machine")
     folder = tmp_path_factory.mktemp("fuzz")
-    spec = build_fmu(load_pair("B-1.37"), folder / "b.fmu", runtime="native", source_only=True)
+    overrides, torques = FUZZED[request.param]
+    spec = build_fmu(load_pair("B-1.37", overrides), folder / "b.fmu", torques=torques, runtime="native",
+                     source_only=True)
     with zipfile.ZipFile(spec.path) as z:
         for name in z.namelist():
             if name.startswith("sources/"):

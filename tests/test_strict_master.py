@@ -113,14 +113,19 @@ def test_a_start_from_rest_a_load_step_and_a_reversal_run_with_every_status_ok(h
     assert force[3500] > 0.0 and force[-1] < 0.0  # the drive flank loaded, then the back flank
 
 
-def test_both_runtimes_give_the_same_bits_under_the_strict_master(host, meshes, tmp_path):
-    rows = from_rest_inputs()
+def _in_both_runtimes(host, meshes, rows, folder) -> dict:
+    """The strict master's run of ``rows`` in each runtime; each must end with every status OK."""
     runs = {}
     for runtime in ("native", "python"):
         library, guid, tables = meshes[runtime]
-        runs[runtime] = host.run(library, guid, rows, value_references(tables, OUTPUTS), folder=tmp_path,
+        runs[runtime] = host.run(library, guid, rows, value_references(tables, OUTPUTS), folder=folder,
                                  env=_python_env() if runtime == "python" else None)
         assert runs[runtime].ok, runs[runtime].stdout
+    return runs
+
+
+def test_both_runtimes_give_the_same_bits_under_the_strict_master(host, meshes, tmp_path):
+    runs = _in_both_runtimes(host, meshes, from_rest_inputs(), tmp_path)
     assert np.array_equal(runs["native"].outputs, runs["python"].outputs)
 
 
@@ -133,3 +138,33 @@ def test_above_the_table_the_native_runtime_warns_and_the_strict_master_stops(ho
     assert run.returncode == 1
     assert "fmi2DoStep at row 4000 returned status 1" in run.stdout
     assert "above the stiffness table [10, 250] N.m" in run.stdout
+
+
+@pytest.fixture(scope="module")
+def hunting_meshes(tmp_path_factory):
+    """A hunting-period mesh FMU (B-1.37 with a root crack and a pitch error, table 10-250 N.m) in
+    both runtimes, unpacked."""
+    import fmpy
+
+    from gear_fmu.build import build_fmu
+    from model import load_pair
+
+    pair = load_pair("B-1.37", {"pinion.crack_tooth": 25, "pinion.crack_depth": 2e-3,
+                                "pinion.flank_deviations": [0.0] * 10 + [5e-6] + [0.0] * 39})
+    out = {}
+    for runtime in ("native", "python"):
+        folder = tmp_path_factory.mktemp(f"hunting-{runtime}")
+        path = build_fmu(pair, folder / "mesh.fmu", (10.0, 250.0), 4, runtime=runtime).path
+        fmpy.extract(str(path), str(folder / "x"))
+        library = next((folder / "x" / "binaries" / "linux64").glob("*.so"))
+        out[runtime] = (library, tables_from_fmu(path)["guid"], tables_from_fmu(path))
+    return out
+
+
+def test_a_hunting_fmu_starts_from_rest_with_every_status_ok_and_the_same_bits(host, hunting_meshes, tmp_path):
+    """The knot path under the strict master: from rest (T = 0, omega = 0) through the ramp, the
+    load step and the reversal, every call OK in both runtimes, and the same outputs."""
+    runs = _in_both_runtimes(host, hunting_meshes, from_rest_inputs(), tmp_path)
+    assert np.array_equal(runs["native"].outputs, runs["python"].outputs)
+    force = runs["native"].outputs[:, 2]
+    assert force[0] == 0.0 and force[3500] > 0.0 and force[-1] < 0.0

@@ -73,5 +73,4 @@ def test_the_pair_file_checks_the_class():
         load_pair("B-1.37", {"gear.tolerance_class": 5, "gear.deviation_seed": 1.5})
     with pytest.raises(PairError, match=r"pinion.deviation_seed must be a whole number >= 0"):
         load_pair("B-1.37", {"pinion.tolerance_class": 5, "pinion.deviation_seed": -1})
-    with pytest.raises(ValueError, match="not in the FMU yet"):
-        fmu_tables(load_pair("B-1.37", {"pinion.tolerance_class": 5}))
+    assert fmu_tables(load_pair("B-1.37", {"pinion.tolerance_class": 5}), torques=2)["hunting"]["cycles"] == 50  # the FMU over the hunting period

@@ -324,6 +324,119 @@ static double crossing(double q0, double v0, double q1, double v1, double h, dou
     return 0.5 * (lo + hi) * h;
 }
 
+
+/* ------------------------------------------------------------------ the hunting table (kernel.py) */
+
+/* advance_path is compiled once per path (advance); a compiler without the attribute inlines it or
+   not, with the same results. */
+#if defined(__GNUC__) || defined(__clang__)
+#define GM_ALWAYS_INLINE __inline__ __attribute__((always_inline))
+#else
+#define GM_ALWAYS_INLINE
+#endif
+
+/* The place s in [0, 1) of the phase x in its knot interval of a hunting table, with the interval's
+   polynomials, blended between the two torque rows, left in cache (kernel.py's _knot_interval, which
+   derives them): cache[0] the interval (-1: none yet), cache[1..4] K_m's cubic, cache[5..10]
+   epsilon's quintic, cache[11..14] the cubic of h^2 epsilon''. */
+static double knot_interval(const double *knots, const double *p, double x, double *cache) {
+    double t = x * p[GM_KNOT_RATE];
+    double jf = floor(t);
+    double s = t - jf;
+    double count = p[GM_KNOT_COUNT];
+    double j = jf - count * floor(jf / count);
+    if (j != cache[0]) {
+        int n = (int)count, ji = (int)j, jn, lo, hi, a, b, m;
+        double w = p[GM_KNOT_WEIGHT], k0, k1, kb0, kb1;
+        cache[0] = j;
+        jn = ji + 1 < n ? ji + 1 : 0;
+        lo = (int)p[GM_KNOT_ROW] * n * GM_KNOT_VALUES;
+        hi = lo + n * GM_KNOT_VALUES;
+        a = ji * GM_KNOT_VALUES;
+        b = jn * GM_KNOT_VALUES;
+        k0 = (1.0 - w) * knots[lo + a] + w * knots[hi + a];
+        k1 = (1.0 - w) * knots[lo + a + 1] + w * knots[hi + a + 1];
+        kb0 = (1.0 - w) * knots[lo + b] + w * knots[hi + b];
+        kb1 = (1.0 - w) * knots[lo + b + 1] + w * knots[hi + b + 1];
+        cache[1] = k0;
+        cache[2] = k1;
+        cache[3] = 3.0 * (kb0 - k0) - 2.0 * k1 - kb1;
+        cache[4] = 2.0 * (k0 - kb0) + k1 + kb1;
+        if (p[GM_KNOT_EPSILON] != 0.0) {
+            double e0 = (1.0 - w) * knots[lo + a + 2] + w * knots[hi + a + 2];
+            double v0 = (1.0 - w) * knots[lo + a + 3] + w * knots[hi + a + 3];
+            double c0 = (1.0 - w) * knots[lo + a + 4] + w * knots[hi + a + 4];
+            double e1 = (1.0 - w) * knots[lo + b + 2] + w * knots[hi + b + 2];
+            double v1 = (1.0 - w) * knots[lo + b + 3] + w * knots[hi + b + 3];
+            double c1 = (1.0 - w) * knots[lo + b + 4] + w * knots[hi + b + 4];
+            double d = e1 - e0;
+            double d3 = ((10.0 * d - 6.0 * v0) - 4.0 * v1) - 1.5 * c0 + 0.5 * c1;
+            double d4 = ((-15.0 * d + 8.0 * v0) + 7.0 * v1) + 1.5 * c0 - c1;
+            double d5 = ((6.0 * d - 3.0 * v0) - 3.0 * v1) - 0.5 * c0 + 0.5 * c1;
+            cache[5] = e0;
+            cache[6] = v0;
+            cache[7] = 0.5 * c0;
+            cache[8] = d3;
+            cache[9] = d4;
+            cache[10] = d5;
+            cache[11] = c0;
+            cache[12] = 6.0 * d3;
+            cache[13] = 12.0 * d4;
+            cache[14] = 20.0 * d5;
+        } else {
+            for (m = 5; m < GM_KNOT_CACHE; ++m) cache[m] = 0.0;
+        }
+    }
+    return s;
+}
+
+/* K_m(x) [N/m] and epsilon''(x) accel_scale [m/s^2] of a hunting table (kernel.py's _knot_excitation). */
+static void knot_excitation(const double *knots, const double *p, double *cache, double x, double accel_scale,
+                            double *k, double *e) {
+    double s = knot_interval(knots, p, x, cache);
+    *k = cache[1] + s * (cache[2] + s * (cache[3] + s * cache[4]));
+    *e = (cache[11] + s * (cache[12] + s * (cache[13] + s * cache[14]))) * accel_scale;
+}
+
+/* epsilon [m] and d epsilon / dx [m/rad] of a hunting table (kernel.py's _knot_unloaded). */
+static void knot_unloaded(const double *knots, const double *p, double *cache, double x, double *e, double *de) {
+    double s = knot_interval(knots, p, x, cache);
+    *e = cache[5] + s * (cache[6] + s * (cache[7] + s * (cache[8] + s * (cache[9] + s * cache[10]))));
+    *de = (cache[6] + s * (2.0 * cache[7] + s * (3.0 * cache[8] + s * (4.0 * cache[9] + s * 5.0 * cache[10])))) *
+          p[GM_KNOT_RATE];
+}
+
+static void new_cache(double *cache) {
+    int m;
+    cache[0] = -1.0;
+    for (m = 1; m < GM_KNOT_CACHE; ++m) cache[m] = 0.0;
+}
+
+/* K_m [N/m], epsilon [m] and d epsilon / dx [m/rad] at the phase x, from the hunting table when
+   p[GM_KNOT_COUNT] > 0, else from the Fourier series of coef (kernel.py's mesh_at). */
+static void mesh_at(const double *coef, int harmonics, const double *p, const double *knots, double x, double *k,
+                    double *e, double *de) {
+    if (p[GM_KNOT_COUNT] > 0.0) {
+        double cache[GM_KNOT_CACHE], unused;
+        new_cache(cache);
+        knot_unloaded(knots, p, cache, x, e, de);
+        knot_excitation(knots, p, cache, x, 0.0, k, &unused);
+        return;
+    }
+    unloaded_error(coef, harmonics, x, e, de);
+    *k = stiffness(coef, harmonics, x);
+}
+
+/* excitation of either path (kernel.py's _excite). */
+static void excite(int tabulated, const double *coef, int harmonics, const double *p, const double *knots,
+                   double *cache, double x, double accel_scale, double *k, double *e) {
+    if (tabulated) {
+        knot_excitation(knots, p, cache, x, accel_scale, k, e);
+    } else {
+        excitation(coef, harmonics, x, accel_scale, k, e);
+    }
+}
+
 /* Store K_m = k [N/m], the mesh force K_m N(u) + c w [N] and the potential energy K_m N(u)^2 / 2 [J]
    at the mesh deflection u and its rate w (c per the contact state), epsilon = e [m] and the
    quasi-static DTE epsilon + s b + W / K_m [m] in the state (kernel.py's _store_outputs). */
@@ -354,9 +467,14 @@ static void store_outputs(double *state, double k, double u, double w, double e,
 
 /* Store K_m(x), epsilon(x), the mesh force and the quasi-static DTE at the state's phase, q and q'
    (kernel.py's outputs). */
-static void outputs(double *state, const double *coef, int harmonics, const double *p) {
+static void outputs(double *state, const double *coef, int harmonics, const double *p, const double *knots) {
     double terms[GM_TABLE_HARMONICS], c, s, k, e, de;
     if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) return;
+    if (p[GM_KNOT_COUNT] > 0.0) {
+        mesh_at(coef, harmonics, p, knots, state[GM_PHASE], &k, &e, &de);
+        store_outputs(state, k, state[GM_DTE] - e, state[GM_DTE_RATE] - p[GM_PHASE_RATE] * de, e, p);
+        return;
+    }
     cos_sin(state[GM_PHASE], &c, &s);
     k = harmonic_terms(coef, harmonics, c, s, terms);
     unloaded(coef, harmonics, c, s, &e, &de);
@@ -368,8 +486,11 @@ static void outputs(double *state, const double *coef, int harmonics, const doub
    state holds q and q'; the sub-steps integrate u = q - epsilon and u' = q' - x' epsilon', converted at
    the call's two ends. K_m and epsilon'' at the sub-step ends and midpoints come from their harmonic
    terms moved on by their recurrence, anchored on the exact phase at the start and every 64
-   sub-steps; without a harmonic in epsilon its terms are skipped (kernel.py's advance). */
-static int advance(double *state, const double *coef, int harmonics, const double *p, double duration) {
+   sub-steps; without a harmonic in epsilon its terms are skipped (kernel.py's advance). With
+   p[GM_KNOT_COUNT] > 0 they come from the hunting table knots instead, and the phase wraps at
+   p[GM_PERIOD]. */
+static GM_ALWAYS_INLINE int advance_path(double *state, const double *coef, int harmonics, const double *p,
+                                          const double *knots, double duration, const int tabulated) {
     double b = p[GM_HALF_BACKLASH];
     double rate = p[GM_PHASE_RATE];
     double ratio = duration / p[GM_MAX_STEP];
@@ -379,6 +500,7 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     double eps, deps, dte, dte_rate;
     double twice_cos[GM_TABLE_HARMONICS], start[GM_TABLE_HARMONICS], mid[GM_TABLE_HARMONICS];
     double e_start[GM_TABLE_HARMONICS], e_mid[GM_TABLE_HARMONICS];
+    double cache[GM_KNOT_CACHE];
     int mode, events = 0, i, n;
     if (harmonics < 0 || harmonics > GM_TABLE_HARMONICS) return -1;
     if (!(ratio < 2.0e9)) return -1; /* NaN, inf or past an int: not a step this kernel can take */
@@ -388,8 +510,15 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     inv_mass = 1.0 / p[GM_MASS];
     load_accel = p[GM_LOAD] * inv_mass;
     accel_scale = rate * rate; /* epsilon'' [m/rad^2] to the excitation [m/s^2] */
-    for (n = 1; n <= 2 * harmonics; ++n) {
-        if (coef[base + n] != 0.0) curved = 1;
+    if (tabulated) {
+        new_cache(cache);
+        double scale = rate * p[GM_KNOT_RATE];
+        curved = p[GM_KNOT_EPSILON] != 0.0;
+        accel_scale = scale * scale; /* E''(s) = h^2 epsilon'' to the excitation [m/s^2] */
+    } else {
+        for (n = 1; n <= 2 * harmonics; ++n) {
+            if (coef[base + n] != 0.0) curved = 1;
+        }
     }
     q_start = state[GM_DTE];
     v_start = state[GM_DTE_RATE];
@@ -397,21 +526,26 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     mode = (int)state[GM_CONTACT];
     gamma = damping_of(mode, p) * inv_mass;
     cos_sin(0.5 * rate * h_nominal, &ch, &sh);
-    twice_cosines(ch, sh, harmonics, twice_cos);
-    cos_sin(x0, &c0, &s0);
-    k0 = anchor(coef, harmonics, c0, s0, ch, sh, start, mid);
     eps = coef[base];
     deps = 0.0;
-    if (curved) {
-        e0 = anchor_curvature(coef, harmonics, c0, s0, ch, sh, e_start, e_mid) * accel_scale;
-        unloaded(coef, harmonics, c0, s0, &eps, &deps);
+    if (tabulated) {
+        knot_excitation(knots, p, cache, x0, accel_scale, &k0, &e0);
+        knot_unloaded(knots, p, cache, x0, &eps, &deps);
+    } else {
+        twice_cosines(ch, sh, harmonics, twice_cos);
+        cos_sin(x0, &c0, &s0);
+        k0 = anchor(coef, harmonics, c0, s0, ch, sh, start, mid);
+        if (curved) {
+            e0 = anchor_curvature(coef, harmonics, c0, s0, ch, sh, e_start, e_mid) * accel_scale;
+            unloaded(coef, harmonics, c0, s0, &eps, &deps);
+        }
     }
     q = q_start - eps;       /* u */
     v = v_start - rate * deps; /* u' */
     for (i = 0; i < steps; ++i) {
         double km, k1, qn, vn, sq;
         int new_mode;
-        if ((i & 63) == 63) { /* re-anchor the terms on the exact phase against round-off growth */
+        if ((i & 63) == 63 && !tabulated) { /* re-anchor the terms on the exact phase against round-off growth */
             double x1 = x0 + (i + 1) * rate * h_nominal, c1, s1;
             km = coef[0];
             for (n = 0; n < harmonics; ++n) km += mid[n];
@@ -423,7 +557,7 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                 em = dm * accel_scale;
                 e1 = anchor_curvature(coef, harmonics, c1, s1, ch, sh, e_start, e_mid) * accel_scale;
             }
-        } else {
+        } else if (!tabulated) {
             substep_terms(coef[0], harmonics, twice_cos, start, mid, &km, &k1);
             if (curved) {
                 double dm, d1;
@@ -431,6 +565,9 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                 em = dm * accel_scale;
                 e1 = d1 * accel_scale;
             }
+        } else {
+            knot_excitation(knots, p, cache, x0 + (i + 0.5) * rate * h_nominal, accel_scale, &km, &em);
+            knot_excitation(knots, p, cache, x0 + (i + 1) * rate * h_nominal, accel_scale, &k1, &e1);
         }
         rk4(q, v, h_nominal, k0, km, k1, e0, em, e1, mode, b, inv_mass, load_accel, gamma, &qn, &vn, &sq);
         new_mode = contact_state(qn, b);
@@ -451,9 +588,9 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                 h = h_nominal - t_in;
                 tau = crossing(q, v, qn, vn, h, level);
                 xa = xs + rate * t_in;
-                excitation(coef, harmonics, xa, accel_scale, &ka, &ea);
-                excitation(coef, harmonics, xa + 0.5 * rate * tau, accel_scale, &kb, &eb);
-                excitation(coef, harmonics, xa + rate * tau, accel_scale, &kc, &ec);
+                excite(tabulated, coef, harmonics, p, knots, cache, xa, accel_scale, &ka, &ea);
+                excite(tabulated, coef, harmonics, p, knots, cache, xa + 0.5 * rate * tau, accel_scale, &kb, &eb);
+                excite(tabulated, coef, harmonics, p, knots, cache, xa + rate * tau, accel_scale, &kc, &ec);
                 rk4(q, v, tau, ka, kb, kc, ea, eb, ec, mode, b, inv_mass, load_accel, gamma, &qe, &ve, &sq_e);
                 dissipated += damping_of(mode, p) * sq_e;
                 q = level;
@@ -471,8 +608,8 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
                     break;
                 }
                 xa = xs + rate * t_in;
-                excitation(coef, harmonics, xa, accel_scale, &ka, &ea);
-                excitation(coef, harmonics, xa + 0.5 * rate * h, accel_scale, &kb, &eb);
+                excite(tabulated, coef, harmonics, p, knots, cache, xa, accel_scale, &ka, &ea);
+                excite(tabulated, coef, harmonics, p, knots, cache, xa + 0.5 * rate * h, accel_scale, &kb, &eb);
                 rk4(q, v, h, ka, kb, k1, ea, eb, e1, mode, b, inv_mass, load_accel, gamma, &qn, &vn, &sq);
                 new_mode = contact_state(qn, b);
             }
@@ -491,7 +628,9 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     x = x0 + rate * duration;
     eps = coef[base];
     deps = 0.0;
-    if (curved) {
+    if (tabulated) {
+        knot_unloaded(knots, p, cache, x, &eps, &deps);
+    } else if (curved) {
         double c1, s1;
         cos_sin(x, &c1, &s1);
         unloaded(coef, harmonics, c1, s1, &eps, &deps);
@@ -514,25 +653,40 @@ static int advance(double *state, const double *coef, int harmonics, const doubl
     state[GM_OUTPUT_WORK] = output_work;
     state[GM_DTE] = dte;
     state[GM_DTE_RATE] = dte_rate;
-    state[GM_PHASE] = x - GM_TWO_PI * floor(x / GM_TWO_PI);
+    if (tabulated) {
+        double period = p[GM_PERIOD];
+        state[GM_PHASE] = x - period * floor(x / period);
+    } else {
+        state[GM_PHASE] = x - GM_TWO_PI * floor(x / GM_TWO_PI);
+    }
     state[GM_CONTACT] = (double)mode;
     store_outputs(state, k0, q, v, eps, p); /* k0: K_m at the step's end, from the sub-steps' own terms */
     return events;
 }
 
-/* Linear interpolation of the table rows at value on the torque grid, clamped at the ends.
-   Returns -1 or +1 when value lies below or above the grid (clamped), else 0. */
-static int interpolate(const double (*table)[GM_COEF_SIZE], double value, double *out) {
+/* advance with the path chosen once: each call of advance_path is inlined with its path constant,
+   so the Fourier path's inner loop carries no test of it (as a runtime flag it cost that loop 2 %,
+   measured in the C host); kernel.py's advance is the one function. */
+static int advance(double *state, const double *coef, int harmonics, const double *p, const double *knots,
+                   double duration) {
+    if (p[GM_KNOT_COUNT] > 0.0) return advance_path(state, coef, harmonics, p, knots, duration, 1);
+    return advance_path(state, coef, harmonics, p, knots, duration, 0);
+}
+
+/* (lower row, weight) of the linear interpolation at value on the torque grid: w = 0 on the first row
+   below the grid, w = 1 on the last row above it, so row + 1 exists (kernel.py's bracket); inside, interpolate's binary search. */
+static void torque_bracket(double value, int *row, double *weight) {
     const double *grid = GM_TORQUE_GRID;
-    int n = GM_TORQUE_POINTS, lo = 0, hi = n - 1, j;
-    double w;
+    int n = GM_TORQUE_POINTS, lo = 0, hi = n - 1;
     if (value <= grid[0]) {
-        for (j = 0; j < GM_COEF_SIZE; ++j) out[j] = table[0][j];
-        return value < grid[0] ? -1 : 0;
+        *row = 0;
+        *weight = 0.0;
+        return;
     }
     if (value >= grid[n - 1]) {
-        for (j = 0; j < GM_COEF_SIZE; ++j) out[j] = table[n - 1][j];
-        return value > grid[n - 1] ? 1 : 0;
+        *row = n - 2;
+        *weight = 1.0;
+        return;
     }
     while (hi - lo > 1) {
         int mid = (lo + hi) / 2;
@@ -542,8 +696,26 @@ static int interpolate(const double (*table)[GM_COEF_SIZE], double value, double
             hi = mid;
         }
     }
-    w = (value - grid[lo]) / (grid[hi] - grid[lo]);
-    for (j = 0; j < GM_COEF_SIZE; ++j) out[j] = (1.0 - w) * table[lo][j] + w * table[hi][j];
+    *row = lo;
+    *weight = (value - grid[lo]) / (grid[hi] - grid[lo]);
+}
+
+/* Linear interpolation of the table rows at value on the torque grid, clamped at the ends.
+   Returns -1 or +1 when value lies below or above the grid (clamped), else 0. */
+static int interpolate(const double (*table)[GM_COEF_SIZE], double value, double *out) {
+    const double *grid = GM_TORQUE_GRID;
+    int n = GM_TORQUE_POINTS, lo, j;
+    double w;
+    if (value <= grid[0]) {
+        for (j = 0; j < GM_COEF_SIZE; ++j) out[j] = table[0][j];
+        return value < grid[0] ? -1 : 0;
+    }
+    if (value >= grid[n - 1]) {
+        for (j = 0; j < GM_COEF_SIZE; ++j) out[j] = table[n - 1][j];
+        return value > grid[n - 1] ? 1 : 0;
+    }
+    torque_bracket(value, &lo, &w);
+    for (j = 0; j < GM_COEF_SIZE; ++j) out[j] = (1.0 - w) * table[lo][j] + w * table[lo + 1][j];
     return 0;
 }
 
@@ -578,6 +750,17 @@ static double pinion_speed(const gm_data *d) {
     return (GM_BASE_RADIUS_GEAR * speed + d->state[GM_DTE_RATE]) / GM_BASE_RADIUS_PINION;
 }
 
+
+/* The hunting table of the instance's ETC setting, or NULL for a one-cycle FMU. */
+static const double *knots_of(const gm_data *d) {
+#if GM_HUNTING_KNOTS > 0
+    return d->etc_enabled ? GM_KNOTS_ETC : GM_KNOTS_NO_ETC;
+#else
+    (void)d;
+    return NULL;
+#endif
+}
+
 /* Interpolate K0, a_n, b_n at |T| and set damping and load; returns the clamp flag. */
 static int load_coefficients(gm_data *d, double torque) {
     double buffer[GM_COEF_SIZE];
@@ -607,6 +790,26 @@ static int load_coefficients(gm_data *d, double torque) {
     p[GM_LOAD] = torque / GM_BASE_RADIUS_PINION;
     p[GM_HALF_BACKLASH] = d->half_backlash;
     p[GM_DAMP_APART] = d->damping_when_apart ? 1.0 : 0.0;
+#if GM_HUNTING_KNOTS > 0
+    { /* the hunting table of this ETC setting, blended in |T| as coef is (slave.py) */
+        int row;
+        double weight;
+        torque_bracket(fabs(torque), &row, &weight);
+        p[GM_KNOT_COUNT] = (double)GM_HUNTING_KNOTS;
+        p[GM_KNOT_RATE] = GM_KNOTS_PER_CYCLE / GM_TWO_PI;
+        p[GM_PERIOD] = GM_TWO_PI * GM_HUNTING_CYCLES;
+        p[GM_KNOT_ROW] = (double)row;
+        p[GM_KNOT_WEIGHT] = weight;
+        p[GM_KNOT_EPSILON] = d->unloaded_error_enabled ? 1.0 : 0.0;
+    }
+#else
+    p[GM_KNOT_COUNT] = 0.0; /* the Fourier path: every knot entry has its one value */
+    p[GM_KNOT_RATE] = 0.0;
+    p[GM_PERIOD] = GM_TWO_PI;
+    p[GM_KNOT_ROW] = 0.0;
+    p[GM_KNOT_WEIGHT] = 0.0;
+    p[GM_KNOT_EPSILON] = 0.0;
+#endif
     d->last_torque = torque;
     return flag;
 }
@@ -624,6 +827,13 @@ static int parameter_problem(const gm_data *d, char *message, size_t size) {
         snprintf(message, size, "damping_ratio must be in [0, 1) (got %.17g)", d->damping_ratio);
     } else if (!(isfinite(d->half_backlash) && 0.0 <= d->half_backlash && d->half_backlash <= backlash_max)) {
         snprintf(message, size, "half_backlash must be in [0, %g] m (got %.17g)", backlash_max, d->half_backlash);
+#if GM_HUNTING_KNOTS > 0
+    } else if (d->harmonics != GM_TABLE_HARMONICS) {
+        snprintf(message, size,
+                 "harmonics must be %d in a hunting-period FMU (its tables hold mesh orders up to %d, fixed at build "
+                 "time) (got %d)",
+                 GM_TABLE_HARMONICS, GM_TABLE_HARMONICS, d->harmonics);
+#endif
     } else if (!(1 <= d->harmonics && d->harmonics <= GM_TABLE_HARMONICS)) {
         snprintf(message, size, "harmonics must be in [1, %d] (got %d)", GM_TABLE_HARMONICS, d->harmonics);
     } else if (!(8 <= d->steps_per_cycle && d->steps_per_cycle <= 4096)) {
@@ -654,17 +864,16 @@ static int parameter_problem(const gm_data *d, char *message, size_t size) {
 static void initialize_state(gm_data *d) {
     double *s = d->state;
     int n = d->harmonics, j;
-    double b = d->half_backlash, rate, e, de;
+    double b = d->half_backlash, rate, k, e, de;
     for (j = 0; j < GM_COEF_SIZE; ++j) d->coef[j] = 0.0;
     d->active_harmonics = n;
     d->clamp = load_coefficients(d, d->pinion_torque);
     for (j = 0; j < GM_STATE_SIZE; ++j) s[j] = 0.0;
-    s[GM_PHASE] = python_mod(d->initial_mesh_phase, GM_TWO_PI);
+    s[GM_PHASE] = python_mod(d->initial_mesh_phase, d->params[GM_PERIOD]);
     rate = GM_TEETH_GEAR * d->gear_speed;
     d->params[GM_PHASE_RATE] = rate;
-    unloaded_error(d->coef, n, s[GM_PHASE], &e, &de);
+    mesh_at(d->coef, n, d->params, knots_of(d), s[GM_PHASE], &k, &e, &de);
     if (d->static_start) { /* the quasi-static state: u = s b + W / K_m, u' = 0 */
-        double k = stiffness(d->coef, n, s[GM_PHASE]);
         double load = d->params[GM_LOAD];
         s[GM_DTE] = load != 0.0 ? e + (copysign(b, load) + load / k) : e;
         s[GM_DTE_RATE] = rate * de;
@@ -674,7 +883,7 @@ static void initialize_state(gm_data *d) {
     }
     s[GM_CONTACT] = (double)contact_state(s[GM_DTE] - e, b);
     s[GM_GEAR_SPEED] = d->gear_speed;
-    outputs(s, d->coef, n, d->params);
+    outputs(s, d->coef, n, d->params, knots_of(d));
 }
 
 /* |T| above the table's last torque: the harmonics of that torque are held, which understates the
@@ -786,7 +995,7 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
             d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (speed - d->state[GM_GEAR_SPEED]);
         }
         d->state[GM_GEAR_SPEED] = speed;
-        if (advance(d->state, d->coef, d->active_harmonics, p, step_size) < 0) {
+        if (advance(d->state, d->coef, d->active_harmonics, p, knots_of(d), step_size) < 0) {
             d->state[GM_TIME] = saved_time;
             d->state[GM_DTE_RATE] = saved_rate;
             d->state[GM_GEAR_SPEED] = saved_speed;
@@ -1016,7 +1225,8 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         "unloaded_transmission_error", "static_transmission_error"};
     static const char *param_names[GM_PARAM_SIZE] = {
         "integrated mass", "mesh_damping", "mesh load", "phase rate", "half backlash (kernel)",
-        "damping-when-apart flag (kernel)", "sub-step limit", "line speed"};
+        "damping-when-apart flag (kernel)", "sub-step limit", "line speed", "knot count", "knot rate", "phase period",
+        "knot row", "knot weight", "knot epsilon flag"};
     const double *p = d->params;
     int j;
     if (!(d->phase >= GM_INSTANTIATED && d->phase <= GM_TERMINATED)) {
@@ -1085,21 +1295,9 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         snprintf(message, size, "contact state must be -1, 0 or 1 (got %g)", d->state[GM_CONTACT]);
         return 1;
     }
-    if (d->phase >= GM_STEPPING) {
-        /* u = q - epsilon decides the contact state; on an edge (within the rounding of the
-           conversion q = u + epsilon) the state entered is kept */
-        double e, de, u;
-        unloaded_error(d->coef, d->active_harmonics, d->state[GM_PHASE], &e, &de);
-        u = d->state[GM_DTE] - e;
-        if (!(d->state[GM_CONTACT] == (double)contact_state(u, d->half_backlash) ||
-              fabs(fabs(u) - d->half_backlash) <= 1e-12 * (fabs(d->state[GM_DTE]) + fabs(e) + d->half_backlash))) {
-            snprintf(message, size, "contact state %g does not fit dte - epsilon = %g m with half_backlash %g m",
-                     d->state[GM_CONTACT], u, d->half_backlash);
-            return 1;
-        }
-    }
-    if (!(d->state[GM_PHASE] >= 0.0 && d->state[GM_PHASE] <= GM_TWO_PI)) {
-        snprintf(message, size, "mesh phase must be in [0, 2 pi] rad (got %g)", d->state[GM_PHASE]);
+    if (!(d->state[GM_PHASE] >= 0.0 && d->state[GM_PHASE] <= GM_TWO_PI * GM_HUNTING_CYCLES)) {
+        snprintf(message, size, "mesh phase must be in [0, %g] rad (2 pi per mesh cycle, %d cycle(s)) (got %g)",
+                 GM_TWO_PI * GM_HUNTING_CYCLES, GM_HUNTING_CYCLES, d->state[GM_PHASE]);
         return 1;
     }
     if (!(p[GM_MASS] > 0.0)) {
@@ -1124,7 +1322,8 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
                      fabs(d->last_torque));
             return 1;
         }
-        for (j = 0; j <= GM_DAMP_APART; ++j) {
+        for (j = 0; j < GM_PARAM_SIZE; ++j) {
+            if (j == GM_MAX_STEP || j == GM_LINE_SPEED) continue; /* set by each step */
             if (j != GM_PHASE_RATE && memcmp(&check.params[j], &p[j], sizeof p[j]) != 0) {
                 snprintf(message, size, "%s differs from the value the parameters give (%.17g, saved %.17g)",
                          param_names[j], check.params[j], p[j]);
@@ -1137,6 +1336,21 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         }
         if (fn_limited_step(&check) != d->fn_step) {
             snprintf(message, size, "sub-step limit from f_n differs from the value the parameters give");
+            return 1;
+        }
+    }
+    if (d->phase >= GM_STEPPING) {
+        /* u = q - epsilon decides the contact state (after the knot parameters are known to be the
+           tables': mesh_at indexes the knots with them); on an edge (within the rounding of the
+           conversion q = u + epsilon) the state entered is kept */
+        double e, de, u;
+        double k;
+        mesh_at(d->coef, d->active_harmonics, p, knots_of(d), d->state[GM_PHASE], &k, &e, &de);
+        u = d->state[GM_DTE] - e;
+        if (!(d->state[GM_CONTACT] == (double)contact_state(u, d->half_backlash) ||
+              fabs(fabs(u) - d->half_backlash) <= 1e-12 * (fabs(d->state[GM_DTE]) + fabs(e) + d->half_backlash))) {
+            snprintf(message, size, "contact state %g does not fit dte - epsilon = %g m with half_backlash %g m",
+                     d->state[GM_CONTACT], u, d->half_backlash);
             return 1;
         }
     }

@@ -27,9 +27,14 @@
 /* Layout of the integrator state vector, as in kernel.py. */
 enum { GM_TIME = 0, GM_DTE, GM_DTE_RATE, GM_PHASE, GM_CONTACT, GM_STIFFNESS, GM_FORCE,
        GM_DISSIPATED, GM_INPUT_WORK, GM_OUTPUT_WORK, GM_POTENTIAL, GM_GEAR_SPEED, GM_UTE, GM_STE, GM_STATE_SIZE };
-/* Layout of the integrator parameter vector, as in kernel.py. */
+/* Layout of the integrator parameter vector, as in kernel.py (the GM_KNOT_* entries place a
+   hunting-period FMU's tabulated excitation; GM_KNOT_COUNT 0 selects the Fourier path). */
 enum { GM_MASS = 0, GM_DAMPING, GM_LOAD, GM_PHASE_RATE, GM_HALF_BACKLASH, GM_DAMP_APART, GM_MAX_STEP,
-       GM_LINE_SPEED, GM_PARAM_SIZE };
+       GM_LINE_SPEED, GM_KNOT_COUNT, GM_KNOT_RATE, GM_PERIOD, GM_KNOT_ROW, GM_KNOT_WEIGHT, GM_KNOT_EPSILON,
+       GM_PARAM_SIZE };
+/* Per knot of a hunting table: K_m, h K_m', epsilon, h epsilon', h^2 epsilon'' (kernel.py's KNOT_VALUES). */
+#define GM_KNOT_VALUES 5
+#define GM_KNOT_CACHE 15
 
 /* K0, K_n cos, K_n sin, then epsilon's e_0, e_n, f_n (kernel.py's layout) */
 #define GM_COEF_SIZE (4 * GM_TABLE_HARMONICS + 2)
@@ -75,7 +80,7 @@ struct gm_model {
 
 /* The serialised state's format (gm_state.c) and the check of deserialised data (gearmesh.c). */
 #define GM_SERIAL_MAGIC "GEARFMU"
-#define GM_SERIAL_VERSION 3u /* 3: the unloaded transmission error */
+#define GM_SERIAL_VERSION 4u /* 3: the unloaded transmission error; 4: the hunting-period knots */
 int gm_data_problem(const gm_data *d, char *message, size_t size);
 
 #endif

@@ -24,11 +24,14 @@ GK_EXPORT int gk_layout(int *sizes) {
     sizes[1] = GM_PARAM_SIZE;
     sizes[2] = GM_TABLE_HARMONICS;
     sizes[3] = GM_TORQUE_POINTS;
-    return 3; /* version of this interface (2: gk_bound_advance; 3: the unloaded transmission error) */
+    return 4; /* version of this interface (2: gk_bound_advance; 3: the unloaded transmission error; 4: knots) */
 }
 
-GK_EXPORT int gk_advance(double *state, const double *coef, int harmonics, const double *p, double duration) {
-    return advance(state, coef, harmonics, p, duration);
+/* knots: a hunting FMU's table of the instance's ETC setting (the slave's copy of the FMU's .npy
+   resource), or any pointer when p[GM_KNOT_COUNT] is 0. */
+GK_EXPORT int gk_advance(double *state, const double *coef, int harmonics, const double *p, const double *knots,
+                         double duration) {
+    return advance(state, coef, harmonics, p, knots, duration);
 }
 
 /* advance on one instance's arrays, their addresses given once: the slave's per-step call then
@@ -38,14 +41,21 @@ typedef struct {
     const double *coef;
     const double *p;
     long long harmonics;
+    const double *knots;
 } gk_binding;
 
 GK_EXPORT int gk_bound_advance(const gk_binding *binding, double duration) {
-    return advance(binding->state, binding->coef, (int)binding->harmonics, binding->p, duration);
+    return advance(binding->state, binding->coef, (int)binding->harmonics, binding->p, binding->knots, duration);
 }
 
-GK_EXPORT void gk_outputs(double *state, const double *coef, int harmonics, const double *p) {
-    outputs(state, coef, harmonics, p);
+GK_EXPORT void gk_outputs(double *state, const double *coef, int harmonics, const double *p, const double *knots) {
+    outputs(state, coef, harmonics, p, knots);
+}
+
+/* kernel.py's mesh_at: out[0] K_m [N/m], out[1] epsilon [m], out[2] d epsilon / dx [m/rad]. */
+GK_EXPORT void gk_mesh_at(const double *coef, int harmonics, const double *p, const double *knots, double x,
+                          double *out) {
+    mesh_at(coef, harmonics, p, knots, x, &out[0], &out[1], &out[2]);
 }
 
 GK_EXPORT double gk_stiffness(const double *coef, int harmonics, double x) { return stiffness(coef, harmonics, x); }
@@ -62,16 +72,17 @@ GK_EXPORT int gk_interpolate(int etc, double value, double *out) {
 
 /* kernel.py's sweep_point: transient_cycles steps of one period, then samples steps of
    period / samples_per_cycle with q and the contact state after each; 0, or -1 if a step diverged. */
-GK_EXPORT int gk_sweep_point(double *state, const double *coef, int harmonics, const double *p, double period,
+GK_EXPORT int gk_sweep_point(double *state, const double *coef, int harmonics, const double *p, const double *knots,
+                             double period,
                              int transient_cycles, int samples_per_cycle, int samples, double *q_out,
                              long long *contact_out) {
     double h = period / samples_per_cycle;
     int i;
     for (i = 0; i < transient_cycles; ++i) {
-        if (advance(state, coef, harmonics, p, period) < 0) return -1;
+        if (advance(state, coef, harmonics, p, knots, period) < 0) return -1;
     }
     for (i = 0; i < samples; ++i) {
-        if (advance(state, coef, harmonics, p, h) < 0) return -1;
+        if (advance(state, coef, harmonics, p, knots, h) < 0) return -1;
         q_out[i] = state[GM_DTE];
         contact_out[i] = (long long)(int)state[GM_CONTACT];
     }

@@ -19,6 +19,11 @@ the backlash equation with the excitation as a force: the contact edges are |u| 
 acts on u' (Eq. 3.4's c (q' - epsilon')), and epsilon'' = -x'^2 sum n^2 (e_n cos n x + f_n sin n x)
 is one more harmonic sum on the same phase grid as K_m. q and q' go in and out of each call.
 
+A hunting-period FMU (per-tooth deviations: K_m and epsilon repeat after L mesh cycles) gives the
+kernel its K_m and epsilon as knots over the period instead (p[KNOT_COUNT] > 0, ``knots``): K_m by
+cubic and epsilon by quintic Hermite polynomials between knots (``_knot_interval``), the phase
+wrapping at 2 pi L. The same equation, the same sub-steps, events and energies.
+
 Method: classical fourth-order Runge-Kutta on a fixed sub-step that tiles the communication step,
 with each contact edge |q| = b located as an event. The stages run per unit mass (``_rk4``), and K_m
 at the evenly spaced sub-step ends and midpoints comes from each harmonic term's three-term
@@ -85,6 +90,12 @@ def _jit(fn):
     return _njit(cache=bool(_CACHE))(fn) if COMPILED else fn
 
 
+def _jit_inline(fn):
+    """``_jit`` for a function inlined into each caller at numba's IR level, so that a constant
+    argument there specialises its body (``advance``'s two paths)."""
+    return _njit(cache=bool(_CACHE), inline="always")(fn) if COMPILED else fn
+
+
 # Layout of the state vector: K_m, the mesh force and the potential energy are outputs at its time;
 # the dissipated energy and the input and output work accumulate from t = 0; GEAR_SPEED is the gear
 # speed the last step held (the pinion mass model keeps omega_p across a change of it).
@@ -92,9 +103,19 @@ TIME, DTE, DTE_RATE, PHASE, CONTACT, STIFFNESS, FORCE = 0, 1, 2, 3, 4, 5, 6
 DISSIPATED, INPUT_WORK, OUTPUT_WORK, POTENTIAL, GEAR_SPEED = 7, 8, 9, 10, 11
 UTE, STE = 12, 13  # epsilon(x) and the quasi-static DTE at the state's phase and load [m]
 STATE_SIZE = 14
-# Layout of the parameter vector; LINE_SPEED is u_g = R_bg omega_g [m/s].
+# Layout of the parameter vector; LINE_SPEED is u_g = R_bg omega_g [m/s]. The knot entries select and
+# place the tabulated excitation of a hunting-period FMU (``advance``): KNOT_COUNT J knots over the
+# period (0: the Fourier path of ``coef``), KNOT_RATE knots per radian of mesh phase [1/rad], PERIOD the
+# phase period [rad] (2 pi, or 2 pi L over L mesh cycles), KNOT_ROW the lower torque row of the blend and
+# KNOT_WEIGHT its weight w in [0, 1], KNOT_EPSILON 1 to include epsilon (0: the paper's Eq. 3.7).
 MASS, DAMPING, LOAD, PHASE_RATE, HALF_BACKLASH, DAMP_APART, MAX_STEP, LINE_SPEED = 0, 1, 2, 3, 4, 5, 6, 7
-PARAM_SIZE = 8
+KNOT_COUNT, KNOT_RATE, PERIOD, KNOT_ROW, KNOT_WEIGHT, KNOT_EPSILON = 8, 9, 10, 11, 12, 13
+PARAM_SIZE = 14
+# Per knot of a hunting table: K_m [N/m], h dK_m/dx, epsilon [m], h d epsilon/dx, h^2 d2 epsilon/dx2,
+# with h = 1 / KNOT_RATE the knot spacing [rad]; a table is rows x J x KNOT_VALUES, flat.
+KNOT_VALUES = 5
+KNOT_CACHE = 15  # the scratch of ``_knot_interval``
+NO_KNOTS = np.zeros(0)  # the knots argument of an FMU whose excitation is the Fourier series of coef
 
 TWO_PI = 2.0 * math.pi
 MAX_EVENTS_PER_STEP = 16
@@ -256,6 +277,128 @@ def _excitation(coef, harmonics, x, accel_scale):
 
 
 @_jit
+def _knot_interval(knots, p, x, cache):
+    """The place s in [0, 1) of the phase x [rad] in its knot interval of a hunting table; the
+    interval's polynomials, blended between the two torque rows, are left in ``cache``.
+
+    The table holds, per knot j at x_j = j h (h = 1 / p[KNOT_RATE]), K = K_m, K' = h dK_m/dx and
+    E = epsilon, E' = h d epsilon/dx, E'' = h^2 d2 epsilon/dx2 (a band-limited series and its exact
+    derivatives; model.hunting.band_limited_knots). On [x_j, x_j+1] with x = x_j + s h:
+
+    * K_m is the cubic Hermite interpolant K(s) = K_j + K'_j s + c2 s^2 + c3 s^3,
+      c2 = 3 (K_j+1 - K_j) - 2 K'_j - K'_j+1, c3 = 2 (K_j - K_j+1) + K'_j + K'_j+1;
+    * epsilon is the quintic Hermite interpolant of value, slope and curvature at both knots,
+      E(s) = E_j + E'_j s + E''_j s^2 / 2 + d3 s^3 + d4 s^4 + d5 s^5 with D = E_j+1 - E_j and
+      d3 = 10 D - 6 E'_j - 4 E'_j+1 - 3/2 E''_j + 1/2 E''_j+1,
+      d4 = -15 D + 8 E'_j + 7 E'_j+1 + 3/2 E''_j - E''_j+1,
+      d5 = 6 D - 3 E'_j - 3 E'_j+1 - 1/2 E''_j + 1/2 E''_j+1,
+      so that epsilon is C2 and epsilon'' (the cubic E''(s) / h^2, the excitation of the u-form) is
+      the exact second derivative of the epsilon that converts q and u at the calls' ends.
+
+    The knot values are blended first, (1 - w) row_lo + w row_lo+1 (the same linear interpolation in
+    |T| as the Fourier path's). cache[0] holds the interval's index (-1: none yet), cache[1:5] the
+    cubic, cache[5:11] the quintic's six coefficients, cache[11:15] E''(s)'s four. Each is a function of
+    the interval, the rows and w alone, so the cache changes no result.
+    """
+    t = x * p[KNOT_RATE]
+    jf = math.floor(t)
+    s = t - jf
+    count = p[KNOT_COUNT]
+    j = jf - count * math.floor(jf / count)  # jf mod J: the period wraps
+    if j != cache[0]:
+        cache[0] = j
+        n = int(count)
+        ji = int(j)
+        jn = ji + 1 if ji + 1 < n else 0
+        w = p[KNOT_WEIGHT]
+        lo = int(p[KNOT_ROW]) * n * KNOT_VALUES
+        hi = lo + n * KNOT_VALUES
+        a = ji * KNOT_VALUES
+        b = jn * KNOT_VALUES
+        k0 = (1.0 - w) * knots[lo + a] + w * knots[hi + a]
+        k1 = (1.0 - w) * knots[lo + a + 1] + w * knots[hi + a + 1]
+        kb0 = (1.0 - w) * knots[lo + b] + w * knots[hi + b]
+        kb1 = (1.0 - w) * knots[lo + b + 1] + w * knots[hi + b + 1]
+        cache[1] = k0
+        cache[2] = k1
+        cache[3] = 3.0 * (kb0 - k0) - 2.0 * k1 - kb1
+        cache[4] = 2.0 * (k0 - kb0) + k1 + kb1
+        if p[KNOT_EPSILON] != 0.0:
+            e0 = (1.0 - w) * knots[lo + a + 2] + w * knots[hi + a + 2]
+            v0 = (1.0 - w) * knots[lo + a + 3] + w * knots[hi + a + 3]
+            c0 = (1.0 - w) * knots[lo + a + 4] + w * knots[hi + a + 4]
+            e1 = (1.0 - w) * knots[lo + b + 2] + w * knots[hi + b + 2]
+            v1 = (1.0 - w) * knots[lo + b + 3] + w * knots[hi + b + 3]
+            c1 = (1.0 - w) * knots[lo + b + 4] + w * knots[hi + b + 4]
+            d = e1 - e0
+            d3 = ((10.0 * d - 6.0 * v0) - 4.0 * v1) - 1.5 * c0 + 0.5 * c1
+            d4 = ((-15.0 * d + 8.0 * v0) + 7.0 * v1) + 1.5 * c0 - c1
+            d5 = ((6.0 * d - 3.0 * v0) - 3.0 * v1) - 0.5 * c0 + 0.5 * c1
+            cache[5] = e0
+            cache[6] = v0
+            cache[7] = 0.5 * c0
+            cache[8] = d3
+            cache[9] = d4
+            cache[10] = d5
+            cache[11] = c0
+            cache[12] = 6.0 * d3
+            cache[13] = 12.0 * d4
+            cache[14] = 20.0 * d5
+        else:
+            for m in range(5, KNOT_CACHE):
+                cache[m] = 0.0
+    return s
+
+
+@_jit
+def _knot_excitation(knots, p, cache, x, accel_scale):
+    """(K_m(x) [N/m], epsilon''(x) accel_scale [m/s^2]) of a hunting table; accel_scale is
+    (x' / h)^2, which turns E''(s) = h^2 epsilon'' into the excitation acceleration."""
+    s = _knot_interval(knots, p, x, cache)
+    k = cache[1] + s * (cache[2] + s * (cache[3] + s * cache[4]))
+    e = cache[11] + s * (cache[12] + s * (cache[13] + s * cache[14]))
+    return k, e * accel_scale
+
+
+@_jit
+def _knot_unloaded(knots, p, cache, x):
+    """(epsilon [m], d epsilon / dx [m/rad]) of a hunting table at the phase x."""
+    s = _knot_interval(knots, p, x, cache)
+    e = cache[5] + s * (cache[6] + s * (cache[7] + s * (cache[8] + s * (cache[9] + s * cache[10]))))
+    de = cache[6] + s * (2.0 * cache[7] + s * (3.0 * cache[8] + s * (4.0 * cache[9] + s * 5.0 * cache[10])))
+    return e, de * p[KNOT_RATE]
+
+
+@_jit
+def _new_cache():
+    """An empty scratch for ``_knot_interval`` (no interval yet)."""
+    cache = np.zeros(KNOT_CACHE)
+    cache[0] = -1.0
+    return cache
+
+
+@_jit
+def mesh_at(coef, harmonics, p, knots, x):
+    """(K_m [N/m], epsilon [m], d epsilon / dx [m/rad]) at the phase x: from the hunting table when
+    p[KNOT_COUNT] > 0, else from the Fourier series of coef (``stiffness``, ``unloaded_error``)."""
+    if p[KNOT_COUNT] > 0.0:
+        cache = _new_cache()
+        e, de = _knot_unloaded(knots, p, cache, x)
+        k, _ = _knot_excitation(knots, p, cache, x, 0.0)
+        return k, e, de
+    e, de = unloaded_error(coef, harmonics, x)
+    return stiffness(coef, harmonics, x), e, de
+
+
+@_jit_inline
+def _excite(tabulated, coef, harmonics, p, knots, cache, x, accel_scale):
+    """``_excitation`` of either path (the event sub-steps' points)."""
+    if tabulated:
+        return _knot_excitation(knots, p, cache, x, accel_scale)
+    return _excitation(coef, harmonics, x, accel_scale)
+
+
+@_jit
 def _twice_cosines(ch, sh, harmonics, out):
     """out[n - 1] = 2 cos(n delta) for n = 1..harmonics, from cos delta = ch and sin delta = sh by
     angle addition: the coefficients of the terms' recurrence (``_substep_terms``)."""
@@ -401,9 +544,13 @@ def _crossing(q0, v0, q1, v1, h, level):
 
 
 @_jit
-def outputs(state, coef, harmonics, p):
+def outputs(state, coef, harmonics, p, knots):
     """Store K_m(x), epsilon(x), the mesh force K_m N(u) + c u' (c per the contact state) and the
     quasi-static DTE in the state, at its phase x, q and q' (u = q - epsilon, u' = q' - x' epsilon')."""
+    if p[KNOT_COUNT] > 0.0:
+        k, e, de = mesh_at(coef, harmonics, p, knots, state[PHASE])
+        _store_outputs(state, k, state[DTE] - e, state[DTE_RATE] - p[PHASE_RATE] * de, e, p)
+        return
     c, s = cos_sin(state[PHASE])
     k = _harmonic_terms(coef, harmonics, c, s, np.empty(harmonics))
     e, de = _unloaded(coef, harmonics, c, s)
@@ -444,7 +591,17 @@ def _gamma(mode, p, inv_mass):
 
 
 @_jit
-def advance(state, coef, harmonics, p, duration):
+def advance(state, coef, harmonics, p, knots, duration):
+    """Integrate ``duration`` seconds in place (``_advance_path``, the path chosen once per call:
+    inlined with its path constant, the Fourier path's inner loop carries no test of it, which as a
+    runtime flag cost it 2.5 %); returns the number of contact events, -1 if not finite."""
+    if p[KNOT_COUNT] > 0.0:
+        return _advance_path(state, coef, harmonics, p, knots, duration, True)
+    return _advance_path(state, coef, harmonics, p, knots, duration, False)
+
+
+@_jit_inline
+def _advance_path(state, coef, harmonics, p, knots, duration, tabulated):
     """Integrate ``duration`` seconds in place; returns the number of contact events, -1 if not finite.
 
     The state is written back only when the step ends finite. The state holds the DTE q and q'; the
@@ -454,6 +611,11 @@ def advance(state, coef, harmonics, p, duration):
     K_m and epsilon'' at the sub-step ends and midpoints, the evenly spaced phases x0 + j rate h/2,
     come from their harmonic terms moved on by the three-term recurrence (``_substep_terms``), anchored on the exact phase at the start and every 64 sub-steps
     (``_anchor``). With no harmonic in epsilon (a constant epsilon) its terms are skipped.
+
+    With p[KNOT_COUNT] > 0 (a hunting-period FMU) K_m and epsilon'' come from the piecewise
+    polynomials of the hunting table ``knots`` instead (``_knot_interval``), evaluated at the same
+    sub-step points, and the phase wraps at p[PERIOD] instead of 2 pi. Everything else, the RK4
+    sub-steps, the events and the energies, is the same code.
     """
     b = p[HALF_BACKLASH]
     rate = p[PHASE_RATE]
@@ -468,10 +630,18 @@ def advance(state, coef, harmonics, p, duration):
     load_accel = p[LOAD] * inv_mass
     accel_scale = rate * rate  # epsilon'' [m/rad^2] to the excitation epsilon-dot-dot [m/s^2]
     base = 2 * harmonics + 1
+    terms = np.empty(5 * harmonics + KNOT_CACHE)  # the Fourier path's terms, then the knots' cache
+    cache = terms[5 * harmonics :]
     curved = False
-    for n in range(1, 2 * harmonics + 1):
-        if coef[base + n] != 0.0:
-            curved = True
+    if tabulated:
+        cache[0] = -1.0  # no interval yet (``_knot_interval`` fills the rest)
+        curved = p[KNOT_EPSILON] != 0.0
+        scale = rate * p[KNOT_RATE]
+        accel_scale = scale * scale  # E''(s) = h^2 epsilon'' to epsilon-dot-dot [m/s^2]
+    else:
+        for n in range(1, 2 * harmonics + 1):
+            if coef[base + n] != 0.0:
+                curved = True
     q_start = state[DTE]
     v_start = state[DTE_RATE]
     dissipated = 0.0
@@ -479,28 +649,34 @@ def advance(state, coef, harmonics, p, duration):
     mode = int(state[CONTACT])
     gamma = _gamma(mode, p, inv_mass)
     ch, sh = cos_sin(0.5 * rate * h_nominal)
-    terms = np.empty(5 * harmonics)
     twice_cos = terms[:harmonics]  # 2 cos(n rate h / 2), n = 1..harmonics
     start = terms[harmonics : 2 * harmonics]
     mid = terms[2 * harmonics : 3 * harmonics]
     e_start = terms[3 * harmonics : 4 * harmonics]
     e_mid = terms[4 * harmonics :]
-    _twice_cosines(ch, sh, harmonics, twice_cos)
-    c0, s0 = cos_sin(x0)
-    k0 = _anchor(coef, harmonics, c0, s0, ch, sh, start, mid)
     e0 = 0.0
     eps = coef[base]
     deps = 0.0
-    if curved:
-        e0 = _anchor_curvature(coef, harmonics, c0, s0, ch, sh, e_start, e_mid) * accel_scale
-        eps, deps = _unloaded(coef, harmonics, c0, s0)
+    if tabulated:
+        k0, e0 = _knot_excitation(knots, p, cache, x0, accel_scale)
+        eps, deps = _knot_unloaded(knots, p, cache, x0)
+    else:
+        _twice_cosines(ch, sh, harmonics, twice_cos)
+        c0, s0 = cos_sin(x0)
+        k0 = _anchor(coef, harmonics, c0, s0, ch, sh, start, mid)
+        if curved:
+            e0 = _anchor_curvature(coef, harmonics, c0, s0, ch, sh, e_start, e_mid) * accel_scale
+            eps, deps = _unloaded(coef, harmonics, c0, s0)
     q = q_start - eps  # u
     v = v_start - rate * deps  # u'
     em = 0.0
     e1 = 0.0
     events = 0
     for i in range(steps):
-        if (i & 63) == 63:  # re-anchor the terms on the exact phase against round-off growth
+        if tabulated:
+            km, em = _knot_excitation(knots, p, cache, x0 + (i + 0.5) * rate * h_nominal, accel_scale)
+            k1, e1 = _knot_excitation(knots, p, cache, x0 + (i + 1) * rate * h_nominal, accel_scale)
+        elif (i & 63) == 63:  # re-anchor the terms on the exact phase against round-off growth
             km = coef[0]
             for n in range(harmonics):
                 km += mid[n]
@@ -536,9 +712,9 @@ def advance(state, coef, harmonics, p, duration):
                 h = h_nominal - t_in
                 tau = _crossing(q, v, qn, vn, h, level)
                 xa = xs + rate * t_in
-                ka, ea = _excitation(coef, harmonics, xa, accel_scale)
-                kb, eb = _excitation(coef, harmonics, xa + 0.5 * rate * tau, accel_scale)
-                kc, ec = _excitation(coef, harmonics, xa + rate * tau, accel_scale)
+                ka, ea = _excite(tabulated, coef, harmonics, p, knots, cache, xa, accel_scale)
+                kb, eb = _excite(tabulated, coef, harmonics, p, knots, cache, xa + 0.5 * rate * tau, accel_scale)
+                kc, ec = _excite(tabulated, coef, harmonics, p, knots, cache, xa + rate * tau, accel_scale)
                 qe, ve, sq_e = _rk4(q, v, tau, ka, kb, kc, ea, eb, ec, mode, b, inv_mass, load_accel, gamma)
                 dissipated += _damping_of(mode, p) * sq_e
                 q = level
@@ -553,8 +729,8 @@ def advance(state, coef, harmonics, p, duration):
                     qn, vn, sq = q, v, 0.0
                     break
                 xa = xs + rate * t_in
-                ka, ea = _excitation(coef, harmonics, xa, accel_scale)
-                kb, eb = _excitation(coef, harmonics, xa + 0.5 * rate * h, accel_scale)
+                ka, ea = _excite(tabulated, coef, harmonics, p, knots, cache, xa, accel_scale)
+                kb, eb = _excite(tabulated, coef, harmonics, p, knots, cache, xa + 0.5 * rate * h, accel_scale)
                 qn, vn, sq = _rk4(q, v, h, ka, kb, k1, ea, eb, e1, mode, b, inv_mass, load_accel, gamma)
                 new_mode = _contact(qn, b)
             dissipated += _damping_of(mode, p) * sq  # the last piece, integrated in this state
@@ -571,7 +747,9 @@ def advance(state, coef, harmonics, p, duration):
     x = x0 + rate * duration
     eps = coef[base]
     deps = 0.0
-    if curved:
+    if tabulated:
+        eps, deps = _knot_unloaded(knots, p, cache, x)
+    elif curved:
         c1, s1 = cos_sin(x)
         eps, deps = _unloaded(coef, harmonics, c1, s1)
     dte = q + eps
@@ -598,7 +776,11 @@ def advance(state, coef, harmonics, p, duration):
     state[OUTPUT_WORK] = output_work
     state[DTE] = dte
     state[DTE_RATE] = dte_rate
-    state[PHASE] = x - TWO_PI * math.floor(x / TWO_PI)
+    if tabulated:
+        period = p[PERIOD]
+        state[PHASE] = x - period * math.floor(x / period)
+    else:
+        state[PHASE] = x - TWO_PI * math.floor(x / TWO_PI)
     state[CONTACT] = float(mode)
     _store_outputs(state, k0, q, v, eps, p)  # k0: K_m at the step's end, from the sub-steps' own terms
     return events
@@ -619,6 +801,22 @@ def interpolate(grid, table, value, out):
         for j in range(table.shape[1]):
             out[j] = table[n - 1, j]
         return 1 if value > grid[n - 1] else 0
+    lo, w = bracket(grid, value)
+    for j in range(table.shape[1]):
+        out[j] = (1.0 - w) * table[lo, j] + w * table[lo + 1, j]
+    return 0
+
+
+@_jit
+def bracket(grid, value):
+    """(lower row, weight w) of the linear interpolation at ``value`` on ``grid`` (ascending): w = 0
+    on the first row at or below the grid, w = 1 on the last row but one at or above it, so that
+    row + 1 always exists; inside, the binary search of ``interpolate``."""
+    n = grid.shape[0]
+    if value <= grid[0]:
+        return 0, 0.0
+    if value >= grid[n - 1]:
+        return n - 2, 1.0
     lo = 0
     hi = n - 1
     while hi - lo > 1:
@@ -627,14 +825,11 @@ def interpolate(grid, table, value, out):
             lo = mid
         else:
             hi = mid
-    w = (value - grid[lo]) / (grid[hi] - grid[lo])
-    for j in range(table.shape[1]):
-        out[j] = (1.0 - w) * table[lo, j] + w * table[hi, j]
-    return 0
+    return lo, (value - grid[lo]) / (grid[hi] - grid[lo])
 
 
 @_jit
-def sweep_point(state, coef, harmonics, p, period, transient_cycles, samples_per_cycle, q_out, contact_out):
+def sweep_point(state, coef, harmonics, p, knots, period, transient_cycles, samples_per_cycle, q_out, contact_out):
     """One frequency point of a stepped sweep in one call; returns 0, or -1 if a step diverged.
 
     ``transient_cycles`` communication steps of one period each, then ``len(q_out)`` steps of
@@ -643,11 +838,11 @@ def sweep_point(state, coef, harmonics, p, period, transient_cycles, samples_per
     rate, line speed and sub-step limit). A diverged step leaves the state as it was before that step.
     """
     for _ in range(transient_cycles):
-        if advance(state, coef, harmonics, p, period) < 0:
+        if advance(state, coef, harmonics, p, knots, period) < 0:
             return -1
     h = period / samples_per_cycle
     for j in range(q_out.shape[0]):
-        if advance(state, coef, harmonics, p, h) < 0:
+        if advance(state, coef, harmonics, p, knots, h) < 0:
             return -1
         q_out[j] = state[DTE]
         contact_out[j] = int(state[CONTACT])

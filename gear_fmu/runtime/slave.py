@@ -138,6 +138,7 @@ class _Binding(ctypes.Structure):
         ("coef", ctypes.c_void_p),
         ("p", ctypes.c_void_p),
         ("harmonics", ctypes.c_longlong),
+        ("knots", ctypes.c_void_p),
     ]
 
 
@@ -152,18 +153,19 @@ class CompiledKernel:
     def __init__(self, library, twin):
         self.library = library
         for name, value in vars(twin).items():  # the layout constants and the plain helpers
-            if name.isupper() or name in ("new_state", "new_params", "contact_state"):
+            if name.isupper() or name in ("new_state", "new_params", "contact_state", "bracket"):
                 setattr(self, name, value)
         self.__name__ = f"{twin.__name__} (compiled library)"
         vp, i, d = ctypes.c_void_p, ctypes.c_int, ctypes.c_double
-        self._advance = self._function("gk_advance", i, [vp, vp, i, vp, d])
+        self._advance = self._function("gk_advance", i, [vp, vp, i, vp, vp, d])
         self._bound_advance = self._function("gk_bound_advance", i, [vp, d])
-        self._outputs = self._function("gk_outputs", None, [vp, vp, i, vp])
+        self._outputs = self._function("gk_outputs", None, [vp, vp, i, vp, vp])
         self._stiffness = self._function("gk_stiffness", d, [vp, i, d])
         self._unloaded_error = self._function("gk_unloaded_error", None, [vp, i, d, vp, vp])
-        self._pair = (ctypes.c_double * 2)()
+        self._mesh_at = self._function("gk_mesh_at", None, [vp, i, vp, vp, d, vp])
+        self._pair = (ctypes.c_double * 3)()
         self._interpolate = self._function("gk_interpolate", i, [i, d, vp])
-        self._sweep = self._function("gk_sweep_point", i, [vp, vp, i, vp, d, i, i, i, vp, vp])
+        self._sweep = self._function("gk_sweep_point", i, [vp, vp, i, vp, vp, d, i, i, i, vp, vp])
         sizes = (ctypes.c_int * 4)()
         self._function("gk_layout", i, [vp])(ctypes.addressof(sizes))
         self.state_size, self.param_size, self.table_harmonics, self.torque_points = list(sizes)
@@ -175,19 +177,24 @@ class CompiledKernel:
         fn.restype, fn.argtypes = result, arguments
         return fn
 
-    def advance(self, state, coef, harmonics, p, duration):
-        return self._advance(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data, duration)
+    def advance(self, state, coef, harmonics, p, knots, duration):
+        return self._advance(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data, knots.ctypes.data, duration)
 
-    def bind(self, state, coef, harmonics, p):
+    def bind(self, state, coef, harmonics, p, knots):
         """advance(duration) on these arrays, their addresses taken once into a gk_binding (valid
         while the arrays live; the returned callable holds the binding and the arrays)."""
-        binding = _Binding(state.ctypes.data, coef.ctypes.data, p.ctypes.data, harmonics)
+        binding = _Binding(state.ctypes.data, coef.ctypes.data, p.ctypes.data, harmonics, knots.ctypes.data)
         step = functools.partial(self._bound_advance, ctypes.addressof(binding))
-        step.keep = (binding, state, coef, p)
+        step.keep = (binding, state, coef, p, knots)
         return step
 
-    def outputs(self, state, coef, harmonics, p):
-        self._outputs(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data)
+    def outputs(self, state, coef, harmonics, p, knots):
+        self._outputs(state.ctypes.data, coef.ctypes.data, harmonics, p.ctypes.data, knots.ctypes.data)
+
+    def mesh_at(self, coef, harmonics, p, knots, x):
+        out = self._pair
+        self._mesh_at(coef.ctypes.data, harmonics, p.ctypes.data, knots.ctypes.data, x, ctypes.addressof(out))
+        return out[0], out[1], out[2]
 
     def stiffness(self, coef, harmonics, x):
         return self._stiffness(coef.ctypes.data, harmonics, x)
@@ -200,12 +207,15 @@ class CompiledKernel:
     def interpolate_compiled(self, etc, value, out):
         return self._interpolate(1 if etc else 0, value, out.ctypes.data)
 
-    def sweep_point(self, state, coef, harmonics, p, period, transient_cycles, samples_per_cycle, q_out, contact_out):
+    def sweep_point(
+        self, state, coef, harmonics, p, knots, period, transient_cycles, samples_per_cycle, q_out, contact_out
+    ):
         return self._sweep(
             state.ctypes.data,
             coef.ctypes.data,
             harmonics,
             p.ctypes.data,
+            knots.ctypes.data,
             period,
             transient_cycles,
             samples_per_cycle,
@@ -266,6 +276,23 @@ def use_kernel(resources):
     library = KERNEL_LIBRARIES.get(platform_tuple(), "")
     kernel = load_compiled_kernel(library and os.path.join(folder, *library.split("/")), source) or load_kernel(source)
     return kernel
+
+
+def _load_knots(path, shape):
+    """A hunting FMU's knots, {"etc": flat, "no_etc": flat}, from its .npy resource; ValueError
+    names what is wrong with a missing, corrupt or mismatched file."""
+    rows, count = shape
+    try:
+        knots = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError) as exc:
+        raise ValueError(f"the hunting tables {os.path.basename(path)} do not load: {exc}") from None
+    expected = (2, rows, count, 5)
+    if knots.shape != expected or knots.dtype != np.float64 or not np.all(np.isfinite(knots)):
+        raise ValueError(
+            f"the hunting tables {os.path.basename(path)} are corrupt: {knots.shape} {knots.dtype} values, "
+            f"expected {expected} finite float64 (rebuild the FMU)"
+        )
+    return {"etc": np.ascontiguousarray(knots[0]).ravel(), "no_etc": np.ascontiguousarray(knots[1]).ravel()}
 
 
 MAX_SUBSTEPS_PER_CALL = 2_000_000
@@ -383,6 +410,19 @@ class GearMeshSlave(Fmi2Slave):
                 ]
             )
         self._hmax = int(data["harmonics"])
+        # A hunting-period FMU (per-tooth deviations): K_m and epsilon tabulated over L mesh cycles.
+        self._cycles, self._knots_per_cycle, self._knot_tables, self._knot_problem = 1, 0, None, None
+        hunting = data.get("hunting")
+        if hunting is not None:
+            self._cycles, self._knots_per_cycle = int(hunting["cycles"]), int(hunting["knots_per_cycle"])
+            try:
+                self._knot_tables = _load_knots(
+                    os.path.join(self.resources, hunting["file"]),
+                    (len(self._grid), self._cycles * self._knots_per_cycle),
+                )
+            except ValueError as exc:  # the instance refuses to initialise, naming the file (_check_parameters)
+                self._knot_problem = str(exc)
+        self._knots = kernel.NO_KNOTS  # the selected ETC table of a hunting FMU, set with the coefficients
 
         # Parameters (fixed), inputs, and their defaults.
         self.damping_ratio = float(data["damping_ratio"])
@@ -390,7 +430,7 @@ class GearMeshSlave(Fmi2Slave):
         self.etc_enabled = True
         self.unloaded_error_enabled = True
         self.damping_when_apart = True
-        self.harmonics = min(4, self._hmax)
+        self.harmonics = self._hmax if self._knot_tables else min(4, self._hmax)
         self.steps_per_cycle = 64
         self.static_start = True
         self.initial_dte = 0.0
@@ -955,13 +995,20 @@ class GearMeshSlave(Fmi2Slave):
         layout = getattr(kernel, "table_harmonics", self._hmax), getattr(kernel, "torque_points", len(self._grid))
         if layout != (self._hmax, len(self._grid)):
             problems.append("the FMU's compiled kernel library does not match its tables (a corrupt FMU); rebuild it")
+        if self._knot_problem:
+            problems.append(self._knot_problem)
         if not (math.isfinite(self.damping_ratio) and 0.0 <= self.damping_ratio < 1.0):
             problems.append(f"damping_ratio must be in [0, 1) (got {self.damping_ratio})")
         if not (math.isfinite(self.half_backlash) and 0.0 <= self.half_backlash <= 0.1 * self._data["module"]):
             problems.append(
                 f"half_backlash must be in [0, {0.1 * self._data['module']:g}] m (got {self.half_backlash})"
             )
-        if not (1 <= int(self.harmonics) <= self._hmax):
+        if self._knot_tables and int(self.harmonics) != self._hmax:
+            problems.append(
+                f"harmonics must be {self._hmax} in a hunting-period FMU (its tables hold mesh orders up to "
+                f"{self._hmax}, fixed at build time) (got {self.harmonics})"
+            )
+        elif not (1 <= int(self.harmonics) <= self._hmax):
             problems.append(f"harmonics must be in [1, {self._hmax}] (got {self.harmonics})")
         if not (8 <= int(self.steps_per_cycle) <= 4096):
             problems.append(f"steps_per_cycle must be in [8, 4096] (got {self.steps_per_cycle})")
@@ -1001,8 +1048,27 @@ class GearMeshSlave(Fmi2Slave):
         p[kernel.LOAD] = torque / self._base_p
         p[kernel.HALF_BACKLASH] = self.half_backlash
         p[kernel.DAMP_APART] = 1.0 if self.damping_when_apart else 0.0
+        if self._knot_tables:  # the hunting table of this ETC setting, blended in |T| as coef is
+            count = self._cycles * self._knots_per_cycle
+            row, weight = kernel.bracket(self._grid, abs(torque))
+            p[kernel.KNOT_COUNT] = float(count)
+            p[kernel.KNOT_RATE] = self._knots_per_cycle / (2 * math.pi)
+            p[kernel.PERIOD] = (2 * math.pi) * self._cycles
+            p[kernel.KNOT_ROW] = float(row)
+            p[kernel.KNOT_WEIGHT] = weight
+            p[kernel.KNOT_EPSILON] = 1.0 if self.unloaded_error_enabled else 0.0
+            self._knots = self._selected_knots()
+        else:  # the Fourier path: every knot entry has its one value
+            p[kernel.KNOT_COUNT : kernel.PARAM_SIZE] = 0.0
+            p[kernel.PERIOD] = 2 * math.pi
         self._last_torque = torque
         return flag
+
+    def _selected_knots(self):
+        """The hunting table of the ETC setting (flat), or kernel.NO_KNOTS for a one-cycle FMU."""
+        if not self._knot_tables:
+            return kernel.NO_KNOTS
+        return self._knot_tables["etc" if self.etc_enabled else "no_etc"]
 
     def _refresh_calculated(self):
         """Before initialization, outputs are calculated from the current parameters and inputs (as
@@ -1035,7 +1101,7 @@ class GearMeshSlave(Fmi2Slave):
         return 0.5 * (self._pinion_inertia + self.extra_pinion_inertia) * w * w
 
     def _update_outputs(self):
-        kernel.outputs(self._state, self._coef, int(self.harmonics), self._params)
+        kernel.outputs(self._state, self._coef, int(self.harmonics), self._params, self._knots)
 
     def _initialize_state(self):
         self._last_speed = math.nan
@@ -1044,13 +1110,12 @@ class GearMeshSlave(Fmi2Slave):
         self._clamp = self._load_coefficients(self.pinion_torque)
         s = self._state
         s[:] = 0.0
-        s[kernel.PHASE] = self.initial_mesh_phase % (2 * math.pi)
+        s[kernel.PHASE] = self.initial_mesh_phase % self._params[kernel.PERIOD]
         rate = self._teeth_g * self.gear_speed
         self._params[kernel.PHASE_RATE] = rate
         b = self.half_backlash
-        e, de = kernel.unloaded_error(self._coef, n, s[kernel.PHASE])
+        k, e, de = kernel.mesh_at(self._coef, n, self._params, self._knots, s[kernel.PHASE])
         if self.static_start:  # the quasi-static state: u = s b + W / K_m, u' = 0
-            k = kernel.stiffness(self._coef, n, s[kernel.PHASE])
             load = self._params[kernel.LOAD]
             s[kernel.DTE] = e + (math.copysign(b, load) + load / k) if load != 0.0 else e
             s[kernel.DTE_RATE] = rate * de
@@ -1146,9 +1211,11 @@ class GearMeshSlave(Fmi2Slave):
         """The kernel's advance bound to this instance's arrays; the fast path starts empty."""
         bind = getattr(kernel, "bind", None)
         if bind is not None:
-            self._step = bind(self._state, self._coef, self._harmonics, self._params)
+            self._step = bind(self._state, self._coef, self._harmonics, self._params, self._knots)
         else:
-            self._step = functools.partial(kernel.advance, self._state, self._coef, self._harmonics, self._params)
+            self._step = functools.partial(
+                kernel.advance, self._state, self._coef, self._harmonics, self._params, self._knots
+            )
         self._fast = (math.nan, math.nan, math.nan)
 
     def _prepare(self, current_time, step_size):
@@ -1215,6 +1282,7 @@ class GearMeshSlave(Fmi2Slave):
                 self._coef,
                 self._harmonics,
                 self._params,
+                self._knots,
                 period,
                 transient_cycles,
                 samples_per_cycle,
@@ -1367,8 +1435,11 @@ class GearMeshSlave(Fmi2Slave):
             return "flags must be [initialized, clamp in {-1, 0, 1}, reversal noted, torque, refusal]"
         if state["state"][kernel.CONTACT] not in (-1.0, 0.0, 1.0):
             return f"the contact state must be -1, 0 or 1 (got {state['state'][kernel.CONTACT]})"
-        if not 0.0 <= state["state"][kernel.PHASE] <= 2 * math.pi:
-            return f"the mesh phase must be in [0, 2 pi] rad (got {state['state'][kernel.PHASE]})"
+        if not 0.0 <= state["state"][kernel.PHASE] <= (2 * math.pi) * self._cycles:
+            return (
+                f"the mesh phase must be in [0, {2 * math.pi * self._cycles:g}] rad (2 pi per mesh cycle, "
+                f"{self._cycles} cycle(s)) (got {state['state'][kernel.PHASE]})"
+            )
         if not state["params"][kernel.MASS] > 0.0:
             return f"the integrated mass must be > 0 kg (got {state['params'][kernel.MASS]})"
         if not state["params"][kernel.MAX_STEP] >= 0.0:
@@ -1389,18 +1460,20 @@ class GearMeshSlave(Fmi2Slave):
         n = int(self.harmonics)
         if len(self._coef) != 4 * n + 2:
             return f"coef has {len(self._coef)} entries; harmonics = {n} needs {4 * n + 2}"
-        e, _ = kernel.unloaded_error(self._coef, n, self._state[kernel.PHASE])
-        u, mode, b = self._state[kernel.DTE] - e, self._state[kernel.CONTACT], self.half_backlash
-        # on an edge (within the rounding of q = u + epsilon) the state entered is kept
-        if mode != kernel.contact_state(u, b) and abs(abs(u) - b) > 1e-12 * (abs(self._state[kernel.DTE]) + abs(e) + b):
-            return f"contact state {mode:g} does not fit dte - epsilon = {u:g} m with half_backlash {b:g} m"
         coef, params, clamp = self._coef.copy(), self._params.copy(), self._clamp
         flag = self._load_coefficients(self._last_torque)
         if not np.array_equal(coef, self._coef):
             return f"the stiffness coefficients differ from the table's at |T| = {abs(self._last_torque):g} N.m"
         derived = [kernel.MASS, kernel.DAMPING, kernel.LOAD, kernel.HALF_BACKLASH, kernel.DAMP_APART]
+        derived += list(range(kernel.KNOT_COUNT, kernel.PARAM_SIZE))
         if not np.array_equal(params[derived], self._params[derived]) or flag != clamp:
-            return "the mass, damping, load or table flag differ from what the parameters give"
+            return "the mass, damping, load, table flag or knot placement differ from what the parameters give"
+        # after the knot parameters are known to be the tables': mesh_at indexes the knots with them
+        _, e, _ = kernel.mesh_at(self._coef, n, self._params, self._knots, self._state[kernel.PHASE])
+        u, mode, b = self._state[kernel.DTE] - e, self._state[kernel.CONTACT], self.half_backlash
+        # on an edge (within the rounding of q = u + epsilon) the state entered is kept
+        if mode != kernel.contact_state(u, b) and abs(abs(u) - b) > 1e-12 * (abs(self._state[kernel.DTE]) + abs(e) + b):
+            return f"contact state {mode:g} does not fit dte - epsilon = {u:g} m with half_backlash {b:g} m"
         return None
 
     def _apply_state(self, state):
@@ -1429,6 +1502,7 @@ class GearMeshSlave(Fmi2Slave):
         self._last_speed = math.nan  # the restored parameters are set again at the next step
         self._fast = (math.nan, math.nan, math.nan)
         self._harmonics = int(self.harmonics)
+        self._knots = self._selected_knots()
         if self._initialized:
             self._bind_kernel()  # after _harmonics: the binding holds the restored harmonics with their coef
         self._pinion_model = int(self.mass_model) == 1
