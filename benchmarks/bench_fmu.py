@@ -230,21 +230,28 @@ def host_bench(exe: Path, fmu: Path, folder: Path, steps: int, python_host: bool
     return tuple(min(r[k] for r in runs) for k in range(3))
 
 
+def operating_point(script: str, duration: float):
+    """(compiler, pair, torque [N m], step [s], f_n [Hz], gear speed [rad/s], start values, steps) of
+    the benchmarks: B-1.37 at 170 N.m with f_m = f_n, steps of 1e-4 s over ``duration`` [s]; exits
+    with a message when there is no C compiler."""
+    compiler = find_compiler()
+    if compiler is None:
+        sys.exit(f"{script}: no C compiler found (cc, gcc or clang): the native runtime cannot be built")
+    pair = load_pair("B-1.37")
+    torque, step = 170.0, 1e-4
+    fn = mesh_stiffness(pair, torque).natural_frequency
+    speed = 2 * math.pi * fn / pair.gear.teeth
+    params = {"gear_speed": speed, "pinion_torque": torque}
+    return compiler, pair, torque, step, fn, speed, params, int(round(duration / step))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=1.0, help="simulated time per timed loop [s]")
     ap.add_argument("--baseline-duration", type=float, default=1.0, help="simulated time of the RK45 baseline [s]")
     ap.add_argument("--sweep-steps", type=int, default=600, help="frequency steps of the sweep comparison")
     args = ap.parse_args(argv)
-    compiler = find_compiler()
-    if compiler is None:
-        sys.exit("bench_fmu: no C compiler found (cc, gcc or clang): the native runtime cannot be built")
-    pair = load_pair("B-1.37")
-    torque, step = 170.0, 1e-4
-    fn = mesh_stiffness(pair, torque).natural_frequency
-    speed = 2 * math.pi * fn / pair.gear.teeth
-    params = {"gear_speed": speed, "pinion_torque": torque}
-    steps = int(round(args.duration / step))
+    compiler, pair, torque, step, fn, speed, params, steps = operating_point("bench_fmu", args.duration)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         python_fmu = build_fmu(pair, tmp / "python.fmu").path
