@@ -70,3 +70,20 @@ def test_fig_tooth_faults_shows_the_shaft_orders_and_sidebands(tmp_path):
     cracks = [values for label, values in rows.items() if label.startswith("crack of")]
     assert len(cracks) == 3  # a root crack 25, 50, 75 % of the way to the centre line: growing sidebands
     assert cracks[0][2] < cracks[1][2] < cracks[2][2] and cracks[0][3] < cracks[1][3] < cracks[2][3]
+
+
+def test_fig_crack_sweep_sidebands_grow_with_the_crack_and_match_the_static_ste(tmp_path):
+    """The stepped sweep of the cracked pair through its hunting-period FMU: the healthy teeth have
+    no sidebands; the crack's first sidebands grow with its depth; and at 500 Hz,
+    nearly quasi-static (f / f_n = 0.17), they are the loaded STE's of model.hunting (measured
+    +3.6 % and +4.9 %, the dynamic amplification 1 / (1 - (f / f_n)^2) = 1.03 and the DTE's own
+    response)."""
+    out = run_example("fig_crack_sweep", tmp_path)
+    rows = re.findall(
+        r"(healthy teeth|crack \d+% of the way, q = [\d.]+ mm): sidebands 49/51 rms max ([\d.e+-]+) um at f_m = \d+ Hz, "
+        r"at 500 Hz ([\d.e+-]+) um \(static STE ([\d.e+-]+) um\)", out)
+    assert [r[0].split(",")[0] for r in rows] == ["healthy teeth", "crack 50% of the way", "crack 75% of the way"]
+    (_, healthy, _, _), (_, half, half_500, half_static), (_, deep, deep_500, deep_static) = [
+        (r[0], *map(float, r[1:])) for r in rows]
+    assert healthy < 1e-5 and 1e-3 < half < deep  # um
+    assert 1.0 < half_500 / half_static < 1.08 and 1.0 < deep_500 / deep_static < 1.08
