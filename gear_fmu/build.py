@@ -212,7 +212,7 @@ def json_tables(tables: dict) -> tuple[dict, np.ndarray | None]:
     """The JSON part of FMU tables, and a hunting FMU's knots as one array (2, torques, M L, 5), ETC
     first, or None: the knots go into a binary resource (``hunting_file``) instead of the JSON."""
     hunting = tables.get("hunting")
-    if hunting is None:
+    if hunting is None or "etc" not in hunting:  # none, or the JSON part already (a native FMU's)
         return tables, None
     knots = np.stack([np.asarray(hunting["etc"], dtype=float), np.asarray(hunting["no_etc"], dtype=float)])
     meta = {"cycles": int(hunting["cycles"]), "knots_per_cycle": int(hunting["knots_per_cycle"])}
@@ -465,6 +465,8 @@ def build_fmu(
         source = substitute(source, "from gear_fmu.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}")
         ranges = {v.name: (v.min, v.max) for v in variables(tables) if v.min is not None or v.max is not None}
         source = substitute(source, "RANGES: dict = {}  # @ranges", f"RANGES = {ranges!r}")
+        descriptions = {v.name: v.description for v in variables(tables)}
+        source = substitute(source, "DESCRIPTIONS: dict = {}  # @descriptions", f"DESCRIPTIONS = {descriptions!r}")
         source = substitute(source, "class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
         script = tmp / f"{module_name}.py"
         script.write_text(source, encoding="utf-8")

@@ -477,6 +477,8 @@ def cmd_info(args) -> int:
         f"  stiffness table |T| {lo:g}..{hi:g} N.m ({info['torque_points']} points); teeth {info['teeth'][0]}/"
         f"{info['teeth'][1]}; equivalent mass {info['equivalent_mass']:.5g} kg"
     )
+    if info["hunting_cycles"] > 1:
+        print(f"  hunting period: {info['hunting_cycles']} mesh cycles (per-tooth deviations, run-out, spall or crack)")
     for group in ("parameters", "inputs", "outputs"):
         print(f"  {group}:")
         for v in info[group]:

@@ -27,9 +27,31 @@ def tables_from_fmu(path) -> dict:
     if text is None:
         raise NotAnFmuError(f"{path} is not a gear-fmu FMU (no resources/*_tables.json)")
     try:
-        return json.loads(text)
+        tables = json.loads(text)
     except (ValueError, UnicodeDecodeError) as exc:
         raise NotAnFmuError(f"{path}: its tables are damaged ({exc})") from None
+    hunting = tables.get("hunting") if isinstance(tables, dict) else None
+    if isinstance(hunting, dict) and "file" in hunting:  # a Python hunting-period FMU: its knots too
+        tables["hunting"] = dict(hunting, **_knots_from_fmu(path, hunting["file"]))
+    return tables
+
+
+def _knots_from_fmu(path: Path, name: str) -> dict:
+    """{"etc": array, "no_etc": array} from a Python hunting-period FMU's ``resources/<name>``."""
+    import io
+
+    import numpy as np
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            knots = np.load(io.BytesIO(z.read(f"resources/{name}")), allow_pickle=False)
+    except (KeyError, ValueError, OSError, EOFError) as exc:
+        raise NotAnFmuError(f"{path}: its hunting tables resources/{name} are missing or damaged ({exc})") from None
+    if knots.ndim != 4 or knots.shape[0] != 2 or knots.shape[3] != 5:
+        raise NotAnFmuError(
+            f"{path}: its hunting tables resources/{name} have the shape {knots.shape}, not (2, T, J, 5)"
+        )
+    return {"etc": knots[0], "no_etc": knots[1]}
 
 
 def describe_fmu(path) -> dict:
@@ -38,7 +60,8 @@ def describe_fmu(path) -> dict:
     Returns a JSON-serialisable dict with keys ``path``, ``pair``, ``model_name``, ``runtime``,
     ``fmi_version``, ``generation_tool``, ``binaries`` (the ``binaries/`` folders: the platforms the
     FMU runs on), ``torque_range`` [N m], ``torque_points``, ``teeth`` (pinion, gear),
-    ``equivalent_mass`` [kg], and ``parameters``, ``inputs``, ``outputs`` (each a list of {name,
+    ``equivalent_mass`` [kg], ``hunting_cycles`` (the mesh cycles a hunting-period FMU's tables
+    span, 1 for one cycle), and ``parameters``, ``inputs``, ``outputs`` (each a list of {name,
     type, unit, start, min, max, description}).
     """
     import zipfile
@@ -75,6 +98,7 @@ def describe_fmu(path) -> dict:
         "torque_points": len(tables["torque"]),
         "teeth": [tables["teeth_pinion"], tables["teeth_gear"]],
         "equivalent_mass": tables["equivalent_mass"],
+        "hunting_cycles": int(tables["hunting"]["cycles"]) if "hunting" in tables else 1,
         "parameters": groups["parameter"],
         "inputs": groups["input"],
         "outputs": groups["output"],

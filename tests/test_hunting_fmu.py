@@ -254,3 +254,33 @@ def test_the_hunting_tables_are_deterministic_and_a_few_mb():
     assert knots is not None and knots.shape == (2, 2, 1600, 5) and np.array_equal(knots, json_tables(b)[1])
     assert plain["hunting"] == {"cycles": 50, "knots_per_cycle": 32}
     assert 20 * knots[:, 0].nbytes == 2_560_000
+
+
+@pytest.mark.slow
+def test_the_direct_sweep_and_info_know_a_hunting_fmu(hunting_fmus, capsys):
+    """tables_from_fmu brings a Python hunting FMU's knots along, so the in-process (direct) sweep
+    of a study runs it, step for step the FMU's; a native one's knots are in its binary, which the
+    direct path says; ``gear-fmu info`` names the period, and both runtimes describe their
+    variables alike."""
+    from fmpy import read_model_description
+
+    from gear_fmu.cli import main
+    from gear_fmu.fmu_info import tables_from_fmu
+    from gear_fmu.sweep import SweepSettings, run_sweep
+
+    settings = SweepSettings(steps=6, fmin=2000.0, fmax=3000.0)
+    path = hunting_fmus["python"].path
+    tables = tables_from_fmu(path)
+    assert tables["hunting"]["etc"].shape == (3, 1600, 5)
+    via_fmu, direct = run_sweep(path, 170.0, settings), run_sweep(tables, 170.0, settings, via="direct")
+    assert np.array_equal(via_fmu.up.rms, direct.up.rms) and np.array_equal(via_fmu.down.rms, direct.down.rms)
+    with pytest.raises(ValueError, match="a native FMU compiles them into its binary"):
+        run_sweep(tables_from_fmu(hunting_fmus["native2"].path), 170.0, settings, via="direct")
+    assert main(["info", str(path)]) == 0
+    assert "hunting period: 50 mesh cycles" in capsys.readouterr().out
+    described = [
+        {v.name: v.description for v in read_model_description(str(hunting_fmus[k].path)).modelVariables}
+        for k in ("python", "native2")
+    ]
+    assert described[0] == described[1]
+    assert described[0]["harmonics"].startswith("Mesh orders N of the hunting-period tables (8")

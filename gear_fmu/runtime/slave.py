@@ -64,6 +64,9 @@ from gear_fmu.variables import UNITS  # @units-import
 # The declared ranges {name: (min, max)} of gear_fmu.variables.variables(tables), which the build writes
 # in here as a literal, so that both runtimes' model descriptions state the same min and max.
 RANGES: dict = {}  # @ranges
+# The descriptions {name: text} of the same variables (the build writes them in here too): a
+# hunting-period FMU describes harmonics and initial_mesh_phase for its own tables.
+DESCRIPTIONS: dict = {}  # @descriptions
 
 TABLES_FILE = "tables.json"  # @tables-file
 
@@ -973,6 +976,8 @@ class GearMeshSlave(Fmi2Slave):
         position = next(i for i, c in enumerate(children) if c.tag == "CoSimulation") + 1
         root.insert(position, units)
         for sv in root.find("ModelVariables"):
+            if sv.get("name") in DESCRIPTIONS:
+                sv.set("description", DESCRIPTIONS[sv.get("name")])
             bounds = RANGES.get(sv.get("name"))
             if bounds is not None:
                 typed = sv[0]
