@@ -279,3 +279,47 @@ def test_the_python_runtime_kernel_library_for_several_platforms(tmp_path):
     with MeshFMU(spec.path, parameters={"gear_speed": 100.0}) as fmu:  # and runs here on its Linux library
         fmu.step(1e-3)
         assert math.isfinite(fmu.get("dte"))
+
+
+@pytest.fixture(scope="module")
+def hunting_libraries(tmp_path_factory):
+    """A hunting-period FMU (B-1.37 with a root crack and a pitch error: the knot tables, 3 torques)
+    for FMI 2.0: its linux64 and win64 binaries, an aarch64 one from its sources, and its GUID."""
+    why = _missing(["x86_64-windows", "aarch64-linux"])
+    if why:
+        pytest.skip(why)
+    folder = tmp_path_factory.mktemp("hunting-platforms")
+    pair = load_pair("B-1.37", {"pinion.crack_tooth": 25, "pinion.crack_depth": 2e-3,
+                                "pinion.flank_deviations": [0.0] * 10 + [5e-6] + [0.0] * 39})
+    spec = build_fmu(pair, folder / "h.fmu", (10.0, 200.0), 3, runtime="native", fmi_version=2,
+                     platforms="x86_64-linux,x86_64-windows")
+    members = _members(spec.path)
+    out = {}
+    for platform, name in (("x86_64-linux", f"binaries/linux64/{MODEL}.so"),
+                           ("x86_64-windows", f"binaries/win64/{MODEL}.dll")):
+        out[platform] = folder / name
+        out[platform].parent.mkdir(parents=True, exist_ok=True)
+        out[platform].write_bytes(members[name])
+    sources = {n.split("/", 1)[1]: d for n, d in members.items() if n.startswith("sources/")}
+    (name, data), = compile_binaries(sources, SOURCES[2], ["aarch64-linux"], 3, MODEL).items()
+    out["aarch64-linux"] = folder / "binaries" / name
+    out["aarch64-linux"].parent.mkdir(parents=True, exist_ok=True)
+    out["aarch64-linux"].write_bytes(data)
+    return out, spec.tables
+
+
+def test_a_hunting_fmu_gives_the_same_bits_on_every_platform(hunting_libraries, hosts, tmp_path):
+    """The knot path (Hermite interpolants, the phase over 50 cycles) under wine and qemu-user."""
+    libraries, tables = hunting_libraries
+    vrs = value_references(tables, OUTPUTS)
+    rows = separating_inputs(6000)
+    runs = {}
+    for platform in ("x86_64-linux", "x86_64-windows", "aarch64-linux"):
+        host = _host(hosts, platform)
+        runs[platform] = host.run(libraries[platform], tables["guid"], rows, vrs, "3000", tmp_path / f"{platform}.bin",
+                                  folder=tmp_path)
+        assert runs[platform].ok, runs[platform].stdout
+    reference = runs["x86_64-linux"].outputs.view(np.uint64)
+    for platform in ("x86_64-windows", "aarch64-linux"):
+        assert np.array_equal(runs[platform].outputs.view(np.uint64), reference), platform
+        assert (tmp_path / f"{platform}.bin").read_bytes() == (tmp_path / "x86_64-linux.bin").read_bytes()
