@@ -592,12 +592,26 @@ def _gamma(mode, p, inv_mass):
 
 @_jit
 def advance(state, coef, harmonics, p, knots, duration):
-    """Integrate ``duration`` seconds in place (``_advance_path``, the path chosen once per call:
-    inlined with its path constant, the Fourier path's inner loop carries no test of it, which as a
-    runtime flag cost it 2.5 %); returns the number of contact events, -1 if not finite."""
+    """Integrate ``duration`` seconds in place (``_advance_path``); returns the number of contact
+    events, -1 if not finite. The path is chosen once per call: ``advance_cycle`` (the Fourier
+    series of coef) or ``advance_hunting`` (the knots), each ``_advance_path`` inlined with its path
+    constant, so the Fourier path's inner loop carries no test of it (as a runtime flag it cost that
+    loop 2.5 %). The slave binds the one its FMU needs, so numba compiles only that one."""
     if p[KNOT_COUNT] > 0.0:
-        return _advance_path(state, coef, harmonics, p, knots, duration, True)
+        return advance_hunting(state, coef, harmonics, p, knots, duration)
+    return advance_cycle(state, coef, harmonics, p, knots, duration)
+
+
+@_jit
+def advance_cycle(state, coef, harmonics, p, knots, duration):
+    """``advance`` of a one-cycle FMU: K_m and epsilon from the Fourier series of coef."""
     return _advance_path(state, coef, harmonics, p, knots, duration, False)
+
+
+@_jit
+def advance_hunting(state, coef, harmonics, p, knots, duration):
+    """``advance`` of a hunting-period FMU: K_m and epsilon from the knots."""
+    return _advance_path(state, coef, harmonics, p, knots, duration, True)
 
 
 @_jit_inline

@@ -1218,9 +1218,8 @@ class GearMeshSlave(Fmi2Slave):
         if bind is not None:
             self._step = bind(self._state, self._coef, self._harmonics, self._params, self._knots)
         else:
-            self._step = functools.partial(
-                kernel.advance, self._state, self._coef, self._harmonics, self._params, self._knots
-            )
+            advance = kernel.advance_hunting if self._knot_tables else kernel.advance_cycle  # numba compiles one
+            self._step = functools.partial(advance, self._state, self._coef, self._harmonics, self._params, self._knots)
         self._fast = (math.nan, math.nan, math.nan)
 
     def _prepare(self, current_time, step_size):
