@@ -141,8 +141,16 @@ def fmu_tables(
             "ute_sin": table.ute_sine.tolist(),
         }
         if hunting:
-            knots = _hunting_tables(model, grid, points, out[key])
-            out.setdefault("hunting", {"knots_per_cycle": KNOTS_PER_CYCLE})[key] = knots
+            knots, loose = _hunting_tables(model, grid, points, out[key])
+            block = out.setdefault("hunting", {"knots_per_cycle": KNOTS_PER_CYCLE})
+            block[key] = knots
+            if key == "etc" and loose:
+                raise ValueError(
+                    f"no tooth pair carries the load at {loose} of the hunting period's positions, even with "
+                    "extended contact: the spall leaves the mesh without contact (shorten spall_diameters)"
+                )
+            if key == "no_etc":
+                block["loose_without_etc"] = loose
     if hunting:
         from model.hunting import hunting_cycles
 
@@ -165,17 +173,19 @@ def fmu_tables(
     return out
 
 
-def _hunting_tables(model, grid, points: int, block: dict) -> np.ndarray:
-    """The hunting-period knots (torques, M L, 5) of one ETC setting, and its mesh-synchronous
-    Fourier content written into ``block`` (see ``fmu_tables``)."""
+def _hunting_tables(model, grid, points: int, block: dict) -> tuple[np.ndarray, int]:
+    """The hunting-period knots (torques, M L, 5) of one ETC setting and the most positions of a
+    torque at which no pair carries the load; its mesh-synchronous Fourier content is written into
+    ``block`` (see ``fmu_tables``)."""
     from model.hunting import band_limited_knots, hunting_period, mesh_synchronous_content
 
-    knots = []
+    knots, loose = [], 0
     columns: dict[str, list] = {"mean": [], "cos": [], "sin": [], "ute_mean": [], "ute_cos": [], "ute_sin": []}
     for torque in grid:
         with np.errstate(divide="ignore", invalid="ignore"):  # K_m = 0 where no pair is loaded (below)
             period = hunting_period(model, float(torque), points=points)
         epsilon = _bridged(period.unloaded_transmission_error, period.mesh_stiffness)
+        loose = max(loose, int(np.count_nonzero(~(period.mesh_stiffness > 0.0))))
         k = band_limited_knots(period.mesh_stiffness, period.cycles, TABLE_HARMONICS, KNOTS_PER_CYCLE)
         e = band_limited_knots(epsilon, period.cycles, TABLE_HARMONICS, KNOTS_PER_CYCLE)
         knots.append(np.column_stack([k[:, 0], k[:, 1], e[:, 0], e[:, 1], e[:, 2]]))
@@ -185,7 +195,7 @@ def _hunting_tables(model, grid, points: int, block: dict) -> np.ndarray:
             columns[prefix + "cos"].append(cos.tolist())
             columns[prefix + "sin"].append(sin.tolist())
     block.update(columns)
-    return np.ascontiguousarray(knots, dtype=float)
+    return np.ascontiguousarray(knots, dtype=float), loose
 
 
 def _bridged(epsilon: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
@@ -193,10 +203,10 @@ def _bridged(epsilon: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
     neighbours over the period.
 
     Without ETC a spall in single contact leaves no pair in its theoretical interval: the mesh
-    carries nothing there (K_m = 0, a free flight of the DTE until the next pair's interval starts),
-    and epsilon = Delta - W / K_m is undefined. The force K_m N(q - epsilon) is zero whatever epsilon
-    is, so any smooth epsilon is exact there; a straight bridge keeps the band-limited series free
-    of the infinities.
+    carries nothing there (K_m = 0, a free flight of the DTE at full load until the next pair's
+    interval starts), and epsilon = Delta - W / K_m is undefined. The band-limited K_m rings below
+    zero around such a gap, so an FMU whose tables have one refuses etc_enabled = false
+    (``loose_without_etc``); the bridge only keeps that table finite.
     """
     flat = np.asarray(epsilon, dtype=float).ravel().copy()
     loose = ~(np.asarray(stiffness).ravel() > 0.0) | ~np.isfinite(flat)
@@ -215,7 +225,11 @@ def json_tables(tables: dict) -> tuple[dict, np.ndarray | None]:
     if hunting is None or "etc" not in hunting:  # none, or the JSON part already (a native FMU's)
         return tables, None
     knots = np.stack([np.asarray(hunting["etc"], dtype=float), np.asarray(hunting["no_etc"], dtype=float)])
-    meta = {"cycles": int(hunting["cycles"]), "knots_per_cycle": int(hunting["knots_per_cycle"])}
+    meta = {
+        "cycles": int(hunting["cycles"]),
+        "knots_per_cycle": int(hunting["knots_per_cycle"]),
+        "loose_without_etc": int(hunting.get("loose_without_etc", 0)),
+    }
     return dict(tables, hunting=meta), knots
 
 

@@ -145,7 +145,9 @@ def _hunting_sizes(tables: dict) -> list[str]:
     hunting = tables.get("hunting")
     cycles = int(hunting["cycles"]) if hunting else 1
     per_cycle = int(hunting["knots_per_cycle"]) if hunting else 0
+    loose = int(hunting.get("loose_without_etc", 0)) if hunting else 0
     return [
+        f"#define GM_LOOSE_WITHOUT_ETC {loose}  /* positions where no pair is loaded without ETC */",
         f"#define GM_HUNTING_CYCLES {cycles}  /* L mesh cycles of the phase period */",
         f"#define GM_KNOTS_PER_CYCLE {per_cycle}",
         f"#define GM_HUNTING_KNOTS {cycles * per_cycle}  /* knots over the period; 0: the Fourier path */",

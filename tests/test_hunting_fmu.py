@@ -252,7 +252,7 @@ def test_the_hunting_tables_are_deterministic_and_a_few_mb():
     assert _tables_digest(a) == _tables_digest(b)
     plain, knots = json_tables(a)
     assert knots is not None and knots.shape == (2, 2, 1600, 5) and np.array_equal(knots, json_tables(b)[1])
-    assert plain["hunting"] == {"cycles": 50, "knots_per_cycle": 32}
+    assert plain["hunting"] == {"cycles": 50, "knots_per_cycle": 32, "loose_without_etc": 0}
     assert 20 * knots[:, 0].nbytes == 2_560_000
 
 
@@ -284,3 +284,23 @@ def test_the_direct_sweep_and_info_know_a_hunting_fmu(hunting_fmus, capsys):
     ]
     assert described[0] == described[1]
     assert described[0]["harmonics"].startswith("Mesh orders N of the hunting-period tables (8")
+
+
+@pytest.mark.slow
+def test_a_spall_that_leaves_no_pair_in_contact_without_etc_refuses_that_setting(tmp_path):
+    """Without ETC a spall in single contact leaves no pair in its theoretical interval (K_m = 0:
+    free flight at full load, and the band-limited K_m rings below zero there): both runtimes refuse
+    etc_enabled = false, naming the positions; with ETC the next pair closes its gap and the
+    quasi-static STE follows the hunting STE through the spike."""
+    pair = load_pair("B-1.37", {"pinion.spall_tooth": 3, "pinion.spall_diameters": [0.1495, 0.151]})
+    fmus = {rt: build_fmu(pair, tmp_path / f"{rt}.fmu", TORQUE_RANGE, 3, runtime=rt).path for rt in ("python", "native")}
+    for path in fmus.values():
+        with pytest.raises(FMUInitializationError, match=r"etc_enabled = false is not available in this FMU: without "
+                                                         r"extended contact no tooth pair carries the load at 25 of"):
+            MeshFMU(path, parameters={"etc_enabled": False})
+    t, out = _quasi_static(fmus["python"], 20.0, 1.0)
+    period = hunting_period(pair, 170.0)
+    col = OUTPUTS.index
+    assert out[:, col("mesh_stiffness")].min() > 0.5 * out[:, col("mesh_stiffness")].mean()
+    spike = np.max(out[:, col("static_transmission_error")]) - pair.half_backlash
+    assert spike == pytest.approx(np.max(period.static_transmission_error), rel=0.05)  # 73 um, band-limited

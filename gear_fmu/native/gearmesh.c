@@ -827,6 +827,13 @@ static int parameter_problem(const gm_data *d, char *message, size_t size) {
         snprintf(message, size, "damping_ratio must be in [0, 1) (got %.17g)", d->damping_ratio);
     } else if (!(isfinite(d->half_backlash) && 0.0 <= d->half_backlash && d->half_backlash <= backlash_max)) {
         snprintf(message, size, "half_backlash must be in [0, %g] m (got %.17g)", backlash_max, d->half_backlash);
+#if GM_LOOSE_WITHOUT_ETC > 0
+    } else if (!d->etc_enabled) {
+        snprintf(message, size,
+                 "etc_enabled = false is not available in this FMU: without extended contact no tooth pair carries "
+                 "the load at %d of the hunting period's positions (a spall in single contact); keep it true",
+                 GM_LOOSE_WITHOUT_ETC);
+#endif
 #if GM_HUNTING_KNOTS > 0
     } else if (d->harmonics != GM_TABLE_HARMONICS) {
         snprintf(message, size,

@@ -1002,6 +1002,12 @@ class GearMeshSlave(Fmi2Slave):
             problems.append("the FMU's compiled kernel library does not match its tables (a corrupt FMU); rebuild it")
         if self._knot_problem:
             problems.append(self._knot_problem)
+        loose = int((self._data.get("hunting") or {}).get("loose_without_etc", 0))
+        if loose and not self.etc_enabled:
+            problems.append(
+                f"etc_enabled = false is not available in this FMU: without extended contact no tooth pair carries "
+                f"the load at {loose} of the hunting period's positions (a spall in single contact); keep it true"
+            )
         if not (math.isfinite(self.damping_ratio) and 0.0 <= self.damping_ratio < 1.0):
             problems.append(f"damping_ratio must be in [0, 1) (got {self.damping_ratio})")
         if not (math.isfinite(self.half_backlash) and 0.0 <= self.half_backlash <= 0.1 * self._data["module"]):
