@@ -64,6 +64,9 @@ FORMAT = 3  # 2: the body inertias J_p, J_g (the pinion mass model); 3: the unlo
 # mesh order 8 by Hermite interpolation to 1e-3 of that harmonic's amplitude (measured in
 # tests/test_hunting_fmu.py), at 5 doubles per knot per torque and ETC setting.
 KNOTS_PER_CYCLE = 32
+# The largest hunting tables a build writes: 2 ETC settings x torques x 32 L knots x 5 doubles. B-1.37
+# (L = 50) takes 2.56 MB at 20 torques; 17/23 teeth (L = 391) 20 MB. Beyond this an FMU gets unwieldy.
+MAX_HUNTING_TABLE_BYTES = 64_000_000
 RUNTIMES = ("python", "native")
 
 
@@ -112,6 +115,15 @@ def fmu_tables(
     sets the damping and the sub-step limit); its extended contact ratio is the nominal teeth's.
     """
     hunting = pair.pinion.deviates or pair.gear.deviates
+    if hunting:
+        from model.hunting import hunting_cycles
+
+        size = 2 * torques * KNOTS_PER_CYCLE * hunting_cycles(pair.pinion.teeth, pair.gear.teeth) * 5 * 8
+        if size > MAX_HUNTING_TABLE_BYTES:
+            raise ValueError(
+                f"the hunting-period tables of {pair.pinion.teeth}/{pair.gear.teeth} teeth at {torques} torques would "
+                f"take {size / 1e6:.0f} MB (limit {MAX_HUNTING_TABLE_BYTES / 1e6:.0f} MB): build with fewer --torques"
+            )
     lo, hi = (float(v) for v in torque_range)
     if not (0.0 < lo < hi):
         raise ValueError(f"--torque-range MIN MAX needs 0 < MIN < MAX N.m (got {lo}, {hi})")
@@ -152,8 +164,6 @@ def fmu_tables(
             if key == "no_etc":
                 block["loose_without_etc"] = loose
     if hunting:
-        from model.hunting import hunting_cycles
-
         out["hunting"]["cycles"] = hunting_cycles(pair.pinion.teeth, pair.gear.teeth)
     mesh = model.mesh
     out.update(

@@ -304,3 +304,17 @@ def test_a_spall_that_leaves_no_pair_in_contact_without_etc_refuses_that_setting
     assert out[:, col("mesh_stiffness")].min() > 0.5 * out[:, col("mesh_stiffness")].mean()
     spike = np.max(out[:, col("static_transmission_error")]) - pair.half_backlash
     assert spike == pytest.approx(np.max(period.static_transmission_error), rel=0.05)  # 73 um, band-limited
+
+
+def test_a_long_hunting_period_is_refused_before_any_work(capsys, tmp_path):
+    """50/49 teeth repeat after 2450 mesh cycles: at 20 torques the knots would take 125 MB, above
+    the 64 MB limit; the message names the size and the remedy."""
+    from gear_fmu.cli import main
+
+    args = ["build", "B-1.37", "--set", "gear.teeth=49", "--set", "pinion.runout=1e-5", "-o", str(tmp_path / "x.fmu")]
+    assert main(args) == 2
+    assert capsys.readouterr().err.strip() == (
+        "gear-fmu: error: the hunting-period tables of 50/49 teeth at 20 torques would take 125 MB (limit 64 MB): "
+        "build with fewer --torques"
+    )
+    assert not (tmp_path / "x.fmu").exists()
