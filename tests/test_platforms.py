@@ -183,8 +183,12 @@ def separating_inputs(steps: int = 20_000) -> np.ndarray:
 def libraries(all_platforms):
     """The FMI 2.0 library of each platform that runs here: linux64 and win64 from the FMU, and an
     aarch64 one compiled from the FMU's own sources/ (FMI 2.0 names no folder for it)."""
-    folder = all_platforms["folder"] / "fmi2"
-    members = all_platforms[2]
+    return _fmi2_libraries(all_platforms[2], all_platforms["folder"] / "fmi2")
+
+
+def _fmi2_libraries(members: dict[str, bytes], folder: Path) -> dict[str, Path]:
+    """An FMI 2.0 FMU's linux64 and win64 libraries written to ``folder``, and an aarch64 one
+    compiled from its sources/: {platform: path}."""
     out = {}
     for platform, name in (("x86_64-linux", f"binaries/linux64/{MODEL}.so"),
                            ("x86_64-windows", f"binaries/win64/{MODEL}.dll")):
@@ -293,19 +297,7 @@ def hunting_libraries(tmp_path_factory):
                                 "pinion.flank_deviations": [0.0] * 10 + [5e-6] + [0.0] * 39})
     spec = build_fmu(pair, folder / "h.fmu", (10.0, 200.0), 3, runtime="native", fmi_version=2,
                      platforms="x86_64-linux,x86_64-windows")
-    members = _members(spec.path)
-    out = {}
-    for platform, name in (("x86_64-linux", f"binaries/linux64/{MODEL}.so"),
-                           ("x86_64-windows", f"binaries/win64/{MODEL}.dll")):
-        out[platform] = folder / name
-        out[platform].parent.mkdir(parents=True, exist_ok=True)
-        out[platform].write_bytes(members[name])
-    sources = {n.split("/", 1)[1]: d for n, d in members.items() if n.startswith("sources/")}
-    (name, data), = compile_binaries(sources, SOURCES[2], ["aarch64-linux"], 3, MODEL).items()
-    out["aarch64-linux"] = folder / "binaries" / name
-    out["aarch64-linux"].parent.mkdir(parents=True, exist_ok=True)
-    out["aarch64-linux"].write_bytes(data)
-    return out, spec.tables
+    return _fmi2_libraries(_members(spec.path), folder), spec.tables
 
 
 def test_a_hunting_fmu_gives_the_same_bits_on_every_platform(hunting_libraries, hosts, tmp_path):
