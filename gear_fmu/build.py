@@ -60,9 +60,9 @@ TABLE_HARMONICS = 8
 # The exit guard's module name inside an FMU: the same code in every FMU, so one shared name is right.
 EXIT_GUARD = "pythonfmu_exit_guard"
 FORMAT = 3  # 2: the body inertias J_p, J_g (the pinion mass model); 3: the unloaded transmission error
-# Knots per mesh cycle of a hunting-period FMU's tables (model.hunting.band_limited_knots): 32 resolve
-# mesh order 8 by Hermite interpolation to 1e-3 of that harmonic's amplitude (measured in
-# tests/test_hunting_fmu.py), at 5 doubles per knot per torque and ETC setting.
+# Knots per mesh cycle of a hunting-period FMU's tables (model.hunting.band_limited_knots): with 32, the
+# Hermite interpolants reproduce the band-limited series (mesh order 8) to 4e-4 of K0 in K_m and 6 nm in
+# the STE on B-1.37 (tests/test_hunting_fmu.py), at 5 doubles per knot per torque and ETC setting.
 KNOTS_PER_CYCLE = 32
 # The largest hunting tables a build writes: 2 ETC settings x torques x 32 L knots x 5 doubles. B-1.37
 # (L = 50) takes 2.56 MB at 20 torques; 17/23 teeth (L = 391) 20 MB. Beyond this an FMU gets unwieldy.
