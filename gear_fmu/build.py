@@ -192,10 +192,9 @@ def _hunting_tables(model, grid, points: int, block: dict) -> tuple[np.ndarray, 
     knots, loose = [], 0
     columns: dict[str, list] = {"mean": [], "cos": [], "sin": [], "ute_mean": [], "ute_cos": [], "ute_sin": []}
     for torque in grid:
-        with np.errstate(divide="ignore", invalid="ignore"):  # K_m = 0 where no pair is loaded (below)
-            period = hunting_period(model, float(torque), points=points)
+        period = hunting_period(model, float(torque), points=points)  # K_m = 0 where no pair is loaded (below)
         epsilon = _bridged(period.unloaded_transmission_error, period.mesh_stiffness)
-        loose = max(loose, int(np.count_nonzero(~(period.mesh_stiffness > 0.0))))
+        loose = max(loose, period.unloaded_positions)
         k = band_limited_knots(period.mesh_stiffness, period.cycles, TABLE_HARMONICS, KNOTS_PER_CYCLE)
         e = band_limited_knots(epsilon, period.cycles, TABLE_HARMONICS, KNOTS_PER_CYCLE)
         knots.append(np.column_stack([k[:, 0], k[:, 1], e[:, 0], e[:, 1], e[:, 2]]))
@@ -226,6 +225,21 @@ def _bridged(epsilon: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
         good = index[~loose]
         flat[loose] = np.interp(index[loose], good, flat[good], period=period)
     return flat.reshape(np.shape(epsilon))
+
+
+def write_tables(tables: dict, json_path: Path, knots_name: str) -> list[Path]:
+    """Write FMU tables as the Python runtime reads them: the JSON part to ``json_path`` and a hunting
+    FMU's knots beside it as ``knots_name`` (.npy, little-endian float64, the JSON naming it);
+    returns the files written."""
+    plain, knots = json_tables(tables)
+    written = [json_path]
+    if knots is not None:
+        path = json_path.parent / knots_name
+        np.save(path, np.ascontiguousarray(knots, dtype="<f8"), allow_pickle=False)
+        plain = dict(plain, hunting=dict(plain["hunting"], file=knots_name))
+        written.append(path)
+    json_path.write_text(json.dumps(plain, sort_keys=True, indent=1), encoding="utf-8")
+    return written
 
 
 def json_tables(tables: dict) -> tuple[dict, np.ndarray | None]:
@@ -497,14 +511,7 @@ def build_fmu(
         (tmp / f"{kernel_module}.py").write_text(
             runtime_files.joinpath("kernel.py").read_text(encoding="utf-8"), encoding="utf-8"
         )
-        plain, knots = json_tables(tables)
-        tables_files = [tmp / tables_file]
-        if knots is not None:  # a hunting FMU: its knots as a binary .npy resource (a few MB)
-            knots_file = f"{module_name}_hunting.npy"
-            plain = dict(plain, hunting=dict(plain["hunting"], file=knots_file))
-            np.save(tmp / knots_file, np.ascontiguousarray(knots, dtype="<f8"), allow_pickle=False)
-            tables_files.append(tmp / knots_file)
-        (tmp / tables_file).write_text(json.dumps(plain, sort_keys=True, indent=1), encoding="utf-8")
+        tables_files = write_tables(tables, tmp / tables_file, f"{module_name}_hunting.npy")
         guard = tmp / f"{EXIT_GUARD}.py"
         guard.write_text(runtime_files.joinpath("exit_guard.py").read_text(encoding="utf-8"), encoding="utf-8")
         built = FmuBuilder.build_FMU(

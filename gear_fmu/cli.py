@@ -215,6 +215,12 @@ def _hunting(model, args, started) -> int:
     if args.torque <= 0:
         raise UsageError(f"--period hunting needs --torque > 0 N.m (got {args.torque:g})")
     result = hunting_period(model, args.torque, points=args.points)
+    if result.unloaded_positions:
+        raise UsageError(
+            f"no tooth pair carries the load at {result.unloaded_positions} of the hunting period's "
+            f"{result.pairs_in_contact.size} positions (without ETC a spall in single contact leaves none in its "
+            "theoretical interval): the STE is undefined there; leave out --no-etc"
+        )
     elapsed = time.perf_counter() - started
     if args.plot:
         from model.plots import plot_hunting

@@ -6,12 +6,10 @@ sample the DTE, its rate and the contact state.
 
 from __future__ import annotations
 
-import json
 import tempfile
 from pathlib import Path
 from typing import Protocol
 
-import numpy as np
 from pythonfmu.enums import Fmi2Status
 
 from .fmu_info import tables_from_fmu
@@ -77,19 +75,15 @@ class DirectStepper:
 
         declared = {v.name: (v.type, v.causality) for v in variables(tables)}
         values = coerce_start_values(declared, dict(parameters or {}))  # the same check as the fmpy path
-        from .build import json_tables
+        from .build import json_tables, write_tables
 
-        plain, knots = json_tables(tables)
-        if "hunting" in plain and knots is None:
+        if "hunting" in tables and json_tables(tables)[1] is None:
             raise ValueError(
                 "these hunting-period tables have no knots (a native FMU compiles them into its binary): "
                 "run it with via='fmu'"
             )
         self._dir = tempfile.TemporaryDirectory(prefix="gear_fmu_direct_")
-        if knots is not None:  # the slave reads a hunting FMU's knots from its .npy resource
-            np.save(Path(self._dir.name) / "hunting.npy", np.ascontiguousarray(knots, dtype="<f8"), allow_pickle=False)
-            plain = dict(plain, hunting=dict(plain["hunting"], file="hunting.npy"))
-        (Path(self._dir.name) / "tables.json").write_text(json.dumps(plain), encoding="utf-8")
+        write_tables(tables, Path(self._dir.name) / "tables.json", "hunting.npy")
         slave = GearMeshSlave(instance_name="direct", resources=self._dir.name)
         slave.setup_experiment(0.0)
         slave.enter_initialization_mode()

@@ -154,6 +154,12 @@ class HuntingPeriod:
         return 2 * math.pi / self.teeth_gear * s
 
     @property
+    def unloaded_positions(self) -> int:
+        """Positions at which no tooth pair carries the load (K_m = 0, the STE undefined): without
+        ETC, a spall in single contact leaves no pair in its theoretical interval."""
+        return int(np.count_nonzero(self.pairs_in_contact == 0))
+
+    @property
     def ste_peak_to_peak(self) -> float:
         """Peak-to-peak of the loaded STE over the whole period [m]."""
         return float(np.ptp(self.static_transmission_error))

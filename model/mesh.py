@@ -269,13 +269,17 @@ def unloaded_transmission_error(approach, load: float, stiffness) -> np.ndarray:
         W = T / R_bp [N]; 0 for the unloaded limit.
     stiffness : array_like
         K_m per position [N/m] (the paper's definition), or None for the transmission-error one.
+        Where it is 0 (no pair carries the load, as a spall can leave it without ETC) epsilon is
+        NaN: undefined.
     """
     approach = np.asarray(approach, dtype=float)
     if stiffness is None:
         return np.zeros_like(approach)
     if load == 0.0:
         return approach.copy()
-    return approach - load / np.asarray(stiffness, dtype=float)
+    stiffness = np.asarray(stiffness, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):  # K_m = 0: no pair loaded, epsilon undefined
+        return np.where(stiffness > 0.0, approach - load / stiffness, np.nan)
 
 
 def _summarise(model: PairModel, offsets, force, deflection, approach, w: float, bounds, loaded: bool):

@@ -186,6 +186,14 @@ def test_every_runtime_gives_the_same_bits(hunting_fmus):
         assert np.array_equal(rows, reference), key
 
 
+def _outputs_after_steps(fmu, steps: int, h: float = 1e-5) -> list[list[float]]:
+    rows = []
+    for _ in range(steps):
+        fmu.step(h)
+        rows.append(fmu.get_reals(OUTPUTS))
+    return rows
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("runtime", ["python", "native2", "native3"])
 def test_a_hunting_state_round_trips_past_the_first_cycle(hunting_fmus, runtime):
@@ -197,11 +205,11 @@ def test_a_hunting_state_round_trips_past_the_first_cycle(hunting_fmus, runtime)
             fmu.step(1e-5)
         saved = fmu.get_state()
         blob = fmu.serialize(saved)
-        first = [fmu.get_reals(OUTPUTS) for _ in range(20) if fmu.step(1e-5) is None]
+        first = _outputs_after_steps(fmu, 20)
         fmu.set_state(saved)
-        again = [fmu.get_reals(OUTPUTS) for _ in range(20) if fmu.step(1e-5) is None]
+        again = _outputs_after_steps(fmu, 20)
         fmu.set_state(fmu.deserialize(blob))
-        third = [fmu.get_reals(OUTPUTS) for _ in range(20) if fmu.step(1e-5) is None]
+        third = _outputs_after_steps(fmu, 20)
         assert [m for status, m in fmu.messages if status > 0] == []
     assert first == again == third
 
@@ -287,7 +295,7 @@ def test_the_direct_sweep_and_info_know_a_hunting_fmu(hunting_fmus, capsys):
 
 
 @pytest.mark.slow
-def test_a_spall_that_leaves_no_pair_in_contact_without_etc_refuses_that_setting(tmp_path):
+def test_a_spall_that_leaves_no_pair_in_contact_without_etc_refuses_that_setting(tmp_path, capsys):
     """Without ETC a spall in single contact leaves no pair in its theoretical interval (K_m = 0:
     free flight at full load, and the band-limited K_m rings below zero there): both runtimes refuse
     etc_enabled = false, naming the positions; with ETC the next pair closes its gap and the
@@ -298,6 +306,14 @@ def test_a_spall_that_leaves_no_pair_in_contact_without_etc_refuses_that_setting
         with pytest.raises(FMUInitializationError, match=r"etc_enabled = false is not available in this FMU: without "
                                                          r"extended contact no tooth pair carries the load at 25 of"):
             MeshFMU(path, parameters={"etc_enabled": False})
+    from gear_fmu.cli import main
+
+    spall = ["--set", "pinion.spall_tooth=3", "--set", "pinion.spall_diameters=[0.1495,0.151]"]
+    assert main(["stiffness", "B-1.37", "--period", "hunting", "--no-etc", *spall]) == 2  # the model says the same
+    assert capsys.readouterr().err.strip() == (
+        "gear-fmu: error: no tooth pair carries the load at 25 of the hunting period's 5000 positions (without ETC a "
+        "spall in single contact leaves none in its theoretical interval): the STE is undefined there; leave out --no-etc"
+    )
     t, out = _quasi_static(fmus["python"], 20.0, 1.0)
     period = hunting_period(pair, 170.0)
     col = OUTPUTS.index
