@@ -29,7 +29,17 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 import numpy as np
 
-from .variables import DISPLAY_UNITS, TIME_VALUE_REFERENCE, UNITS, Variable, variables
+from .variables import (
+    DERIVATIVES,
+    DISPLAY_UNITS,
+    EVENT_INDICATORS,
+    STATE_NOMINALS,
+    STATES,
+    TIME_VALUE_REFERENCE,
+    UNITS,
+    Variable,
+    native_variables,
+)
 
 __all__ = [
     "NativeBuildError",
@@ -126,13 +136,13 @@ def config_header(tables: dict, model_identifier: str, token: str, fmi_version: 
         "",
         "/* Start values of the inputs and parameters (the same as in modelDescription.xml) */",
     ]
-    for var in variables(tables):
+    for var in native_variables(tables):
         if var.causality in ("input", "parameter"):
             assert var.start is not None  # every input and parameter has a start value
             value = int(var.start) if var.type in ("Integer", "Boolean") else _c_double(var.start)
             lines.append(f"#define GM_START_{var.name.upper()} {value}")
     lines += ["", "/* Value references (modelDescription.xml) */"]
-    for var in variables(tables):
+    for var in native_variables(tables):
         lines.append(f"#define {var.macro} {var.value_reference}u")
     if fmi_version == 3:
         lines.append(f"#define VR_TIME {TIME_VALUE_REFERENCE}u")
@@ -266,9 +276,32 @@ def _type_attributes(var: Variable) -> dict[str, str]:
     return attrs
 
 
-def _depends_on_gear_speed(var: Variable) -> bool:
-    """pinion_speed, its kinetic energy and mesh_frequency read the gear_speed input directly (paper mass model)."""
-    return var.name in ("pinion_speed", "mesh_frequency", "pinion_kinetic_energy")
+# What each output and state derivative depends on in Model Exchange, among the knowns (the inputs
+# and the continuous states): the C model's me_evaluate reads these and no others. A state that is an
+# output depends on itself; contact_state, a discrete output, declares no list (it may depend on any).
+_MESH = ("dte", "velocity_state", "mesh_phase", "pinion_torque", "gear_speed")
+_DEPENDENCIES: dict[str, tuple[str, ...]] = {
+    "pinion_speed": ("velocity_state", "gear_speed"),
+    "gear_torque": _MESH,
+    "dte": ("dte",),
+    "dte_rate": ("velocity_state", "gear_speed"),
+    "mesh_force": _MESH,
+    "mesh_stiffness": ("mesh_phase", "pinion_torque"),
+    "mesh_frequency": ("gear_speed",),
+    "mesh_dissipated_energy": ("mesh_dissipated_energy",),
+    "mesh_potential_energy": ("dte", "mesh_phase", "pinion_torque"),
+    "input_work": ("input_work",),
+    "output_work": ("output_work",),
+    "pinion_kinetic_energy": ("velocity_state", "gear_speed"),
+    "mesh_damping": ("pinion_torque",),
+    "unloaded_transmission_error": ("mesh_phase", "pinion_torque"),
+    "static_transmission_error": ("mesh_phase", "pinion_torque"),
+    "der(velocity_state)": _MESH,
+    "der(mesh_phase)": ("gear_speed",),
+    "der(mesh_dissipated_energy)": ("velocity_state", "mesh_phase", "pinion_torque", "gear_speed"),
+    "der(input_work)": ("velocity_state", "pinion_torque", "gear_speed"),
+    "der(output_work)": _MESH,
+}
 
 
 def _root(fmi_version: int, model_name: str, token: str, description: str) -> Element:
@@ -284,54 +317,96 @@ def _root(fmi_version: int, model_name: str, token: str, description: str) -> El
         "variableNamingConvention": "structured",
     }
     if fmi_version == 2:
-        attrs["numberOfEventIndicators"] = "0"
+        attrs["numberOfEventIndicators"] = str(len(EVENT_INDICATORS))
     return Element("fmiModelDescription", attrs)
 
 
-def model_description(tables: dict, model_identifier: str, token: str, fmi_version: int) -> bytes:
-    """The ``modelDescription.xml`` of a native build (UTF-8 bytes, deterministic)."""
-    if fmi_version not in (2, 3):
-        raise ValueError(f"fmi_version must be 2 or 3 (got {fmi_version})")
-    vars_ = variables(tables)
-    description = (
-        "Spur-gear mesh with load-dependent extended tooth contact (Zheng et al. 2022), backlash, damping; "
-        f"pair {tables['pair']}; native runtime"
-    )
-    root = _root(fmi_version, model_identifier, token, description)
-    cosim_attrs = {
+def _interfaces(root: Element, model_identifier: str, fmi_version: int) -> None:
+    """The ModelExchange and CoSimulation elements: one binary serves both interfaces."""
+    common = {
         "modelIdentifier": model_identifier,
         "needsExecutionTool": "false",
-        "canHandleVariableCommunicationStepSize": "true",
         "canBeInstantiatedOnlyOncePerProcess": "false",
-        "maxOutputDerivativeOrder": "0",
-        "providesDirectionalDerivative" if fmi_version == 2 else "providesDirectionalDerivatives": "false",
     }
     if fmi_version == 2:
-        cosim_attrs.update(
-            canInterpolateInputs="false",
-            canRunAsynchronuously="false",
-            canNotUseMemoryManagementFunctions="true",
-            canGetAndSetFMUstate="true",
-            canSerializeFMUstate="true",
+        state = {
+            "canNotUseMemoryManagementFunctions": "true",
+            "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true",
+        }
+        me = SubElement(
+            root,
+            "ModelExchange",
+            {**common, "completedIntegratorStepNotNeeded": "false", **state, "providesDirectionalDerivative": "true"},
         )
-        cosim = SubElement(root, "CoSimulation", cosim_attrs)
-        files = SubElement(cosim, "SourceFiles")
-        for name in SOURCES[2]:
-            SubElement(files, "File", name=name)
-    else:
-        cosim_attrs.update(
-            canGetAndSetFMUState="true",
-            canSerializeFMUState="true",
-            hasEventMode="false",
-            providesIntermediateUpdate="false",
-            canReturnEarlyAfterIntermediateUpdate="false",
+        cosim = SubElement(
+            root,
+            "CoSimulation",
+            {
+                **common,
+                "canHandleVariableCommunicationStepSize": "true",
+                "canInterpolateInputs": "false",
+                "maxOutputDerivativeOrder": "0",
+                "canRunAsynchronuously": "false",
+                **state,
+                "providesDirectionalDerivative": "false",
+            },
         )
-        SubElement(root, "CoSimulation", cosim_attrs)
+        for element in (me, cosim):
+            files = SubElement(element, "SourceFiles")
+            for name in SOURCES[2]:
+                SubElement(files, "File", name=name)
+        return
+    state = {"canGetAndSetFMUState": "true", "canSerializeFMUState": "true"}
+    SubElement(
+        root,
+        "ModelExchange",
+        {
+            **common,
+            **state,
+            "providesDirectionalDerivatives": "true",
+            "providesAdjointDerivatives": "false",
+            "needsCompletedIntegratorStep": "true",
+            "providesEvaluateDiscreteStates": "false",
+        },
+    )
+    SubElement(
+        root,
+        "CoSimulation",
+        {
+            **common,
+            **state,
+            "providesDirectionalDerivatives": "false",
+            "canHandleVariableCommunicationStepSize": "true",
+            "maxOutputDerivativeOrder": "0",
+            "hasEventMode": "false",
+            "providesIntermediateUpdate": "false",
+            "canReturnEarlyAfterIntermediateUpdate": "false",
+        },
+    )
+
+
+def model_description(tables: dict, model_identifier: str, token: str, fmi_version: int) -> bytes:
+    """The ``modelDescription.xml`` of a native build (UTF-8 bytes, deterministic): Model Exchange
+    and co-simulation, with the states, their derivatives and the event indicators of
+    ``gear_fmu.variables``."""
+    if fmi_version not in (2, 3):
+        raise ValueError(f"fmi_version must be 2 or 3 (got {fmi_version})")
+    vars_ = native_variables(tables)
+    description = (
+        "Spur-gear mesh with load-dependent extended tooth contact (Zheng et al. 2022), backlash, damping; "
+        f"pair {tables['pair']}; native runtime, Model Exchange and co-simulation"
+    )
+    root = _root(fmi_version, model_identifier, token, description)
+    _interfaces(root, model_identifier, fmi_version)
     _unit_definitions(root, {v.unit for v in vars_ if v.unit} | ({"s"} if fmi_version == 3 else set()))
     _log_categories(root)
     SubElement(root, "DefaultExperiment", startTime="0.0", stopTime="0.1", stepSize="0.0001")
     model_vars = SubElement(root, "ModelVariables")
+    derivative_of = {der: state for state, der in DERIVATIVES.items()}
+    by_name = {v.name: v for v in vars_}
     if fmi_version == 2:
+        index = {v.name: i + 1 for i, v in enumerate(vars_)}
         for var in vars_:
             attrs = {
                 "name": var.name,
@@ -343,17 +418,30 @@ def model_description(tables: dict, model_identifier: str, token: str, fmi_versi
             if var.initial:
                 attrs["initial"] = var.initial
             sv = SubElement(model_vars, "ScalarVariable", attrs)
-            SubElement(sv, var.type, _type_attributes(var))
-        index = {v.name: i + 1 for i, v in enumerate(vars_)}
+            type_attrs = _type_attributes(var)
+            if var.name in derivative_of:
+                type_attrs["derivative"] = str(index[derivative_of[var.name]])
+            if var.name in STATE_NOMINALS:
+                type_attrs["nominal"] = repr(STATE_NOMINALS[var.name])
+            SubElement(sv, var.type, type_attrs)
+
+        def deps2(name: str) -> dict[str, str]:
+            if name not in _DEPENDENCIES:
+                return {}
+            return {"dependencies": " ".join(str(i) for i in sorted(index[k] for k in _DEPENDENCIES[name]))}
+
         structure = SubElement(root, "ModelStructure")
         outputs = SubElement(structure, "Outputs")
-        initial = SubElement(structure, "InitialUnknowns")
         for var in vars_:
-            if var.causality != "output":
-                continue
-            deps = str(index["gear_speed"]) if _depends_on_gear_speed(var) else ""
-            SubElement(outputs, "Unknown", index=str(index[var.name]), dependencies=deps)
-            SubElement(initial, "Unknown", index=str(index[var.name]))
+            if var.causality == "output":
+                SubElement(outputs, "Unknown", {"index": str(index[var.name]), **deps2(var.name)})
+        derivatives = SubElement(structure, "Derivatives")
+        for state in STATES:
+            SubElement(derivatives, "Unknown", {"index": str(index[DERIVATIVES[state]]), **deps2(DERIVATIVES[state])})
+        initial = SubElement(structure, "InitialUnknowns")
+        unknown = {v.name for v in vars_ if v.causality == "output"} | set(STATES) | set(DERIVATIVES.values())
+        for i in sorted(index[name] for name in unknown):
+            SubElement(initial, "Unknown", index=str(i))
     else:
         SubElement(
             model_vars,
@@ -377,16 +465,33 @@ def model_description(tables: dict, model_identifier: str, token: str, fmi_versi
             if var.initial:
                 attrs["initial"] = var.initial
             attrs.update(_type_attributes(var))
+            if var.name in derivative_of:
+                attrs["derivative"] = str(by_name[derivative_of[var.name]].value_reference)
+            if var.name in STATE_NOMINALS:
+                attrs["nominal"] = repr(STATE_NOMINALS[var.name])
             SubElement(model_vars, fmi3_type[var.type], attrs)
+
+        def deps3(name: str) -> dict[str, str]:
+            if name not in _DEPENDENCIES:
+                return {}
+            refs = sorted(by_name[k].value_reference for k in _DEPENDENCIES[name])
+            return {"dependencies": " ".join(str(r) for r in refs)}
+
         structure = SubElement(root, "ModelStructure")
-        gear_speed = next(v.value_reference for v in vars_ if v.name == "gear_speed")
         for var in vars_:
             if var.causality == "output":
-                deps = str(gear_speed) if _depends_on_gear_speed(var) else ""
-                SubElement(structure, "Output", valueReference=str(var.value_reference), dependencies=deps)
+                SubElement(structure, "Output", {"valueReference": str(var.value_reference), **deps3(var.name)})
+        for state in STATES:
+            der = by_name[DERIVATIVES[state]]
+            SubElement(
+                structure, "ContinuousStateDerivative", {"valueReference": str(der.value_reference), **deps3(der.name)}
+            )
+        unknown = {v.name for v in vars_ if v.causality == "output"} | set(STATES) | set(DERIVATIVES.values())
         for var in vars_:
-            if var.causality == "output":
+            if var.name in unknown:
                 SubElement(structure, "InitialUnknown", valueReference=str(var.value_reference))
+        for name in EVENT_INDICATORS:
+            SubElement(structure, "EventIndicator", valueReference=str(by_name[name].value_reference))
     indent(root, space="  ")
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8", xml_declaration=False) + b"\n"
 

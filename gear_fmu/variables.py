@@ -16,7 +16,20 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["Variable", "UNITS", "DISPLAY_UNITS", "variables", "TIME_VALUE_REFERENCE", "MASS_MODELS"]
+__all__ = [
+    "Variable",
+    "UNITS",
+    "DISPLAY_UNITS",
+    "variables",
+    "model_exchange_variables",
+    "native_variables",
+    "STATES",
+    "DERIVATIVES",
+    "EVENT_INDICATORS",
+    "STATE_NOMINALS",
+    "TIME_VALUE_REFERENCE",
+    "MASS_MODELS",
+]
 
 # Base-unit exponents of each unit (FMI <BaseUnit>).
 UNITS: dict[str, dict[str, int]] = {
@@ -35,6 +48,8 @@ UNITS: dict[str, dict[str, int]] = {
     "N.s/m": {"kg": 1, "s": -1},
     "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
     "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "W": {"kg": 1, "m": 2, "s": -3},
+    "m/s2": {"m": 1, "s": -2},
 }
 
 # Display units per unit: name -> factor (display = factor * value in the unit).
@@ -48,10 +63,34 @@ DISPLAY_UNITS: dict[str, dict[str, float]] = {
     "N.m": {"kN.m": 1e-3},
     "Hz": {"kHz": 1e-3},
     "J": {"mJ": 1e3},
+    "W": {"kW": 1e-3},
 }
 
 # FMI 3.0 requires an independent variable; it gets the first free value reference.
 TIME_VALUE_REFERENCE = 37
+
+# Model Exchange (native runtime): the continuous states in the order of the C model's GM_ME_* layout,
+# each state's derivative variable, and the event indicators in the order of getEventIndicators.
+STATES = ("dte", "velocity_state", "mesh_phase", "mesh_dissipated_energy", "input_work", "output_work")
+DERIVATIVES = {
+    "dte": "dte_rate",
+    "velocity_state": "der(velocity_state)",
+    "mesh_phase": "der(mesh_phase)",
+    "mesh_dissipated_energy": "der(mesh_dissipated_energy)",
+    "input_work": "der(input_work)",
+    "output_work": "der(output_work)",
+}
+EVENT_INDICATORS = ("drive_flank_overlap", "back_flank_overlap")
+# The states' nominal magnitudes in modelDescription.xml (an instance returns its own from
+# getNominalsOfContinuousStates: the static deflection and its rate at the natural frequency).
+STATE_NOMINALS = {
+    "dte": 1e-5,
+    "velocity_state": 0.1,
+    "mesh_phase": 1.0,
+    "mesh_dissipated_energy": 1.0,
+    "input_work": 1.0,
+    "output_work": 1.0,
+}
 
 # The values of the mass_model parameter.
 MASS_MODELS = {"paper": 0, "pinion": 1}
@@ -78,13 +117,15 @@ class Variable:
 
     @property
     def initial(self) -> str | None:
-        """FMI ``initial``: outputs are calculated at initialisation; others take the default."""
-        return "calculated" if self.causality == "output" else None
+        """FMI ``initial``: outputs and continuous locals are calculated at initialisation; others take
+        the default."""
+        calculated = self.causality == "output" or (self.causality == "local" and self.variability == "continuous")
+        return "calculated" if calculated else None
 
     @property
     def macro(self) -> str:
-        """The C macro of the value reference, e.g. VR_PINION_TORQUE."""
-        return "VR_" + self.name.upper()
+        """The C macro of the value reference, e.g. VR_PINION_TORQUE, VR_DER_MESH_PHASE for der(mesh_phase)."""
+        return "VR_" + self.name.upper().replace("DER(", "DER_").replace(")", "")
 
 
 def variables(tables: dict) -> tuple[Variable, ...]:
@@ -468,3 +509,90 @@ def variables(tables: dict) -> tuple[Variable, ...]:
             start=True,
         ),
     )
+
+
+def model_exchange_variables(tables: dict) -> tuple[Variable, ...]:
+    """The native runtime's variables of Model Exchange: the states that are not outputs already, the
+    state derivatives (dte's is dte_rate) and the event indicators, in XML order after ``variables``.
+
+    They are locals, readable in co-simulation too (at the state the last step reached). The
+    PythonFMU runtime has no Model Exchange and does not declare them.
+    """
+    del tables  # the same for every pair
+    V = Variable
+    state = "a continuous state of Model Exchange"
+    return (
+        V(
+            "mesh_phase",
+            38,
+            "Real",
+            "local",
+            "continuous",
+            f"Mesh phase x = z_g theta_g of the excitation tables, {state}; in co-simulation reduced to one period",
+            unit="rad",
+        ),
+        V(
+            "velocity_state",
+            39,
+            "Real",
+            "local",
+            "continuous",
+            f"The velocity {state}: dq/dt with mass_model = 0 (paper), R_bp w_p with mass_model = 1 (pinion), so "
+            "that w_p, not dq/dt, is continuous when the gear speed moves",
+            unit="m/s",
+        ),
+        V("der(mesh_phase)", 40, "Real", "local", "continuous", "Mesh phase rate z_g w_g", unit="rad/s"),
+        V(
+            "der(velocity_state)",
+            41,
+            "Real",
+            "local",
+            "continuous",
+            "Rate of the velocity state, (T / R_bp - mesh force) / m with m the integrated mass",
+            unit="m/s2",
+        ),
+        V(
+            "der(mesh_dissipated_energy)",
+            42,
+            "Real",
+            "local",
+            "continuous",
+            "Mesh damping loss rate c (dq/dt - d epsilon/dt)^2",
+            unit="W",
+        ),
+        V("der(input_work)", 43, "Real", "local", "continuous", "Input power T w_p of the pinion torque", unit="W"),
+        V(
+            "der(output_work)",
+            44,
+            "Real",
+            "local",
+            "continuous",
+            "Output power gear_torque x gear_speed delivered to the gear shaft",
+            unit="W",
+        ),
+        V(
+            "drive_flank_overlap",
+            45,
+            "Real",
+            "local",
+            "continuous",
+            "Event indicator q - epsilon - b: the drive flanks' overlap, > 0 in drive-flank contact",
+            unit="m",
+            display_unit="um",
+        ),
+        V(
+            "back_flank_overlap",
+            46,
+            "Real",
+            "local",
+            "continuous",
+            "Event indicator -(q - epsilon) - b: the back flanks' overlap, > 0 in back-flank contact",
+            unit="m",
+            display_unit="um",
+        ),
+    )
+
+
+def native_variables(tables: dict) -> tuple[Variable, ...]:
+    """Every variable of a native FMU: ``variables`` and ``model_exchange_variables``."""
+    return variables(tables) + model_exchange_variables(tables)

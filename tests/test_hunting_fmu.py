@@ -290,7 +290,7 @@ def test_the_direct_sweep_and_info_know_a_hunting_fmu(hunting_fmus, capsys):
         {v.name: v.description for v in read_model_description(str(hunting_fmus[k].path)).modelVariables}
         for k in ("python", "native2")
     ]
-    assert described[0] == described[1]
+    assert described[0] == {k: v for k, v in described[1].items() if k in described[0]}  # + Model Exchange's
     assert described[0]["harmonics"].startswith("Mesh orders N of the hunting-period tables (8")
 
 

@@ -179,7 +179,7 @@ def test_c_host_two_threads(c_host, libs):
 # Each misuse case of the C host: (status, a message logged?). Status 0 ok, 1 warning, 2 discard, 3 error;
 # for the *_null, *_kept, *_set, *_ok and *_advanced cases the "status" is a 1/0 truth value.
 MISUSE = {
-    "wrong_guid_null": (1, True), "model_exchange_null": (1, True), "odd_resource_uri_ok": (1, False),
+    "wrong_guid_null": (1, True), "bad_fmu_type_null": (1, True), "odd_resource_uri_ok": (1, False),
     "null_instance": (3, False), "exit_before_enter": (3, True), "step_before_init": (3, True),
     "enter_twice": (3, True), "invalid_parameter": (3, True), "calculated_output_with_invalid_parameter": (3, True),
     "fixed_then_exit": (0, False), "set_output": (3, True), "set_constant": (3, True), "unknown_vr_get": (3, True),
@@ -253,10 +253,16 @@ def _start(variable: dict):
 
 def test_native_declares_the_python_runtimes_variables(native, fmus):
     """Names, value references, causality, variability, types, units and parameter/input starts are
-    the PythonFMU slave's, so a host or an SSP file can swap the runtimes."""
+    the PythonFMU slave's, so a host or an SSP file can swap the runtimes; the native FMU adds only
+    Model Exchange's locals, after them."""
+    from gear_fmu.variables import model_exchange_variables
+
     python = _variables_fmi2(_xml(fmus["B-1.37"].path))
     c = _variables_fmi2(_xml(native[("B-1.37", 2)].path))
-    assert list(python) == list(c)
+    extra = [v.name for v in model_exchange_variables({})]
+    assert list(python) + extra == list(c)
+    assert all(c[name]["causality"] == "local" and c[name]["vr"] > max(p["vr"] for p in python.values())
+               for name in extra)
     for name, p in python.items():
         n = c[name]
         assert (n["vr"], n["causality"], n["variability"], n["type"], n["unit"]) == \
@@ -311,13 +317,17 @@ def test_model_description_is_complete(native, version):
     assert by_name["harmonics"].get("max") == "8" and by_name["steps_per_cycle"].get("min") == "8"
     assert float(by_name["damping_ratio"].get("max")) < 1.0
     structure = root.find("ModelStructure")
+    # the initial unknowns: the outputs, and Model Exchange's states and derivatives (38..44)
     if version == 2:
         outputs = [u.get("index") for u in structure.find("Outputs")]
-        assert [u.get("index") for u in structure.find("InitialUnknowns")] == outputs
+        me = [str(i + 1) for i, v in enumerate(variables) if v.get("name") in ("mesh_phase", "velocity_state")
+              or v.get("name").startswith("der(")]
+        assert [u.get("index") for u in structure.find("InitialUnknowns")] == sorted(outputs + me, key=int)
         files = [f.get("name") for f in cosim.find("SourceFiles")]
     else:
         outputs = [u.get("valueReference") for u in structure.findall("Output")]
-        assert [u.get("valueReference") for u in structure.findall("InitialUnknown")] == outputs
+        me = [str(vr) for vr in range(38, 45)]
+        assert [u.get("valueReference") for u in structure.findall("InitialUnknown")] == sorted(outputs + me, key=int)
         build = ElementTree.fromstring(zipfile.ZipFile(spec.path).read("sources/buildDescription.xml"))
         files = [f.get("name") for f in build.iter("SourceFile")]
     assert len(outputs) == 16

@@ -1,5 +1,7 @@
 /*
- * fmi2Functions.c - the FMI 2.0 co-simulation interface of gear-fmu's native runtime.
+ * fmi2Functions.c - the FMI 2.0 interface of gear-fmu's native runtime: co-simulation, and Model
+ * Exchange for a model that offers it (GM_MODEL_EXCHANGE: the mesh; the companions are
+ * co-simulation only).
  *
  * A thin wrapper over gearmesh.c: argument checks, logging, status mapping, memory and FMU
  * states. It knows nothing of gears; the model checks the call order and the values.
@@ -108,8 +110,12 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (functions == NULL) return NULL;
     if (instanceName == NULL || instanceName[0] == '\0') {
         problem = "fmi2Instantiate: the instance name must be a non-empty string";
+    } else if (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange) {
+        problem = "fmi2Instantiate: fmuType must be fmi2ModelExchange (0) or fmi2CoSimulation (1)";
+#ifndef GM_MODEL_EXCHANGE
     } else if (fmuType != fmi2CoSimulation) {
         problem = "fmi2Instantiate: this FMU supports co-simulation only (fmuType must be fmi2CoSimulation)";
+#endif
     } else if (fmuGUID == NULL || strcmp(fmuGUID, INSTANTIATION_TOKEN) != 0) {
         problem = "fmi2Instantiate: the GUID does not match this FMU's modelDescription.xml (" INSTANTIATION_TOKEN ")";
     }
@@ -132,6 +138,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->logging_on = loggingOn ? 1 : 0;
     inst->categories = ALL_CATEGORIES;
     gm_instantiate(&inst->model, model_logger, inst);
+#ifdef GM_MODEL_EXCHANGE
+    if (fmuType == fmi2ModelExchange) gm_use_model_exchange(&inst->model);
+#endif
     return inst;
 }
 
@@ -278,8 +287,16 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[],
                                         fmi2Real dvUnknown[]) {
     CHECK_INSTANCE(c);
+#ifdef GM_MODEL_EXCHANGE
+    CHECK_ARRAY(vUnknown_ref, nUnknown, "fmi2GetDirectionalDerivative");
+    CHECK_ARRAY(dvUnknown, nUnknown, "fmi2GetDirectionalDerivative");
+    CHECK_ARRAY(vKnown_ref, nKnown, "fmi2GetDirectionalDerivative");
+    CHECK_ARRAY(dvKnown, nKnown, "fmi2GetDirectionalDerivative");
+    return to_fmi2(gm_directional_derivative(&inst->model, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown));
+#else
     (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown, (void)dvUnknown;
     return refuse(inst, "fmi2GetDirectionalDerivative is not supported (providesDirectionalDerivative=false)");
+#endif
 }
 
 /* ------------------------------------------------------------------ co-simulation */
@@ -351,7 +368,86 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
     return fmi2Discard;
 }
 
-/* ------------------------------------------------------------------ model exchange: not offered */
+/* ------------------------------------------------------------------ model exchange */
+
+#ifdef GM_MODEL_EXCHANGE
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    CHECK_INSTANCE(c);
+    return to_fmi2(gm_enter_event_mode(&inst->model));
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *fmi2eventInfo) {
+    int values_changed = 0;
+    gm_status status;
+    CHECK_INSTANCE(c);
+    if (fmi2eventInfo == NULL) return refuse(inst, "fmi2NewDiscreteStates: fmi2eventInfo is NULL");
+    status = gm_update_discrete_states(&inst->model, &values_changed);
+    fmi2eventInfo->newDiscreteStatesNeeded = fmi2False; /* one pass settles the contact state */
+    fmi2eventInfo->terminateSimulation = fmi2False;
+    fmi2eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
+    fmi2eventInfo->valuesOfContinuousStatesChanged = values_changed ? fmi2True : fmi2False;
+    fmi2eventInfo->nextEventTimeDefined = fmi2False; /* no time events */
+    fmi2eventInfo->nextEventTime = 0.0;
+    return to_fmi2(status);
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    CHECK_INSTANCE(c);
+    return to_fmi2(gm_enter_continuous_time_mode(&inst->model));
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    int event = 0;
+    gm_status status;
+    CHECK_INSTANCE(c);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (enterEventMode == NULL || terminateSimulation == NULL) {
+        return refuse(inst, "fmi2CompletedIntegratorStep: enterEventMode and terminateSimulation must not be NULL");
+    }
+    status = gm_completed_integrator_step(&inst->model, &event);
+    *enterEventMode = event ? fmi2True : fmi2False;
+    *terminateSimulation = fmi2False;
+    return to_fmi2(status);
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    CHECK_INSTANCE(c);
+    return to_fmi2(gm_set_time(&inst->model, time));
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    CHECK_INSTANCE(c);
+    CHECK_ARRAY(x, nx, "fmi2SetContinuousStates");
+    return to_fmi2(gm_set_continuous_states(&inst->model, x, nx));
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
+    CHECK_INSTANCE(c);
+    CHECK_ARRAY(derivatives, nx, "fmi2GetDerivatives");
+    return to_fmi2(gm_get_derivatives(&inst->model, derivatives, nx));
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
+    CHECK_INSTANCE(c);
+    CHECK_ARRAY(eventIndicators, ni, "fmi2GetEventIndicators");
+    return to_fmi2(gm_get_event_indicators(&inst->model, eventIndicators, ni));
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    CHECK_INSTANCE(c);
+    CHECK_ARRAY(x, nx, "fmi2GetContinuousStates");
+    return to_fmi2(gm_get_continuous_states(&inst->model, x, nx));
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+    CHECK_INSTANCE(c);
+    CHECK_ARRAY(x_nominal, nx, "fmi2GetNominalsOfContinuousStates");
+    return to_fmi2(gm_get_nominals(&inst->model, x_nominal, nx));
+}
+
+#else /* a co-simulation-only model */
 
 #define NOT_ME(c) \
     CHECK_INSTANCE(c); \
@@ -392,3 +488,5 @@ fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal
     (void)x_nominal, (void)nx;
     NOT_ME(c);
 }
+
+#endif

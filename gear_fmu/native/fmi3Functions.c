@@ -1,9 +1,11 @@
 /*
- * fmi3Functions.c - the FMI 3.0 co-simulation interface of gear-fmu's native runtime.
+ * fmi3Functions.c - the FMI 3.0 interface of gear-fmu's native runtime: co-simulation, and Model
+ * Exchange for a model that offers it (GM_MODEL_EXCHANGE: the mesh; the companions are
+ * co-simulation only).
  *
  * A thin wrapper over gearmesh.c, like fmi2Functions.c: argument checks, logging, status mapping,
- * memory and FMU states. Every FMI 3.0 function is exported; those of Model Exchange, Scheduled
- * Execution, clocks and the other base types answer fmi3Error with a log message.
+ * memory and FMU states. Every FMI 3.0 function is exported; those of Scheduled Execution, clocks,
+ * adjoint derivatives and the other base types answer fmi3Error with a log message.
  * Written against the FMI 3.0 standard headers (fmi3Functions.h, shipped in the FMU's sources).
  */
 #include <stdlib.h>
@@ -82,39 +84,10 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, siz
     return fmi3OK;
 }
 
-fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
-                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
-                                          fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage) {
-    (void)instantiationToken, (void)resourcePath, (void)visible;
-    if (loggingOn && logMessage != NULL) {
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                   "fmi3InstantiateModelExchange: this FMU is co-simulation only");
-    }
-    (void)instanceName;
-    return NULL;
-}
-
-fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
-                                         fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
-                                         fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
-                                         const fmi3ValueReference requiredIntermediateVariables[],
-                                         size_t nRequiredIntermediateVariables,
-                                         fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
-                                         fmi3IntermediateUpdateCallback intermediateUpdate) {
+/* A new instance, or NULL with the problem logged (problem: NULL when the arguments are fine). */
+static Instance *new_instance(fmi3String instanceName, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+                              fmi3LogMessageCallback logMessage, const char *problem) {
     Instance *inst;
-    const char *problem = NULL;
-    (void)resourcePath; /* the tables are compiled in: no resources are read */
-    (void)visible, (void)earlyReturnAllowed, (void)requiredIntermediateVariables, (void)intermediateUpdate;
-    if (instanceName == NULL || instanceName[0] == '\0') {
-        problem = "fmi3InstantiateCoSimulation: the instance name must be a non-empty string";
-    } else if (instantiationToken == NULL || strcmp(instantiationToken, INSTANTIATION_TOKEN) != 0) {
-        problem = "fmi3InstantiateCoSimulation: the instantiation token does not match this FMU's "
-                  "modelDescription.xml (" INSTANTIATION_TOKEN ")";
-    } else if (eventModeUsed) {
-        problem = "fmi3InstantiateCoSimulation: this FMU has no event mode (hasEventMode=false)";
-    } else if (nRequiredIntermediateVariables > 0) {
-        problem = "fmi3InstantiateCoSimulation: this FMU offers no intermediate variable access";
-    }
     if (problem != NULL) {
         if (loggingOn && logMessage != NULL) logMessage(instanceEnvironment, fmi3Error, "logStatusError", problem);
         return NULL;
@@ -133,6 +106,52 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     inst->categories = ALL_CATEGORIES;
     gm_instantiate(&inst->model, model_logger, inst);
     return inst;
+}
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage) {
+    const char *problem = NULL;
+    (void)resourcePath, (void)visible; /* the tables are compiled in: no resources are read */
+#ifdef GM_MODEL_EXCHANGE
+    Instance *inst;
+    if (instanceName == NULL || instanceName[0] == '\0') {
+        problem = "fmi3InstantiateModelExchange: the instance name must be a non-empty string";
+    } else if (instantiationToken == NULL || strcmp(instantiationToken, INSTANTIATION_TOKEN) != 0) {
+        problem = "fmi3InstantiateModelExchange: the instantiation token does not match this FMU's "
+                  "modelDescription.xml (" INSTANTIATION_TOKEN ")";
+    }
+    inst = new_instance(instanceName, loggingOn, instanceEnvironment, logMessage, problem);
+    if (inst != NULL) gm_use_model_exchange(&inst->model);
+    return inst;
+#else
+    (void)instanceName, (void)instantiationToken;
+    problem = "fmi3InstantiateModelExchange: this FMU is co-simulation only";
+    return new_instance(instanceName, loggingOn, instanceEnvironment, logMessage, problem);
+#endif
+}
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+                                         fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                         fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
+                                         const fmi3ValueReference requiredIntermediateVariables[],
+                                         size_t nRequiredIntermediateVariables,
+                                         fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
+                                         fmi3IntermediateUpdateCallback intermediateUpdate) {
+    const char *problem = NULL;
+    (void)resourcePath; /* the tables are compiled in: no resources are read */
+    (void)visible, (void)earlyReturnAllowed, (void)requiredIntermediateVariables, (void)intermediateUpdate;
+    if (instanceName == NULL || instanceName[0] == '\0') {
+        problem = "fmi3InstantiateCoSimulation: the instance name must be a non-empty string";
+    } else if (instantiationToken == NULL || strcmp(instantiationToken, INSTANTIATION_TOKEN) != 0) {
+        problem = "fmi3InstantiateCoSimulation: the instantiation token does not match this FMU's "
+                  "modelDescription.xml (" INSTANTIATION_TOKEN ")";
+    } else if (eventModeUsed) {
+        problem = "fmi3InstantiateCoSimulation: this FMU has no event mode (hasEventMode=false)";
+    } else if (nRequiredIntermediateVariables > 0) {
+        problem = "fmi3InstantiateCoSimulation: this FMU offers no intermediate variable access";
+    }
+    return new_instance(instanceName, loggingOn, instanceEnvironment, logMessage, problem);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
@@ -172,6 +191,10 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
 fmi3Status fmi3EnterStepMode(fmi3Instance instance) {
     CHECK_INSTANCE(instance);
     if (inst->model.d.phase != GM_STEPPING) return refuse(inst, "fmi3EnterStepMode is only allowed after initialization");
+#ifdef GM_MODEL_EXCHANGE
+    if (inst->model.d.model_exchange) return refuse(inst, "fmi3EnterStepMode is a co-simulation function; this instance "
+                                                          "was instantiated for Model Exchange");
+#endif
     return fmi3OK; /* without event mode the instance is in step mode right after initialization */
 }
 
@@ -365,7 +388,14 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueRefere
     CHECK_INSTANCE(instance); \
     return refuse(inst, what " is not supported by this co-simulation FMU")
 
+#ifdef GM_MODEL_EXCHANGE
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
+    CHECK_INSTANCE(instance);
+    return to_fmi3(gm_enter_event_mode(&inst->model));
+}
+#else
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) { NOT_OFFERED("fmi3EnterEventMode (hasEventMode=false)"); }
+#endif
 
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference,
                                                size_t *nDependencies) {
@@ -385,9 +415,21 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
                                         const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
                                         size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {
+#ifdef GM_MODEL_EXCHANGE
+    CHECK_INSTANCE(instance);
+    if ((nUnknowns > 0 && (unknowns == NULL || sensitivity == NULL)) || (nKnowns > 0 && (knowns == NULL || seed == NULL))) {
+        return refuse(inst, "fmi3GetDirectionalDerivative: a NULL array was passed with a nonzero size");
+    }
+    if (nSeed != nKnowns || nSensitivity != nUnknowns) {
+        return refuse(inst, "fmi3GetDirectionalDerivative: every variable of this FMU is a scalar, so nSeed must equal "
+                      "nKnowns and nSensitivity nUnknowns");
+    }
+    return to_fmi3(gm_directional_derivative(&inst->model, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity));
+#else
     (void)unknowns, (void)nUnknowns, (void)knowns, (void)nKnowns, (void)seed, (void)nSeed, (void)sensitivity;
     (void)nSensitivity;
     NOT_OFFERED("fmi3GetDirectionalDerivative");
+#endif
 }
 
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
@@ -453,6 +495,103 @@ fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference 
 
 fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) { NOT_OFFERED("fmi3EvaluateDiscreteStates"); }
 
+#ifdef GM_MODEL_EXCHANGE
+
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+                                    fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
+                                    fmi3Float64 *nextEventTime) {
+    int values_changed = 0;
+    gm_status status;
+    CHECK_INSTANCE(instance);
+    if (discreteStatesNeedUpdate == NULL || terminateSimulation == NULL || nominalsOfContinuousStatesChanged == NULL ||
+        valuesOfContinuousStatesChanged == NULL || nextEventTimeDefined == NULL || nextEventTime == NULL) {
+        return refuse(inst, "fmi3UpdateDiscreteStates: no output argument may be NULL");
+    }
+    status = gm_update_discrete_states(&inst->model, &values_changed);
+    *discreteStatesNeedUpdate = fmi3False; /* one pass settles the contact state */
+    *terminateSimulation = fmi3False;
+    *nominalsOfContinuousStatesChanged = fmi3False;
+    *valuesOfContinuousStatesChanged = values_changed ? fmi3True : fmi3False;
+    *nextEventTimeDefined = fmi3False; /* no time events */
+    *nextEventTime = 0.0;
+    return to_fmi3(status);
+}
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
+    CHECK_INSTANCE(instance);
+    return to_fmi3(gm_enter_continuous_time_mode(&inst->model));
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation) {
+    int event = 0;
+    gm_status status;
+    CHECK_INSTANCE(instance);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (enterEventMode == NULL || terminateSimulation == NULL) {
+        return refuse(inst, "fmi3CompletedIntegratorStep: enterEventMode and terminateSimulation must not be NULL");
+    }
+    status = gm_completed_integrator_step(&inst->model, &event);
+    *enterEventMode = event ? fmi3True : fmi3False;
+    *terminateSimulation = fmi3False;
+    return to_fmi3(status);
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
+    CHECK_INSTANCE(instance);
+    return to_fmi3(gm_set_time(&inst->model, time));
+}
+
+#define ME_ARRAY(array, n, name) \
+    if ((n) > 0 && (array) == NULL) return refuse(inst, name ": a NULL array was passed with a nonzero size")
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[], size_t nContinuousStates) {
+    CHECK_INSTANCE(instance);
+    ME_ARRAY(continuousStates, nContinuousStates, "fmi3SetContinuousStates");
+    return to_fmi3(gm_set_continuous_states(&inst->model, continuousStates, nContinuousStates));
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t nContinuousStates) {
+    CHECK_INSTANCE(instance);
+    ME_ARRAY(derivatives, nContinuousStates, "fmi3GetContinuousStateDerivatives");
+    return to_fmi3(gm_get_derivatives(&inst->model, derivatives, nContinuousStates));
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators) {
+    CHECK_INSTANCE(instance);
+    ME_ARRAY(eventIndicators, nEventIndicators, "fmi3GetEventIndicators");
+    return to_fmi3(gm_get_event_indicators(&inst->model, eventIndicators, nEventIndicators));
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates) {
+    CHECK_INSTANCE(instance);
+    ME_ARRAY(continuousStates, nContinuousStates, "fmi3GetContinuousStates");
+    return to_fmi3(gm_get_continuous_states(&inst->model, continuousStates, nContinuousStates));
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates) {
+    CHECK_INSTANCE(instance);
+    ME_ARRAY(nominals, nContinuousStates, "fmi3GetNominalsOfContinuousStates");
+    return to_fmi3(gm_get_nominals(&inst->model, nominals, nContinuousStates));
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
+    CHECK_INSTANCE(instance);
+    if (nEventIndicators == NULL) return refuse(inst, "fmi3GetNumberOfEventIndicators: nEventIndicators is NULL");
+    *nEventIndicators = GM_EVENT_INDICATORS;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
+    CHECK_INSTANCE(instance);
+    if (nContinuousStates == NULL) return refuse(inst, "fmi3GetNumberOfContinuousStates: nContinuousStates is NULL");
+    *nContinuousStates = GM_CONTINUOUS_STATES;
+    return fmi3OK;
+}
+
+#else /* a co-simulation-only model */
+
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
                                     fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
                                     fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
@@ -509,6 +648,8 @@ fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nConti
     (void)nContinuousStates;
     NOT_OFFERED("Model Exchange");
 }
+
+#endif
 
 fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
                                       fmi3Float64 activationTime) {

@@ -761,26 +761,30 @@ static const double *knots_of(const gm_data *d) {
 #endif
 }
 
+/* A table row (GM_TABLE_HARMONICS harmonics) cut to the instance's n harmonics in coef's layout, epsilon's
+   block zeroed without the unloaded error (the paper's Eq. 3.7) (slave.py's _load_coefficients). */
+static void select_harmonics(double *buffer, int n, int unloaded_error_enabled, double *coef) {
+    int block, j;
+    if (!unloaded_error_enabled) {
+        for (j = 2 * GM_TABLE_HARMONICS + 1; j < GM_COEF_SIZE; ++j) buffer[j] = 0.0;
+    }
+    for (block = 0; block < 2; ++block) { /* K_m, then epsilon */
+        int src = block * (2 * GM_TABLE_HARMONICS + 1), dst = block * (2 * n + 1);
+        coef[dst] = buffer[src];
+        for (j = 1; j <= n; ++j) {
+            coef[dst + j] = buffer[src + j];
+            coef[dst + n + j] = buffer[src + GM_TABLE_HARMONICS + j];
+        }
+    }
+}
+
 /* Interpolate K0, a_n, b_n at |T| and set damping and load; returns the clamp flag. */
 static int load_coefficients(gm_data *d, double torque) {
     double buffer[GM_COEF_SIZE];
-    int n = d->harmonics, j;
+    int n = d->harmonics;
     int flag = interpolate(d->etc_enabled ? GM_TABLE_ETC : GM_TABLE_NO_ETC, fabs(torque), buffer);
     double *p = d->params;
-    if (!d->unloaded_error_enabled) { /* the paper's Eq. 3.7: epsilon = 0 */
-        for (j = 2 * GM_TABLE_HARMONICS + 1; j < GM_COEF_SIZE; ++j) buffer[j] = 0.0;
-    }
-    {
-        int block;
-        for (block = 0; block < 2; ++block) { /* K_m, then epsilon (slave.py's _load_coefficients) */
-            int src = block * (2 * GM_TABLE_HARMONICS + 1), dst = block * (2 * n + 1);
-            d->coef[dst] = buffer[src];
-            for (j = 1; j <= n; ++j) {
-                d->coef[dst + j] = buffer[src + j];
-                d->coef[dst + n + j] = buffer[src + GM_TABLE_HARMONICS + j];
-            }
-        }
-    }
+    select_harmonics(buffer, n, d->unloaded_error_enabled, d->coef);
     {
         double mass = integrated_mass(d);
         double reference = d->damping_reference == 1 ? mass : GM_EQUIVALENT_MASS;
@@ -929,7 +933,11 @@ void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
     d->fn_step = fn_limited_step(d);
 }
 
-void gm_reset(gm_model *m) { gm_instantiate(m, m->logger, m->log_context); }
+void gm_reset(gm_model *m) {
+    int model_exchange = m->d.model_exchange; /* the interface of the instance outlives a reset */
+    gm_instantiate(m, m->logger, m->log_context);
+    m->d.model_exchange = model_exchange;
+}
 
 gm_status gm_exit_initialization(gm_model *m) {
     gm_data *d = &m->d;
@@ -946,6 +954,7 @@ gm_status gm_exit_initialization(gm_model *m) {
     d->state[GM_TIME] = d->start_time;
     d->fn_step = fn_limited_step(d);
     d->phase = GM_STEPPING;
+    d->event_mode = d->model_exchange; /* Model Exchange continues in event mode */
     if (d->clamp > 0) { /* above the table: a real limit; below it the lowest point holds, quietly */
         warn_clamp(m, d->pinion_torque);
         return GM_WARNING;
@@ -959,6 +968,10 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     double *p = d->params;
     double torque = d->pinion_torque, speed = d->gear_speed, rate, fm_step;
     *last_time = d->state[GM_TIME];
+    if (d->model_exchange) {
+        gm_log(m, GM_ERROR, "doStep is a co-simulation function; this instance was instantiated for Model Exchange");
+        return GM_ERROR;
+    }
     status = gm_step_problem(m, current_time, step_size);
     if (status != GM_OK) return status;
     if (!isfinite(torque)) {
@@ -1011,6 +1024,568 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
         }
     }
     *last_time = d->state[GM_TIME];
+    return status;
+}
+
+/* ------------------------------------------------------------------ Model Exchange */
+/*
+ * The host's solver integrates the states of gearmesh.h's GM_ME_* layout. The right-hand side is
+ * the equation of the file's head in q, not in u as the sub-steps of advance integrate it, because
+ * the gear speed, and so x', now varies in time: with V the velocity state,
+ *
+ *     q' = V (mass_model 0) or V - R_bg w_g (mass_model 1, V = R_bp w_p),      x' = z_g w_g,
+ *     V' = (W - F) / m,    F = K_m(x) N(u) + c w,    u = q - epsilon(x),    w = q' - x' epsilon'(x),
+ *
+ * (for mass_model 1, J_p w_p' = T - R_bp F is V' = R_bp^2 (W - F) / J_p, the same with m = J_p / R_bp^2),
+ * and the energy integrals of advance as rates: c w^2 (mesh loss), W (q' + R_bg w_g) = T w_p (input
+ * power) and R_bg w_g F (output power). No epsilon'' enters: it came from converting q to u.
+ *
+ * The contact state N (drive flank, apart, back flank) is a discrete state: it holds between events,
+ * so the right-hand side is smooth there, and changes in event mode, where u and w decide it as at an
+ * edge of advance (entered). The event indicators u - b and -u - b (the flanks' overlap, > 0 in
+ * contact) cross zero at the edges. The phase is not reduced modulo its period while the solver
+ * integrates it; a step event re-initialises it by a whole number of periods once |x| passes
+ * me_wrap_phase, so it keeps its absolute accuracy.
+ *
+ * Directional derivatives are the forward-mode derivatives of these expressions (me_evaluate), with the
+ * coefficients' slope in |T| on the table's interval: K_m, epsilon and epsilon' move with x by their
+ * series' own derivatives and with T by the series of the coefficient slopes (or, over the hunting
+ * period, by the difference of the two torque rows times the weight's slope).
+ */
+
+/* K_m [N/m], dK_m/dx [N/m/rad], epsilon [m], d epsilon/dx [m/rad], d2 epsilon/dx2 [m/rad^2] at one phase */
+typedef struct {
+    double k, kx, e, ex, exx;
+} mesh_series;
+
+/* mesh_series of the Fourier coefficients coef (K0, a_n, b_n, e_0, e_n, f_n of n = 1..harmonics): the
+   values are mesh_at's, bit for bit (the same terms in the same order). */
+static void fourier_series(const double *coef, int harmonics, double x, mesh_series *out) {
+    int base = 2 * harmonics + 1, n;
+    double c1, s1, cn, sn, k = coef[0], kx = 0.0, e = coef[base], ex = 0.0, exx = 0.0;
+    cos_sin(x, &c1, &s1);
+    cn = c1;
+    sn = s1;
+    for (n = 1; n <= harmonics; ++n) {
+        double a = coef[n], b = coef[harmonics + n], ea = coef[base + n], eb = coef[base + harmonics + n];
+        double c_next = cn * c1 - sn * s1, s_next = sn * c1 + cn * s1;
+        k += a * cn + b * sn;
+        kx += (double)n * (b * cn - a * sn);
+        e += ea * cn + eb * sn;
+        ex += (double)n * (eb * cn - ea * sn);
+        exx += -(double)(n * n) * (ea * cn + eb * sn);
+        cn = c_next;
+        sn = s_next;
+    }
+    out->k = k;
+    out->kx = kx;
+    out->e = e;
+    out->ex = ex;
+    out->exx = exx;
+}
+
+/* mesh_series of a hunting table: the derivatives of knot_interval's polynomials in s, times ds/dx. */
+static void knot_series(const double *knots, const double *p, double x, mesh_series *out) {
+    double cache[GM_KNOT_CACHE], rate = p[GM_KNOT_RATE], s;
+    new_cache(cache);
+    s = knot_interval(knots, p, x, cache);
+    out->k = cache[1] + s * (cache[2] + s * (cache[3] + s * cache[4]));
+    out->kx = (cache[2] + s * (2.0 * cache[3] + 3.0 * s * cache[4])) * rate;
+    knot_unloaded(knots, p, cache, x, &out->e, &out->ex);
+    out->exx = (cache[11] + s * (cache[12] + s * (cache[13] + s * cache[14]))) * (rate * rate);
+}
+
+static void series_at(const gm_data *d, double x, mesh_series *out) {
+    if (d->params[GM_KNOT_COUNT] > 0.0) {
+        knot_series(knots_of(d), d->params, x, out);
+    } else {
+        fourier_series(d->coef, d->active_harmonics, x, out);
+    }
+}
+
+/* d mesh_series / dT [per N m] at the phase x and the torque T of the coefficients: zero where the
+   table clamps |T| (below its first or above its last torque). */
+static void torque_slope(const gm_data *d, double torque, double x, mesh_series *out) {
+    const double *grid = GM_TORQUE_GRID;
+    double a = fabs(torque), sign = torque > 0.0 ? 1.0 : (torque < 0.0 ? -1.0 : 0.0), weight, inv;
+    int row, j;
+    memset(out, 0, sizeof *out);
+    if (a < grid[0] || a > grid[GM_TORQUE_POINTS - 1] || sign == 0.0) return;
+    torque_bracket(a, &row, &weight);
+    inv = sign / (grid[row + 1] - grid[row]);
+    if (d->params[GM_KNOT_COUNT] > 0.0) {
+        double p[GM_PARAM_SIZE];
+        mesh_series lo, hi;
+        memcpy(p, d->params, sizeof p);
+        p[GM_KNOT_WEIGHT] = 0.0;
+        knot_series(knots_of(d), p, x, &lo);
+        p[GM_KNOT_WEIGHT] = 1.0;
+        knot_series(knots_of(d), p, x, &hi);
+        out->k = (hi.k - lo.k) * inv;
+        out->kx = (hi.kx - lo.kx) * inv;
+        out->e = (hi.e - lo.e) * inv;
+        out->ex = (hi.ex - lo.ex) * inv;
+        out->exx = (hi.exx - lo.exx) * inv;
+    } else {
+        const double(*table)[GM_COEF_SIZE] = d->etc_enabled ? GM_TABLE_ETC : GM_TABLE_NO_ETC;
+        double buffer[GM_COEF_SIZE], slope[GM_COEF_SIZE];
+        for (j = 0; j < GM_COEF_SIZE; ++j) buffer[j] = (table[row + 1][j] - table[row][j]) * inv;
+        select_harmonics(buffer, d->active_harmonics, d->unloaded_error_enabled, slope);
+        fourier_series(slope, d->active_harmonics, x, out);
+    }
+}
+
+/* dK0/dT [N/m per N m]: the slope of the table's mean stiffness (the damping's K0). */
+static double mean_stiffness_slope(const gm_data *d, double torque) {
+    const double *grid = GM_TORQUE_GRID;
+    const double(*table)[GM_COEF_SIZE] = d->etc_enabled ? GM_TABLE_ETC : GM_TABLE_NO_ETC;
+    double a = fabs(torque), sign = torque > 0.0 ? 1.0 : (torque < 0.0 ? -1.0 : 0.0), weight;
+    int row;
+    if (a < grid[0] || a > grid[GM_TORQUE_POINTS - 1] || sign == 0.0) return 0.0;
+    torque_bracket(a, &row, &weight);
+    return (table[row + 1][0] - table[row][0]) * sign / (grid[row + 1] - grid[row]);
+}
+
+/* The quantities of me_evaluate. */
+enum { MQ_DTE_RATE = 0, MQ_VELOCITY_RATE, MQ_PHASE_RATE, MQ_DISSIPATION, MQ_INPUT_POWER, MQ_OUTPUT_POWER,
+       MQ_PINION_SPEED, MQ_GEAR_TORQUE, MQ_FORCE, MQ_STIFFNESS, MQ_POTENTIAL, MQ_KINETIC, MQ_DAMPING, MQ_UTE,
+       MQ_STE, MQ_DRIVE_OVERLAP, MQ_BACK_OVERLAP, MQ_COUNT };
+/* The knowns of a directional derivative: the continuous states (GM_ME_*), then the two inputs. */
+enum { KN_TORQUE = GM_CONTINUOUS_STATES, KN_SPEED, KN_COUNT };
+
+/* The velocity state V [m/s] of the instance's state (q' and the gear speed its state holds). */
+static double velocity_state(const gm_data *d) {
+    if (d->mass_model == 1) return GM_BASE_RADIUS_GEAR * d->state[GM_GEAR_SPEED] + d->state[GM_DTE_RATE];
+    return d->state[GM_DTE_RATE];
+}
+
+/* The right-hand side, the outputs and the event indicators (value[MQ_*]) at the instance's state,
+   with the coefficients and parameters of the torque d->last_torque and the gear speed
+   d->state[GM_GEAR_SPEED]; with seed (over KN_*), their derivatives along it in tangent[MQ_*]. */
+static void me_evaluate(const gm_data *d, const double *seed, double *value, double *tangent) {
+    const double *p = d->params;
+    const double rp = GM_BASE_RADIUS_PINION, rg = GM_BASE_RADIUS_GEAR;
+    double speed = d->state[GM_GEAR_SPEED], rate = GM_TEETH_GEAR * speed, b = p[GM_HALF_BACKLASH];
+    double q = d->state[GM_DTE], qd = d->state[GM_DTE_RATE], x = d->state[GM_PHASE], load = p[GM_LOAD];
+    double mass = p[GM_MASS], jp = GM_PINION_INERTIA + d->extra_pinion_inertia;
+    int mode = (int)d->state[GM_CONTACT];
+    double c = damping_of(mode, p), u, w, overlap, force, wp;
+    mesh_series s;
+    series_at(d, x, &s);
+    u = q - s.e;
+    w = qd - rate * s.ex;
+    overlap = mode == 1 ? u - b : (mode == -1 ? u + b : 0.0);
+    force = s.k * overlap + c * w;
+    wp = (rg * speed + qd) / rp;
+    value[MQ_DTE_RATE] = qd;
+    value[MQ_VELOCITY_RATE] = (load - force) / mass;
+    value[MQ_PHASE_RATE] = rate;
+    value[MQ_DISSIPATION] = c * w * w;
+    value[MQ_INPUT_POWER] = load * (qd + rg * speed);
+    value[MQ_OUTPUT_POWER] = rg * speed * force;
+    value[MQ_PINION_SPEED] = wp;
+    value[MQ_GEAR_TORQUE] = rg * force;
+    value[MQ_FORCE] = force;
+    value[MQ_STIFFNESS] = s.k;
+    value[MQ_POTENTIAL] = 0.5 * s.k * overlap * overlap;
+    value[MQ_KINETIC] = 0.5 * jp * wp * wp;
+    value[MQ_DAMPING] = p[GM_DAMPING];
+    value[MQ_UTE] = s.e;
+    value[MQ_STE] = load != 0.0 ? s.e + (copysign(b, load) + load / s.k) : s.e;
+    value[MQ_DRIVE_OVERLAP] = u - b;
+    value[MQ_BACK_OVERLAP] = -u - b;
+    if (seed != NULL) {
+        double dq = seed[GM_ME_DTE], dv = seed[GM_ME_VELOCITY], dx = seed[GM_ME_PHASE];
+        double dt = seed[KN_TORQUE], ds = seed[KN_SPEED];
+        double reference = d->damping_reference == 1 ? mass : GM_EQUIVALENT_MASS, k0 = d->coef[0];
+        double dc_full = k0 > 0.0 ? d->damping_ratio * reference * mean_stiffness_slope(d, d->last_torque) * dt /
+                                        sqrt(reference * k0)
+                                  : 0.0;
+        double dc = c != 0.0 ? dc_full : 0.0;
+        double dk, de, dex, dload = dt / rp, drate = GM_TEETH_GEAR * ds, dqd, du, dw, doverlap, dforce, dwp;
+        mesh_series st;
+        torque_slope(d, d->last_torque, x, &st);
+        dk = s.kx * dx + st.k * dt;
+        de = s.ex * dx + st.e * dt;
+        dex = s.exx * dx + st.ex * dt;
+        dqd = d->mass_model == 1 ? dv - rg * ds : dv;
+        du = dq - de;
+        dw = (dqd - drate * s.ex) - rate * dex;
+        doverlap = mode != 0 ? du : 0.0;
+        dforce = (dk * overlap + s.k * doverlap) + (dc * w + c * dw);
+        dwp = (rg * ds + dqd) / rp;
+        tangent[MQ_DTE_RATE] = dqd;
+        tangent[MQ_VELOCITY_RATE] = (dload - dforce) / mass;
+        tangent[MQ_PHASE_RATE] = drate;
+        tangent[MQ_DISSIPATION] = dc * w * w + 2.0 * c * w * dw;
+        tangent[MQ_INPUT_POWER] = dload * (qd + rg * speed) + load * (dqd + rg * ds);
+        tangent[MQ_OUTPUT_POWER] = rg * (ds * force + speed * dforce);
+        tangent[MQ_PINION_SPEED] = dwp;
+        tangent[MQ_GEAR_TORQUE] = rg * dforce;
+        tangent[MQ_FORCE] = dforce;
+        tangent[MQ_STIFFNESS] = dk;
+        tangent[MQ_POTENTIAL] = 0.5 * dk * overlap * overlap + s.k * overlap * doverlap;
+        tangent[MQ_KINETIC] = jp * wp * dwp;
+        tangent[MQ_DAMPING] = dc_full;
+        tangent[MQ_UTE] = de;
+        tangent[MQ_STE] = load != 0.0 ? de + (dload / s.k - load * dk / (s.k * s.k)) : de;
+        tangent[MQ_DRIVE_OVERLAP] = du;
+        tangent[MQ_BACK_OVERLAP] = -du;
+    }
+}
+
+/* The phase past which a step event takes whole periods off it [rad]: the period times the smallest
+   count that spans 1024 mesh cycles, so the event comes about once per 1024 cycles. */
+static double me_wrap_phase(const gm_data *d) {
+    double period = d->params[GM_PERIOD];
+    double cycles = period / GM_TWO_PI;
+    return period * ceil(1024.0 / cycles - 1e-9);
+}
+
+/* Is this instance in a phase where the ME function `name` may be called? (logs and GM_ERROR if not) */
+static gm_status me_allowed(const gm_model *m, const char *name, int needs_event_mode, int needs_continuous) {
+    const gm_data *d = &m->d;
+    if (!d->model_exchange) {
+        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
+        return GM_ERROR;
+    }
+    if (d->phase != GM_STEPPING) {
+        gm_log(m, GM_ERROR, "%s is only allowed after exitInitializationMode and before terminate", name);
+        return GM_ERROR;
+    }
+    if (needs_event_mode && !d->event_mode) {
+        gm_log(m, GM_ERROR, "%s is only allowed in event mode", name);
+        return GM_ERROR;
+    }
+    if (needs_continuous && d->event_mode) {
+        gm_log(m, GM_ERROR, "%s is only allowed in continuous-time mode", name);
+        return GM_ERROR;
+    }
+    return GM_OK;
+}
+
+/* Bring the coefficients and the held gear speed to the current inputs (as gm_do_step does at the
+   start of a step): Discard for an input that is not finite, Warning once per excursion above the
+   torque table, else OK. */
+static gm_status me_sync(gm_model *m) {
+    gm_data *d = &m->d;
+    double *p = d->params;
+    double torque = d->pinion_torque, speed = d->gear_speed;
+    gm_status status = GM_OK;
+    if (!isfinite(torque)) {
+        gm_log(m, GM_DISCARD, "input pinion_torque must be finite (got %g)", torque);
+        return GM_DISCARD;
+    }
+    if (!isfinite(speed)) {
+        gm_log(m, GM_DISCARD, "input gear_speed must be finite (got %g)", speed);
+        return GM_DISCARD;
+    }
+    if (torque != d->last_torque) {
+        int flag = load_coefficients(d, torque);
+        if (flag > 0 && d->clamp <= 0) {
+            warn_clamp(m, torque);
+            status = GM_WARNING;
+        }
+        d->clamp = flag;
+        d->fn_step = fn_limited_step(d);
+    }
+    if (speed < 0.0 && !d->warned_reverse) {
+        d->warned_reverse = 1;
+        gm_log(m, GM_OK, "gear_speed is negative: the mesh phase runs backwards (reversed rotation)");
+    }
+    if (d->mass_model == 1 && speed != d->state[GM_GEAR_SPEED]) { /* w_p is the state: q' = V - R_bg w_g */
+        d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (speed - d->state[GM_GEAR_SPEED]);
+    }
+    d->state[GM_GEAR_SPEED] = speed;
+    p[GM_PHASE_RATE] = GM_TEETH_GEAR * speed;
+    p[GM_LINE_SPEED] = GM_BASE_RADIUS_GEAR * speed;
+    return status;
+}
+
+/* me_sync, then me_evaluate without a seed, the outputs stored in the state as advance stores them. */
+static gm_status me_refresh(gm_model *m, double *value) {
+    gm_data *d = &m->d;
+    gm_status status = me_sync(m);
+    if (status > GM_WARNING) return status;
+    me_evaluate(d, NULL, value, NULL);
+    d->state[GM_STIFFNESS] = value[MQ_STIFFNESS];
+    d->state[GM_FORCE] = value[MQ_FORCE];
+    d->state[GM_POTENTIAL] = value[MQ_POTENTIAL];
+    d->state[GM_UTE] = value[MQ_UTE];
+    d->state[GM_STE] = value[MQ_STE];
+    return status;
+}
+
+void gm_use_model_exchange(gm_model *m) { m->d.model_exchange = 1; }
+
+gm_status gm_enter_event_mode(gm_model *m) {
+    gm_status status = me_allowed(m, "enterEventMode", 0, 0);
+    if (status != GM_OK) return status;
+    m->d.event_mode = 1;
+    return GM_OK;
+}
+
+gm_status gm_enter_continuous_time_mode(gm_model *m) {
+    gm_status status = me_allowed(m, "enterContinuousTimeMode", 1, 0);
+    if (status != GM_OK) return status;
+    m->d.event_mode = 0;
+    return GM_OK;
+}
+
+gm_status gm_update_discrete_states(gm_model *m, int *values_changed) {
+    gm_data *d = &m->d;
+    double value[MQ_COUNT], wrap, b = d->half_backlash, u, w;
+    mesh_series s;
+    int mode;
+    gm_status status = me_allowed(m, "the discrete-state update (newDiscreteStates, updateDiscreteStates)", 1, 0);
+    *values_changed = 0;
+    if (status != GM_OK) return status;
+    wrap = me_wrap_phase(d);
+    if (fabs(d->state[GM_PHASE]) >= wrap) { /* whole periods off the phase: the excitation is unchanged */
+        d->state[GM_PHASE] = d->state[GM_PHASE] - wrap * floor(d->state[GM_PHASE] / wrap);
+        *values_changed = 1;
+    }
+    status = me_sync(m);
+    if (status > GM_WARNING) return status;
+    /* the contact state u and w give, on an edge the one entered (advance's rule) */
+    series_at(d, d->state[GM_PHASE], &s);
+    u = d->state[GM_DTE] - s.e;
+    w = d->state[GM_DTE_RATE] - GM_TEETH_GEAR * d->state[GM_GEAR_SPEED] * s.ex;
+    mode = contact_state(u, b);
+    if (u == b || u == -b) mode = entered(u, w, b);
+    d->state[GM_CONTACT] = (double)mode;
+    me_refresh(m, value); /* the outputs of the new contact state (the inputs are already synchronised) */
+    return status;
+}
+
+gm_status gm_completed_integrator_step(gm_model *m, int *enter_event_mode) {
+    gm_status status = me_allowed(m, "completedIntegratorStep", 0, 1);
+    *enter_event_mode = 0;
+    if (status != GM_OK) return status;
+    *enter_event_mode = fabs(m->d.state[GM_PHASE]) >= me_wrap_phase(&m->d);
+    return GM_OK;
+}
+
+gm_status gm_set_time(gm_model *m, double time) {
+    gm_status status = me_allowed(m, "setTime", 0, 0);
+    if (status != GM_OK) return status;
+    if (!isfinite(time)) {
+        gm_log(m, GM_ERROR, "setTime: the time must be finite (got %g s)", time);
+        return GM_ERROR;
+    }
+    m->d.state[GM_TIME] = time;
+    return GM_OK;
+}
+
+static gm_status me_count(const gm_model *m, const char *name, size_t n, size_t expected) {
+    if (n != expected) {
+        gm_log(m, GM_ERROR, "%s: this FMU has %u, not %u", name, (unsigned int)expected, (unsigned int)n);
+        return GM_ERROR;
+    }
+    return GM_OK;
+}
+
+/* Before exitInitializationMode the states are those the current parameters give (refresh_calculated). */
+static gm_status refresh_calculated(gm_model *m);
+
+static gm_status me_readable(gm_model *m, const char *name, size_t n, size_t expected) {
+    gm_status status;
+    if (!m->d.model_exchange) {
+        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
+        return GM_ERROR;
+    }
+    if (m->d.phase == GM_TERMINATED) {
+        gm_log(m, GM_ERROR, "%s is not allowed after terminate", name);
+        return GM_ERROR;
+    }
+    status = me_count(m, name, n, expected);
+    if (status != GM_OK) return status;
+    return refresh_calculated(m);
+}
+
+gm_status gm_get_continuous_states(gm_model *m, double *x, size_t nx) {
+    const gm_data *d = &m->d;
+    gm_status status = me_readable(m, "getContinuousStates (number of states)", nx, GM_CONTINUOUS_STATES);
+    if (status != GM_OK) return status;
+    x[GM_ME_DTE] = d->state[GM_DTE];
+    x[GM_ME_VELOCITY] = velocity_state(d);
+    x[GM_ME_PHASE] = d->state[GM_PHASE];
+    x[GM_ME_DISSIPATED] = d->state[GM_DISSIPATED];
+    x[GM_ME_INPUT_WORK] = d->state[GM_INPUT_WORK];
+    x[GM_ME_OUTPUT_WORK] = d->state[GM_OUTPUT_WORK];
+    return GM_OK;
+}
+
+gm_status gm_set_continuous_states(gm_model *m, const double *x, size_t nx) {
+    static const char *names[GM_CONTINUOUS_STATES] = {"dte", "velocity_state", "mesh_phase", "mesh_dissipated_energy",
+                                                      "input_work", "output_work"};
+    gm_data *d = &m->d;
+    gm_status status = me_allowed(m, "setContinuousStates", 0, 0);
+    int j;
+    if (status != GM_OK) return status;
+    status = me_count(m, "setContinuousStates (number of states)", nx, GM_CONTINUOUS_STATES);
+    if (status != GM_OK) return status;
+    for (j = 0; j < GM_CONTINUOUS_STATES; ++j) {
+        if (!isfinite(x[j])) {
+            gm_log(m, GM_DISCARD, "setContinuousStates: state %s must be finite (got %g); the states are kept", names[j],
+                   x[j]);
+            return GM_DISCARD;
+        }
+    }
+    d->state[GM_DTE] = x[GM_ME_DTE];
+    d->state[GM_GEAR_SPEED] = d->gear_speed;
+    d->state[GM_DTE_RATE] =
+        d->mass_model == 1 ? x[GM_ME_VELOCITY] - GM_BASE_RADIUS_GEAR * d->gear_speed : x[GM_ME_VELOCITY];
+    d->state[GM_PHASE] = x[GM_ME_PHASE];
+    d->state[GM_DISSIPATED] = x[GM_ME_DISSIPATED];
+    d->state[GM_INPUT_WORK] = x[GM_ME_INPUT_WORK];
+    d->state[GM_OUTPUT_WORK] = x[GM_ME_OUTPUT_WORK];
+    return GM_OK;
+}
+
+/* The value and the ME evaluation of the current point, for a function that reads them. */
+static gm_status me_point(gm_model *m, const char *name, size_t n, size_t expected, double *value) {
+    gm_status status = me_readable(m, name, n, expected);
+    if (status != GM_OK) return status;
+    status = me_refresh(m, value);
+    if (status > GM_WARNING) return status;
+    {
+        int j;
+        for (j = 0; j < MQ_COUNT; ++j) {
+            if (!isfinite(value[j])) {
+                gm_log(m, GM_DISCARD, "%s: the right-hand side is not finite at t = %g s (the states diverged)", name,
+                       m->d.state[GM_TIME]);
+                return GM_DISCARD;
+            }
+        }
+    }
+    return status;
+}
+
+gm_status gm_get_derivatives(gm_model *m, double *dx, size_t nx) {
+    double value[MQ_COUNT];
+    gm_status status = me_point(m, "getDerivatives (number of states)", nx, GM_CONTINUOUS_STATES, value);
+    if (status > GM_WARNING) return status;
+    dx[GM_ME_DTE] = value[MQ_DTE_RATE];
+    dx[GM_ME_VELOCITY] = value[MQ_VELOCITY_RATE];
+    dx[GM_ME_PHASE] = value[MQ_PHASE_RATE];
+    dx[GM_ME_DISSIPATED] = value[MQ_DISSIPATION];
+    dx[GM_ME_INPUT_WORK] = value[MQ_INPUT_POWER];
+    dx[GM_ME_OUTPUT_WORK] = value[MQ_OUTPUT_POWER];
+    return status;
+}
+
+gm_status gm_get_event_indicators(gm_model *m, double *z, size_t nz) {
+    double value[MQ_COUNT];
+    gm_status status = me_point(m, "getEventIndicators (number of indicators)", nz, GM_EVENT_INDICATORS, value);
+    if (status > GM_WARNING) return status;
+    z[0] = value[MQ_DRIVE_OVERLAP];
+    z[1] = value[MQ_BACK_OVERLAP];
+    return status;
+}
+
+/* Nominal magnitudes of the states: q the static deflection plus the backlash (at least 1 um), V its
+   rate at the natural frequency, 1 rad, 1 J. The solver's absolute tolerances scale with them. */
+gm_status gm_get_nominals(gm_model *m, double *nominal, size_t nx) {
+    const gm_data *d = &m->d;
+    gm_status status = me_readable(m, "getNominalsOfContinuousStates (number of states)", nx, GM_CONTINUOUS_STATES);
+    double k0, q_nominal, omega_n;
+    if (status != GM_OK) return status;
+    k0 = python_fmax(d->coef[0], 1.0);
+    q_nominal = python_fmax(1e-6, d->half_backlash + fabs(d->params[GM_LOAD]) / k0);
+    omega_n = sqrt(k0 / d->params[GM_MASS]);
+    nominal[GM_ME_DTE] = q_nominal;
+    nominal[GM_ME_VELOCITY] = omega_n * q_nominal;
+    nominal[GM_ME_PHASE] = 1.0;
+    nominal[GM_ME_DISSIPATED] = 1.0;
+    nominal[GM_ME_INPUT_WORK] = 1.0;
+    nominal[GM_ME_OUTPUT_WORK] = 1.0;
+    return GM_OK;
+}
+
+/* The known index of a value reference (KN_*), or -1. */
+static int known_index(unsigned int vr) {
+    switch (vr) {
+    case VR_DTE: return GM_ME_DTE;
+    case VR_VELOCITY_STATE: return GM_ME_VELOCITY;
+    case VR_MESH_PHASE: return GM_ME_PHASE;
+    case VR_MESH_DISSIPATED_ENERGY: return GM_ME_DISSIPATED;
+    case VR_INPUT_WORK: return GM_ME_INPUT_WORK;
+    case VR_OUTPUT_WORK: return GM_ME_OUTPUT_WORK;
+    case VR_PINION_TORQUE: return KN_TORQUE;
+    case VR_GEAR_SPEED: return KN_SPEED;
+    default: return -1;
+    }
+}
+
+/* d unknown along seed from me_evaluate's tangent, or 0 with *ok = 0 for a variable that is no unknown. */
+static double unknown_tangent(unsigned int vr, const double *seed, const double *tangent, int *ok) {
+    *ok = 1;
+    switch (vr) {
+    case VR_DTE: return seed[GM_ME_DTE];
+    case VR_VELOCITY_STATE: return seed[GM_ME_VELOCITY];
+    case VR_MESH_PHASE: return seed[GM_ME_PHASE];
+    case VR_MESH_DISSIPATED_ENERGY: return seed[GM_ME_DISSIPATED];
+    case VR_INPUT_WORK: return seed[GM_ME_INPUT_WORK];
+    case VR_OUTPUT_WORK: return seed[GM_ME_OUTPUT_WORK];
+    case VR_DTE_RATE: return tangent[MQ_DTE_RATE];
+    case VR_DER_VELOCITY_STATE: return tangent[MQ_VELOCITY_RATE];
+    case VR_DER_MESH_PHASE: return tangent[MQ_PHASE_RATE];
+    case VR_DER_MESH_DISSIPATED_ENERGY: return tangent[MQ_DISSIPATION];
+    case VR_DER_INPUT_WORK: return tangent[MQ_INPUT_POWER];
+    case VR_DER_OUTPUT_WORK: return tangent[MQ_OUTPUT_POWER];
+    case VR_PINION_SPEED: return tangent[MQ_PINION_SPEED];
+    case VR_GEAR_TORQUE: return tangent[MQ_GEAR_TORQUE];
+    case VR_MESH_FORCE: return tangent[MQ_FORCE];
+    case VR_MESH_STIFFNESS: return tangent[MQ_STIFFNESS];
+    case VR_MESH_POTENTIAL_ENERGY: return tangent[MQ_POTENTIAL];
+    case VR_PINION_KINETIC_ENERGY: return tangent[MQ_KINETIC];
+    case VR_MESH_DAMPING: return tangent[MQ_DAMPING];
+    case VR_UNLOADED_TRANSMISSION_ERROR: return tangent[MQ_UTE];
+    case VR_STATIC_TRANSMISSION_ERROR: return tangent[MQ_STE];
+    case VR_DRIVE_FLANK_OVERLAP: return tangent[MQ_DRIVE_OVERLAP];
+    case VR_BACK_FLANK_OVERLAP: return tangent[MQ_BACK_OVERLAP];
+    case VR_MESH_FREQUENCY: return GM_TEETH_GEAR * seed[KN_SPEED] / GM_TWO_PI;
+    default: *ok = 0; return 0.0;
+    }
+}
+
+gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, size_t n_unknowns,
+                                    const unsigned int *knowns, size_t n_knowns, const double *seed, double *out) {
+    double value[MQ_COUNT], tangent[MQ_COUNT], direction[KN_COUNT] = {0.0};
+    gm_status status;
+    size_t i;
+    if (!m->d.model_exchange) {
+        gm_log(m, GM_ERROR, "directional derivatives are offered in Model Exchange; this instance was instantiated for "
+               "co-simulation");
+        return GM_ERROR;
+    }
+    for (i = 0; i < n_knowns; ++i) {
+        int k = known_index(knowns[i]);
+        if (k < 0) {
+            gm_log(m, GM_ERROR, "getDirectionalDerivative: value reference %u is not a known (a continuous state, "
+                   "pinion_torque or gear_speed)", knowns[i]);
+            return GM_ERROR;
+        }
+        if (!isfinite(seed[i])) {
+            gm_log(m, GM_ERROR, "getDirectionalDerivative: the seed of value reference %u must be finite (got %g)",
+                   knowns[i], seed[i]);
+            return GM_ERROR;
+        }
+        direction[k] += seed[i];
+    }
+    status = me_point(m, "getDirectionalDerivative", 0, 0, value);
+    if (status > GM_WARNING) return status;
+    me_evaluate(&m->d, direction, value, tangent);
+    for (i = 0; i < n_unknowns; ++i) {
+        int ok;
+        out[i] = unknown_tangent(unknowns[i], direction, tangent, &ok);
+        if (!ok) {
+            gm_log(m, GM_ERROR, "getDirectionalDerivative: value reference %u is not an unknown (a derivative, an "
+                   "output or a state) with a derivative", unknowns[i]);
+            return GM_ERROR;
+        }
+    }
     return status;
 }
 
@@ -1067,9 +1642,40 @@ gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) {
     case VR_PINION_KINETIC_ENERGY:
     case VR_MESH_DAMPING:
     case VR_UNLOADED_TRANSMISSION_ERROR:
-    case VR_STATIC_TRANSMISSION_ERROR: {
+    case VR_STATIC_TRANSMISSION_ERROR:
+    case VR_MESH_PHASE:
+    case VR_VELOCITY_STATE:
+    case VR_DER_VELOCITY_STATE:
+    case VR_DER_MESH_PHASE:
+    case VR_DER_MESH_DISSIPATED_ENERGY:
+    case VR_DER_INPUT_WORK:
+    case VR_DER_OUTPUT_WORK:
+    case VR_DRIVE_FLANK_OVERLAP:
+    case VR_BACK_FLANK_OVERLAP: {
+        double point[MQ_COUNT];
         gm_status status = refresh_calculated(m);
         if (status != GM_OK) return status;
+        if (d->model_exchange && d->phase == GM_STEPPING) { /* the host moved the states or the inputs */
+            status = me_refresh(m, point);
+            if (status > GM_WARNING) return status;
+        } else if (vr == VR_DER_VELOCITY_STATE || vr == VR_DER_MESH_PHASE || vr == VR_DER_MESH_DISSIPATED_ENERGY ||
+                   vr == VR_DER_INPUT_WORK || vr == VR_DER_OUTPUT_WORK || vr == VR_DRIVE_FLANK_OVERLAP ||
+                   vr == VR_BACK_FLANK_OVERLAP) {
+            /* co-simulation: at the state, with the torque and gear speed it was integrated with */
+            me_evaluate(d, NULL, point, NULL);
+        }
+        switch (vr) {
+        case VR_MESH_PHASE: *value = d->state[GM_PHASE]; return status;
+        case VR_VELOCITY_STATE: *value = velocity_state(d); return status;
+        case VR_DER_VELOCITY_STATE: *value = point[MQ_VELOCITY_RATE]; return status;
+        case VR_DER_MESH_PHASE: *value = point[MQ_PHASE_RATE]; return status;
+        case VR_DER_MESH_DISSIPATED_ENERGY: *value = point[MQ_DISSIPATION]; return status;
+        case VR_DER_INPUT_WORK: *value = point[MQ_INPUT_POWER]; return status;
+        case VR_DER_OUTPUT_WORK: *value = point[MQ_OUTPUT_POWER]; return status;
+        case VR_DRIVE_FLANK_OVERLAP: *value = point[MQ_DRIVE_OVERLAP]; return status;
+        case VR_BACK_FLANK_OVERLAP: *value = point[MQ_BACK_OVERLAP]; return status;
+        default: break;
+        }
         switch (vr) {
         case VR_PINION_SPEED: *value = pinion_speed(d); break;
         case VR_MESH_DISSIPATED_ENERGY: *value = d->state[GM_DISSIPATED]; break;
@@ -1090,7 +1696,7 @@ gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) {
         case VR_STATIC_TRANSMISSION_ERROR: *value = d->state[GM_STE]; break;
         default: *value = d->state[GM_STIFFNESS]; break;
         }
-        return GM_OK;
+        return status;
     }
     default: return unknown(m, "a Real", vr);
     }
@@ -1165,6 +1771,16 @@ gm_status gm_set_real(gm_model *m, unsigned int vr, double value) {
     case VR_OUTPUT_WORK: return not_settable(m, "output_work", "an output");
     case VR_PINION_KINETIC_ENERGY: return not_settable(m, "pinion_kinetic_energy", "an output");
     case VR_MESH_DAMPING: return not_settable(m, "mesh_damping", "an output");
+    case VR_MESH_PHASE: return not_settable(m, "mesh_phase", "a state (Model Exchange sets it with setContinuousStates)");
+    case VR_VELOCITY_STATE:
+        return not_settable(m, "velocity_state", "a state (Model Exchange sets it with setContinuousStates)");
+    case VR_DER_VELOCITY_STATE: return not_settable(m, "der(velocity_state)", "a derivative");
+    case VR_DER_MESH_PHASE: return not_settable(m, "der(mesh_phase)", "a derivative");
+    case VR_DER_MESH_DISSIPATED_ENERGY: return not_settable(m, "der(mesh_dissipated_energy)", "a derivative");
+    case VR_DER_INPUT_WORK: return not_settable(m, "der(input_work)", "a derivative");
+    case VR_DER_OUTPUT_WORK: return not_settable(m, "der(output_work)", "a derivative");
+    case VR_DRIVE_FLANK_OVERLAP: return not_settable(m, "drive_flank_overlap", "an event indicator");
+    case VR_BACK_FLANK_OVERLAP: return not_settable(m, "back_flank_overlap", "an event indicator");
     case VR_UNLOADED_TRANSMISSION_ERROR: return not_settable(m, "unloaded_transmission_error", "an output");
     case VR_STATIC_TRANSMISSION_ERROR: return not_settable(m, "static_transmission_error", "an output");
     case VR_PINION_INERTIA: return not_settable(m, "pinion_inertia", "a constant");
@@ -1256,6 +1872,11 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
             }
         }
     }
+    if (!(is_flag(d->model_exchange) && is_flag(d->event_mode) && (d->model_exchange || !d->event_mode))) {
+        snprintf(message, size, "the interface flag and the event-mode flag must be 0 or 1, event mode only in Model "
+                 "Exchange");
+        return 1;
+    }
     if (!(is_flag(d->etc_enabled) && is_flag(d->damping_when_apart) && is_flag(d->static_start) &&
           is_flag(d->warned_reverse) && is_flag(d->unloaded_error_enabled))) {
         snprintf(message, size, "etc_enabled, damping_when_apart, static_start, unloaded_error_enabled and the reversal "
@@ -1302,7 +1923,8 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         snprintf(message, size, "contact state must be -1, 0 or 1 (got %g)", d->state[GM_CONTACT]);
         return 1;
     }
-    if (!(d->state[GM_PHASE] >= 0.0 && d->state[GM_PHASE] <= GM_TWO_PI * GM_HUNTING_CYCLES)) {
+    if (!d->model_exchange && !(d->state[GM_PHASE] >= 0.0 && d->state[GM_PHASE] <= GM_TWO_PI * GM_HUNTING_CYCLES)) {
+        /* (a Model Exchange phase runs on; a step event takes whole periods off it) */
         snprintf(message, size, "mesh phase must be in [0, %g] rad (2 pi per mesh cycle, %d cycle(s)) (got %g)",
                  GM_TWO_PI * GM_HUNTING_CYCLES, GM_HUNTING_CYCLES, d->state[GM_PHASE]);
         return 1;
@@ -1346,8 +1968,9 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
             return 1;
         }
     }
-    if (d->phase >= GM_STEPPING) {
-        /* u = q - epsilon decides the contact state (after the knot parameters are known to be the
+    if (d->phase >= GM_STEPPING && !d->model_exchange) {
+        /* (in Model Exchange the contact state holds between events, whatever u does)
+           u = q - epsilon decides the contact state (after the knot parameters are known to be the
            tables': mesh_at indexes the knots with them); on an edge (within the rounding of the
            conversion q = u + epsilon) the state entered is kept */
         double e, de, u;

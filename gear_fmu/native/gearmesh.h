@@ -22,6 +22,16 @@
 #define GEARMESH_H
 
 #include "config.h"
+
+/* Model Exchange (gm_model.h reads GM_MODEL_EXCHANGE): the continuous states in the order of
+   modelDescription.xml's Derivatives, q [m], the velocity state V [m/s] (dq/dt with mass_model 0,
+   R_bp w_p with 1), the mesh phase x [rad] and the energy integrals [J]; the event indicators are the
+   flanks' overlaps u - b and -u - b [m] at the contact edges (u = q - epsilon). */
+#define GM_MODEL_EXCHANGE 1
+enum { GM_ME_DTE = 0, GM_ME_VELOCITY, GM_ME_PHASE, GM_ME_DISSIPATED, GM_ME_INPUT_WORK, GM_ME_OUTPUT_WORK,
+       GM_CONTINUOUS_STATES };
+#define GM_EVENT_INDICATORS 2
+
 #include "gm_model.h"
 
 /* Layout of the integrator state vector, as in kernel.py. */
@@ -70,6 +80,8 @@ typedef struct {
     int warned_reverse;
     double last_torque;            /* T the coefficients were interpolated at [N m] (NaN: none) */
     double fn_step;                /* sub-step limit from f_n [s] */
+    int model_exchange;            /* 1: the host integrates the states (Model Exchange), 0: doStep */
+    int event_mode;                /* Model Exchange: 1 in event mode, 0 in continuous-time mode */
 } gm_data;
 
 struct gm_model {
@@ -80,7 +92,7 @@ struct gm_model {
 
 /* The serialised state's format (gm_state.c) and the check of deserialised data (gearmesh.c). */
 #define GM_SERIAL_MAGIC "GEARFMU"
-#define GM_SERIAL_VERSION 4u /* 3: the unloaded transmission error; 4: the hunting-period knots */
+#define GM_SERIAL_VERSION 5u /* 3: the unloaded transmission error; 4: the hunting-period knots; 5: Model Exchange */
 int gm_data_problem(const gm_data *d, char *message, size_t size);
 
 #endif

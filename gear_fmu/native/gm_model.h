@@ -66,4 +66,29 @@ void gm_log(const gm_model *m, gm_status status, const char *format, ...);
    int gm_data_problem(const gm_data *d, char *message, size_t size), the model's check of
    deserialised data (the first problem in message and nonzero, or 0 for data it could have saved). */
 
+/* Model Exchange, for a model whose header defines GM_MODEL_EXCHANGE with GM_CONTINUOUS_STATES and
+   GM_EVENT_INDICATORS (gearmesh.h; the companions are co-simulation only). An ME instance is in
+   GM_STEPPING from exitInitializationMode on, either in event mode or in continuous-time mode; the
+   model checks which calls each mode allows. */
+#ifdef GM_MODEL_EXCHANGE
+/* Right after gm_instantiate: this instance is integrated by the host (doStep is refused). */
+void gm_use_model_exchange(gm_model *m);
+gm_status gm_enter_event_mode(gm_model *m);
+/* Event iteration: the discrete states from the continuous ones; *values_changed when a continuous
+   state was re-initialised (the host must read them again). */
+gm_status gm_update_discrete_states(gm_model *m, int *values_changed);
+gm_status gm_enter_continuous_time_mode(gm_model *m);
+/* After an accepted integrator step: *enter_event_mode when the model asks for a step event. */
+gm_status gm_completed_integrator_step(gm_model *m, int *enter_event_mode);
+gm_status gm_set_time(gm_model *m, double time);
+gm_status gm_get_continuous_states(gm_model *m, double *x, size_t nx);
+gm_status gm_set_continuous_states(gm_model *m, const double *x, size_t nx);
+gm_status gm_get_derivatives(gm_model *m, double *dx, size_t nx);
+gm_status gm_get_event_indicators(gm_model *m, double *z, size_t nz);
+gm_status gm_get_nominals(gm_model *m, double *nominal, size_t nx);
+/* out[i] = sum_j d unknowns[i] / d knowns[j] seed[j] at the current point (forward mode). */
+gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, size_t n_unknowns,
+                                    const unsigned int *knowns, size_t n_knowns, const double *seed, double *out);
+#endif
+
 #endif

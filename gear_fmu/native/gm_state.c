@@ -115,6 +115,14 @@ gm_status gm_state_restore(gm_model *m, const void *state) {
         gm_log(m, GM_ERROR, "setFMUState: not a state of this FMU");
         return GM_ERROR;
     }
+#ifdef GM_MODEL_EXCHANGE
+    if (((const saved_state *)state)->data.model_exchange != m->d.model_exchange) {
+        gm_log(m, GM_ERROR, "setFMUState: the state is of a %s instance and this one is %s; the current state is kept",
+               m->d.model_exchange ? "co-simulation" : "Model Exchange",
+               m->d.model_exchange ? "Model Exchange" : "co-simulation");
+        return GM_ERROR;
+    }
+#endif
     m->d = ((const saved_state *)state)->data;
     return GM_OK;
 }

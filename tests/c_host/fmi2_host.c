@@ -354,8 +354,8 @@ static int cmd_misuse(char **argv) {
 
     c = f.instantiate("m", fmi2CoSimulation, "{not-the-guid}", "", &CALLBACKS, fmi2False, fmi2True);
     report("wrong_guid_null", c == NULL);
-    c = f.instantiate("m", fmi2ModelExchange, f.guid, "", &CALLBACKS, fmi2False, fmi2True);
-    report("model_exchange_null", c == NULL);
+    c = f.instantiate("m", (fmi2Type)7, f.guid, "", &CALLBACKS, fmi2False, fmi2True);
+    report("bad_fmu_type_null", c == NULL);
     c = f.instantiate("m", fmi2CoSimulation, f.guid, "file:/odd%C3%BCpath/x", &CALLBACKS, fmi2False, fmi2True);
     report("odd_resource_uri_ok", c != NULL);
     f.free_instance(c);
