@@ -60,10 +60,22 @@ def _code_blocks() -> list[tuple[str, str, str]]:
 def test_every_readme_code_block_is_run_by_a_test():
     """A new block must get its test here: the three known blocks are the Quick start (test_readme,
     .ci/run), the Python API block and the build commands of "Use the FMU in other tools"."""
-    known = {("Quick start", "sh"), ("Python API", "python"), ("Use the FMU in other tools", "sh")}
+    known = {("Quick start", "sh"), ("Python API", "python"), ("Use the FMU in other tools", "sh"),
+             ("Use the FMU in other tools", "python")}
     blocks = {(title, lang) for title, lang, _ in _code_blocks()}
     assert blocks == known, blocks ^ known
-    assert len(_code_blocks()) == 3
+    assert len(_code_blocks()) == 4
+
+
+def test_the_model_exchange_block_runs(tmp_path, monkeypatch):
+    """The Model Exchange example, as written: CVODE through tooth separation."""
+    import numpy as np
+
+    (code,) = [code for title, lang, code in _code_blocks() if title == "Use the FMU in other tools" and lang == "python"]
+    monkeypatch.chdir(tmp_path)
+    namespace = {}
+    exec(compile(code, "README.md (Model Exchange)", "exec"), namespace)
+    assert len(namespace["me"]) == 5001 and np.sum(np.diff(namespace["me"]["contact_state"]) != 0) > 200
 
 
 @pytest.mark.slow
