@@ -103,3 +103,72 @@ gm_status gm_state_deserialize(gm_model *m, const unsigned char *in, size_t size
     memcpy(&reader.d, in, sizeof reader.d);
     return gm_state_save(&reader, state);
 }
+
+/* Model Exchange (gearmesh.h offers it): states and derivatives of nothing, the floor of an ME host. */
+void gm_use_model_exchange(gm_model *m) { (void)m; }
+
+gm_status gm_enter_event_mode(gm_model *m) {
+    (void)m;
+    return GM_OK;
+}
+
+gm_status gm_update_discrete_states(gm_model *m, int *values_changed) {
+    (void)m;
+    *values_changed = 0;
+    return GM_OK;
+}
+
+gm_status gm_enter_continuous_time_mode(gm_model *m) {
+    (void)m;
+    return GM_OK;
+}
+
+gm_status gm_completed_integrator_step(gm_model *m, int *enter_event_mode) {
+    (void)m;
+    *enter_event_mode = 0;
+    return GM_OK;
+}
+
+gm_status gm_set_time(gm_model *m, double time) {
+    (void)m, (void)time;
+    return GM_OK;
+}
+
+static gm_status zeros(double *x, size_t n) {
+    size_t i;
+    for (i = 0; i < n; ++i) x[i] = 0.0;
+    return GM_OK;
+}
+
+gm_status gm_get_continuous_states(gm_model *m, double *x, size_t nx) {
+    (void)m;
+    return zeros(x, nx);
+}
+
+gm_status gm_set_continuous_states(gm_model *m, const double *x, size_t nx) {
+    (void)m, (void)x, (void)nx;
+    return GM_OK;
+}
+
+gm_status gm_get_derivatives(gm_model *m, double *dx, size_t nx) {
+    (void)m;
+    return zeros(dx, nx);
+}
+
+gm_status gm_get_event_indicators(gm_model *m, double *z, size_t nz) {
+    (void)m;
+    return zeros(z, nz);
+}
+
+gm_status gm_get_nominals(gm_model *m, double *nominal, size_t nx) {
+    size_t i;
+    (void)m;
+    for (i = 0; i < nx; ++i) nominal[i] = 1.0;
+    return GM_OK;
+}
+
+gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, size_t n_unknowns,
+                                    const unsigned int *knowns, size_t n_knowns, const double *seed, double *out) {
+    (void)m, (void)unknowns, (void)knowns, (void)n_knowns, (void)seed;
+    return zeros(out, n_unknowns);
+}
