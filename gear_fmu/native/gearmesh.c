@@ -962,24 +962,21 @@ gm_status gm_exit_initialization(gm_model *m) {
     return GM_OK;
 }
 
-gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
+/* The inputs of the step ahead (co-simulation) or of the point the solver asks for (Model Exchange):
+   Discard for one that is not finite (refusal names the consequence), the coefficients of a new
+   torque with a Warning once per excursion above the table, a notice for a reversed speed, and the
+   phase rate and line speed of the gear speed. */
+static gm_status take_inputs(gm_model *m, const char *refusal) {
     gm_data *d = &m->d;
-    gm_status status;
     double *p = d->params;
-    double torque = d->pinion_torque, speed = d->gear_speed, rate, fm_step;
-    *last_time = d->state[GM_TIME];
-    if (d->model_exchange) {
-        gm_log(m, GM_ERROR, "doStep is a co-simulation function; this instance was instantiated for Model Exchange");
-        return GM_ERROR;
-    }
-    status = gm_step_problem(m, current_time, step_size);
-    if (status != GM_OK) return status;
+    double torque = d->pinion_torque, speed = d->gear_speed;
+    gm_status status = GM_OK;
     if (!isfinite(torque)) {
-        gm_log(m, GM_DISCARD, "input pinion_torque must be finite (got %g); step refused, state kept", torque);
+        gm_log(m, GM_DISCARD, "input pinion_torque must be finite (got %g)%s", torque, refusal);
         return GM_DISCARD;
     }
     if (!isfinite(speed)) {
-        gm_log(m, GM_DISCARD, "input gear_speed must be finite (got %g); step refused, state kept", speed);
+        gm_log(m, GM_DISCARD, "input gear_speed must be finite (got %g)%s", speed, refusal);
         return GM_DISCARD;
     }
     if (torque != d->last_torque) {
@@ -995,9 +992,26 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
         d->warned_reverse = 1;
         gm_log(m, GM_OK, "gear_speed is negative: the mesh phase runs backwards (reversed rotation)");
     }
-    rate = GM_TEETH_GEAR * speed;
-    p[GM_PHASE_RATE] = rate;
+    p[GM_PHASE_RATE] = GM_TEETH_GEAR * speed;
     p[GM_LINE_SPEED] = GM_BASE_RADIUS_GEAR * speed;
+    return status;
+}
+
+gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
+    gm_data *d = &m->d;
+    gm_status status;
+    double *p = d->params;
+    double speed = d->gear_speed, rate, fm_step;
+    *last_time = d->state[GM_TIME];
+    if (d->model_exchange) {
+        gm_log(m, GM_ERROR, "doStep is a co-simulation function; this instance was instantiated for Model Exchange");
+        return GM_ERROR;
+    }
+    status = gm_step_problem(m, current_time, step_size);
+    if (status != GM_OK) return status;
+    status = take_inputs(m, "; step refused, state kept");
+    if (status > GM_WARNING) return status;
+    rate = p[GM_PHASE_RATE];
     fm_step = rate != 0.0 ? GM_TWO_PI / (d->steps_per_cycle * fabs(rate)) : HUGE_VAL;
     p[GM_MAX_STEP] = python_fmin(fm_step, d->fn_step);
     if (step_size > GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]) { /* no division: the limit may be 0 */
@@ -1269,36 +1283,12 @@ static gm_status me_allowed(const gm_model *m, const char *name, int needs_event
    torque table, else OK. */
 static gm_status me_sync(gm_model *m) {
     gm_data *d = &m->d;
-    double *p = d->params;
-    double torque = d->pinion_torque, speed = d->gear_speed;
-    gm_status status = GM_OK;
-    if (!isfinite(torque)) {
-        gm_log(m, GM_DISCARD, "input pinion_torque must be finite (got %g)", torque);
-        return GM_DISCARD;
+    gm_status status = take_inputs(m, "");
+    if (status > GM_WARNING) return status;
+    if (d->mass_model == 1 && d->gear_speed != d->state[GM_GEAR_SPEED]) { /* w_p is the state: q' = V - R_bg w_g */
+        d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (d->gear_speed - d->state[GM_GEAR_SPEED]);
     }
-    if (!isfinite(speed)) {
-        gm_log(m, GM_DISCARD, "input gear_speed must be finite (got %g)", speed);
-        return GM_DISCARD;
-    }
-    if (torque != d->last_torque) {
-        int flag = load_coefficients(d, torque);
-        if (flag > 0 && d->clamp <= 0) {
-            warn_clamp(m, torque);
-            status = GM_WARNING;
-        }
-        d->clamp = flag;
-        d->fn_step = fn_limited_step(d);
-    }
-    if (speed < 0.0 && !d->warned_reverse) {
-        d->warned_reverse = 1;
-        gm_log(m, GM_OK, "gear_speed is negative: the mesh phase runs backwards (reversed rotation)");
-    }
-    if (d->mass_model == 1 && speed != d->state[GM_GEAR_SPEED]) { /* w_p is the state: q' = V - R_bg w_g */
-        d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (speed - d->state[GM_GEAR_SPEED]);
-    }
-    d->state[GM_GEAR_SPEED] = speed;
-    p[GM_PHASE_RATE] = GM_TEETH_GEAR * speed;
-    p[GM_LINE_SPEED] = GM_BASE_RADIUS_GEAR * speed;
+    d->state[GM_GEAR_SPEED] = d->gear_speed;
     return status;
 }
 
