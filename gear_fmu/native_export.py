@@ -345,7 +345,7 @@ def _interfaces(root: Element, model_identifier: str, fmi_version: int) -> None:
             {
                 **common,
                 "canHandleVariableCommunicationStepSize": "true",
-                "canInterpolateInputs": "false",
+                "canInterpolateInputs": "true",  # first-order input derivatives (advance_ramp)
                 "maxOutputDerivativeOrder": "0",
                 "canRunAsynchronuously": "false",
                 **state,

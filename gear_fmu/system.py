@@ -74,9 +74,19 @@ def _steps(stop_time: float, step: float) -> int:
 
 
 def run_fmpy(
-    system: System, stop_time: float, step: float, record: Mapping[str, Sequence[str]]
+    system: System,
+    stop_time: float,
+    step: float,
+    record: Mapping[str, Sequence[str]],
+    input_derivatives: bool = False,
 ) -> dict[str, np.ndarray]:
-    """Fixed-step Jacobi co-simulation with fmpy; returns {"time", "component.variable": array}."""
+    """Fixed-step Jacobi co-simulation with fmpy; returns {"time", "component.variable": array}.
+
+    ``input_derivatives``: to every FMI 2.0 FMU that declares ``canInterpolateInputs`` (the native
+    mesh), also pass each connected input's first derivative, extrapolated from the source's last
+    two communication points, (y_k - y_(k-1)) / h (zero at the first step), so that the input ramps
+    over the step instead of being held. The error of the ramp is O(h^2 y''), the hold's O(h y').
+    """
     from .host import MeshFMU
 
     steps = _steps(stop_time, step)
@@ -96,6 +106,11 @@ def run_fmpy(
             for k in system.connections
         ]
         readers = [(fmus[name], [fmus[name].vr(v) for v in variables]) for name, variables in record.items()]
+        ramped = [
+            input_derivatives and dst.fmi_version == 2 and bool(dst.description.coSimulation.canInterpolateInputs)
+            for _, _, dst, _ in links
+        ]
+        previous: list[float | None] = [None] * len(links)
         for i in range(steps + 1):
             col = 0
             for fmu, vrs in readers:
@@ -105,8 +120,13 @@ def run_fmpy(
             if i == steps:
                 break
             values = [src.get_reals_vr([out])[0] for src, out, _, _ in links]
-            for (_, _, dst, inp), value in zip(links, values):
+            for j, ((_, _, dst, inp), value) in enumerate(zip(links, values)):
                 dst.set_reals([inp], [value])
+                if ramped[j]:
+                    last = previous[j]
+                    rate = 0.0 if last is None else (value - last) / step
+                    dst.raw.setRealInputDerivatives([inp], [1], [rate])
+                    previous[j] = value
             for fmu in fmus.values():
                 fmu.step(step)
     finally:

@@ -304,8 +304,22 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[]) {
     CHECK_INSTANCE(c);
+#ifdef GM_INPUT_DERIVATIVES
+    {
+        size_t i;
+        CHECK_ARRAY(vr, nvr, "fmi2SetRealInputDerivatives");
+        CHECK_ARRAY(order, nvr, "fmi2SetRealInputDerivatives");
+        CHECK_ARRAY(value, nvr, "fmi2SetRealInputDerivatives");
+        for (i = 0; i < nvr; ++i) {
+            gm_status status = gm_set_input_derivative(&inst->model, vr[i], order[i], value[i]);
+            if (status != GM_OK) return to_fmi2(status);
+        }
+        return fmi2OK;
+    }
+#else
     (void)vr, (void)nvr, (void)order, (void)value;
     return refuse(inst, "fmi2SetRealInputDerivatives is not supported (canInterpolateInputs=false)");
+#endif
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,

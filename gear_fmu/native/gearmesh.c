@@ -962,6 +962,41 @@ gm_status gm_exit_initialization(gm_model *m) {
     return GM_OK;
 }
 
+static int advance_ramp(gm_model *m, double duration, gm_status *status);
+
+/* The sub-step limit from the natural frequency at the torque T [s] (fn_limited_step's, with K0 of T). */
+static double fn_step_at(const gm_data *d, double torque) {
+    const double *grid = GM_TORQUE_GRID;
+    const double(*table)[GM_COEF_SIZE] = d->etc_enabled ? GM_TABLE_ETC : GM_TABLE_NO_ETC;
+    double a = fabs(torque), k0, fn;
+    if (a <= grid[0]) {
+        k0 = table[0][0];
+    } else if (a >= grid[GM_TORQUE_POINTS - 1]) {
+        k0 = table[GM_TORQUE_POINTS - 1][0];
+    } else {
+        int row;
+        double weight;
+        torque_bracket(a, &row, &weight);
+        k0 = (1.0 - weight) * table[row][0] + weight * table[row + 1][0];
+    }
+    fn = sqrt(python_fmax(k0, 1.0) / d->params[GM_MASS]) / GM_TWO_PI;
+    return 1.0 / (d->steps_per_cycle * fn);
+}
+
+/* The coefficients of torque T with the clamp warning of take_inputs (once per excursion above the table). */
+static gm_status torque_coefficients(gm_model *m, double torque) {
+    gm_data *d = &m->d;
+    gm_status status = GM_OK;
+    int flag = load_coefficients(d, torque);
+    if (flag > 0 && d->clamp <= 0) { /* once per excursion above the table */
+        warn_clamp(m, torque);
+        status = GM_WARNING;
+    }
+    d->clamp = flag;
+    d->fn_step = fn_limited_step(d);
+    return status;
+}
+
 /* The inputs of the step ahead (co-simulation) or of the point the solver asks for (Model Exchange):
    Discard for one that is not finite (refusal names the consequence), the coefficients of a new
    torque with a Warning once per excursion above the table, a notice for a reversed speed, and the
@@ -979,15 +1014,7 @@ static gm_status take_inputs(gm_model *m, const char *refusal) {
         gm_log(m, GM_DISCARD, "input gear_speed must be finite (got %g)%s", speed, refusal);
         return GM_DISCARD;
     }
-    if (torque != d->last_torque) {
-        int flag = load_coefficients(d, torque);
-        if (flag > 0 && d->clamp <= 0) { /* once per excursion above the table */
-            warn_clamp(m, torque);
-            status = GM_WARNING;
-        }
-        d->clamp = flag;
-        d->fn_step = fn_limited_step(d);
-    }
+    if (torque != d->last_torque) status = torque_coefficients(m, torque);
     if (speed < 0.0 && !d->warned_reverse) { /* a reversal is normal operation: a notice, status OK */
         d->warned_reverse = 1;
         gm_log(m, GM_OK, "gear_speed is negative: the mesh phase runs backwards (reversed rotation)");
@@ -1002,6 +1029,7 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     gm_status status;
     double *p = d->params;
     double speed = d->gear_speed, rate, fm_step;
+    int ramp;
     *last_time = d->state[GM_TIME];
     if (d->model_exchange) {
         gm_log(m, GM_ERROR, "doStep is a co-simulation function; this instance was instantiated for Model Exchange");
@@ -1011,14 +1039,33 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     if (status != GM_OK) return status;
     status = take_inputs(m, "; step refused, state kept");
     if (status > GM_WARNING) return status;
+    ramp = d->torque_rate != 0.0 || d->speed_rate != 0.0;
     rate = p[GM_PHASE_RATE];
+    if (ramp) { /* the sub-step limits of both ends of the ramp */
+        double end = GM_TEETH_GEAR * (speed + d->speed_rate * step_size);
+        if (fabs(end) > fabs(rate)) rate = end;
+    }
     fm_step = rate != 0.0 ? GM_TWO_PI / (d->steps_per_cycle * fabs(rate)) : HUGE_VAL;
     p[GM_MAX_STEP] = python_fmin(fm_step, d->fn_step);
+    if (ramp) p[GM_MAX_STEP] = python_fmin(p[GM_MAX_STEP], fn_step_at(d, d->pinion_torque + d->torque_rate * step_size));
     if (step_size > GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]) { /* no division: the limit may be 0 */
         gm_log(m, GM_DISCARD,
                "communication step %g s needs more than %.0f sub-steps (sub-step %.3g s); use a step below %.3g s",
                step_size, GM_MAX_SUBSTEPS_PER_CALL, p[GM_MAX_STEP], GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]);
         return GM_DISCARD;
+    }
+    if (ramp) { /* first-order inputs: the Model Exchange right-hand side under RK4 (advance_ramp) */
+        gm_status end = GM_OK;
+        d->state[GM_TIME] = current_time;
+        if (advance_ramp(m, step_size, &end) < 0) {
+            d->state[GM_TIME] = *last_time;
+            gm_log(m, GM_DISCARD, "the integration diverged in the step at t = %g s; step refused, state kept", current_time);
+            return GM_DISCARD;
+        }
+        d->torque_rate = 0.0; /* FMI 2.0: the derivatives hold for one step */
+        d->speed_rate = 0.0;
+        *last_time = d->state[GM_TIME];
+        return end > status ? end : status;
     }
     {
         /* The kernel writes the state back only when the step ended finite. */
@@ -1163,7 +1210,7 @@ static double mean_stiffness_slope(const gm_data *d, double torque) {
 /* The quantities of me_evaluate. */
 enum { MQ_DTE_RATE = 0, MQ_VELOCITY_RATE, MQ_PHASE_RATE, MQ_DISSIPATION, MQ_INPUT_POWER, MQ_OUTPUT_POWER,
        MQ_PINION_SPEED, MQ_GEAR_TORQUE, MQ_FORCE, MQ_STIFFNESS, MQ_POTENTIAL, MQ_KINETIC, MQ_DAMPING, MQ_UTE,
-       MQ_STE, MQ_DRIVE_OVERLAP, MQ_BACK_OVERLAP, MQ_COUNT };
+       MQ_STE, MQ_DRIVE_OVERLAP, MQ_BACK_OVERLAP, MQ_DEFLECTION, MQ_DEFLECTION_RATE, MQ_COUNT };
 /* The knowns of a directional derivative: the continuous states (GM_ME_*), then the two inputs. */
 enum { KN_TORQUE = GM_CONTINUOUS_STATES, KN_SPEED, KN_COUNT };
 
@@ -1208,6 +1255,8 @@ static void me_evaluate(const gm_data *d, const double *seed, double *value, dou
     value[MQ_STE] = load != 0.0 ? s.e + (copysign(b, load) + load / s.k) : s.e;
     value[MQ_DRIVE_OVERLAP] = u - b;
     value[MQ_BACK_OVERLAP] = -u - b;
+    value[MQ_DEFLECTION] = u;
+    value[MQ_DEFLECTION_RATE] = w;
     if (seed != NULL) {
         double dq = seed[GM_ME_DTE], dv = seed[GM_ME_VELOCITY], dx = seed[GM_ME_PHASE];
         double dt = seed[KN_TORQUE], ds = seed[KN_SPEED];
@@ -1245,6 +1294,8 @@ static void me_evaluate(const gm_data *d, const double *seed, double *value, dou
         tangent[MQ_STE] = load != 0.0 ? de + (dload / s.k - load * dk / (s.k * s.k)) : de;
         tangent[MQ_DRIVE_OVERLAP] = du;
         tangent[MQ_BACK_OVERLAP] = -du;
+        tangent[MQ_DEFLECTION] = du;
+        tangent[MQ_DEFLECTION_RATE] = dw;
     }
 }
 
@@ -1579,6 +1630,171 @@ gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, s
     return status;
 }
 
+/* ------------------------------------------------------------------ input derivatives (co-simulation) */
+/*
+ * With first-order input derivatives (fmi2SetRealInputDerivatives) a step sees T(t) = T + T' t and
+ * w_g(t) = w_g + w_g' t, so the phase x(t) = x0 + z_g (w_g t + w_g' t^2 / 2) is no longer evenly
+ * spaced on the sub-step grid and the harmonic recurrence of advance does not apply; neither does
+ * its u-form, whose epsilon'' x'^2 assumed x' constant. advance_ramp integrates the Model Exchange
+ * right-hand side (me_evaluate, at the stage's T, w_g and x, the coefficients interpolated at T(t))
+ * with classical RK4 on advance's sub-step grid (the limits of both ends of the ramp), the energy
+ * integrals as three more components, and each contact edge located on the cubic Hermite
+ * interpolant of u = q - epsilon and its rate, as advance does. The Python runtime cannot receive
+ * input derivatives (PythonFMU offers none), so this path is the native runtime's own.
+ */
+
+/* The scratch instance w at t into the step from the instance d, for the states y (q, V, D, W_in,
+   W_out) in contact state mode; the rates in f and every quantity of me_evaluate in value. */
+static void ramp_point(gm_data *w, const gm_data *d, double t, const double *y, int mode, double *f, double *value) {
+    double torque = d->pinion_torque + d->torque_rate * t;
+    double speed = d->gear_speed + d->speed_rate * t;
+    if (torque != w->last_torque) load_coefficients(w, torque);
+    w->state[GM_GEAR_SPEED] = speed;
+    w->state[GM_DTE] = y[0];
+    w->state[GM_DTE_RATE] = d->mass_model == 1 ? y[1] - GM_BASE_RADIUS_GEAR * speed : y[1];
+    w->state[GM_PHASE] = d->state[GM_PHASE] + GM_TEETH_GEAR * (d->gear_speed * t + 0.5 * d->speed_rate * (t * t));
+    w->state[GM_CONTACT] = (double)mode;
+    me_evaluate(w, NULL, value, NULL);
+    f[0] = value[MQ_DTE_RATE];
+    f[1] = value[MQ_VELOCITY_RATE];
+    f[2] = value[MQ_DISSIPATION];
+    f[3] = value[MQ_INPUT_POWER];
+    f[4] = value[MQ_OUTPUT_POWER];
+}
+
+#define GM_RAMP_STATES 5
+
+/* One classical RK4 step of length h from t, with f0 the rates at (t, y); the result in out, and the
+   rates and quantities at its end in f1 and value. */
+static void ramp_rk4(gm_data *w, const gm_data *d, double t, double h, const double *y, const double *f0, int mode,
+                     double *out, double *f1, double *value) {
+    double k2[GM_RAMP_STATES], k3[GM_RAMP_STATES], k4[GM_RAMP_STATES], z[GM_RAMP_STATES];
+    int j;
+    for (j = 0; j < GM_RAMP_STATES; ++j) z[j] = y[j] + 0.5 * h * f0[j];
+    ramp_point(w, d, t + 0.5 * h, z, mode, k2, value);
+    for (j = 0; j < GM_RAMP_STATES; ++j) z[j] = y[j] + 0.5 * h * k2[j];
+    ramp_point(w, d, t + 0.5 * h, z, mode, k3, value);
+    for (j = 0; j < GM_RAMP_STATES; ++j) z[j] = y[j] + h * k3[j];
+    ramp_point(w, d, t + h, z, mode, k4, value);
+    for (j = 0; j < GM_RAMP_STATES; ++j) out[j] = y[j] + (h / 6.0) * ((f0[j] + k4[j]) + 2.0 * (k2[j] + k3[j]));
+    ramp_point(w, d, t + h, out, mode, f1, value);
+}
+
+/* Integrate the step of duration [s] with the instance's input derivatives; returns the number of
+   contact events, or -1 (the state untouched) when it does not end finite. On success the state,
+   the outputs and the coefficients are those of the step's end; *status is Warning when the torque
+   ended above the table (once per excursion). */
+static int advance_ramp(gm_model *m, double duration, gm_status *status) {
+    gm_data *d = &m->d;
+    gm_data w = *d; /* the scratch instance of each stage */
+    double y[GM_RAMP_STATES], yn[GM_RAMP_STATES], f0[GM_RAMP_STATES], f1[GM_RAMP_STATES];
+    double v0[MQ_COUNT], v1[MQ_COUNT], b = d->half_backlash, h, x, period = d->params[GM_PERIOD], speed;
+    int mode = (int)d->state[GM_CONTACT], steps, i, j, events = 0;
+    double ratio = duration / d->params[GM_MAX_STEP];
+    if (!(ratio < 2.0e9)) return -1;
+    steps = (int)ceil(ratio - 1e-9);
+    if (steps < 1) steps = 1;
+    h = duration / steps;
+    y[0] = d->state[GM_DTE];
+    y[1] = velocity_state(d); /* with mass_model 1, w_p is continuous across a new gear speed */
+    y[2] = d->state[GM_DISSIPATED];
+    y[3] = d->state[GM_INPUT_WORK];
+    y[4] = d->state[GM_OUTPUT_WORK];
+    w.last_torque = NAN; /* the first stage loads the coefficients of its torque */
+    ramp_point(&w, d, 0.0, y, mode, f0, v0);
+    for (i = 0; i < steps; ++i) {
+        double ta = i * h, t_in = 0.0;
+        int new_mode, guard = 0;
+        ramp_rk4(&w, d, ta, h, y, f0, mode, yn, f1, v1);
+        new_mode = contact_state(v1[MQ_DEFLECTION], b);
+        while (new_mode != mode && guard < GM_MAX_EVENTS_PER_STEP) {
+            /* the edge on the Hermite interpolant of u, then the rest of the sub-step in the new state */
+            double level = mode == 1 ? b : (mode == -1 ? -b : (v1[MQ_DEFLECTION] > b ? b : -b));
+            double rest = h - t_in;
+            double tau = crossing(v0[MQ_DEFLECTION], v0[MQ_DEFLECTION_RATE], v1[MQ_DEFLECTION], v1[MQ_DEFLECTION_RATE],
+                                  rest, level);
+            ramp_rk4(&w, d, ta + t_in, tau, y, f0, mode, yn, f1, v1);
+            for (j = 0; j < GM_RAMP_STATES; ++j) y[j] = yn[j];
+            mode = entered(level, v1[MQ_DEFLECTION_RATE], b);
+            t_in += tau;
+            events += 1;
+            guard += 1;
+            ramp_point(&w, d, ta + t_in, y, mode, f0, v0); /* the rates in the state entered */
+            rest = h - t_in;
+            if (rest <= 1e-12 * h) {
+                for (j = 0; j < GM_RAMP_STATES; ++j) yn[j] = y[j];
+                for (j = 0; j < GM_RAMP_STATES; ++j) f1[j] = f0[j];
+                for (j = 0; j < MQ_COUNT; ++j) v1[j] = v0[j];
+                new_mode = mode;
+                break;
+            }
+            ramp_rk4(&w, d, ta + t_in, rest, y, f0, mode, yn, f1, v1);
+            new_mode = contact_state(v1[MQ_DEFLECTION], b);
+        }
+        if (new_mode != mode) { /* more edges than a sub-step can hold: enter the state u shows */
+            mode = new_mode;
+            ramp_point(&w, d, ta + h, yn, mode, f1, v1);
+        }
+        for (j = 0; j < GM_RAMP_STATES; ++j) {
+            y[j] = yn[j];
+            f0[j] = f1[j];
+            if (!isfinite(y[j])) return -1;
+        }
+        for (j = 0; j < MQ_COUNT; ++j) v0[j] = v1[j];
+    }
+    speed = d->gear_speed + d->speed_rate * duration;
+    x = d->state[GM_PHASE] + GM_TEETH_GEAR * (d->gear_speed * duration + 0.5 * d->speed_rate * (duration * duration));
+    if (!(isfinite(x) && isfinite(speed) && isfinite(v0[MQ_FORCE]) && isfinite(v0[MQ_STE]))) return -1;
+    d->state[GM_TIME] += duration;
+    d->state[GM_DTE] = y[0];
+    d->state[GM_GEAR_SPEED] = speed;
+    d->state[GM_DTE_RATE] = d->mass_model == 1 ? y[1] - GM_BASE_RADIUS_GEAR * speed : y[1];
+    d->state[GM_PHASE] = x - period * floor(x / period);
+    d->state[GM_CONTACT] = (double)mode;
+    d->state[GM_DISSIPATED] = y[2];
+    d->state[GM_INPUT_WORK] = y[3];
+    d->state[GM_OUTPUT_WORK] = y[4];
+    d->state[GM_STIFFNESS] = v0[MQ_STIFFNESS];
+    d->state[GM_FORCE] = v0[MQ_FORCE];
+    d->state[GM_POTENTIAL] = v0[MQ_POTENTIAL];
+    d->state[GM_UTE] = v0[MQ_UTE];
+    d->state[GM_STE] = v0[MQ_STE];
+    *status = torque_coefficients(m, d->pinion_torque + d->torque_rate * duration);
+    d->params[GM_PHASE_RATE] = GM_TEETH_GEAR * speed;
+    d->params[GM_LINE_SPEED] = GM_BASE_RADIUS_GEAR * speed;
+    return events;
+}
+
+static gm_status settable(const gm_model *m, const char *name, int is_parameter);
+
+gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, double value) {
+    gm_status status = settable(m, vr == VR_PINION_TORQUE ? "pinion_torque's derivative" : "an input derivative", 0);
+    if (status != GM_OK) return status;
+    if (m->d.model_exchange) {
+        gm_log(m, GM_ERROR, "input derivatives are a co-simulation call; in Model Exchange the host integrates the inputs");
+        return GM_ERROR;
+    }
+    if (vr != VR_PINION_TORQUE && vr != VR_GEAR_SPEED) {
+        gm_log(m, GM_ERROR, "value reference %u has no input derivative: only pinion_torque and gear_speed are inputs", vr);
+        return GM_ERROR;
+    }
+    if (order != 1) {
+        gm_log(m, GM_ERROR, "input derivatives of order %d are not supported: order 1 only (a ramp over the step)", order);
+        return GM_ERROR;
+    }
+    if (!isfinite(value)) {
+        gm_log(m, GM_ERROR, "the derivative of %s must be finite (got %g); it is kept",
+               vr == VR_PINION_TORQUE ? "pinion_torque" : "gear_speed", value);
+        return GM_ERROR;
+    }
+    if (vr == VR_PINION_TORQUE) {
+        m->d.torque_rate = value;
+    } else {
+        m->d.speed_rate = value;
+    }
+    return GM_OK;
+}
+
 /* ------------------------------------------------------------------ variables */
 
 /* Outputs before the first step are calculated from the current parameters and inputs. */
@@ -1883,6 +2099,11 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
     }
     if (!isfinite(d->start_time)) {
         snprintf(message, size, "start time must be finite (got %g)", d->start_time);
+        return 1;
+    }
+    if (!(isfinite(d->torque_rate) && isfinite(d->speed_rate))) {
+        snprintf(message, size, "the input derivatives must be finite (got %g N.m/s, %g rad/s2)", d->torque_rate,
+                 d->speed_rate);
         return 1;
     }
     if (!isfinite(d->last_torque)) {

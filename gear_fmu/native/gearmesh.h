@@ -31,6 +31,8 @@
 enum { GM_ME_DTE = 0, GM_ME_VELOCITY, GM_ME_PHASE, GM_ME_DISSIPATED, GM_ME_INPUT_WORK, GM_ME_OUTPUT_WORK,
        GM_CONTINUOUS_STATES };
 #define GM_EVENT_INDICATORS 2
+/* Co-simulation with first-order input derivatives (fmi2SetRealInputDerivatives, gm_model.h). */
+#define GM_INPUT_DERIVATIVES 1
 
 #include "gm_model.h"
 
@@ -82,6 +84,8 @@ typedef struct {
     double fn_step;                /* sub-step limit from f_n [s] */
     int model_exchange;            /* 1: the host integrates the states (Model Exchange), 0: doStep */
     int event_mode;                /* Model Exchange: 1 in event mode, 0 in continuous-time mode */
+    double torque_rate;            /* dT/dt over the next step only [N m/s] (0: T held) */
+    double speed_rate;             /* d w_g / dt over the next step only [rad/s^2] (0: w_g held) */
 } gm_data;
 
 struct gm_model {
@@ -92,7 +96,8 @@ struct gm_model {
 
 /* The serialised state's format (gm_state.c) and the check of deserialised data (gearmesh.c). */
 #define GM_SERIAL_MAGIC "GEARFMU"
-#define GM_SERIAL_VERSION 5u /* 3: the unloaded transmission error; 4: the hunting-period knots; 5: Model Exchange */
+#define GM_SERIAL_VERSION 5u /* 3: the unloaded transmission error; 4: the hunting-period knots; 5: Model Exchange,
+                                 input derivatives */
 int gm_data_problem(const gm_data *d, char *message, size_t size);
 
 #endif

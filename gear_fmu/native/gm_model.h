@@ -91,4 +91,11 @@ gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, s
                                     const unsigned int *knowns, size_t n_knowns, const double *seed, double *out);
 #endif
 
+/* First-order input derivatives in co-simulation, for a model whose header defines
+   GM_INPUT_DERIVATIVES: over the next doStep (only, as FMI 2.0 says) the input of value reference vr
+   is its value plus value [unit/s] times the time into the step. Order 1 only. */
+#ifdef GM_INPUT_DERIVATIVES
+gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, double value);
+#endif
+
 #endif
