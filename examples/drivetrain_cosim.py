@@ -77,6 +77,17 @@ RECORD = {
 
 
 def simulate(system: System, master: str, stop_time: float = STOP_TIME, step: float = STEP, record=RECORD):
+    """The series of one master: libcosim, fmpy (the inputs held over each step), fmpy-ramp (fmpy
+    with first-order input derivatives extrapolated from the last two points) or me (every FMU in
+    Model Exchange, integrated as one ODE; ``step`` is then the output interval only)."""
+    if master == "me":
+        from gear_fmu.me_host import simulate_me_system
+
+        series = simulate_me_system(system, stop_time, step, record)
+        series.pop("events")
+        return series
+    if master == "fmpy-ramp":
+        return run_fmpy(system, stop_time, step, record, input_derivatives=True)
     run = run_libcosim if master == "libcosim" else run_fmpy
     return run(system, stop_time, step, record)
 
@@ -200,7 +211,9 @@ def plot(series_by_master: dict[str, dict], path: Path) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--master", choices=["libcosim", "fmpy", "both"], default="libcosim")
+    ap.add_argument("--master", choices=["libcosim", "fmpy", "fmpy-ramp", "me", "both"], default="libcosim",
+                    help="libcosim or fmpy (inputs held over each step), fmpy-ramp (fmpy with input derivatives), "
+                         "me (Model Exchange: one ODE, no step; needs --runtime native), both (libcosim and fmpy)")
     ap.add_argument("--mass-model", choices=list(MASS_MODELS), default="pinion",
                     help="the mesh FMU's mass model (default pinion: the FMU holds the pinion, the load the gear)")
     ap.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of the mesh FMU")
@@ -215,6 +228,9 @@ def main(argv=None) -> int:
         ap.error(f"--step must be in (0, 1e-3] s (got {args.step:g})")
     if not (math.isfinite(args.stop_time) and 10 * args.step <= args.stop_time <= 10.0):
         ap.error(f"--stop-time must be in [10 steps, 10 s] (got {args.stop_time:g})")
+    if args.master in ("me", "fmpy-ramp") and args.runtime != "native":
+        ap.error(f"--master {args.master} needs --runtime native (the PythonFMU runtime offers co-simulation only, "
+                 "without input derivatives)")
     paths = build_fmus(Path(args.out) if args.out else None, args.runtime)
     masters = ["libcosim", "fmpy"] if args.master == "both" else [args.master]
     if "libcosim" in masters and not libcosim_available():

@@ -58,6 +58,16 @@ RECORD = {"mesh1": ["dte", "pinion_speed"], "mesh2": ["dte", "pinion_speed"], "s
 
 
 def simulate(system, master, stop_time, step, record=RECORD):
+    """libcosim or fmpy (inputs held), fmpy-ramp (input derivatives), me (one ODE; ``step`` is the
+    output interval)."""
+    if master == "me":
+        from gear_fmu.me_host import simulate_me_system
+
+        series = simulate_me_system(system, stop_time, step, record)
+        series.pop("events")
+        return series
+    if master == "fmpy-ramp":
+        return run_fmpy(system, stop_time, step, record, input_derivatives=True)
     return (run_libcosim if master == "libcosim" else run_fmpy)(system, stop_time, step, record)
 
 
@@ -182,7 +192,8 @@ def plot(run: dict, mode: dict, path: Path) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--master", choices=["libcosim", "fmpy"], default="libcosim")
+    ap.add_argument("--master", choices=["libcosim", "fmpy", "fmpy-ramp", "me"], default="libcosim",
+                    help="fmpy-ramp: input derivatives; me: Model Exchange, one ODE (both need --runtime native)")
     ap.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of both mesh FMUs")
     ap.add_argument("--json", action="store_true", help="print modes and mesh frequencies as JSON")
     ap.add_argument("--plot", metavar="FILE.png", help="plot the spectra")
@@ -193,6 +204,9 @@ def main(argv=None) -> int:
         print("two_stage_gearbox: libcosimpy is not installed (pip install '.[cosim]'); running the fmpy master instead",
               file=sys.stderr)
         master = "fmpy"
+    if master in ("me", "fmpy-ramp") and args.runtime != "native":
+        ap.error(f"--master {master} needs --runtime native (the PythonFMU runtime offers co-simulation only, "
+                 "without input derivatives)")
     paths = build_fmus(Path(args.out) if args.out else None, args.runtime)
     mode = modes(paths, master)
     run = operating(paths, master)

@@ -479,6 +479,8 @@ def cmd_info(args) -> int:
         f"{args.fmu}: pair {info['pair']}, {info['runtime']} runtime, FMI {info['fmi_version']}, model {info['model_name']}"
     )
     print(f"  binaries: {', '.join(info['binaries']) or 'none (sources only)'}")
+    smooth = ", with first-order input derivatives" if info["input_derivatives"] else ""
+    print(f"  interfaces: {' and '.join(info['interfaces'])}{smooth}")
     print(
         f"  stiffness table |T| {lo:g}..{hi:g} N.m ({info['torque_points']} points); teeth {info['teeth'][0]}/"
         f"{info['teeth'][1]}; equivalent mass {info['equivalent_mass']:.5g} kg"

@@ -59,7 +59,8 @@ def describe_fmu(path) -> dict:
 
     Returns a JSON-serialisable dict with keys ``path``, ``pair``, ``model_name``, ``runtime``,
     ``fmi_version``, ``generation_tool``, ``binaries`` (the ``binaries/`` folders: the platforms the
-    FMU runs on), ``torque_range`` [N m], ``torque_points``, ``teeth`` (pinion, gear),
+    FMU runs on), ``interfaces`` (ModelExchange and/or CoSimulation), ``input_derivatives`` (whether
+    co-simulation takes first-order input derivatives), ``torque_range`` [N m], ``torque_points``, ``teeth`` (pinion, gear),
     ``equivalent_mass`` [kg], ``hunting_cycles`` (the mesh cycles a hunting-period FMU's tables
     span, 1 for one cycle), and ``parameters``, ``inputs``, ``outputs`` (each a list of {name,
     type, unit, start, min, max, description}).
@@ -94,6 +95,12 @@ def describe_fmu(path) -> dict:
         "fmi_version": md.fmiVersion,
         "generation_tool": md.generationTool,
         "binaries": binaries,
+        "interfaces": [
+            name
+            for name, offered in (("ModelExchange", md.modelExchange), ("CoSimulation", md.coSimulation))
+            if offered is not None
+        ],
+        "input_derivatives": bool(md.coSimulation.canInterpolateInputs),
         "torque_range": [tables["torque"][0], tables["torque"][-1]],
         "torque_points": len(tables["torque"]),
         "teeth": [tables["teeth_pinion"], tables["teeth_gear"]],

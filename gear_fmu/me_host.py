@@ -23,9 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["simulate_me", "EVENT_NUDGE"]
+__all__ = ["simulate_me", "simulate_me_system", "EVENT_NUDGE"]
 
 EVENT_NUDGE = 1e-12  # [s] past a located root, relative to max(1, |t|): the indicator's new side
+SEGMENT = 200  # output points per solve_ivp call at most (completedIntegratorStep comes between calls)
 
 
 class _Instance:
@@ -52,6 +53,7 @@ class _Instance:
             instanceName="me_host",
         )
         self.fmu.instantiate()
+        self.next_event = np.inf
         self._x = (c_double * self.nx)()
         self._dx = (c_double * self.nx)()
         self._z = (c_double * max(self.nz, 1))()
@@ -78,24 +80,35 @@ class _Instance:
         return list(getter([self.vr(n) for n in names]))
 
     def update(self) -> bool:
-        """The event iteration; True when the continuous states were re-initialised."""
+        """The event iteration; True when the continuous states were re-initialised. The FMU's next
+        time event [s] is left in ``next_event`` (inf: none)."""
         changed = False
         while True:
             if self.version == 2:
-                needed, terminate, _, values, _, _ = self.fmu.newDiscreteStates()
+                needed, terminate, _, values, defined, when = self.fmu.newDiscreteStates()
             else:
-                needed, terminate, _, values, _, _ = self.fmu.updateDiscreteStates()
+                needed, terminate, _, values, defined, when = self.fmu.updateDiscreteStates()
             changed |= bool(values)
             if terminate:
                 raise RuntimeError("the FMU asked to terminate the simulation")
             if not needed:
+                self.next_event = float(when) if defined else np.inf
                 return changed
 
     def states(self) -> np.ndarray:
+        if self.nx == 0:
+            return np.empty(0)
         self.fmu.getContinuousStates(self._x, self.nx)
         return np.array(self._x[:])
 
+    def set_states(self, x) -> None:
+        if self.nx:
+            self._x[:] = [float(v) for v in x]
+            self.fmu.setContinuousStates(self._x, self.nx)
+
     def nominals(self) -> np.ndarray:
+        if self.nx == 0:
+            return np.empty(0)
         buf = (c_double * self.nx)()
         self.fmu.getNominalsOfContinuousStates(buf, self.nx)
         return np.array(buf[:])
@@ -107,6 +120,8 @@ class _Instance:
         self.fmu.setContinuousStates(self._x, self.nx)
 
     def derivatives(self) -> np.ndarray:
+        if self.nx == 0:
+            return np.empty(0)
         if self.version == 2:
             self.fmu.getDerivatives(self._dx, self.nx)
         else:
@@ -114,6 +129,8 @@ class _Instance:
         return np.array(self._dx[:])
 
     def indicators(self) -> np.ndarray:
+        if self.nz == 0:
+            return np.empty(0)
         self.fmu.getEventIndicators(self._z, self.nz)
         return np.array(self._z[: self.nz])
 
@@ -175,15 +192,11 @@ def simulate_me(
             inst.point(t, y, inputs_at(t))
             return inst.derivatives()
 
-        def indicator(i):
-            def z(t, y):
-                inst.point(t, y, inputs_at(t))
-                return inst.indicators()[i]
+        def indicator(i: int, t: float, y: np.ndarray) -> float:
+            inst.point(t, y, inputs_at(t))
+            return float(inst.indicators()[i])
 
-            z.terminal = True
-            return z
-
-        event_functions = [indicator(i) for i in range(inst.nz)]
+        event_functions = [_Root(indicator, i) for i in range(inst.nz)]
 
         def record(k: int, t: float, y: np.ndarray) -> None:
             inst.point(t, y, inputs_at(t))
@@ -201,21 +214,33 @@ def simulate_me(
             inst.fmu.enterContinuousTimeMode()
             return inst.states() if changed else y
 
-        t = 0.0
+        t, k = 0.0, 1
         record(0, t, x)
-        for k in range(1, n_out + 1):
-            t_end = times[k]
-            while t < t_end:
-                sol = solve_ivp(rhs, (t, t_end), x, method=method, rtol=rtol, atol=atol, events=event_functions)
-                if sol.status < 0:
-                    raise RuntimeError(f"the integration failed at t = {t:.9g} s: {sol.message}")
-                t, x = float(sol.t[-1]), sol.y[:, -1]
-                if sol.status == 1:  # a root: step just past it, then the event iteration there
-                    nudge = EVENT_NUDGE * max(1.0, abs(t))
-                    past = solve_ivp(rhs, (t, min(t + nudge, t_end)), x, method="RK45", rtol=rtol, atol=atol)
-                    t, x = float(past.t[-1]), past.y[:, -1]
-                    x = event(t, x)
-                    events += 1
+        while k <= n_out:
+            # one segment: to the next time event, or at most SEGMENT output points on
+            t_event = inst.next_event
+            t_end = min(times[min(k + SEGMENT - 1, n_out)], t_event if t_event > t else np.inf)
+            due = times[k:][times[k:] <= t_end]
+            grid = due if due.size and due[-1] == t_end else np.append(due, t_end)
+            sol = solve_ivp(
+                rhs, (t, t_end), x, method=method, rtol=rtol, atol=atol, t_eval=grid, events=event_functions or None
+            )
+            if sol.status < 0:
+                raise RuntimeError(f"the integration failed at t = {t:.9g} s: {sol.message}")
+            reached = np.asarray(sol.t, dtype=float).ravel()  # [] when a root came before every output time
+            for i in range(min(reached.size, due.size)):
+                record(k, float(reached[i]), sol.y[:, i])
+                k += 1
+            t, x = _last_root(sol) if sol.status == 1 else (float(t_end), sol.y[:, -1])
+            if sol.status == 1:  # a root: step just past it, then the event iteration there
+                nudge = EVENT_NUDGE * max(1.0, abs(t))
+                past = solve_ivp(rhs, (t, t + nudge), x, method="RK45", rtol=rtol, atol=atol)
+                t, x = float(past.t[-1]), past.y[:, -1]
+                x = event(t, x)
+                events += 1
+            elif t_end == t_event:  # a time event
+                x = event(t, x)
+                events += 1
             inst.point(t, x, inputs_at(t))
             enter, terminate = inst.fmu.completedIntegratorStep()
             if terminate:
@@ -223,9 +248,222 @@ def simulate_me(
             if enter:
                 x = event(t, x)
                 events += 1
-            record(k, t, x)
         out = {"time": times, "events": np.array([events])}
         out.update({name: rows[:, j] for j, name in enumerate(outputs)})
         return out
     finally:
         inst.close()
+
+
+class _Root:
+    """Event indicator i as a terminal event function of ``solve_ivp`` (it stops at the root)."""
+
+    terminal = True
+    direction = 0.0
+
+    def __init__(self, indicator: Callable[[int, float, np.ndarray], float], i: int):
+        self.indicator, self.i = indicator, i
+
+    def __call__(self, t: float, y: np.ndarray) -> float:
+        return self.indicator(self.i, t, y)
+
+
+def _last_root(sol) -> tuple[float, np.ndarray]:
+    """(t, y) of the terminal event that stopped ``solve_ivp``."""
+    found = [(float(te[-1]), ye[-1]) for te, ye in zip(sol.t_events, sol.y_events) if len(te)]
+    return max(found, key=lambda pair: pair[0])
+
+
+class _Wiring:
+    """The connections of a system, passed with one getter call per source FMU and one setter call
+    per target FMU (ctypes arrays made once); a target's inputs are set only when one changed."""
+
+    def __init__(self, links):
+        from ctypes import c_uint
+
+        self.links = links
+        self.passed = np.full(len(links), np.nan)  # the value each input holds
+        self.pending = np.full(len(links), np.nan)  # the value each source shows
+        groups: dict[tuple[int, int], list[int]] = {}
+        for j, (src, _, dst, _) in enumerate(links):
+            groups.setdefault((0, id(src)), []).append(j)
+            groups.setdefault((1, id(dst)), []).append(j)
+        self.sources, self.targets = [], []
+        for (side, _), js in groups.items():
+            inst = links[js[0]][0 if side == 0 else 2]
+            vrs = (c_uint * len(js))(*[links[j][1 if side == 0 else 3] for j in js])
+            name = (
+                ("fmi2GetReal" if side == 0 else "fmi2SetReal")
+                if inst.version == 2
+                else ("fmi3GetFloat64" if side == 0 else "fmi3SetFloat64")
+            )
+            entry = (inst, getattr(inst.fmu.dll, name), vrs, (c_double * len(js))(), js, name)
+            (self.sources if side == 0 else self.targets).append(entry)
+
+    @staticmethod
+    def _call(inst, call, vrs, buf, n: int, name: str) -> None:
+        args = (inst.fmu.component, vrs, n, buf) if inst.version == 2 else (inst.fmu.component, vrs, n, buf, n)
+        status = call(*args)
+        if status > 1:
+            raise RuntimeError(f"{name} of {inst.fmu.instanceName} failed with status {status}")
+
+    def settle(self, passes: int) -> None:
+        """Pass the values until no input changes (at most ``passes`` times)."""
+        for _ in range(passes):
+            for inst, call, vrs, buf, js, name in self.sources:
+                self._call(inst, call, vrs, buf, len(js), name)
+                self.pending[js] = buf[: len(js)]
+            changed = False
+            for inst, call, vrs, buf, js, name in self.targets:
+                if np.array_equal(self.pending[js], self.passed[js]):
+                    continue
+                buf[: len(js)] = self.pending[js].tolist()
+                self.passed[js] = self.pending[js]
+                self._call(inst, call, vrs, buf, len(js), name)
+                changed = True
+            if not changed:
+                return
+
+
+def simulate_me_system(
+    system,
+    stop_time: float,
+    output_interval: float,
+    record: Mapping[str, Sequence[str]],
+    rtol: float = 1e-8,
+    method: str = "DOP853",
+) -> dict[str, np.ndarray]:
+    """Integrate a :class:`gear_fmu.system.System` of Model Exchange FMUs as one ODE, from 0 to
+    ``stop_time`` [s]: no communication step, so no hold and no coupling error.
+
+    Every evaluation sets each FMU's time and states, then passes the connections' values
+    (outputs to inputs) as often as there are components, which settles any chain of direct
+    feedthrough without an algebraic loop, then reads the derivatives. The FMUs' event indicators
+    are the terminal events of ``solve_ivp``, their time events (the load step) end a segment.
+    Initialisation follows ``run_fmpy``: in the components' order, a connected input starts at its
+    source's value when the source comes earlier. Returns {"time", "component.variable": array at
+    every ``output_interval``, "events"}, as ``run_fmpy`` does.
+    """
+    from scipy.integrate import solve_ivp
+
+    if not (np.isfinite(stop_time) and stop_time > 0 and np.isfinite(output_interval) and output_interval > 0):
+        raise ValueError(f"stop_time and output_interval must be finite and > 0 s (got {stop_time}, {output_interval})")
+    instances: dict[str, _Instance] = {}
+    try:
+        for comp in system.components:
+            inst = _Instance(Path(comp.fmu), comp.parameters)
+            instances[comp.name] = inst
+            if inst.version == 2:
+                inst.fmu.setupExperiment(startTime=0.0)
+                inst.fmu.enterInitializationMode()
+            else:
+                inst.fmu.enterInitializationMode(startTime=0.0)
+            inst.set(inst.parameters)
+            for k in system.connections:
+                if k.target == comp.name and k.source in instances and k.source != comp.name:
+                    inst.set({k.input: instances[k.source].reals([k.output])[0]})
+            inst.fmu.exitInitializationMode()
+            inst.update()
+            inst.fmu.enterContinuousTimeMode()
+        order = list(instances.values())
+        links = [
+            (
+                instances[k.source],
+                instances[k.source].vr(k.output),
+                instances[k.target],
+                instances[k.target].vr(k.input),
+            )
+            for k in system.connections
+        ]
+        bounds = np.cumsum([0] + [inst.nx for inst in order])
+
+        wiring = _Wiring(links)
+
+        def propagate() -> None:
+            wiring.settle(len(order) + 1)
+
+        def place(t: float, y: np.ndarray) -> None:
+            for j, inst in enumerate(order):
+                inst.fmu.setTime(t)
+                inst.set_states(y[bounds[j] : bounds[j + 1]])
+            propagate()
+
+        def rhs(t, y):
+            place(t, y)
+            return np.concatenate([inst.derivatives() for inst in order])
+
+        offsets = np.cumsum([0] + [inst.nz for inst in order])
+
+        def indicator(i: int, t: float, y: np.ndarray) -> float:
+            place(t, y)
+            j = int(np.searchsorted(offsets, i, side="right")) - 1
+            return float(order[j].indicators()[i - offsets[j]])
+
+        event_functions = [_Root(indicator, i) for i in range(int(offsets[-1]))]
+        y = np.concatenate([inst.states() for inst in order])
+        atol = rtol * np.concatenate([inst.nominals() for inst in order])
+        keys = [(name, var) for name, names in record.items() for var in names]
+        n_out = int(round(stop_time / output_interval))
+        times = np.arange(n_out + 1) * output_interval
+        rows = np.empty((n_out + 1, len(keys)))
+        events = 0
+
+        def event(t: float, y: np.ndarray) -> np.ndarray:
+            place(t, y)
+            changed = False
+            for inst in order:
+                inst.fmu.enterEventMode()
+            for inst in order:
+                changed |= inst.update()
+            propagate()
+            for inst in order:
+                inst.fmu.enterContinuousTimeMode()
+            return np.concatenate([inst.states() for inst in order]) if changed else y
+
+        def sample(k: int, t: float, y: np.ndarray) -> None:
+            place(t, y)
+            for col, (name, var) in enumerate(keys):
+                inst = instances[name]
+                kind = inst.variables[var].type
+                if kind in ("Integer", "Int32"):
+                    rows[k, col] = (inst.fmu.getInteger if inst.version == 2 else inst.fmu.getInt32)([inst.vr(var)])[0]
+                else:
+                    rows[k, col] = inst.reals([var])[0]
+
+        t, k = 0.0, 1
+        sample(0, t, y)
+        while k <= n_out:
+            # one segment: to the next time event, or at most SEGMENT output points on
+            t_event = min([inst.next_event for inst in order] + [np.inf])
+            t_end = min(times[min(k + SEGMENT - 1, n_out)], t_event if t_event > t else np.inf)
+            due = times[k:][times[k:] <= t_end]
+            grid = due if due.size and due[-1] == t_end else np.append(due, t_end)
+            sol = solve_ivp(
+                rhs, (t, t_end), y, method=method, rtol=rtol, atol=atol, t_eval=grid, events=event_functions or None
+            )
+            if sol.status < 0:
+                raise RuntimeError(f"the integration failed at t = {t:.9g} s: {sol.message}")
+            reached = np.asarray(sol.t, dtype=float).ravel()  # [] when a root came before every output time
+            for i in range(min(reached.size, due.size)):
+                sample(k, float(reached[i]), sol.y[:, i])
+                k += 1
+            t, y = _last_root(sol) if sol.status == 1 else (float(t_end), sol.y[:, -1])
+            if sol.status == 1:  # a state event: just past the root, then the event iteration
+                nudge = EVENT_NUDGE * max(1.0, abs(t))
+                past = solve_ivp(rhs, (t, t + nudge), y, method="RK45", rtol=rtol, atol=atol)
+                t, y = float(past.t[-1]), past.y[:, -1]
+                y = event(t, y)
+                events += 1
+            elif t_end == t_event:  # a time event
+                y = event(t, y)
+                events += 1
+            place(t, y)
+            if any(inst.fmu.completedIntegratorStep()[0] for inst in order):
+                y = event(t, y)
+                events += 1
+        out = {"time": times, "events": np.array([events])}
+        out.update({f"{name}.{var}": rows[:, j] for j, (name, var) in enumerate(keys)})
+        return out
+    finally:
+        for inst in instances.values():
+            inst.close()

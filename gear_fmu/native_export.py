@@ -304,7 +304,9 @@ _DEPENDENCIES: dict[str, tuple[str, ...]] = {
 }
 
 
-def _root(fmi_version: int, model_name: str, token: str, description: str) -> Element:
+def _root(
+    fmi_version: int, model_name: str, token: str, description: str, indicators: int = len(EVENT_INDICATORS)
+) -> Element:
     attrs = {
         "fmiVersion": "2.0" if fmi_version == 2 else "3.0",
         "modelName": model_name,
@@ -317,7 +319,7 @@ def _root(fmi_version: int, model_name: str, token: str, description: str) -> El
         "variableNamingConvention": "structured",
     }
     if fmi_version == 2:
-        attrs["numberOfEventIndicators"] = str(len(EVENT_INDICATORS))
+        attrs["numberOfEventIndicators"] = str(indicators)
     return Element("fmiModelDescription", attrs)
 
 

@@ -50,6 +50,7 @@ UNITS: dict[str, dict[str, int]] = {
     "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
     "W": {"kg": 1, "m": 2, "s": -3},
     "m/s2": {"m": 1, "s": -2},
+    "rad/s2": {"s": -2, "rad": 1},
 }
 
 # Display units per unit: name -> factor (display = factor * value in the unit).

@@ -187,6 +187,7 @@ def test_info_of_an_fmu(fmus, capsys):
     info = json.loads(capsys.readouterr().out)
     assert info["pair"] == "B-1.37" and info["runtime"] == "python" and info["fmi_version"] == "2.0"
     assert info["torque_range"] == [10.0, 200.0]
+    assert info["interfaces"] == ["CoSimulation"] and info["input_derivatives"] is False  # PythonFMU: CS only
     params = {v["name"]: v for v in info["parameters"]}
     assert params["half_backlash"]["unit"] == "m" and params["damping_ratio"]["start"] == "0.04"
     assert {v["name"] for v in info["inputs"]} == {"pinion_torque", "gear_speed"}

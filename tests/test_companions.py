@@ -46,7 +46,10 @@ def pairs_of_fmus():
 def test_same_interface_in_both_runtimes(pairs_of_fmus, name):
     described = {rt: read_model_description(str(p)) for rt, p in pairs_of_fmus[name].items()}
     python, native = ({v.name: (v.causality, v.variability) for v in d.modelVariables} for d in described.values())
-    assert native == python
+    me_locals = {k: v for k, v in native.items() if k not in python}  # Model Exchange's, native only
+    assert {k: v for k, v in native.items() if k in python} == python
+    assert all(v == ("local", "continuous") for v in me_locals.values())
+    assert (len(me_locals) > 0) == (name != "motor")
     assert validate_fmu(str(pairs_of_fmus[name]["native"])) == []
     assert all(v.unit for v in described["native"].modelVariables)  # every variable declares its unit
 

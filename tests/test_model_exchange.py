@@ -29,6 +29,7 @@ from fmpy.fmi3 import FMU3Model
 from fmpy.validation import validate_fmu
 
 from gear_fmu.build import build_fmu
+from gear_fmu.fmu_info import describe_fmu
 from gear_fmu.native_export import find_compiler
 from gear_fmu.variables import DERIVATIVES, STATES
 from model import load_pair
@@ -76,6 +77,9 @@ def test_the_model_description_offers_both_interfaces_and_validates(me_fmus):
         assert indicators == 2
         me = ElementTree.fromstring(zipfile.ZipFile(path).read("modelDescription.xml")).find("ModelExchange")
         assert me.get("providesDirectionalDerivative" + ("s" if version == 3 else "")) == "true"
+        info = describe_fmu(path)
+        assert info["interfaces"] == ["ModelExchange", "CoSimulation"]
+        assert info["input_derivatives"] is (version == 2)  # FMI 3.0 has no input derivatives
         nominal = {v.name: v.nominal for v in md.modelVariables if v.name in STATES}
         assert float(nominal["dte"]) == 1e-5 and float(nominal["mesh_phase"]) == 1.0
 

@@ -87,7 +87,7 @@ def test_the_build_commands_block_runs(tmp_path, monkeypatch, capsys):
     from gear_fmu.cli import main
     from gear_fmu.platforms import PLATFORMS, ToolchainMissingError, require_toolchains
 
-    (code,) = [code for title, lang, code in _code_blocks() if title == "Use the FMU in other tools"]
+    (code,) = [code for title, lang, code in _code_blocks() if title == "Use the FMU in other tools" and lang == "sh"]
     lines = [line.split("#", 1)[0].strip() for line in code.splitlines() if line.strip()]
     try:
         require_toolchains(PLATFORMS)

@@ -3,6 +3,7 @@
  * that does nothing. Compiled with the native runtime's own fmi2Functions.c, config.h and flags in
  * place of gearmesh.c, so the difference to the real FMU is the physics alone.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -112,9 +113,10 @@ gm_status gm_enter_event_mode(gm_model *m) {
     return GM_OK;
 }
 
-gm_status gm_update_discrete_states(gm_model *m, int *values_changed) {
+gm_status gm_update_discrete_states(gm_model *m, int *values_changed, double *next_event_time) {
     (void)m;
     *values_changed = 0;
+    *next_event_time = NAN;
     return GM_OK;
 }
 

@@ -17,6 +17,9 @@
 static const char *const NAMES[CP_VARIABLES] = CP_NAMES;
 static const int CAUSALITY[CP_VARIABLES] = CP_CAUSALITIES;
 static const double STARTS[CP_VARIABLES] = CP_STARTS;
+/* Model Exchange: each state's and each derivative's value reference (-1 pads an empty list). */
+static const int STATE_VRS[CP_STATES + 1] = CP_STATE_VRS;
+static const int DERIVATIVE_VRS[CP_STATES + 1] = CP_DERIVATIVE_VRS;
 
 void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
     memset(&m->d, 0, sizeof m->d);
@@ -26,7 +29,11 @@ void gm_instantiate(gm_model *m, gm_logger logger, void *log_context) {
     m->d.phase = GM_INSTANTIATED;
 }
 
-void gm_reset(gm_model *m) { gm_instantiate(m, m->logger, m->log_context); }
+void gm_reset(gm_model *m) {
+    int model_exchange = m->d.model_exchange; /* the interface outlives a reset */
+    gm_instantiate(m, m->logger, m->log_context);
+    m->d.model_exchange = model_exchange;
+}
 
 gm_status gm_exit_initialization(gm_model *m) {
     char problem[512];
@@ -41,6 +48,7 @@ gm_status gm_exit_initialization(gm_model *m) {
     cp_initialize(&m->d);
     m->d.state[GM_TIME] = m->d.start_time;
     m->d.phase = GM_STEPPING;
+    m->d.event_mode = m->d.model_exchange; /* Model Exchange continues in event mode */
     return GM_OK;
 }
 
@@ -49,6 +57,10 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     gm_status status;
     unsigned int vr;
     *last_time = d->state[GM_TIME];
+    if (d->model_exchange) {
+        gm_log(m, GM_ERROR, "doStep is a co-simulation function; this instance was instantiated for Model Exchange");
+        return GM_ERROR;
+    }
     status = gm_step_problem(m, current_time, step_size);
     if (status != GM_OK) return status;
     for (vr = 0; vr < CP_VARIABLES; ++vr) {
@@ -71,16 +83,33 @@ static gm_status unknown(const gm_model *m, const char *type, unsigned int vr) {
     return GM_ERROR;
 }
 
+/* A local's value: a state (the shaft's twist) or a state's derivative, at the instance's time. */
+static double local_value(const gm_data *d, unsigned int vr) {
+    double x[CP_STATES + 1], dx[CP_STATES + 1];
+    int i;
+    cp_get_states(d, x);
+    cp_rates(d, d->state[GM_TIME], dx);
+    for (i = 0; i < CP_STATES; ++i) {
+        if (STATE_VRS[i] == (int)vr) return x[i];
+        if (DERIVATIVE_VRS[i] == (int)vr) return dx[i];
+    }
+    return d->value[vr];
+}
+
 gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) {
     if (vr >= CP_VARIABLES) return unknown(m, "a Real", vr);
-    *value = CAUSALITY[vr] == CP_OUTPUT ? cp_output(&m->d, vr) : m->d.value[vr];
+    if (CAUSALITY[vr] == CP_LOCAL) {
+        *value = local_value(&m->d, vr);
+    } else {
+        *value = CAUSALITY[vr] == CP_OUTPUT ? cp_output(&m->d, vr) : m->d.value[vr];
+    }
     return GM_OK;
 }
 
 gm_status gm_set_real(gm_model *m, unsigned int vr, double value) {
     if (vr >= CP_VARIABLES) return unknown(m, "a Real", vr);
-    if (CAUSALITY[vr] == CP_OUTPUT) {
-        gm_log(m, GM_ERROR, "%s is an output and cannot be set", NAMES[vr]);
+    if (CAUSALITY[vr] == CP_OUTPUT || CAUSALITY[vr] == CP_LOCAL) {
+        gm_log(m, GM_ERROR, "%s is %s and cannot be set", NAMES[vr], CAUSALITY[vr] == CP_OUTPUT ? "an output" : "a local");
         return GM_ERROR;
     }
     if (m->d.phase == GM_TERMINATED) {
@@ -121,6 +150,10 @@ gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value) {
    initialised, valid parameters. */
 int gm_data_problem(const gm_data *d, char *message, size_t size) {
     int j;
+    if (!((d->model_exchange == 0 || d->model_exchange == 1) && (d->event_mode == 0 || d->event_mode == d->model_exchange))) {
+        snprintf(message, size, "the interface and event-mode flags must be 0 or 1, event mode only in Model Exchange");
+        return 1;
+    }
     if (!(d->phase >= GM_INSTANTIATED && d->phase <= GM_TERMINATED)) {
         snprintf(message, size, "instance phase must be 0..3 (got %d)", (int)d->phase);
         return 1;
@@ -142,4 +175,145 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         }
     }
     return d->phase >= GM_STEPPING && cp_parameter_problem(d, message, size);
+}
+
+/* ------------------------------------------------------------------ Model Exchange */
+
+/* May the ME function `name` be called now? (logs and GM_ERROR if not) */
+static gm_status me_allowed(const gm_model *m, const char *name, int needs_event_mode) {
+    if (!m->d.model_exchange) {
+        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
+        return GM_ERROR;
+    }
+    if (m->d.phase != GM_STEPPING) {
+        gm_log(m, GM_ERROR, "%s is only allowed after exitInitializationMode and before terminate", name);
+        return GM_ERROR;
+    }
+    if (needs_event_mode && !m->d.event_mode) {
+        gm_log(m, GM_ERROR, "%s is only allowed in event mode", name);
+        return GM_ERROR;
+    }
+    return GM_OK;
+}
+
+static gm_status me_count(const gm_model *m, const char *name, size_t n, size_t expected) {
+    if (!m->d.model_exchange) {
+        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
+        return GM_ERROR;
+    }
+    if (m->d.phase == GM_TERMINATED) {
+        gm_log(m, GM_ERROR, "%s is not allowed after terminate", name);
+        return GM_ERROR;
+    }
+    if (n != expected) {
+        gm_log(m, GM_ERROR, "%s: this FMU has %u, not %u", name, (unsigned int)expected, (unsigned int)n);
+        return GM_ERROR;
+    }
+    return GM_OK;
+}
+
+void gm_use_model_exchange(gm_model *m) { m->d.model_exchange = 1; }
+
+gm_status gm_enter_event_mode(gm_model *m) {
+    gm_status status = me_allowed(m, "enterEventMode", 0);
+    if (status == GM_OK) m->d.event_mode = 1;
+    return status;
+}
+
+gm_status gm_enter_continuous_time_mode(gm_model *m) {
+    gm_status status = me_allowed(m, "enterContinuousTimeMode", 1);
+    if (status == GM_OK) m->d.event_mode = 0;
+    return status;
+}
+
+gm_status gm_update_discrete_states(gm_model *m, int *values_changed, double *next_event_time) {
+    gm_status status = me_allowed(m, "the discrete-state update (newDiscreteStates)", 1);
+    *values_changed = 0;
+    *next_event_time = NAN;
+    if (status != GM_OK) return status;
+    *next_event_time = cp_event(&m->d, m->d.state[GM_TIME]);
+    return GM_OK;
+}
+
+gm_status gm_completed_integrator_step(gm_model *m, int *enter_event_mode) {
+    *enter_event_mode = 0;
+    return me_allowed(m, "completedIntegratorStep", 0);
+}
+
+gm_status gm_set_time(gm_model *m, double time) {
+    gm_status status = me_allowed(m, "setTime", 0);
+    if (status != GM_OK) return status;
+    if (!isfinite(time)) {
+        gm_log(m, GM_ERROR, "setTime: the time must be finite (got %g s)", time);
+        return GM_ERROR;
+    }
+    m->d.state[GM_TIME] = time;
+    return GM_OK;
+}
+
+gm_status gm_get_continuous_states(gm_model *m, double *x, size_t nx) {
+    gm_status status = me_count(m, "getContinuousStates (number of states)", nx, CP_STATES);
+    if (status != GM_OK) return status;
+    if (m->d.phase < GM_STEPPING) cp_initialize(&m->d); /* before initialisation: the states the parameters give */
+    cp_get_states(&m->d, x);
+    return GM_OK;
+}
+
+gm_status gm_set_continuous_states(gm_model *m, const double *x, size_t nx) {
+    gm_status status = me_allowed(m, "setContinuousStates", 0);
+    size_t i;
+    if (status != GM_OK) return status;
+    status = me_count(m, "setContinuousStates (number of states)", nx, CP_STATES);
+    if (status != GM_OK) return status;
+    for (i = 0; i < nx; ++i) {
+        if (!isfinite(x[i])) {
+            gm_log(m, GM_DISCARD, "setContinuousStates: state %s must be finite (got %g); the states are kept",
+                   NAMES[STATE_VRS[i]], x[i]);
+            return GM_DISCARD;
+        }
+    }
+    cp_set_states(&m->d, x);
+    return GM_OK;
+}
+
+gm_status gm_get_derivatives(gm_model *m, double *dx, size_t nx) {
+    gm_status status = me_count(m, "getDerivatives (number of states)", nx, CP_STATES);
+    unsigned int vr;
+    size_t i;
+    if (status != GM_OK) return status;
+    for (vr = 0; vr < CP_VARIABLES; ++vr) {
+        if (CAUSALITY[vr] == CP_INPUT && !isfinite(m->d.value[vr])) {
+            gm_log(m, GM_DISCARD, "input %s must be finite (got %g)", NAMES[vr], m->d.value[vr]);
+            return GM_DISCARD;
+        }
+    }
+    cp_rates(&m->d, m->d.state[GM_TIME], dx);
+    for (i = 0; i < nx; ++i) {
+        if (!isfinite(dx[i])) {
+            gm_log(m, GM_DISCARD, "getDerivatives: the rate of %s is not finite at t = %g s", NAMES[STATE_VRS[i]],
+                   m->d.state[GM_TIME]);
+            return GM_DISCARD;
+        }
+    }
+    return GM_OK;
+}
+
+gm_status gm_get_event_indicators(gm_model *m, double *z, size_t nz) {
+    (void)z;
+    return me_count(m, "getEventIndicators (number of indicators)", nz, 0);
+}
+
+gm_status gm_get_nominals(gm_model *m, double *nominal, size_t nx) {
+    gm_status status = me_count(m, "getNominalsOfContinuousStates (number of states)", nx, CP_STATES);
+    size_t i;
+    if (status != GM_OK) return status;
+    for (i = 0; i < nx; ++i) nominal[i] = 1.0;
+    return GM_OK;
+}
+
+gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, size_t n_unknowns,
+                                    const unsigned int *knowns, size_t n_knowns, const double *seed, double *out) {
+    (void)unknowns, (void)n_unknowns, (void)knowns, (void)n_knowns, (void)seed, (void)out;
+    gm_log(m, GM_ERROR, "the companions offer no directional derivatives (providesDirectionalDerivative=false)");
+    return GM_ERROR;
 }

@@ -16,11 +16,18 @@
 #define COMPANION_H
 
 #include "config.h"
+
+/* Model Exchange (gm_model.h): CP_STATES continuous states (config.h: CP_STATE_VRS, and each one's
+   derivative variable CP_DERIVATIVE_VRS), no event indicators; time events from cp_event. */
+#define GM_MODEL_EXCHANGE 1
+#define GM_CONTINUOUS_STATES CP_STATES
+#define GM_EVENT_INDICATORS 0
+
 #include "gm_model.h"
 
 enum { GM_TIME = 0, GM_STATE_SIZE = 1 };
-enum { CP_PARAMETER = 0, CP_INPUT = 1, CP_OUTPUT = 2 };
-#define CP_INTERNAL 2 /* hidden states of a companion (the shaft's twist) */
+enum { CP_PARAMETER = 0, CP_INPUT = 1, CP_OUTPUT = 2, CP_LOCAL = 3 };
+#define CP_INTERNAL 2 /* hidden states of a companion (the shaft's twist, the load's step flag in ME) */
 
 typedef struct {
     gm_phase phase;
@@ -28,6 +35,8 @@ typedef struct {
     double state[GM_STATE_SIZE];      /* state[GM_TIME]: the time reached [s] */
     double value[CP_VARIABLES];       /* every variable, by value reference (SI units) */
     double internal[CP_INTERNAL];
+    int model_exchange;               /* 1: the host integrates the states */
+    int event_mode;                   /* Model Exchange: 1 in event mode */
 } gm_data;
 
 struct gm_model {
@@ -38,7 +47,7 @@ struct gm_model {
 
 /* The serialised state's format (gm_state.c) and the check of deserialised data (companion.c). */
 #define GM_SERIAL_MAGIC "GEARCMP"
-#define GM_SERIAL_VERSION 1u
+#define GM_SERIAL_VERSION 2u /* 2: Model Exchange */
 int gm_data_problem(const gm_data *d, char *message, size_t size);
 
 /* What each companion's physics file provides. */
@@ -50,5 +59,12 @@ int cp_parameter_problem(const gm_data *d, char *message, size_t size);
 int cp_step(gm_data *d, double t, double h);
 /* An output's value now (from the states and the inputs). */
 double cp_output(const gm_data *d, unsigned int vr);
+/* Model Exchange: the CP_STATES states into x, from x, their rates at time t [s] into dx (with the
+   discrete states as they are), and the event iteration at time t: the discrete states, and the next
+   time event [s] (NaN: none). */
+void cp_get_states(const gm_data *d, double *x);
+void cp_set_states(gm_data *d, const double *x);
+void cp_rates(const gm_data *d, double t, double *dx);
+double cp_event(gm_data *d, double t);
 
 #endif

@@ -198,11 +198,13 @@ fmi2Status fmi2Reset(fmi2Component c) {
     CHECK_INSTANCE(c);                                         \
     CHECK_ARRAY(vr, nvr, "variable access");                   \
     CHECK_ARRAY(value, nvr, "variable access");                \
+    gm_status worst = GM_OK; /* a Warning fills every value */ \
     for (i = 0; i < nvr; ++i) {                                \
         gm_status status = call;                               \
-        if (status != GM_OK) return to_fmi2(status);           \
+        if (status > GM_WARNING) return to_fmi2(status);       \
+        if (status > worst) worst = status;                    \
     }                                                          \
-    return fmi2OK
+    return to_fmi2(worst)
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     ACCESS_LOOP(gm_get_real(&inst->model, vr[i], &value[i]));
@@ -393,16 +395,17 @@ fmi2Status fmi2EnterEventMode(fmi2Component c) {
 
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *fmi2eventInfo) {
     int values_changed = 0;
+    double next = 0.0;
     gm_status status;
     CHECK_INSTANCE(c);
     if (fmi2eventInfo == NULL) return refuse(inst, "fmi2NewDiscreteStates: fmi2eventInfo is NULL");
-    status = gm_update_discrete_states(&inst->model, &values_changed);
+    status = gm_update_discrete_states(&inst->model, &values_changed, &next);
     fmi2eventInfo->newDiscreteStatesNeeded = fmi2False; /* one pass settles the contact state */
     fmi2eventInfo->terminateSimulation = fmi2False;
     fmi2eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
     fmi2eventInfo->valuesOfContinuousStatesChanged = values_changed ? fmi2True : fmi2False;
-    fmi2eventInfo->nextEventTimeDefined = fmi2False; /* no time events */
-    fmi2eventInfo->nextEventTime = 0.0;
+    fmi2eventInfo->nextEventTimeDefined = next == next ? fmi2True : fmi2False; /* NaN: no time event */
+    fmi2eventInfo->nextEventTime = next == next ? next : 0.0;
     return to_fmi2(status);
 }
 

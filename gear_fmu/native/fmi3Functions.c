@@ -218,12 +218,14 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
         return refuse(inst, name ": a NULL array was passed with nValueReferences > 0");                  \
     if (nValues != nValueReferences)                                                                      \
         return refuse(inst, name ": every variable of this FMU is a scalar, so nValues must equal nValueReferences"); \
+    gm_status worst = GM_OK; /* a Warning (once, from Model Exchange's inputs) fills every value still */ \
     for (i = 0; i < nValueReferences; ++i) {                                                              \
         gm_status status;                                                                                 \
         element;                                                                                          \
-        if (status != GM_OK) return to_fmi3(status);                                                      \
+        if (status > GM_WARNING) return to_fmi3(status);                                                  \
+        if (status > worst) worst = status;                                                               \
     }                                                                                                     \
-    return fmi3OK
+    return to_fmi3(worst)
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues) {
@@ -502,19 +504,20 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
                                     fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
                                     fmi3Float64 *nextEventTime) {
     int values_changed = 0;
+    double next = 0.0;
     gm_status status;
     CHECK_INSTANCE(instance);
     if (discreteStatesNeedUpdate == NULL || terminateSimulation == NULL || nominalsOfContinuousStatesChanged == NULL ||
         valuesOfContinuousStatesChanged == NULL || nextEventTimeDefined == NULL || nextEventTime == NULL) {
         return refuse(inst, "fmi3UpdateDiscreteStates: no output argument may be NULL");
     }
-    status = gm_update_discrete_states(&inst->model, &values_changed);
+    status = gm_update_discrete_states(&inst->model, &values_changed, &next);
     *discreteStatesNeedUpdate = fmi3False; /* one pass settles the contact state */
     *terminateSimulation = fmi3False;
     *nominalsOfContinuousStatesChanged = fmi3False;
     *valuesOfContinuousStatesChanged = values_changed ? fmi3True : fmi3False;
-    *nextEventTimeDefined = fmi3False; /* no time events */
-    *nextEventTime = 0.0;
+    *nextEventTimeDefined = next == next ? fmi3True : fmi3False; /* NaN: no time event */
+    *nextEventTime = next == next ? next : 0.0;
     return to_fmi3(status);
 }
 

@@ -1373,13 +1373,14 @@ gm_status gm_enter_continuous_time_mode(gm_model *m) {
     return GM_OK;
 }
 
-gm_status gm_update_discrete_states(gm_model *m, int *values_changed) {
+gm_status gm_update_discrete_states(gm_model *m, int *values_changed, double *next_event_time) {
     gm_data *d = &m->d;
     double value[MQ_COUNT], wrap, b = d->half_backlash, u, w;
     mesh_series s;
     int mode;
     gm_status status = me_allowed(m, "the discrete-state update (newDiscreteStates, updateDiscreteStates)", 1, 0);
     *values_changed = 0;
+    *next_event_time = NAN; /* the mesh has no time events */
     if (status != GM_OK) return status;
     wrap = me_wrap_phase(d);
     if (fabs(d->state[GM_PHASE]) >= wrap) { /* whole periods off the phase: the excitation is unchanged */

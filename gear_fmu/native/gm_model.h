@@ -75,8 +75,9 @@ void gm_log(const gm_model *m, gm_status status, const char *format, ...);
 void gm_use_model_exchange(gm_model *m);
 gm_status gm_enter_event_mode(gm_model *m);
 /* Event iteration: the discrete states from the continuous ones; *values_changed when a continuous
-   state was re-initialised (the host must read them again). */
-gm_status gm_update_discrete_states(gm_model *m, int *values_changed);
+   state was re-initialised (the host must read them again), *next_event_time the model's next time
+   event [s] (NaN: none). */
+gm_status gm_update_discrete_states(gm_model *m, int *values_changed, double *next_event_time);
 gm_status gm_enter_continuous_time_mode(gm_model *m);
 /* After an accepted integrator step: *enter_event_mode when the model asks for a step event. */
 gm_status gm_completed_integrator_step(gm_model *m, int *enter_event_mode);

@@ -15,6 +15,7 @@ void cp_initialize(gm_data *d) {
     d->value[VR_SPEED] = d->value[VR_INITIAL_SPEED];
     d->value[VR_WORK] = 0.0;
     d->value[VR_INPUT_WORK] = 0.0;
+    d->internal[0] = 0.0; /* Model Exchange: T_c has not stepped */
 }
 
 int cp_parameter_problem(const gm_data *d, char *message, size_t size) {
@@ -70,4 +71,40 @@ double cp_output(const gm_data *d, unsigned int vr) {
     const double *v = d->value;
     if (vr == VR_KINETIC_ENERGY) return 0.5 * v[VR_INERTIA] * (v[VR_SPEED] * v[VR_SPEED]);
     return v[vr];
+}
+
+/* ------------------------------------------------------------------ Model Exchange */
+/* States w, the work of the load and of the driving torque; J w' = T - c w - T_c with T_c a discrete
+   state that steps at the time event load_step_time (d->internal[STEPPED]). */
+#define STEPPED 0
+
+static double resisting(const gm_data *d, double t) {
+    const double *v = d->value;
+    int stepped = d->model_exchange ? d->internal[STEPPED] > 0.0 : t >= v[VR_LOAD_STEP_TIME] - 1e-12;
+    return stepped ? v[VR_LOAD_STEP_TORQUE] : v[VR_LOAD_TORQUE];
+}
+
+void cp_get_states(const gm_data *d, double *x) {
+    x[0] = d->value[VR_SPEED];
+    x[1] = d->value[VR_WORK];
+    x[2] = d->value[VR_INPUT_WORK];
+}
+
+void cp_set_states(gm_data *d, const double *x) {
+    d->value[VR_SPEED] = x[0];
+    d->value[VR_WORK] = x[1];
+    d->value[VR_INPUT_WORK] = x[2];
+}
+
+void cp_rates(const gm_data *d, double t, double *dx) {
+    const double *v = d->value;
+    double w = v[VR_SPEED], tc = resisting(d, t);
+    dx[0] = (v[VR_TORQUE] - v[VR_VISCOUS] * w - tc) / v[VR_INERTIA];
+    dx[1] = v[VR_VISCOUS] * (w * w) + tc * w;
+    dx[2] = v[VR_TORQUE] * w;
+}
+
+double cp_event(gm_data *d, double t) {
+    if (t >= d->value[VR_LOAD_STEP_TIME] - 1e-12) d->internal[STEPPED] = 1.0;
+    return d->internal[STEPPED] > 0.0 ? NAN : d->value[VR_LOAD_STEP_TIME];
 }

@@ -31,3 +31,15 @@ double cp_output(const gm_data *d, unsigned int vr) {
     if (vr == VR_TORQUE) return v[VR_STALL_TORQUE] * (1.0 - v[VR_SPEED] / v[VR_NO_LOAD_SPEED]);
     return v[vr];
 }
+
+/* ------------------------------------------------------------------ Model Exchange: no states */
+void cp_get_states(const gm_data *d, double *x) { (void)d, (void)x; }
+
+void cp_set_states(gm_data *d, const double *x) { (void)d, (void)x; }
+
+void cp_rates(const gm_data *d, double t, double *dx) { (void)d, (void)t, (void)dx; }
+
+double cp_event(gm_data *d, double t) {
+    (void)d, (void)t;
+    return NAN;
+}

@@ -68,3 +68,25 @@ double cp_output(const gm_data *d, unsigned int vr) {
     }
     return v[vr];
 }
+
+/* ------------------------------------------------------------------ Model Exchange */
+/* States w and the twist phi, with the rates of the co-simulation sub-steps. */
+void cp_get_states(const gm_data *d, double *x) {
+    x[0] = d->value[VR_SPEED];
+    x[1] = d->internal[TWIST];
+}
+
+void cp_set_states(gm_data *d, const double *x) {
+    d->value[VR_SPEED] = x[0];
+    d->internal[TWIST] = x[1];
+}
+
+void cp_rates(const gm_data *d, double t, double *dx) {
+    (void)t;
+    rates(d->value, d->value[VR_SPEED], d->internal[TWIST], &dx[0], &dx[1]);
+}
+
+double cp_event(gm_data *d, double t) {
+    (void)d, (void)t;
+    return NAN;
+}
