@@ -49,7 +49,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing
 
-from gear_fmu.system import System, libcosim_available, run_fmpy, run_libcosim  # noqa: E402
+from gear_fmu.system import System, libcosim_available, run_master  # noqa: E402
 from gear_fmu.systems import LOAD, MASS_MODELS, MOTOR, ROTOR_INERTIA, drivetrain_fmus  # noqa: E402
 from gear_fmu.systems import drivetrain_system as drivetrain  # noqa: E402
 
@@ -77,19 +77,8 @@ RECORD = {
 
 
 def simulate(system: System, master: str, stop_time: float = STOP_TIME, step: float = STEP, record=RECORD):
-    """The series of one master: libcosim, fmpy (the inputs held over each step), fmpy-ramp (fmpy
-    with first-order input derivatives extrapolated from the last two points) or me (every FMU in
-    Model Exchange, integrated as one ODE; ``step`` is then the output interval only)."""
-    if master == "me":
-        from gear_fmu.me_host import simulate_me_system
-
-        series = simulate_me_system(system, stop_time, step, record)
-        series.pop("events")
-        return series
-    if master == "fmpy-ramp":
-        return run_fmpy(system, stop_time, step, record, input_derivatives=True)
-    run = run_libcosim if master == "libcosim" else run_fmpy
-    return run(system, stop_time, step, record)
+    """The series of one master (``gear_fmu.system.run_master``)."""
+    return run_master(master, system, stop_time, step, record)
 
 
 def energy_audit(s: dict[str, np.ndarray], start: int = 1) -> dict:

@@ -35,7 +35,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from gear_fmu.system import libcosim_available, run_fmpy, run_libcosim  # noqa: E402
+from gear_fmu.system import libcosim_available, run_master  # noqa: E402
 from gear_fmu.systems import LOAD, MOTOR, ROTOR_INERTIA, SHAFT, two_stage_fmus  # noqa: E402
 from gear_fmu.systems import two_stage_system as gearbox  # noqa: E402
 
@@ -58,17 +58,8 @@ RECORD = {"mesh1": ["dte", "pinion_speed"], "mesh2": ["dte", "pinion_speed"], "s
 
 
 def simulate(system, master, stop_time, step, record=RECORD):
-    """libcosim or fmpy (inputs held), fmpy-ramp (input derivatives), me (one ODE; ``step`` is the
-    output interval)."""
-    if master == "me":
-        from gear_fmu.me_host import simulate_me_system
-
-        series = simulate_me_system(system, stop_time, step, record)
-        series.pop("events")
-        return series
-    if master == "fmpy-ramp":
-        return run_fmpy(system, stop_time, step, record, input_derivatives=True)
-    return (run_libcosim if master == "libcosim" else run_fmpy)(system, stop_time, step, record)
+    """The series of one master (``gear_fmu.system.run_master``)."""
+    return run_master(master, system, stop_time, step, record)
 
 
 def lumped_modes(paths, torque1: float, torque2: float) -> tuple[list[float], dict]:

@@ -113,12 +113,6 @@ class _Instance:
         self.fmu.getNominalsOfContinuousStates(buf, self.nx)
         return np.array(buf[:])
 
-    def point(self, t: float, x: np.ndarray, inputs: Mapping[str, float]) -> None:
-        self.fmu.setTime(t)
-        self.set(inputs)
-        self._x[:] = [float(v) for v in x]
-        self.fmu.setContinuousStates(self._x, self.nx)
-
     def derivatives(self) -> np.ndarray:
         if self.nx == 0:
             return np.empty(0)
@@ -157,102 +151,22 @@ def simulate_me(
     ``inputs`` maps input names to functions of time [s] (set at every right-hand-side evaluation);
     ``parameters`` are start values set before initialisation. The absolute tolerance of each state
     is ``rtol`` times the FMU's nominal value of it. Returns {"time", each output: array at every
-    ``output_interval``, "events": the number of state and step events as a 1-element array}.
+    ``output_interval``, "events": the number of state, time and step events as a 1-element array}.
+    This is :func:`simulate_me_system` on a system of one FMU.
     """
-    from scipy.integrate import solve_ivp
+    from .system import Component, System
 
-    if not (np.isfinite(stop_time) and stop_time > 0 and np.isfinite(output_interval) and output_interval > 0):
-        raise ValueError(f"stop_time and output_interval must be finite and > 0 s (got {stop_time}, {output_interval})")
-    inputs = dict(inputs or {})
-    inst = _Instance(Path(fmu), parameters or {})
-
-    def inputs_at(t: float) -> dict[str, float]:
-        return {name: float(f(t)) for name, f in inputs.items()}
-
-    try:
-        if inst.version == 2:
-            inst.fmu.setupExperiment(startTime=0.0)
-            inst.fmu.enterInitializationMode()
-        else:
-            inst.fmu.enterInitializationMode(startTime=0.0)
-        inst.set(inst.parameters)
-        inst.set(inputs_at(0.0))
-        inst.fmu.exitInitializationMode()
-        inst.update()
-        inst.fmu.enterContinuousTimeMode()
-        x = inst.states()
-        atol = rtol * inst.nominals()
-        kinds = {n: inst.variables[n].type for n in outputs}
-        n_out = int(round(stop_time / output_interval))
-        times = np.arange(n_out + 1) * output_interval
-        rows = np.empty((n_out + 1, len(outputs)))
-        events = 0
-
-        def rhs(t, y):
-            inst.point(t, y, inputs_at(t))
-            return inst.derivatives()
-
-        def indicator(i: int, t: float, y: np.ndarray) -> float:
-            inst.point(t, y, inputs_at(t))
-            return float(inst.indicators()[i])
-
-        event_functions = [_Root(indicator, i) for i in range(inst.nz)]
-
-        def record(k: int, t: float, y: np.ndarray) -> None:
-            inst.point(t, y, inputs_at(t))
-            for j, name in enumerate(outputs):
-                if kinds[name] in ("Integer", "Int32"):
-                    getter = inst.fmu.getInteger if inst.version == 2 else inst.fmu.getInt32
-                    rows[k, j] = getter([inst.vr(name)])[0]
-                else:
-                    rows[k, j] = inst.reals([name])[0]
-
-        def event(t: float, y: np.ndarray) -> np.ndarray:
-            inst.point(t, y, inputs_at(t))
-            inst.fmu.enterEventMode()
-            changed = inst.update()
-            inst.fmu.enterContinuousTimeMode()
-            return inst.states() if changed else y
-
-        t, k = 0.0, 1
-        record(0, t, x)
-        while k <= n_out:
-            # one segment: to the next time event, or at most SEGMENT output points on
-            t_event = inst.next_event
-            t_end = min(times[min(k + SEGMENT - 1, n_out)], t_event if t_event > t else np.inf)
-            due = times[k:][times[k:] <= t_end]
-            grid = due if due.size and due[-1] == t_end else np.append(due, t_end)
-            sol = solve_ivp(
-                rhs, (t, t_end), x, method=method, rtol=rtol, atol=atol, t_eval=grid, events=event_functions or None
-            )
-            if sol.status < 0:
-                raise RuntimeError(f"the integration failed at t = {t:.9g} s: {sol.message}")
-            reached = np.asarray(sol.t, dtype=float).ravel()  # [] when a root came before every output time
-            for i in range(min(reached.size, due.size)):
-                record(k, float(reached[i]), sol.y[:, i])
-                k += 1
-            t, x = _last_root(sol) if sol.status == 1 else (float(t_end), sol.y[:, -1])
-            if sol.status == 1:  # a root: step just past it, then the event iteration there
-                nudge = EVENT_NUDGE * max(1.0, abs(t))
-                past = solve_ivp(rhs, (t, t + nudge), x, method="RK45", rtol=rtol, atol=atol)
-                t, x = float(past.t[-1]), past.y[:, -1]
-                x = event(t, x)
-                events += 1
-            elif t_end == t_event:  # a time event
-                x = event(t, x)
-                events += 1
-            inst.point(t, x, inputs_at(t))
-            enter, terminate = inst.fmu.completedIntegratorStep()
-            if terminate:
-                raise RuntimeError("the FMU asked to terminate the simulation")
-            if enter:
-                x = event(t, x)
-                events += 1
-        out = {"time": times, "events": np.array([events])}
-        out.update({name: rows[:, j] for j, name in enumerate(outputs)})
-        return out
-    finally:
-        inst.close()
+    system = System("one", (Component("fmu", Path(fmu), dict(parameters or {})),), ())
+    series = simulate_me_system(
+        system,
+        stop_time,
+        output_interval,
+        {"fmu": list(outputs)},
+        rtol,
+        method,
+        inputs={("fmu", name): f for name, f in (inputs or {}).items()},
+    )
+    return {key.split(".", 1)[-1]: value for key, value in series.items()}
 
 
 class _Root:
@@ -332,6 +246,7 @@ def simulate_me_system(
     record: Mapping[str, Sequence[str]],
     rtol: float = 1e-8,
     method: str = "DOP853",
+    inputs: Mapping[tuple[str, str], Callable[[float], float]] | None = None,
 ) -> dict[str, np.ndarray]:
     """Integrate a :class:`gear_fmu.system.System` of Model Exchange FMUs as one ODE, from 0 to
     ``stop_time`` [s]: no communication step, so no hold and no coupling error.
@@ -341,13 +256,15 @@ def simulate_me_system(
     feedthrough without an algebraic loop, then reads the derivatives. The FMUs' event indicators
     are the terminal events of ``solve_ivp``, their time events (the load step) end a segment.
     Initialisation follows ``run_fmpy``: in the components' order, a connected input starts at its
-    source's value when the source comes earlier. Returns {"time", "component.variable": array at
-    every ``output_interval``, "events"}, as ``run_fmpy`` does.
+    source's value when the source comes earlier. ``inputs`` gives unconnected inputs as functions
+    of time [s], keyed (component, input), set at every evaluation. Returns {"time",
+    "component.variable": array at every ``output_interval``, "events"}, as ``run_fmpy`` does.
     """
     from scipy.integrate import solve_ivp
 
     if not (np.isfinite(stop_time) and stop_time > 0 and np.isfinite(output_interval) and output_interval > 0):
         raise ValueError(f"stop_time and output_interval must be finite and > 0 s (got {stop_time}, {output_interval})")
+    driven = dict(inputs or {})
     instances: dict[str, _Instance] = {}
     try:
         for comp in system.components:
@@ -359,6 +276,7 @@ def simulate_me_system(
             else:
                 inst.fmu.enterInitializationMode(startTime=0.0)
             inst.set(inst.parameters)
+            inst.set({var: f(0.0) for (name, var), f in driven.items() if name == comp.name})
             for k in system.connections:
                 if k.target == comp.name and k.source in instances and k.source != comp.name:
                     inst.set({k.input: instances[k.source].reals([k.output])[0]})
@@ -382,10 +300,14 @@ def simulate_me_system(
         def propagate() -> None:
             wiring.settle(len(order) + 1)
 
+        signals = [(instances[name], var, f) for (name, var), f in driven.items()]
+
         def place(t: float, y: np.ndarray) -> None:
             for j, inst in enumerate(order):
                 inst.fmu.setTime(t)
                 inst.set_states(y[bounds[j] : bounds[j + 1]])
+            for inst, var, f in signals:
+                inst.set({var: float(f(t))})
             propagate()
 
         def rhs(t, y):

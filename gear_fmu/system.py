@@ -24,7 +24,16 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Component", "Connection", "System", "run_fmpy", "run_libcosim", "libcosim_available"]
+__all__ = [
+    "Component",
+    "Connection",
+    "System",
+    "MASTERS",
+    "run_master",
+    "run_fmpy",
+    "run_libcosim",
+    "libcosim_available",
+]
 
 
 @dataclass(frozen=True)
@@ -135,6 +144,31 @@ def run_fmpy(
     out = {"time": np.arange(steps + 1) * step}
     out.update({f"{name}.{var}": rows[:, j] for j, (name, var) in enumerate(keys)})
     return out
+
+
+MASTERS = ("libcosim", "fmpy", "fmpy-ramp", "me")
+
+
+def run_master(
+    master: str, system: System, stop_time: float, step: float, record: Mapping[str, Sequence[str]]
+) -> dict[str, np.ndarray]:
+    """The series of ``system`` under one of ``MASTERS``: libcosim or fmpy (inputs held over each
+    step), fmpy-ramp (``run_fmpy`` with input derivatives) or me (every FMU in Model Exchange,
+    integrated as one ODE by :func:`gear_fmu.me_host.simulate_me_system`; ``step`` is then the
+    output interval only, and the FMUs must be native)."""
+    if master == "me":
+        from .me_host import simulate_me_system
+
+        series = simulate_me_system(system, stop_time, step, record)
+        series.pop("events")
+        return series
+    if master == "fmpy-ramp":
+        return run_fmpy(system, stop_time, step, record, input_derivatives=True)
+    if master == "fmpy":
+        return run_fmpy(system, stop_time, step, record)
+    if master == "libcosim":
+        return run_libcosim(system, stop_time, step, record)
+    raise ValueError(f"master must be one of {', '.join(MASTERS)} (got {master!r})")
 
 
 def libcosim_available() -> bool:

@@ -174,3 +174,8 @@ gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, s
     (void)m, (void)unknowns, (void)knowns, (void)n_knowns, (void)seed;
     return zeros(out, n_unknowns);
 }
+
+gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, double value) {
+    (void)m, (void)vr, (void)order, (void)value;
+    return GM_OK;
+}

@@ -179,55 +179,8 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
 
 /* ------------------------------------------------------------------ Model Exchange */
 
-/* May the ME function `name` be called now? (logs and GM_ERROR if not) */
-static gm_status me_allowed(const gm_model *m, const char *name, int needs_event_mode) {
-    if (!m->d.model_exchange) {
-        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
-        return GM_ERROR;
-    }
-    if (m->d.phase != GM_STEPPING) {
-        gm_log(m, GM_ERROR, "%s is only allowed after exitInitializationMode and before terminate", name);
-        return GM_ERROR;
-    }
-    if (needs_event_mode && !m->d.event_mode) {
-        gm_log(m, GM_ERROR, "%s is only allowed in event mode", name);
-        return GM_ERROR;
-    }
-    return GM_OK;
-}
-
-static gm_status me_count(const gm_model *m, const char *name, size_t n, size_t expected) {
-    if (!m->d.model_exchange) {
-        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
-        return GM_ERROR;
-    }
-    if (m->d.phase == GM_TERMINATED) {
-        gm_log(m, GM_ERROR, "%s is not allowed after terminate", name);
-        return GM_ERROR;
-    }
-    if (n != expected) {
-        gm_log(m, GM_ERROR, "%s: this FMU has %u, not %u", name, (unsigned int)expected, (unsigned int)n);
-        return GM_ERROR;
-    }
-    return GM_OK;
-}
-
-void gm_use_model_exchange(gm_model *m) { m->d.model_exchange = 1; }
-
-gm_status gm_enter_event_mode(gm_model *m) {
-    gm_status status = me_allowed(m, "enterEventMode", 0);
-    if (status == GM_OK) m->d.event_mode = 1;
-    return status;
-}
-
-gm_status gm_enter_continuous_time_mode(gm_model *m) {
-    gm_status status = me_allowed(m, "enterContinuousTimeMode", 1);
-    if (status == GM_OK) m->d.event_mode = 0;
-    return status;
-}
-
 gm_status gm_update_discrete_states(gm_model *m, int *values_changed, double *next_event_time) {
-    gm_status status = me_allowed(m, "the discrete-state update (newDiscreteStates)", 1);
+    gm_status status = gm_me_allowed(m, "the discrete-state update (newDiscreteStates)", 1, 0);
     *values_changed = 0;
     *next_event_time = NAN;
     if (status != GM_OK) return status;
@@ -237,22 +190,11 @@ gm_status gm_update_discrete_states(gm_model *m, int *values_changed, double *ne
 
 gm_status gm_completed_integrator_step(gm_model *m, int *enter_event_mode) {
     *enter_event_mode = 0;
-    return me_allowed(m, "completedIntegratorStep", 0);
-}
-
-gm_status gm_set_time(gm_model *m, double time) {
-    gm_status status = me_allowed(m, "setTime", 0);
-    if (status != GM_OK) return status;
-    if (!isfinite(time)) {
-        gm_log(m, GM_ERROR, "setTime: the time must be finite (got %g s)", time);
-        return GM_ERROR;
-    }
-    m->d.state[GM_TIME] = time;
-    return GM_OK;
+    return gm_me_allowed(m, "completedIntegratorStep", 0, 0);
 }
 
 gm_status gm_get_continuous_states(gm_model *m, double *x, size_t nx) {
-    gm_status status = me_count(m, "getContinuousStates (number of states)", nx, CP_STATES);
+    gm_status status = gm_me_readable(m, "getContinuousStates (number of states)", nx, CP_STATES);
     if (status != GM_OK) return status;
     if (m->d.phase < GM_STEPPING) cp_initialize(&m->d); /* before initialisation: the states the parameters give */
     cp_get_states(&m->d, x);
@@ -260,10 +202,10 @@ gm_status gm_get_continuous_states(gm_model *m, double *x, size_t nx) {
 }
 
 gm_status gm_set_continuous_states(gm_model *m, const double *x, size_t nx) {
-    gm_status status = me_allowed(m, "setContinuousStates", 0);
+    gm_status status = gm_me_allowed(m, "setContinuousStates", 0, 0);
     size_t i;
     if (status != GM_OK) return status;
-    status = me_count(m, "setContinuousStates (number of states)", nx, CP_STATES);
+    status = gm_me_readable(m, "setContinuousStates (number of states)", nx, CP_STATES);
     if (status != GM_OK) return status;
     for (i = 0; i < nx; ++i) {
         if (!isfinite(x[i])) {
@@ -277,7 +219,7 @@ gm_status gm_set_continuous_states(gm_model *m, const double *x, size_t nx) {
 }
 
 gm_status gm_get_derivatives(gm_model *m, double *dx, size_t nx) {
-    gm_status status = me_count(m, "getDerivatives (number of states)", nx, CP_STATES);
+    gm_status status = gm_me_readable(m, "getDerivatives (number of states)", nx, CP_STATES);
     unsigned int vr;
     size_t i;
     if (status != GM_OK) return status;
@@ -300,11 +242,11 @@ gm_status gm_get_derivatives(gm_model *m, double *dx, size_t nx) {
 
 gm_status gm_get_event_indicators(gm_model *m, double *z, size_t nz) {
     (void)z;
-    return me_count(m, "getEventIndicators (number of indicators)", nz, 0);
+    return gm_me_readable(m, "getEventIndicators (number of indicators)", nz, 0);
 }
 
 gm_status gm_get_nominals(gm_model *m, double *nominal, size_t nx) {
-    gm_status status = me_count(m, "getNominalsOfContinuousStates (number of states)", nx, CP_STATES);
+    gm_status status = gm_me_readable(m, "getNominalsOfContinuousStates (number of states)", nx, CP_STATES);
     size_t i;
     if (status != GM_OK) return status;
     for (i = 0; i < nx; ++i) nominal[i] = 1.0;

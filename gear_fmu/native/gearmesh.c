@@ -1307,28 +1307,6 @@ static double me_wrap_phase(const gm_data *d) {
     return period * ceil(1024.0 / cycles - 1e-9);
 }
 
-/* Is this instance in a phase where the ME function `name` may be called? (logs and GM_ERROR if not) */
-static gm_status me_allowed(const gm_model *m, const char *name, int needs_event_mode, int needs_continuous) {
-    const gm_data *d = &m->d;
-    if (!d->model_exchange) {
-        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
-        return GM_ERROR;
-    }
-    if (d->phase != GM_STEPPING) {
-        gm_log(m, GM_ERROR, "%s is only allowed after exitInitializationMode and before terminate", name);
-        return GM_ERROR;
-    }
-    if (needs_event_mode && !d->event_mode) {
-        gm_log(m, GM_ERROR, "%s is only allowed in event mode", name);
-        return GM_ERROR;
-    }
-    if (needs_continuous && d->event_mode) {
-        gm_log(m, GM_ERROR, "%s is only allowed in continuous-time mode", name);
-        return GM_ERROR;
-    }
-    return GM_OK;
-}
-
 /* Bring the coefficients and the held gear speed to the current inputs (as gm_do_step does at the
    start of a step): Discard for an input that is not finite, Warning once per excursion above the
    torque table, else OK. */
@@ -1357,28 +1335,12 @@ static gm_status me_refresh(gm_model *m, double *value) {
     return status;
 }
 
-void gm_use_model_exchange(gm_model *m) { m->d.model_exchange = 1; }
-
-gm_status gm_enter_event_mode(gm_model *m) {
-    gm_status status = me_allowed(m, "enterEventMode", 0, 0);
-    if (status != GM_OK) return status;
-    m->d.event_mode = 1;
-    return GM_OK;
-}
-
-gm_status gm_enter_continuous_time_mode(gm_model *m) {
-    gm_status status = me_allowed(m, "enterContinuousTimeMode", 1, 0);
-    if (status != GM_OK) return status;
-    m->d.event_mode = 0;
-    return GM_OK;
-}
-
 gm_status gm_update_discrete_states(gm_model *m, int *values_changed, double *next_event_time) {
     gm_data *d = &m->d;
     double value[MQ_COUNT], wrap, b = d->half_backlash, u, w;
     mesh_series s;
     int mode;
-    gm_status status = me_allowed(m, "the discrete-state update (newDiscreteStates, updateDiscreteStates)", 1, 0);
+    gm_status status = gm_me_allowed(m, "the discrete-state update (newDiscreteStates, updateDiscreteStates)", 1, 0);
     *values_changed = 0;
     *next_event_time = NAN; /* the mesh has no time events */
     if (status != GM_OK) return status;
@@ -1401,29 +1363,10 @@ gm_status gm_update_discrete_states(gm_model *m, int *values_changed, double *ne
 }
 
 gm_status gm_completed_integrator_step(gm_model *m, int *enter_event_mode) {
-    gm_status status = me_allowed(m, "completedIntegratorStep", 0, 1);
+    gm_status status = gm_me_allowed(m, "completedIntegratorStep", 0, 1);
     *enter_event_mode = 0;
     if (status != GM_OK) return status;
     *enter_event_mode = fabs(m->d.state[GM_PHASE]) >= me_wrap_phase(&m->d);
-    return GM_OK;
-}
-
-gm_status gm_set_time(gm_model *m, double time) {
-    gm_status status = me_allowed(m, "setTime", 0, 0);
-    if (status != GM_OK) return status;
-    if (!isfinite(time)) {
-        gm_log(m, GM_ERROR, "setTime: the time must be finite (got %g s)", time);
-        return GM_ERROR;
-    }
-    m->d.state[GM_TIME] = time;
-    return GM_OK;
-}
-
-static gm_status me_count(const gm_model *m, const char *name, size_t n, size_t expected) {
-    if (n != expected) {
-        gm_log(m, GM_ERROR, "%s: this FMU has %u, not %u", name, (unsigned int)expected, (unsigned int)n);
-        return GM_ERROR;
-    }
     return GM_OK;
 }
 
@@ -1431,16 +1374,7 @@ static gm_status me_count(const gm_model *m, const char *name, size_t n, size_t 
 static gm_status refresh_calculated(gm_model *m);
 
 static gm_status me_readable(gm_model *m, const char *name, size_t n, size_t expected) {
-    gm_status status;
-    if (!m->d.model_exchange) {
-        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
-        return GM_ERROR;
-    }
-    if (m->d.phase == GM_TERMINATED) {
-        gm_log(m, GM_ERROR, "%s is not allowed after terminate", name);
-        return GM_ERROR;
-    }
-    status = me_count(m, name, n, expected);
+    gm_status status = gm_me_readable(m, name, n, expected);
     if (status != GM_OK) return status;
     return refresh_calculated(m);
 }
@@ -1462,10 +1396,10 @@ gm_status gm_set_continuous_states(gm_model *m, const double *x, size_t nx) {
     static const char *names[GM_CONTINUOUS_STATES] = {"dte", "velocity_state", "mesh_phase", "mesh_dissipated_energy",
                                                       "input_work", "output_work"};
     gm_data *d = &m->d;
-    gm_status status = me_allowed(m, "setContinuousStates", 0, 0);
+    gm_status status = gm_me_allowed(m, "setContinuousStates", 0, 0);
     int j;
     if (status != GM_OK) return status;
-    status = me_count(m, "setContinuousStates (number of states)", nx, GM_CONTINUOUS_STATES);
+    status = gm_me_readable(m, "setContinuousStates (number of states)", nx, GM_CONTINUOUS_STATES);
     if (status != GM_OK) return status;
     for (j = 0; j < GM_CONTINUOUS_STATES; ++j) {
         if (!isfinite(x[j])) {

@@ -67,9 +67,10 @@ void gm_log(const gm_model *m, gm_status status, const char *format, ...);
    deserialised data (the first problem in message and nonzero, or 0 for data it could have saved). */
 
 /* Model Exchange, for a model whose header defines GM_MODEL_EXCHANGE with GM_CONTINUOUS_STATES and
-   GM_EVENT_INDICATORS (gearmesh.h; the companions are co-simulation only). An ME instance is in
-   GM_STEPPING from exitInitializationMode on, either in event mode or in continuous-time mode; the
-   model checks which calls each mode allows. */
+   GM_EVENT_INDICATORS, and gm_data fields model_exchange and event_mode (gearmesh.h, companion.h).
+   An ME instance is in GM_STEPPING from exitInitializationMode on, either in event mode or in
+   continuous-time mode. gm_state.c implements gm_use_model_exchange, gm_enter_event_mode,
+   gm_enter_continuous_time_mode, gm_set_time and gm_me_allowed for every model; the model the rest. */
 #ifdef GM_MODEL_EXCHANGE
 /* Right after gm_instantiate: this instance is integrated by the host (doStep is refused). */
 void gm_use_model_exchange(gm_model *m);
@@ -87,6 +88,12 @@ gm_status gm_set_continuous_states(gm_model *m, const double *x, size_t nx);
 gm_status gm_get_derivatives(gm_model *m, double *dx, size_t nx);
 gm_status gm_get_event_indicators(gm_model *m, double *z, size_t nz);
 gm_status gm_get_nominals(gm_model *m, double *nominal, size_t nx);
+/* gm_state.c's check of a Model Exchange call: GM_ERROR, logged, unless the instance is ME, initialised
+   and not terminated, and in event mode (needs_event_mode) or in continuous-time mode (needs_continuous). */
+gm_status gm_me_allowed(const gm_model *m, const char *name, int needs_event_mode, int needs_continuous);
+/* gm_state.c's check of a Model Exchange read: GM_ERROR, logged, unless the instance is ME, not
+   terminated, and n (of states or indicators) is the model's expected. */
+gm_status gm_me_readable(const gm_model *m, const char *name, size_t n, size_t expected);
 /* out[i] = sum_j d unknowns[i] / d knowns[j] seed[j] at the current point (forward mode). */
 gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, size_t n_unknowns,
                                     const unsigned int *knowns, size_t n_knowns, const double *seed, double *out);

@@ -77,6 +77,72 @@ gm_status gm_step_problem(const gm_model *m, double current_time, double step_si
     return GM_OK;
 }
 
+/* ------------------------------------------------------------------ Model Exchange's modes */
+
+#ifdef GM_MODEL_EXCHANGE
+gm_status gm_me_allowed(const gm_model *m, const char *name, int needs_event_mode, int needs_continuous) {
+    const gm_data *d = &m->d;
+    if (!d->model_exchange) {
+        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
+        return GM_ERROR;
+    }
+    if (d->phase != GM_STEPPING) {
+        gm_log(m, GM_ERROR, "%s is only allowed after exitInitializationMode and before terminate", name);
+        return GM_ERROR;
+    }
+    if (needs_event_mode && !d->event_mode) {
+        gm_log(m, GM_ERROR, "%s is only allowed in event mode", name);
+        return GM_ERROR;
+    }
+    if (needs_continuous && d->event_mode) {
+        gm_log(m, GM_ERROR, "%s is only allowed in continuous-time mode", name);
+        return GM_ERROR;
+    }
+    return GM_OK;
+}
+
+gm_status gm_me_readable(const gm_model *m, const char *name, size_t n, size_t expected) {
+    if (!m->d.model_exchange) {
+        gm_log(m, GM_ERROR, "%s is a Model Exchange function; this instance was instantiated for co-simulation", name);
+        return GM_ERROR;
+    }
+    if (m->d.phase == GM_TERMINATED) {
+        gm_log(m, GM_ERROR, "%s is not allowed after terminate", name);
+        return GM_ERROR;
+    }
+    if (n != expected) {
+        gm_log(m, GM_ERROR, "%s: this FMU has %u, not %u", name, (unsigned int)expected, (unsigned int)n);
+        return GM_ERROR;
+    }
+    return GM_OK;
+}
+
+void gm_use_model_exchange(gm_model *m) { m->d.model_exchange = 1; }
+
+gm_status gm_enter_event_mode(gm_model *m) {
+    gm_status status = gm_me_allowed(m, "enterEventMode", 0, 0);
+    if (status == GM_OK) m->d.event_mode = 1;
+    return status;
+}
+
+gm_status gm_enter_continuous_time_mode(gm_model *m) {
+    gm_status status = gm_me_allowed(m, "enterContinuousTimeMode", 1, 0);
+    if (status == GM_OK) m->d.event_mode = 0;
+    return status;
+}
+
+gm_status gm_set_time(gm_model *m, double time) {
+    gm_status status = gm_me_allowed(m, "setTime", 0, 0);
+    if (status != GM_OK) return status;
+    if (!isfinite(time)) {
+        gm_log(m, GM_ERROR, "setTime: the time must be finite (got %g s)", time);
+        return GM_ERROR;
+    }
+    m->d.state[GM_TIME] = time;
+    return GM_OK;
+}
+#endif
+
 /* ------------------------------------------------------------------ FMU states */
 
 /* A saved state: a magic to recognise ours, then the instance data. */
