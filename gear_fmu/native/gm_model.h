@@ -2,9 +2,10 @@
  * gm_model.h - the seam between a model of gear-fmu's native runtime and the FMI wrappers.
  *
  * fmi2Functions.c and fmi3Functions.c call only these functions, plus three fields of the model's
- * data (d.phase, d.state[GM_TIME] and, with Model Exchange, d.model_exchange). A model header (gearmesh.h for the mesh, companion.h for the
- * motor, load and shaft FMUs; config.h names it as GM_MODEL_HEADER) defines struct gm_model with its
- * gm_data, and its model file implements the functions. A wrapper knows nothing of the physics; a
+ * data (d.phase, d.state[GM_TIME] and, with Model Exchange, d.model_exchange). A model header
+ * (gearmesh.h for the mesh, companion.h for the motor, load and shaft FMUs; config.h names it as
+ * GM_MODEL_HEADER) defines struct gm_model with its gm_data, and its model file implements the
+ * functions. A wrapper knows nothing of the physics; a
  * model knows nothing of FMI.
  */
 #ifndef GM_MODEL_H
