@@ -719,6 +719,9 @@ static int interpolate(const double (*table)[GM_COEF_SIZE], double value, double
     return 0;
 }
 
+/* The kernel library (kernel_abi.c, GM_KERNEL_LIBRARY) needs the kernel above and nothing below. */
+#ifndef GM_KERNEL_LIBRARY
+
 /* ------------------------------------------------------------------ the instance (slave.py) */
 
 static double python_fmax(double a, double b) { return b > a ? b : a; } /* Python's max(a, b) */
@@ -2132,3 +2135,5 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
     }
     return 0;
 }
+
+#endif /* GM_KERNEL_LIBRARY */

@@ -9,8 +9,8 @@
  * gear_fmu.build compiles it with the pair's config.h and tables.h into the FMU's resources; the slave
  * falls back to kernel.py (numba or interpreted) when the library does not load on the host.
  */
+#define GM_KERNEL_LIBRARY 1 /* the kernel of gearmesh.c only: no instance, no FMI, no Model Exchange */
 #include "gearmesh.c"
-#include "gm_state.c"
 
 #if defined(_WIN32)
 #define GK_EXPORT __declspec(dllexport)
