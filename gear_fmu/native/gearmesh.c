@@ -822,10 +822,12 @@ static int load_coefficients(gm_data *d, double torque) {
 }
 
 /* Sub-step limit from the natural frequency, 1 / (steps_per_cycle f_n) [s]. */
-static double fn_limited_step(const gm_data *d) {
-    double fn = sqrt(python_fmax(d->coef[0], 1.0) / d->params[GM_MASS]) / GM_TWO_PI;
+static double fn_step_of(const gm_data *d, double k0) {
+    double fn = sqrt(python_fmax(k0, 1.0) / d->params[GM_MASS]) / GM_TWO_PI;
     return 1.0 / (d->steps_per_cycle * fn);
 }
+
+static double fn_limited_step(const gm_data *d) { return fn_step_of(d, d->coef[0]); }
 
 /* Write the first problem with the parameters into message; returns 0 when they are valid. */
 static int parameter_problem(const gm_data *d, char *message, size_t size) {
@@ -969,21 +971,9 @@ static int advance_ramp(gm_model *m, double duration, gm_status *status);
 
 /* The sub-step limit from the natural frequency at the torque T [s] (fn_limited_step's, with K0 of T). */
 static double fn_step_at(const gm_data *d, double torque) {
-    const double *grid = GM_TORQUE_GRID;
-    const double(*table)[GM_COEF_SIZE] = d->etc_enabled ? GM_TABLE_ETC : GM_TABLE_NO_ETC;
-    double a = fabs(torque), k0, fn;
-    if (a <= grid[0]) {
-        k0 = table[0][0];
-    } else if (a >= grid[GM_TORQUE_POINTS - 1]) {
-        k0 = table[GM_TORQUE_POINTS - 1][0];
-    } else {
-        int row;
-        double weight;
-        torque_bracket(a, &row, &weight);
-        k0 = (1.0 - weight) * table[row][0] + weight * table[row + 1][0];
-    }
-    fn = sqrt(python_fmax(k0, 1.0) / d->params[GM_MASS]) / GM_TWO_PI;
-    return 1.0 / (d->steps_per_cycle * fn);
+    double row[GM_COEF_SIZE];
+    interpolate(d->etc_enabled ? GM_TABLE_ETC : GM_TABLE_NO_ETC, fabs(torque), row);
+    return fn_step_of(d, row[0]);
 }
 
 /* The coefficients of torque T with the clamp warning of take_inputs (once per excursion above the table). */
