@@ -6,7 +6,7 @@ import json
 import zipfile
 from pathlib import Path
 
-__all__ = ["mean_stiffness_phase", "NotAnFmuError", "tables_from_fmu", "describe_fmu"]
+__all__ = ["mean_stiffness_phase", "NotAnFmuError", "tables_from_fmu", "describe_fmu", "input_derivative_order"]
 
 
 class NotAnFmuError(ValueError):
@@ -101,6 +101,7 @@ def describe_fmu(path) -> dict:
             if offered is not None
         ],
         "input_derivatives": bool(md.coSimulation.canInterpolateInputs),
+        "input_derivative_order": input_derivative_order(path),
         "torque_range": [tables["torque"][0], tables["torque"][-1]],
         "torque_points": len(tables["torque"]),
         "teeth": [tables["teeth_pinion"], tables["teeth_gear"]],
@@ -135,3 +136,22 @@ def mean_stiffness_phase(fmu, torque: float, harmonics: int = 4, etc: bool = Tru
     i = int(np.nonzero(np.sign(ripple[:-1]) != np.sign(ripple[1:]))[0][0])
     x0 = x[i] - ripple[i] * (x[i + 1] - x[i]) / (ripple[i + 1] - ripple[i])
     return k0, float(x0)
+
+
+def input_derivative_order(path: str | Path) -> int:
+    """The highest order of input derivative an FMI 2.0 co-simulation FMU takes: 0 without
+    ``canInterpolateInputs``, else the ``maxOrder`` of its gear-fmu tool annotation
+    (``<VendorAnnotations><Tool name="gear-fmu"><InputDerivatives maxOrder="2"/>``), or 1 when it has
+    none (FMI 2.0 itself declares no order)."""
+    from xml.etree import ElementTree
+
+    with zipfile.ZipFile(path) as archive:
+        root = ElementTree.fromstring(archive.read("modelDescription.xml"))
+    cosim = root.find("CoSimulation")
+    if root.get("fmiVersion") != "2.0" or cosim is None or cosim.get("canInterpolateInputs") not in ("true", "1"):
+        return 0
+    annotation = root.find("VendorAnnotations/Tool[@name='gear-fmu']/InputDerivatives")
+    try:
+        return max(1, int(annotation.get("maxOrder", "1"))) if annotation is not None else 1
+    except ValueError:
+        return 1

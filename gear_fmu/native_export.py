@@ -249,6 +249,20 @@ def _unit_definitions(parent: Element, used: set[str]) -> None:
             SubElement(unit, "DisplayUnit", name=display, factor=repr(factor))
 
 
+VENDOR_TOOL = "gear-fmu"
+MAX_INPUT_DERIVATIVE_ORDER = 2  # fmi2SetRealInputDerivatives: orders 1 and 2 (gearmesh.c, companion.c)
+
+
+def _vendor_annotations(parent: Element, fmi_version: int) -> None:
+    """FMI 2.0 declares ``canInterpolateInputs`` but not the highest order of input derivative an
+    FMU takes; ours goes in a tool annotation (``gear_fmu.fmu_info.input_derivative_order`` reads it).
+    FMI 3.0 has no input derivatives."""
+    if fmi_version != 2:
+        return
+    tool = SubElement(SubElement(parent, "VendorAnnotations"), "Tool", name=VENDOR_TOOL)
+    SubElement(tool, "InputDerivatives", maxOrder=str(MAX_INPUT_DERIVATIVE_ORDER))
+
+
 def _log_categories(parent: Element) -> None:
     cats = SubElement(parent, "LogCategories")
     for name, text in (
@@ -404,6 +418,7 @@ def model_description(tables: dict, model_identifier: str, token: str, fmi_versi
     _unit_definitions(root, {v.unit for v in vars_ if v.unit} | ({"s"} if fmi_version == 3 else set()))
     _log_categories(root)
     SubElement(root, "DefaultExperiment", startTime="0.0", stopTime="0.1", stepSize="0.0001")
+    _vendor_annotations(root, fmi_version)
     model_vars = SubElement(root, "ModelVariables")
     derivative_of = {der: state for state, der in DERIVATIVES.items()}
     by_name = {v.name: v for v in vars_}

@@ -1,4 +1,4 @@
-"""Co-simulation with first-order input derivatives (native FMI 2.0: fmi2SetRealInputDerivatives).
+"""Co-simulation with input derivatives of orders 1 and 2 (native FMI 2.0: fmi2SetRealInputDerivatives).
 
 The reference is independent of the co-simulation kernel: the FMU's Model Exchange right-hand side
 integrated by scipy's DOP853 at rtol 1e-10 (``gear_fmu.me_host``), with the torque and the gear
@@ -64,16 +64,34 @@ class _Slave:
         self.fmu.freeInstance()
 
 
-def _cosimulate(path, mass_model: int, derivatives: bool):
+def torque_parabola(t: float) -> float:
+    return T0 + (T1 - T0) * (t / STOP) ** 2
+
+
+def speed_parabola(t: float) -> float:
+    return W0 + (W1 - W0) * (t / STOP) ** 2
+
+
+def _cosimulate(path, mass_model: int, derivatives: bool, parabola: bool = False, orders: int = 1):
+    """DTE after each step with the inputs held, or with their derivatives up to ``orders`` at the
+    step's start (the ramp, or the parabolas torque_parabola and speed_parabola)."""
     slave = _Slave(path, {"mass_model": mass_model})
     try:
         dte = [slave.get("dte")]
         inputs = [slave.vr["pinion_torque"], slave.vr["gear_speed"]]
         for k in range(int(round(STOP / STEP))):
             t = k * STEP
-            slave.fmu.setReal(inputs, [torque(t), speed(t)])
+            if parabola:
+                slave.fmu.setReal(inputs, [torque_parabola(t), speed_parabola(t)])
+                rates = [2 * (T1 - T0) * t / STOP**2, 2 * (W1 - W0) * t / STOP**2]
+                accels = [2 * (T1 - T0) / STOP**2, 2 * (W1 - W0) / STOP**2]
+            else:
+                slave.fmu.setReal(inputs, [torque(t), speed(t)])
+                rates, accels = [(T1 - T0) / STOP, (W1 - W0) / STOP], [0.0, 0.0]
             if derivatives:
-                slave.fmu.setRealInputDerivatives(inputs, [1, 1], [(T1 - T0) / STOP, (W1 - W0) / STOP])
+                slave.fmu.setRealInputDerivatives(inputs, [1, 1], rates)
+                if orders == 2:
+                    slave.fmu.setRealInputDerivatives(inputs, [2, 2], accels)
             slave.fmu.doStep(t, STEP)
             dte.append(slave.get("dte"))
         return np.array(dte), slave.get("mesh_dissipated_energy")
@@ -100,6 +118,21 @@ def test_ramped_inputs_land_on_the_model_exchange_reference_and_the_hold_does_no
         assert hold_loss > 1.5 * loss
 
 
+@pytest.mark.parametrize("mass_model", [0, 1])
+def test_second_derivatives_follow_parabolic_inputs_and_first_ones_alone_do_not(fmu, mass_model):
+    """T and w_g parabolic in t (the same run-up, its rate rising from zero): with the second
+    derivatives each step sees the exact inputs (the gear angle cubic in t) and lands on the
+    reference within 2 nm; the slopes alone miss each step's curvature by h^2 w_g'' / 2 and drift
+    away by more than 10 nm (measured, mass models 0 / 1: 0.3 / 0.8 nm against 20 / 420 nm)."""
+    reference = simulate_me(fmu, STOP, STEP, inputs={"pinion_torque": torque_parabola, "gear_speed": speed_parabola},
+                            parameters={"mass_model": mass_model}, outputs=("dte",), rtol=1e-10)
+    second, _ = _cosimulate(fmu, mass_model, derivatives=True, parabola=True, orders=2)
+    first, _ = _cosimulate(fmu, mass_model, derivatives=True, parabola=True, orders=1)
+    assert np.ptp(reference["dte"]) > 5e-6  # 13 / 8 um: the mesh does vibrate
+    assert np.max(np.abs(second - reference["dte"])) < 2e-9
+    assert np.max(np.abs(first - reference["dte"])) > 1e-8
+
+
 def test_the_derivatives_hold_for_one_step_and_bad_ones_are_refused(fmu):
     """FMI 2.0: the derivatives apply to the next doStep only. A ramped step then a step without
     new derivatives equals a ramped step then a held one."""
@@ -115,8 +148,8 @@ def test_the_derivatives_hold_for_one_step_and_bad_ones_are_refused(fmu):
                 slave.fmu.setRealInputDerivatives(inputs, [1, 1], [0.0, 0.0])
             slave.fmu.doStep(STEP, STEP)
             runs.append([slave.get("dte"), slave.get("dte_rate")])
-            with pytest.raises(FMICallException):  # order 2: not offered
-                slave.fmu.setRealInputDerivatives([inputs[0]], [2], [1.0])
+            with pytest.raises(FMICallException):  # order 3: not offered
+                slave.fmu.setRealInputDerivatives([inputs[0]], [3], [1.0])
             with pytest.raises(FMICallException):  # an output has no input derivative
                 slave.fmu.setRealInputDerivatives([slave.vr["dte"]], [1], [1.0])
             with pytest.raises(FMICallException):

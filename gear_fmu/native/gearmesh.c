@@ -976,6 +976,27 @@ static double fn_step_at(const gm_data *d, double torque) {
     return fn_step_of(d, row[0]);
 }
 
+/* The inputs over a step with input derivatives (fmi2SetRealInputDerivatives, orders 1 and 2), at t
+   into the step: T(t) = T + T' t + T'' t^2 / 2 [N m], w_g(t) likewise [rad/s], and the gear's angle
+   turned since the step's start, int_0^t w_g = w_g t + w_g' t^2 / 2 + w_g'' t^3 / 6 [rad]. */
+static double ramp_torque(const gm_data *d, double t) {
+    return d->pinion_torque + t * (d->torque_rate + 0.5 * d->torque_accel * t);
+}
+
+static double ramp_speed(const gm_data *d, double t) { return d->gear_speed + t * (d->speed_rate + 0.5 * d->speed_accel * t); }
+
+static double ramp_angle(const gm_data *d, double t) {
+    return t * (d->gear_speed + t * (0.5 * d->speed_rate + d->speed_accel * t / 6.0));
+}
+
+/* 1 and the vertex time in *t_vertex when the parabola with first and second derivative rate and
+   accel at 0 has its extremum inside (0, duration), else 0. */
+static int vertex_in(double rate, double accel, double duration, double *t_vertex) {
+    if (accel == 0.0) return 0;
+    *t_vertex = -rate / accel;
+    return *t_vertex > 0.0 && *t_vertex < duration;
+}
+
 /* The coefficients of torque T with the clamp warning of take_inputs (once per excursion above the table). */
 static gm_status torque_coefficients(gm_model *m, double torque) {
     gm_data *d = &m->d;
@@ -1021,7 +1042,7 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     gm_data *d = &m->d;
     gm_status status;
     double *p = d->params;
-    double speed = d->gear_speed, rate, fm_step;
+    double speed = d->gear_speed, rate, fm_step, fn_step;
     int ramp;
     *last_time = d->state[GM_TIME];
     if (d->model_exchange) {
@@ -1032,15 +1053,21 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     if (status != GM_OK) return status;
     status = take_inputs(m, "; step refused, state kept");
     if (status > GM_WARNING) return status;
-    ramp = d->torque_rate != 0.0 || d->speed_rate != 0.0;
+    ramp = d->torque_rate != 0.0 || d->speed_rate != 0.0 || d->torque_accel != 0.0 || d->speed_accel != 0.0;
     rate = p[GM_PHASE_RATE];
-    if (ramp) { /* the sub-step limits of both ends of the ramp */
-        double end = GM_TEETH_GEAR * (speed + d->speed_rate * step_size);
-        if (fabs(end) > fabs(rate)) rate = end;
+    fn_step = d->fn_step;
+    if (ramp) { /* the sub-step limits of the inputs' extremes over the step (ends and vertex) */
+        double t_ends[3] = {step_size, 0.0, 0.0};
+        int k, n_ends = 1 + vertex_in(d->speed_rate, d->speed_accel, step_size, &t_ends[1]);
+        for (k = 0; k < n_ends; ++k) {
+            double end = GM_TEETH_GEAR * ramp_speed(d, t_ends[k]);
+            if (fabs(end) > fabs(rate)) rate = end;
+        }
+        n_ends = 1 + vertex_in(d->torque_rate, d->torque_accel, step_size, &t_ends[1]);
+        for (k = 0; k < n_ends; ++k) fn_step = python_fmin(fn_step, fn_step_at(d, ramp_torque(d, t_ends[k])));
     }
     fm_step = rate != 0.0 ? GM_TWO_PI / (d->steps_per_cycle * fabs(rate)) : HUGE_VAL;
-    p[GM_MAX_STEP] = python_fmin(fm_step, d->fn_step);
-    if (ramp) p[GM_MAX_STEP] = python_fmin(p[GM_MAX_STEP], fn_step_at(d, d->pinion_torque + d->torque_rate * step_size));
+    p[GM_MAX_STEP] = python_fmin(fm_step, fn_step);
     if (step_size > GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]) { /* no division: the limit may be 0 */
         gm_log(m, GM_DISCARD,
                "communication step %g s needs more than %.0f sub-steps (sub-step %.3g s); use a step below %.3g s",
@@ -1057,6 +1084,8 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
         }
         d->torque_rate = 0.0; /* FMI 2.0: the derivatives hold for one step */
         d->speed_rate = 0.0;
+        d->torque_accel = 0.0;
+        d->speed_accel = 0.0;
         *last_time = d->state[GM_TIME];
         return end > status ? end : status;
     }
@@ -1574,13 +1603,13 @@ gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, s
 /* The scratch instance w at t into the step from the instance d, for the states y (q, V, D, W_in,
    W_out) in contact state mode; the rates in f and every quantity of me_evaluate in value. */
 static void ramp_point(gm_data *w, const gm_data *d, double t, const double *y, int mode, double *f, double *value) {
-    double torque = d->pinion_torque + d->torque_rate * t;
-    double speed = d->gear_speed + d->speed_rate * t;
+    double torque = ramp_torque(d, t);
+    double speed = ramp_speed(d, t);
     if (torque != w->last_torque) load_coefficients(w, torque);
     w->state[GM_GEAR_SPEED] = speed;
     w->state[GM_DTE] = y[0];
     w->state[GM_DTE_RATE] = d->mass_model == 1 ? y[1] - GM_BASE_RADIUS_GEAR * speed : y[1];
-    w->state[GM_PHASE] = d->state[GM_PHASE] + GM_TEETH_GEAR * (d->gear_speed * t + 0.5 * d->speed_rate * (t * t));
+    w->state[GM_PHASE] = d->state[GM_PHASE] + GM_TEETH_GEAR * ramp_angle(d, t);
     w->state[GM_CONTACT] = (double)mode;
     me_evaluate(w, NULL, value, NULL);
     f[0] = value[MQ_DTE_RATE];
@@ -1670,8 +1699,8 @@ static int advance_ramp(gm_model *m, double duration, gm_status *status) {
         }
         for (j = 0; j < MQ_COUNT; ++j) v0[j] = v1[j];
     }
-    speed = d->gear_speed + d->speed_rate * duration;
-    x = d->state[GM_PHASE] + GM_TEETH_GEAR * (d->gear_speed * duration + 0.5 * d->speed_rate * (duration * duration));
+    speed = ramp_speed(d, duration);
+    x = d->state[GM_PHASE] + GM_TEETH_GEAR * ramp_angle(d, duration);
     if (!(isfinite(x) && isfinite(speed) && isfinite(v0[MQ_FORCE]) && isfinite(v0[MQ_STE]))) return -1;
     d->state[GM_TIME] += duration;
     d->state[GM_DTE] = y[0];
@@ -1687,7 +1716,7 @@ static int advance_ramp(gm_model *m, double duration, gm_status *status) {
     d->state[GM_POTENTIAL] = v0[MQ_POTENTIAL];
     d->state[GM_UTE] = v0[MQ_UTE];
     d->state[GM_STE] = v0[MQ_STE];
-    *status = torque_coefficients(m, d->pinion_torque + d->torque_rate * duration);
+    *status = torque_coefficients(m, ramp_torque(d, duration));
     d->params[GM_PHASE_RATE] = GM_TEETH_GEAR * speed;
     d->params[GM_LINE_SPEED] = GM_BASE_RADIUS_GEAR * speed;
     return events;
@@ -1706,8 +1735,9 @@ gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, doubl
         gm_log(m, GM_ERROR, "value reference %u has no input derivative: only pinion_torque and gear_speed are inputs", vr);
         return GM_ERROR;
     }
-    if (order != 1) {
-        gm_log(m, GM_ERROR, "input derivatives of order %d are not supported: order 1 only (a ramp over the step)", order);
+    if (order != 1 && order != 2) {
+        gm_log(m, GM_ERROR,
+               "input derivatives of order %d are not supported: order 1 (a ramp over the step) or 2 (a parabola)", order);
         return GM_ERROR;
     }
     if (!isfinite(value)) {
@@ -1716,9 +1746,9 @@ gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, doubl
         return GM_ERROR;
     }
     if (vr == VR_PINION_TORQUE) {
-        m->d.torque_rate = value;
+        *(order == 1 ? &m->d.torque_rate : &m->d.torque_accel) = value;
     } else {
-        m->d.speed_rate = value;
+        *(order == 1 ? &m->d.speed_rate : &m->d.speed_accel) = value;
     }
     return GM_OK;
 }
@@ -2029,9 +2059,9 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         snprintf(message, size, "start time must be finite (got %g)", d->start_time);
         return 1;
     }
-    if (!(isfinite(d->torque_rate) && isfinite(d->speed_rate))) {
-        snprintf(message, size, "the input derivatives must be finite (got %g N.m/s, %g rad/s2)", d->torque_rate,
-                 d->speed_rate);
+    if (!(isfinite(d->torque_rate) && isfinite(d->speed_rate) && isfinite(d->torque_accel) && isfinite(d->speed_accel))) {
+        snprintf(message, size, "the input derivatives must be finite (got %g N.m/s, %g rad/s2, %g N.m/s2, %g rad/s3)",
+                 d->torque_rate, d->speed_rate, d->torque_accel, d->speed_accel);
         return 1;
     }
     if (!isfinite(d->last_torque)) {

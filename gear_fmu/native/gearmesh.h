@@ -86,6 +86,8 @@ typedef struct {
     int event_mode;                /* Model Exchange: 1 in event mode, 0 in continuous-time mode */
     double torque_rate;            /* dT/dt over the next step only [N m/s] (0: T held) */
     double speed_rate;             /* d w_g / dt over the next step only [rad/s^2] (0: w_g held) */
+    double torque_accel;           /* d2T/dt2 over the next step only [N m/s^2] (0: a ramp or held) */
+    double speed_accel;            /* d2 w_g / dt2 over the next step only [rad/s^3] */
 } gm_data;
 
 struct gm_model {
@@ -96,8 +98,8 @@ struct gm_model {
 
 /* The serialised state's format (gm_state.c) and the check of deserialised data (gearmesh.c). */
 #define GM_SERIAL_MAGIC "GEARFMU"
-#define GM_SERIAL_VERSION 5u /* 3: the unloaded transmission error; 4: the hunting-period knots; 5: Model Exchange,
-                                 input derivatives */
+#define GM_SERIAL_VERSION 6u /* 3: the unloaded transmission error; 4: the hunting-period knots; 5: Model Exchange,
+                                 input derivatives; 6: second-order input derivatives */
 int gm_data_problem(const gm_data *d, char *message, size_t size);
 
 #endif

@@ -100,9 +100,10 @@ gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, s
                                     const unsigned int *knowns, size_t n_knowns, const double *seed, double *out);
 #endif
 
-/* First-order input derivatives in co-simulation, for a model whose header defines
-   GM_INPUT_DERIVATIVES: over the next doStep (only, as FMI 2.0 says) the input of value reference vr
-   is its value plus value [unit/s] times the time into the step. Order 1 only. */
+/* Input derivatives in co-simulation, for a model whose header defines GM_INPUT_DERIVATIVES: over
+   the next doStep (only, as FMI 2.0 says) the input of value reference vr is u + u' t + u'' t^2 / 2,
+   t the time into the step, with value the derivative of order 1 (u' [unit/s]) or 2 (u'' [unit/s^2]);
+   the orders not set are 0. Orders 1 and 2 only. */
 #ifdef GM_INPUT_DERIVATIVES
 gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, double value);
 #endif
