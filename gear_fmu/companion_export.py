@@ -17,7 +17,16 @@ from importlib import resources
 from pathlib import Path
 from xml.etree.ElementTree import SubElement, indent, tostring
 
-from .native_export import _log_categories, _number, _root, _standard_header, _unit_definitions, _zip, compile_binaries
+from .native_export import (
+    _log_categories,
+    _number,
+    _root,
+    _standard_header,
+    _unit_definitions,
+    _vendor_annotations,
+    _zip,
+    compile_binaries,
+)
 
 __all__ = ["CompanionVariable", "COMPANIONS", "STATES", "companion_variables", "build_native_companion"]
 
@@ -154,7 +163,7 @@ def _model_description(name: str, token: str) -> bytes:
         {
             **common,
             "canHandleVariableCommunicationStepSize": "true",
-            "canInterpolateInputs": "false",
+            "canInterpolateInputs": "true",  # first-order input derivatives (companion.c's ramp_step)
             "maxOutputDerivativeOrder": "0",
             "canRunAsynchronuously": "false",
         },
@@ -165,6 +174,7 @@ def _model_description(name: str, token: str) -> bytes:
             SubElement(files, "File", name=unit)
     _unit_definitions(root, {v.unit for v in variables})
     _log_categories(root)
+    _vendor_annotations(root, 2)
     model_vars = SubElement(root, "ModelVariables")
     index = {v.name: i + 1 for i, v in enumerate(variables)}
     states = STATES[name]

@@ -23,6 +23,7 @@ from fmpy.validation import validate_fmu
 from scipy.integrate import solve_ivp
 
 from gear_fmu.cli import main
+from gear_fmu.fmu_info import input_derivative_order
 from gear_fmu.companion_export import COMPANIONS, build_native_companion
 from gear_fmu.host import MeshFMU
 from gear_fmu.native_export import find_compiler
@@ -31,6 +32,7 @@ from gear_fmu.systems import companion_fmu, drivetrain_fmus, drivetrain_system
 
 pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
 
+MOTOR_STALL, MOTOR_NO_LOAD = 200.0, 400.0  # the companion's defaults (gear_fmu/companions/motor.py)
 needs_compiler = pytest.mark.skipif(find_compiler() is None, reason="no C compiler on this machine")
 INPUTS = {"motor": ["speed"], "load": ["torque"], "shaft": ["torque", "output_speed"]}
 
@@ -94,6 +96,50 @@ def test_the_load_step_against_an_independent_integration(pairs_of_fmus):
     expect = sol.sol(0.02)
     assert speed == pytest.approx(expect[0], rel=1e-10)
     assert input_work == pytest.approx(expect[1], rel=1e-9) and work == pytest.approx(expect[2], rel=1e-9)
+
+
+@pytest.mark.parametrize("accel", [0.0, -2.0e6])
+def test_the_load_follows_input_derivatives_to_the_closed_form(pairs_of_fmus, accel):
+    """J w' + c w = T(s) - T_c with T(s) = T + T' s + T'' s^2 / 2 over one step of 2 ms: the
+    solution is the polynomial w_p = A + B s + C s^2 (c C = T''/2, 2 J C + c B = T', J B + c A =
+    T - T_c) plus (w0 - A) exp(-s/tau). The ramp step (RK4 of the Model Exchange rates) lands on it,
+    the held step does not; the input then holds the ramp's end value, and the next step is held."""
+    j, c, tc, w0, t0, t1, h = 0.05, 0.5, 100.0, 3.0, 130.0, 4000.0, 2e-3
+    cc = 0.5 * accel / c
+    b = (t1 - 2 * j * cc) / c
+    a = (t0 - tc - j * b) / c
+    exact = a + b * h + cc * h * h + (w0 - a) * math.exp(-h * c / j)
+    parameters = {"inertia": j, "viscous": c, "load_torque": tc, "load_step_torque": tc, "initial_speed": w0, "torque": t0}
+    path = pairs_of_fmus["load"]["native"]
+    assert input_derivative_order(path) == 2 and input_derivative_order(pairs_of_fmus["load"]["python"]) == 0
+    with MeshFMU(path, "ramp", parameters=parameters) as fmu, MeshFMU(path, "held", parameters=parameters) as held:
+        vr = fmu.vr("torque")
+        fmu.raw.setRealInputDerivatives([vr, vr], [1, 2], [t1, accel])
+        fmu.step(h)
+        held.step(h)
+        assert fmu.get("speed") == pytest.approx(exact, rel=1e-11)
+        assert abs(held.get("speed") - exact) > 1e-3
+        assert fmu.get("torque") == t0 + t1 * h + 0.5 * accel * h * h
+        end = fmu.get("speed")
+        fmu.step(h)  # the derivatives were for one step: now T is held at the ramp's end
+        s = (fmu.get("torque") - tc) / c
+        assert fmu.get("speed") == pytest.approx(s + (end - s) * math.exp(-h * c / j), rel=1e-11)
+
+
+@needs_compiler
+def test_the_motor_torque_follows_its_ramped_speed_and_bad_derivatives_are_refused(pairs_of_fmus):
+    from fmpy.fmi1 import FMICallException
+
+    with MeshFMU(pairs_of_fmus["motor"]["native"], "motor", parameters={"speed": 100.0}) as fmu:
+        vr = fmu.vr("speed")
+        fmu.raw.setRealInputDerivatives([vr], [1], [1000.0])
+        fmu.step(1e-3)
+        assert fmu.get("torque") == pytest.approx(MOTOR_STALL * (1 - 101.0 / MOTOR_NO_LOAD), rel=1e-14)
+        for order, ref, value in ((3, vr, 1.0), (1, fmu.vr("torque"), 1.0), (1, vr, float("nan"))):
+            with pytest.raises(FMICallException, match="status 3"):
+                fmu.raw.setRealInputDerivatives([ref], [order], [value])
+        messages = " ".join(m for _, m in fmu.messages)
+        assert "order 3 are not supported" in messages and "not an input" in messages and "must be finite" in messages
 
 
 @needs_compiler

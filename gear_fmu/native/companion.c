@@ -52,6 +52,85 @@ gm_status gm_exit_initialization(gm_model *m) {
     return GM_OK;
 }
 
+/* A co-simulation step with the inputs u(t0 + s) = u + u' s + u'' s^2 / 2 (d->rate, d->accel):
+   classical RK4 of the Model Exchange rates (cp_rates) on CP_RAMP_SUBSTEPS sub-steps, the inputs at
+   each stage's time. The discrete states (the load's T_c) are those of the step's start time t0, as
+   in cp_step. At the end the inputs take their end values u(t0 + h), so that outputs which follow an input directly
+   (the motor's torque, the shaft's) are those of the step's end. 0, or 1 when the result is not
+   finite (nothing written). */
+#define CP_RAMP_SUBSTEPS 16
+
+static double ramp_value(const gm_data *d, unsigned int vr, double s) {
+    return d->value[vr] + s * (d->rate[vr] + 0.5 * d->accel[vr] * s);
+}
+
+static void ramp_rates(gm_data *w, const gm_data *d, double t0, double s, const double *x, double *dx) {
+    unsigned int vr;
+    for (vr = 0; vr < CP_VARIABLES; ++vr) {
+        if (CAUSALITY[vr] == CP_INPUT) w->value[vr] = ramp_value(d, vr, s);
+    }
+    cp_set_states(w, x);
+    cp_rates(w, t0, dx);
+}
+
+static int ramp_step(gm_data *d, double t0, double duration) {
+    gm_data w = *d;
+    double x[CP_STATES + 1], y[CP_STATES + 1], k1[CP_STATES + 1], k2[CP_STATES + 1], k3[CP_STATES + 1],
+        k4[CP_STATES + 1];
+    double h = duration / CP_RAMP_SUBSTEPS;
+    int i, j;
+    unsigned int vr;
+    cp_get_states(d, x);
+    for (i = 0; i < CP_RAMP_SUBSTEPS; ++i) {
+        double s = i * h;
+        ramp_rates(&w, d, t0, s, x, k1);
+        for (j = 0; j < CP_STATES; ++j) y[j] = x[j] + 0.5 * h * k1[j];
+        ramp_rates(&w, d, t0, s + 0.5 * h, y, k2);
+        for (j = 0; j < CP_STATES; ++j) y[j] = x[j] + 0.5 * h * k2[j];
+        ramp_rates(&w, d, t0, s + 0.5 * h, y, k3);
+        for (j = 0; j < CP_STATES; ++j) y[j] = x[j] + h * k3[j];
+        ramp_rates(&w, d, t0, s + h, y, k4);
+        for (j = 0; j < CP_STATES; ++j) x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    }
+    for (j = 0; j < CP_STATES; ++j) {
+        if (!isfinite(x[j])) return 1;
+    }
+    for (vr = 0; vr < CP_VARIABLES; ++vr) {
+        if (CAUSALITY[vr] == CP_INPUT && !isfinite(ramp_value(d, vr, duration))) return 1;
+    }
+    for (vr = 0; vr < CP_VARIABLES; ++vr) {
+        if (CAUSALITY[vr] == CP_INPUT) d->value[vr] = ramp_value(d, vr, duration);
+    }
+    cp_set_states(d, x);
+    return 0;
+}
+
+gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, double value) {
+    if (vr >= CP_VARIABLES || CAUSALITY[vr] != CP_INPUT) {
+        gm_log(m, GM_ERROR, "value reference %u has no input derivative: it is not an input of this FMU", vr);
+        return GM_ERROR;
+    }
+    if (m->d.model_exchange) {
+        gm_log(m, GM_ERROR, "input derivatives are a co-simulation call; in Model Exchange the host integrates the inputs");
+        return GM_ERROR;
+    }
+    if (m->d.phase == GM_TERMINATED) {
+        gm_log(m, GM_ERROR, "the derivative of %s cannot be set after terminate", NAMES[vr]);
+        return GM_ERROR;
+    }
+    if (order != 1 && order != 2) {
+        gm_log(m, GM_ERROR,
+               "input derivatives of order %d are not supported: order 1 (a ramp over the step) or 2 (a parabola)", order);
+        return GM_ERROR;
+    }
+    if (!isfinite(value)) {
+        gm_log(m, GM_ERROR, "the derivative of %s must be finite (got %g); it is kept", NAMES[vr], value);
+        return GM_ERROR;
+    }
+    *(order == 1 ? &m->d.rate[vr] : &m->d.accel[vr]) = value;
+    return GM_OK;
+}
+
 gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
     gm_data *d = &m->d;
     gm_status status;
@@ -69,7 +148,18 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
             return GM_DISCARD;
         }
     }
-    if (cp_step(d, current_time, step_size) != 0) {
+    for (vr = 0; vr < CP_VARIABLES && d->rate[vr] == 0.0 && d->accel[vr] == 0.0; ++vr) {
+    }
+    if (vr < CP_VARIABLES) { /* the inputs follow their derivatives over this step */
+        int diverged = ramp_step(d, current_time, step_size);
+        memset(d->rate, 0, sizeof d->rate); /* FMI 2.0: the derivatives hold for one step */
+        memset(d->accel, 0, sizeof d->accel);
+        if (diverged) {
+            gm_log(m, GM_DISCARD, "the step at t = %g s ended with a non-finite value; step refused, state kept",
+                   current_time);
+            return GM_DISCARD;
+        }
+    } else if (cp_step(d, current_time, step_size) != 0) {
         gm_log(m, GM_DISCARD, "the step at t = %g s ended with a non-finite value; step refused, state kept", current_time);
         return GM_DISCARD;
     }
@@ -165,6 +255,14 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
     for (j = 0; j < CP_VARIABLES; ++j) {
         if (!isfinite(d->value[j])) {
             snprintf(message, size, "%s must be finite (got %g)", NAMES[j], d->value[j]);
+            return 1;
+        }
+    }
+    for (j = 0; j < CP_VARIABLES; ++j) {
+        if (!(isfinite(d->rate[j]) && isfinite(d->accel[j])) ||
+            ((d->rate[j] != 0.0 || d->accel[j] != 0.0) && CAUSALITY[j] != CP_INPUT)) {
+            snprintf(message, size, "the derivatives of %s must be finite, and 0 unless it is an input (got %g, %g)",
+                     NAMES[j], d->rate[j], d->accel[j]);
             return 1;
         }
     }

@@ -22,6 +22,8 @@
 #define GM_MODEL_EXCHANGE 1
 #define GM_CONTINUOUS_STATES CP_STATES
 #define GM_EVENT_INDICATORS 0
+/* Co-simulation with input derivatives (orders 1 and 2) on every input (companion.c's ramp_step). */
+#define GM_INPUT_DERIVATIVES 1
 
 #include "gm_model.h"
 
@@ -35,6 +37,8 @@ typedef struct {
     double state[GM_STATE_SIZE];      /* state[GM_TIME]: the time reached [s] */
     double value[CP_VARIABLES];       /* every variable, by value reference (SI units) */
     double internal[CP_INTERNAL];
+    double rate[CP_VARIABLES];        /* an input's first derivative over the next doStep (0: held) */
+    double accel[CP_VARIABLES];       /* and its second derivative */
     int model_exchange;               /* 1: the host integrates the states */
     int event_mode;                   /* Model Exchange: 1 in event mode */
 } gm_data;
@@ -47,7 +51,7 @@ struct gm_model {
 
 /* The serialised state's format (gm_state.c) and the check of deserialised data (companion.c). */
 #define GM_SERIAL_MAGIC "GEARCMP"
-#define GM_SERIAL_VERSION 2u /* 2: Model Exchange */
+#define GM_SERIAL_VERSION 3u /* 2: Model Exchange; 3: input derivatives */
 int gm_data_problem(const gm_data *d, char *message, size_t size);
 
 /* What each companion's physics file provides. */
