@@ -1,7 +1,7 @@
 """A motor - gear mesh - load drivetrain co-simulated from FMUs, under libcosimpy or fmpy, with an
 energy audit over a transient and the system's mesh mode.
 
-    python examples/drivetrain_cosim.py [--master libcosim|fmpy|both] [--mass-model paper|pinion]
+    python examples/drivetrain_cosim.py [--master libcosim|fmpy|fmpy-ramp|fmpy-iterate|me|both] [--mass-model paper|pinion]
                                         [--runtime python|native] [--step 1e-5] [--json] [--plot FILE.png]
 
 Three FMUs make up the machine:
@@ -200,9 +200,12 @@ def plot(series_by_master: dict[str, dict], path: Path) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--master", choices=["libcosim", "fmpy", "fmpy-ramp", "me", "both"], default="libcosim",
+    ap.add_argument("--master", choices=["libcosim", "fmpy", "fmpy-ramp", "fmpy-iterate", "me", "both"],
+                    default="libcosim",
                     help="libcosim or fmpy (inputs held over each step), fmpy-ramp (fmpy with input derivatives), "
-                         "me (Model Exchange: one ODE, no step; needs --runtime native), both (libcosim and fmpy)")
+                         "fmpy-iterate (each step repeated until its input parabolas are consistent), "
+                         "me (Model Exchange: one ODE, no step), both (libcosim and fmpy); "
+                         "fmpy-ramp, fmpy-iterate and me need --runtime native")
     ap.add_argument("--mass-model", choices=list(MASS_MODELS), default="pinion",
                     help="the mesh FMU's mass model (default pinion: the FMU holds the pinion, the load the gear)")
     ap.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of the mesh FMU")
@@ -217,7 +220,7 @@ def main(argv=None) -> int:
         ap.error(f"--step must be in (0, 1e-3] s (got {args.step:g})")
     if not (math.isfinite(args.stop_time) and 10 * args.step <= args.stop_time <= 10.0):
         ap.error(f"--stop-time must be in [10 steps, 10 s] (got {args.stop_time:g})")
-    if args.master in ("me", "fmpy-ramp") and args.runtime != "native":
+    if args.master in ("me", "fmpy-ramp", "fmpy-iterate") and args.runtime != "native":
         ap.error(f"--master {args.master} needs --runtime native (the PythonFMU runtime offers co-simulation only, "
                  "without input derivatives)")
     paths = build_fmus(Path(args.out) if args.out else None, args.runtime)
@@ -226,7 +229,11 @@ def main(argv=None) -> int:
         print("drivetrain: libcosimpy is not installed (pip install '.[cosim]'); running the fmpy master instead",
               file=sys.stderr)
         masters = ["fmpy"]
-    results = {m: run(paths, m, args.mass_model, args.step, args.stop_time) for m in masters}
+    try:
+        results = {m: run(paths, m, args.mass_model, args.step, args.stop_time) for m in masters}
+    except Exception as exc:  # a diverged or unconverged coupling: one line, no traceback
+        print(f"drivetrain: the run failed: {exc}", file=sys.stderr)
+        return 1
     summaries = [results[m][1] for m in masters]
     if args.plot:
         plot({m: results[m][0] for m in masters}, Path(args.plot))

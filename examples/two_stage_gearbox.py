@@ -2,7 +2,8 @@
 and their sidebands in the DTE and shaft-torque spectra, and the system's modes against the
 eigenvalues of the linearised lumped model.
 
-    python examples/two_stage_gearbox.py [--master libcosim|fmpy] [--runtime python|native] [--json] [--plot FILE.png]
+    python examples/two_stage_gearbox.py [--master libcosim|fmpy|fmpy-ramp|fmpy-iterate|me] [--runtime python|native]
+                                         [--step H] [--json] [--plot FILE.png]
 
 motor -> stage 1 (built-in pair reducer-25-50, 2:1) -> intermediate shaft (gear 1 body and a
 torsional spring, gear_fmu/companions/shaft.py) -> stage 2 (built-in pair hcr-40-60, 1.5:1) -> load:
@@ -102,7 +103,7 @@ def peak_near(freq, amp, f0: float, width: float = 0.1) -> float:
     return float(freq[i] + 0.5 * (a - c) / (a - 2 * b + c) * (freq[1] - freq[0]))
 
 
-def modes(paths, master: str) -> dict:
+def modes(paths, master: str, step: float = RING["step"]) -> dict:
     """Simulated (ring-down peaks) and lumped natural frequencies [Hz]."""
     t = tables(paths)
     torque1 = MOTOR["stall_torque"]
@@ -122,11 +123,11 @@ def modes(paths, master: str) -> dict:
                             "initial_mesh_phase": k["phase"][1]},
                      shaft={"initial_twist": torque2 / SHAFT["stiffness"]},
                      load={"viscous": 0.0, "load_torque": torque2 * ratio2, "load_step_torque": torque2 * ratio2})
-    s = simulate(system, master, RING["stop_time"], RING["step"], {"mesh1": ["dte"], "mesh2": ["dte"], "shaft": ["shaft_torque"]})
+    s = simulate(system, master, RING["stop_time"], step, {"mesh1": ["dte"], "mesh2": ["dte"], "shaft": ["shaft_torque"]})
     simulated = []
     spectra = {}
     for name in ("mesh1.dte", "mesh2.dte", "shaft.shaft_torque"):
-        f, a = spectrum(s[name][1:], RING["step"])
+        f, a = spectrum(s[name][1:], step)
         spectra[name] = (f, a / a.max())
     total = sum(a for _, a in spectra.values())
     freq = spectra["mesh1.dte"][0]
@@ -135,15 +136,15 @@ def modes(paths, master: str) -> dict:
     return {"simulated": simulated, "lumped": lumped}
 
 
-def operating(paths, master: str) -> dict:
+def operating(paths, master: str, step: float = OPERATING["step"]) -> dict:
     """The running gearbox: mesh frequencies and the spectra of the DTEs and the shaft torque."""
     t = tables(paths)
-    s = simulate(gearbox(paths), master, OPERATING["stop_time"], OPERATING["step"])
+    s = simulate(gearbox(paths), master, OPERATING["stop_time"], step)
     window = s["time"] >= OPERATING["stop_time"] - OPERATING["window"]
     wp1, wp2 = float(np.mean(s["mesh1.pinion_speed"][window])), float(np.mean(s["mesh2.pinion_speed"][window]))
     fm1 = t["mesh1"]["teeth_pinion"] * wp1 / (2 * math.pi)
     fm2 = t["mesh2"]["teeth_pinion"] * wp2 / (2 * math.pi)
-    spectra = {name: spectrum(s[name][window], OPERATING["step"], pad=4)
+    spectra = {name: spectrum(s[name][window], step, pad=4)
                for name in ("mesh1.dte", "mesh2.dte", "shaft.shaft_torque")}
     return {"series": s, "spectra": spectra, "mesh_frequencies": [fm1, fm2],
             "load_speed": float(np.mean(s["load.speed"][window]))}
@@ -183,8 +184,12 @@ def plot(run: dict, mode: dict, path: Path) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--master", choices=["libcosim", "fmpy", "fmpy-ramp", "me"], default="libcosim",
-                    help="fmpy-ramp: input derivatives; me: Model Exchange, one ODE (both need --runtime native)")
+    ap.add_argument("--master", choices=["libcosim", "fmpy", "fmpy-ramp", "fmpy-iterate", "me"], default="libcosim",
+                    help="fmpy-ramp: input derivatives; fmpy-iterate: each step repeated until its input parabolas "
+                         "are consistent; me: Model Exchange, one ODE (these three need --runtime native)")
+    ap.add_argument("--step", type=float, default=None,
+                    help=f"communication step of the ring-down and the run [s] (default {RING['step']:g} and "
+                         f"{OPERATING['step']:g}; with me the output interval)")
     ap.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of both mesh FMUs")
     ap.add_argument("--json", action="store_true", help="print modes and mesh frequencies as JSON")
     ap.add_argument("--plot", metavar="FILE.png", help="plot the spectra")
@@ -195,12 +200,19 @@ def main(argv=None) -> int:
         print("two_stage_gearbox: libcosimpy is not installed (pip install '.[cosim]'); running the fmpy master instead",
               file=sys.stderr)
         master = "fmpy"
-    if master in ("me", "fmpy-ramp") and args.runtime != "native":
+    if args.step is not None and not (math.isfinite(args.step) and 0 < args.step <= 5e-5):
+        ap.error(f"--step must be in (0, 5e-5] s: the spectra need 4 samples per period of the 5.2 kHz mode "
+                 f"(got {args.step:g})")
+    if master in ("me", "fmpy-ramp", "fmpy-iterate") and args.runtime != "native":
         ap.error(f"--master {master} needs --runtime native (the PythonFMU runtime offers co-simulation only, "
                  "without input derivatives)")
     paths = build_fmus(Path(args.out) if args.out else None, args.runtime)
-    mode = modes(paths, master)
-    run = operating(paths, master)
+    try:
+        mode = modes(paths, master, args.step or RING["step"])
+        run = operating(paths, master, args.step or OPERATING["step"])
+    except Exception as exc:  # a diverged or unconverged coupling: one line, no traceback
+        print(f"two_stage_gearbox: the {master} run failed: {exc}", file=sys.stderr)
+        return 1
     if args.plot:
         plot(run, mode, Path(args.plot))
     summary = {"master": master, "modes": mode, "mesh_frequencies": run["mesh_frequencies"], "load_speed": run["load_speed"]}

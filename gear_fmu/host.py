@@ -270,6 +270,14 @@ class MeshFMU:
         else:
             self._fmu.setFMUState(state)
 
+    def free_state(self, saved) -> None:
+        """Release a state of :meth:`get_state` (fmi2FreeFMUstate / fmi3FreeFMUState)."""
+        state, _ = saved
+        if self.fmi_version == 2:
+            self._fmu.freeFMUstate(state)
+        else:
+            self._fmu.freeFMUState(state)
+
     def serialize(self, saved) -> tuple[bytes, float]:
         state, time = saved
         data = self._fmu.serializeFMUstate(state) if self.fmi_version == 2 else self._fmu.serializeFMUState(state)

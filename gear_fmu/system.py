@@ -88,17 +88,37 @@ def run_fmpy(
     step: float,
     record: Mapping[str, Sequence[str]],
     input_derivatives: bool = False,
+    iterate: bool = False,
+    tolerance: float = 1e-6,
+    max_iterations: int = 20,
 ) -> dict[str, np.ndarray]:
-    """Fixed-step Jacobi co-simulation with fmpy; returns {"time", "component.variable": array}.
+    """Fixed-step co-simulation with fmpy; returns {"time", "component.variable": array}, and with
+    ``iterate`` also "iterations" (the passes of each step, 0 in the last row).
 
-    ``input_derivatives``: to every FMI 2.0 FMU that declares ``canInterpolateInputs`` (the native
-    mesh), also pass each connected input's first derivative, extrapolated from the source's last
-    two communication points, (y_k - y_(k-1)) / h (zero at the first step), so that the input ramps
-    over the step instead of being held. The error of the ramp is O(h^2 y''), the hold's O(h y').
+    Three couplings of the connected inputs over a step [t_k, t_k + h]:
+
+    * the default, Jacobi with the inputs held: every FMU steps with its sources' values at t_k
+      (error O(h y'), explicit);
+    * ``input_derivatives``: to every FMI 2.0 FMU that declares ``canInterpolateInputs`` (the native
+      mesh and companions), also pass each connected input's first derivative, extrapolated from the
+      source's last two communication points, (y_k - y_(k-1)) / h (zero at the first step), so that
+      the input ramps over the step (error O(h^2 y''), still explicit);
+    * ``iterate``: the step is repeated from the FMU states saved at t_k (``canGetAndSetFMUstate``)
+      until the values at t_k + h that the inputs ramp to agree with what the sources return there:
+      |y_new - y_guess| <= ``tolerance`` times the largest |y| of that connection so far (a ramp
+      between consistent end values, which makes the coupling implicit; the first guess is the
+      linear extrapolation). Inputs of FMUs that cannot interpolate get the ramp's mean
+      (y_k + y_guess) / 2, which carries the same impulse. A step that has not converged after
+      ``max_iterations`` passes raises RuntimeError naming the time and the residual.
     """
+    from .fmu_info import input_derivative_order
     from .host import MeshFMU
 
     steps = _steps(stop_time, step)
+    if iterate and not (np.isfinite(tolerance) and tolerance > 0):
+        raise ValueError(f"tolerance must be finite and > 0 (got {tolerance})")
+    if iterate and not (isinstance(max_iterations, int) and max_iterations >= 1):
+        raise ValueError(f"max_iterations must be an integer >= 1 (got {max_iterations!r})")
     fmus: dict[str, MeshFMU] = {}
     incoming = {c.name: [k for k in system.connections if k.target == c.name] for c in system.components}
     try:
@@ -108,6 +128,10 @@ def run_fmpy(
                 if k.source in fmus:  # a connected input starts at its source's value, as libcosim does
                     start[k.input] = fmus[k.source].get(k.output)
             fmus[comp.name] = MeshFMU(comp.fmu, comp.name, parameters=start)
+        if iterate:
+            for name, fmu in fmus.items():
+                if not bool(fmu.description.coSimulation.canGetAndSetFMUstate):
+                    raise ValueError(f"iterate needs FMUs that can get and set their state; {name} cannot")
         keys = [(name, var) for name, variables in record.items() for var in variables]
         rows = np.empty((steps + 1, len(keys)))
         links = [
@@ -115,11 +139,14 @@ def run_fmpy(
             for k in system.connections
         ]
         readers = [(fmus[name], [fmus[name].vr(v) for v in variables]) for name, variables in record.items()]
-        ramped = [
-            input_derivatives and dst.fmi_version == 2 and bool(dst.description.coSimulation.canInterpolateInputs)
-            for _, _, dst, _ in links
-        ]
-        previous: list[float | None] = [None] * len(links)
+        orders = {
+            c.name: input_derivative_order(c.fmu) if (input_derivatives or iterate) else 0 for c in system.components
+        }
+        # first-order ramps, or (iterating) parabolas where the FMU takes second derivatives
+        ramped = [min(orders[k.target], 2 if iterate else 1) for k in system.connections]
+        names = [f"{k.source}.{k.output} -> {k.target}.{k.input}" for k in system.connections]
+        coupling = _Coupling(links, ramped, step, names)
+        passes = np.zeros(steps + 1, dtype=int)
         for i in range(steps + 1):
             col = 0
             for fmu, vrs in readers:
@@ -128,32 +155,95 @@ def run_fmpy(
                 col += len(vrs)
             if i == steps:
                 break
-            values = [src.get_reals_vr([out])[0] for src, out, _, _ in links]
-            for j, ((_, _, dst, inp), value) in enumerate(zip(links, values)):
-                dst.set_reals([inp], [value])
-                if ramped[j]:
-                    last = previous[j]
-                    rate = 0.0 if last is None else (value - last) / step
-                    dst.raw.setRealInputDerivatives([inp], [1], [rate])
-                    previous[j] = value
-            for fmu in fmus.values():
-                fmu.step(step)
+            now = coupling.sources()
+            if iterate:
+                passes[i] = coupling.iterated_step(list(fmus.values()), now, i * step, tolerance, max_iterations)
+            else:
+                coupling.set_inputs(now, coupling.extrapolated(now) if input_derivatives else now, mean=False)
+                for fmu in fmus.values():
+                    fmu.step(step)
+            coupling.previous = now
     finally:
         for fmu in fmus.values():
             fmu.close()
     out = {"time": np.arange(steps + 1) * step}
     out.update({f"{name}.{var}": rows[:, j] for j, (name, var) in enumerate(keys)})
+    if iterate:
+        out["iterations"] = passes
     return out
 
 
-MASTERS = ("libcosim", "fmpy", "fmpy-ramp", "me")
+class _Coupling:
+    """The connections of :func:`run_fmpy`: the sources' values, and the inputs set from them."""
+
+    def __init__(self, links, ramped: list[int], step: float, names: list[str]):
+        self.links, self.ramped, self.step, self.names = links, ramped, step, names
+        self.previous: np.ndarray | None = None  # the sources at the last communication point
+        self.scale = np.zeros(len(links))  # the largest |y| of each connection so far
+
+    def sources(self) -> np.ndarray:
+        values = np.array([src.get_reals_vr([out])[0] for src, out, _, _ in self.links])
+        self.scale = np.maximum(self.scale, np.abs(values))
+        return values
+
+    def extrapolated(self, now: np.ndarray) -> np.ndarray:
+        """The values one step ahead on the line through the last two points (``now`` at the first)."""
+        return now if self.previous is None else 2.0 * now - self.previous
+
+    def set_inputs(self, now: np.ndarray, end: np.ndarray, mean: bool) -> None:
+        """Every interpolating input from ``now`` to ``end``: a ramp (order 1), or where the FMU takes
+        order 2 and a last point exists the parabola through it, ``now`` and ``end``,
+        u' = (end - last) / 2h, u'' = (end - 2 now + last) / h^2; the other inputs hold ``now`` or,
+        with ``mean``, the ramp's mean."""
+        h = self.step
+        for j, ((_, _, dst, inp), order, a, b) in enumerate(zip(self.links, self.ramped, now, end)):
+            if order == 0:
+                dst.set_reals([inp], [0.5 * (a + b) if mean else a])
+                continue
+            dst.set_reals([inp], [a])
+            if order == 2 and self.previous is not None:
+                last = self.previous[j]
+                dst.raw.setRealInputDerivatives([inp, inp], [1, 2], [(b - last) / (2 * h), (b - 2 * a + last) / h**2])
+            else:
+                dst.raw.setRealInputDerivatives([inp], [1], [(b - a) / h])
+
+    def iterated_step(self, fmus, now: np.ndarray, time: float, tolerance: float, max_iterations: int) -> int:
+        """One step repeated until the ramps' end values are the sources' (see run_fmpy); the passes."""
+        saved = [fmu.get_state() for fmu in fmus]
+        try:
+            guess = self.extrapolated(now)
+            for n in range(1, max_iterations + 1):
+                if n > 1:
+                    for fmu, state in zip(fmus, saved):
+                        fmu.set_state(state)
+                self.set_inputs(now, guess, mean=True)
+                for fmu in fmus:
+                    fmu.step(self.step)
+                new = np.array([src.get_reals_vr([out])[0] for src, out, _, _ in self.links])
+                bound = tolerance * np.maximum(self.scale, np.abs(new))
+                residual = np.abs(new - guess)
+                guess = new
+                if np.all(residual <= bound):
+                    return n
+            worst = int(np.argmax(residual - bound))
+            raise RuntimeError(
+                f"the iterated coupling did not converge in {max_iterations} passes in the step at t = {time:g} s: "
+                f"{self.names[worst]} still moves by {residual[worst]:.3g} (tolerance {bound[worst]:.3g}); use a smaller step"
+            )
+        finally:
+            for fmu, state in zip(fmus, saved):
+                fmu.free_state(state)
+
+
+MASTERS = ("libcosim", "fmpy", "fmpy-ramp", "fmpy-iterate", "me")
 
 
 def run_master(
     master: str, system: System, stop_time: float, step: float, record: Mapping[str, Sequence[str]]
 ) -> dict[str, np.ndarray]:
     """The series of ``system`` under one of ``MASTERS``: libcosim or fmpy (inputs held over each
-    step), fmpy-ramp (``run_fmpy`` with input derivatives) or me (every FMU in Model Exchange,
+    step), fmpy-ramp (``run_fmpy`` with input derivatives), fmpy-iterate (``run_fmpy`` iterating each
+    step to consistent ramps) or me (every FMU in Model Exchange,
     integrated as one ODE by :func:`gear_fmu.me_host.simulate_me_system`; ``step`` is then the
     output interval only, and the FMUs must be native)."""
     if master == "me":
@@ -164,6 +254,10 @@ def run_master(
         return series
     if master == "fmpy-ramp":
         return run_fmpy(system, stop_time, step, record, input_derivatives=True)
+    if master == "fmpy-iterate":
+        series = run_fmpy(system, stop_time, step, record, iterate=True)
+        series.pop("iterations")
+        return series
     if master == "fmpy":
         return run_fmpy(system, stop_time, step, record)
     if master == "libcosim":

@@ -112,3 +112,37 @@ def test_the_drivetrain_as_one_ode_has_no_interface_error_and_the_master_converg
     assert errors[0] / errors[2] > 2.5  # about first order in the step
     assert interface[0] > interface[1] > interface[2]
     assert np.max(np.abs(me["load.speed"])) > 10.0  # the drivetrain did start up
+
+
+def test_the_iterated_coupling_lands_on_the_one_ode_where_the_explicit_ones_do_not(drivetrain_paths):
+    """A start from rest, 30 ms at 4e-5 s (nine steps per period of the 2.7 kHz mesh mode): each
+    step repeated until the input parabolas' end values are the sources' (run_fmpy(iterate=True))
+    gives the one-ODE mesh loss within 5 % and its DTE within 0.5 um of a 20 um peak-to-peak; the
+    held and the extrapolated ramps do not (measured: +3 %, 0.15 um; held 18x, 18 um; ramped
+    +11 %, 2.7 um)."""
+    d, paths = drivetrain_paths
+    stop, step = 0.03, 4e-5
+    me = simulate_me_system(d.drivetrain(paths, "pinion"), stop, step, d.RECORD, rtol=1e-9)
+    me.pop("events")
+    loss = d.energy_audit(me, 1)["mesh_dissipation"]
+    runs = {
+        "iterated": run_fmpy(d.drivetrain(paths, "pinion"), stop, step, d.RECORD, iterate=True),
+        "ramped": run_fmpy(d.drivetrain(paths, "pinion"), stop, step, d.RECORD, input_derivatives=True),
+        "held": run_fmpy(d.drivetrain(paths, "pinion"), stop, step, d.RECORD),
+    }
+    error = {k: float(np.max(np.abs(s["mesh.dte"] - me["mesh.dte"]))) for k, s in runs.items()}
+    ratio = {k: d.energy_audit(s, 1)["mesh_dissipation"] / loss for k, s in runs.items()}
+    assert np.ptp(me["mesh.dte"]) > 1.5e-5
+    assert abs(ratio["iterated"] - 1) < 0.05 and error["iterated"] < 5e-7
+    assert ratio["ramped"] > 1.05 and error["ramped"] > 1e-6
+    assert ratio["held"] > 2 and error["held"] > 5e-6
+    passes = runs["iterated"]["iterations"][:-1]
+    assert passes.min() >= 2 and passes.max() <= 20  # it did iterate, and converged every step
+
+
+def test_an_iterated_step_that_does_not_converge_raises_with_the_connection(drivetrain_paths):
+    d, paths = drivetrain_paths
+    with pytest.raises(RuntimeError, match=r"did not converge in 2 passes in the step at t = .* s: .* -> "):
+        run_fmpy(d.drivetrain(paths, "pinion"), 0.01, 4e-5, d.RECORD, iterate=True, tolerance=1e-12, max_iterations=2)
+    with pytest.raises(ValueError, match="tolerance must be finite and > 0"):
+        run_fmpy(d.drivetrain(paths, "pinion"), 0.01, 4e-5, d.RECORD, iterate=True, tolerance=0.0)
