@@ -104,12 +104,15 @@ def run_fmpy(
       source's last two communication points, (y_k - y_(k-1)) / h (zero at the first step), so that
       the input ramps over the step (error O(h^2 y''), still explicit);
     * ``iterate``: the step is repeated from the FMU states saved at t_k (``canGetAndSetFMUstate``)
-      until the values at t_k + h that the inputs ramp to agree with what the sources return there:
-      |y_new - y_guess| <= ``tolerance`` times the largest |y| of that connection so far (a ramp
-      between consistent end values, which makes the coupling implicit; the first guess is the
-      linear extrapolation). Inputs of FMUs that cannot interpolate get the ramp's mean
+      until the values y_guess at t_k + h that the inputs run to agree with what the sources return
+      there, |y_new - y_guess| <= ``tolerance`` times the largest |y| of that connection so far,
+      which makes the coupling implicit (the first guess is the linear extrapolation). An input
+      follows the parabola through y_(k-1), y_k and y_guess where its FMU takes second derivatives
+      (:func:`gear_fmu.fmu_info.input_derivative_order`: gear-fmu's native FMUs), else the ramp
+      from y_k to y_guess; inputs of FMUs that cannot interpolate get the ramp's mean
       (y_k + y_guess) / 2, which carries the same impulse. A step that has not converged after
-      ``max_iterations`` passes raises RuntimeError naming the time and the residual.
+      ``max_iterations`` passes raises RuntimeError naming the time, the connection and the
+      residual.
     """
     from .fmu_info import input_derivative_order
     from .host import MeshFMU

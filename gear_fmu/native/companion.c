@@ -55,9 +55,9 @@ gm_status gm_exit_initialization(gm_model *m) {
 /* A co-simulation step with the inputs u(t0 + s) = u + u' s + u'' s^2 / 2 (d->rate, d->accel):
    classical RK4 of the Model Exchange rates (cp_rates) on CP_RAMP_SUBSTEPS sub-steps, the inputs at
    each stage's time. The discrete states (the load's T_c) are those of the step's start time t0, as
-   in cp_step. At the end the inputs take their end values u(t0 + h), so that outputs which follow an input directly
-   (the motor's torque, the shaft's) are those of the step's end. 0, or 1 when the result is not
-   finite (nothing written). */
+   in cp_step. At the end the inputs take their end values u(t0 + h), so that outputs which follow
+   an input directly (the motor's torque, the shaft's) are those of the step's end. 0, or 1 when
+   the result is not finite (nothing written). */
 #define CP_RAMP_SUBSTEPS 16
 
 static double ramp_value(const gm_data *d, unsigned int vr, double s) {

@@ -1589,14 +1589,15 @@ gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, s
 
 /* ------------------------------------------------------------------ input derivatives (co-simulation) */
 /*
- * With first-order input derivatives (fmi2SetRealInputDerivatives) a step sees T(t) = T + T' t and
- * w_g(t) = w_g + w_g' t, so the phase x(t) = x0 + z_g (w_g t + w_g' t^2 / 2) is no longer evenly
- * spaced on the sub-step grid and the harmonic recurrence of advance does not apply; neither does
+ * With input derivatives (fmi2SetRealInputDerivatives, orders 1 and 2) a step sees
+ * T(t) = T + T' t + T'' t^2 / 2 and w_g(t) = w_g + w_g' t + w_g'' t^2 / 2, so the phase
+ * x(t) = x0 + z_g (w_g t + w_g' t^2 / 2 + w_g'' t^3 / 6) (ramp_angle) is no longer evenly spaced on
+ * the sub-step grid and the harmonic recurrence of advance does not apply; neither does
  * its u-form, whose epsilon'' x'^2 assumed x' constant. advance_ramp integrates the Model Exchange
  * right-hand side (me_evaluate, at the stage's T, w_g and x, the coefficients interpolated at T(t))
- * with classical RK4 on advance's sub-step grid (the limits of both ends of the ramp), the energy
- * integrals as three more components, and each contact edge located on the cubic Hermite
- * interpolant of u = q - epsilon and its rate, as advance does. The Python runtime cannot receive
+ * with classical RK4 on advance's sub-step grid (its limits at the inputs' extremes over the
+ * step), the energy integrals as three more components, and each contact edge located on the cubic
+ * Hermite interpolant of u = q - epsilon and its rate, as advance does. The Python runtime cannot receive
  * input derivatives (PythonFMU offers none), so this path is the native runtime's own.
  */
 
