@@ -458,6 +458,65 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_response(args) -> int:
+    from .fmu_info import tables_from_fmu
+    from .response import ResponseSettings, frequency_response
+
+    for name, value in (("--fmin", args.fmin), ("--fmax", args.fmax)):
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            raise UsageError(f"{name} must be a finite mesh frequency > 0 Hz (got {value:g})")
+    if args.fmin is not None and args.fmax is not None and not args.fmin < args.fmax:
+        raise UsageError(f"--fmin must be below --fmax (got {args.fmin:g}, {args.fmax:g} Hz)")
+    settings = ResponseSettings(
+        cycles=args.cycles,
+        samples_per_cycle=args.samples_per_cycle,
+        max_step=args.max_step,
+        step=min(ResponseSettings.step, args.max_step),
+    )
+    plot_path = _output_file(args.plot, "--plot")
+    fmu, torque, parameters = _sweep_source(args)
+    fmin, fmax = _sweep_range(args, tables_from_fmu(fmu), torque)
+    settings = dataclasses.replace(settings, fmin=fmin, fmax=fmax)
+    result = frequency_response(fmu, torque, settings, via=args.via, etc=not args.no_etc, parameters=parameters)
+    sweep = None
+    if plot_path:
+        from .plots import plot_response
+
+        if not args.no_sweep:
+            from .sweep import SweepSettings, run_sweep
+
+            sweep = run_sweep(
+                fmu,
+                torque,
+                SweepSettings(fmin=fmin, fmax=fmax),
+                via=args.via,
+                etc=not args.no_etc,
+                parameters=parameters,
+            )
+        plot_response(result, plot_path, sweep)
+    if args.json:
+        print(json.dumps(result.to_dict()))
+        return 0
+    print(
+        f"{result.pair} at T = {result.torque:g} N.m, ETC {'on' if result.etc else 'off'}, via {result.via}: "
+        f"f_n = {result.natural_frequency:.0f} Hz, {len(result.orbits)} periodic orbits {fmin:g}-{fmax:g} Hz "
+        f"({result.stopped})"
+    )
+    for branch in result.branches():
+        orbits = branch["orbits"]
+        peak = max(orbits, key=lambda o: o.arms)
+        print(
+            f"  {'stable  ' if branch['stable'] else 'unstable'} {orbits[0].mesh_frequency:7.1f} -> "
+            f"{orbits[-1].mesh_frequency:7.1f} Hz: peak A_rms {peak.arms * 1e6:.2f} um at {peak.mesh_frequency:.0f} Hz"
+        )
+    for point in result.special_points:
+        print(f"  {point.kind} at {point.mesh_frequency:.1f} Hz, A_rms {point.arms * 1e6:.2f} um")
+    print(f"  continuation took {result.elapsed_seconds:.2f} s, {result.integrated_cycles} mesh cycles integrated")
+    if plot_path:
+        print(f"  plot: {plot_path}")
+    return 0
+
+
 def _fmt(value) -> str:
     if value is None:
         return "-"
@@ -542,6 +601,7 @@ class _Parser(argparse.ArgumentParser):
 def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     from . import __version__
     from .cache import cache_dir
+    from .response import ResponseSettings
     from .sweep import SweepSettings
 
     parser = _Parser(
@@ -650,6 +710,51 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     _torque_range_option(p)
     _runtime_options(p)
     p.set_defaults(func=cmd_sweep)
+
+    r = ResponseSettings()
+    p = sub.add_parser(
+        "response", help="periodic orbits by shooting and continuation: stable and unstable branches, folds"
+    )
+    p.add_argument(
+        "source",
+        nargs="?",
+        default="B-1.37",
+        metavar="PAIR_OR_FMU",
+        help="built-in pair, TOML file or a built .fmu (default B-1.37)",
+    )
+    _torque_option(p, "pinion torque T [N.m] (default as for sweep)", default=None)
+    p.add_argument("--fmin", type=float, default=None, help="start of the continuation [Hz] (default as for sweep)")
+    p.add_argument("--fmax", type=float, default=None, help="end of the continuation [Hz] (default as for sweep)")
+    p.add_argument(
+        "--via",
+        choices=["fmu", "direct"],
+        default="direct",
+        help="the Python slave in this process (default, fast) or the FMU through fmpy (reset and initialised "
+        "for every period)",
+    )
+    p.add_argument("--no-etc", action="store_true", help="use the stiffness without extended tooth contact")
+    p.add_argument(
+        "--cycles", type=int, default=r.cycles, help="mesh cycles per orbit period (default 1; 2: period-doubled)"
+    )
+    p.add_argument(
+        "--samples-per-cycle",
+        type=int,
+        default=r.samples_per_cycle,
+        help=f"samples per cycle for the harmonics (default {r.samples_per_cycle}, as the sweep)",
+    )
+    p.add_argument(
+        "--max-step",
+        type=float,
+        default=r.max_step,
+        help=f"largest arclength step in the scaled unknowns (default {r.max_step:g}; smaller: denser curves)",
+    )
+    _set_option(p, "override a pair field (for a pair) or set an FMU parameter (for an .fmu), e.g. half_backlash=2e-5")
+    p.add_argument("--json", action="store_true", help="print one JSON object (SI units): branches and special points")
+    p.add_argument("--plot", metavar="FILE.png", help="plot the branches with the stepped sweep over them")
+    p.add_argument("--no-sweep", action="store_true", help="with --plot: leave out the stepped sweep")
+    _torque_range_option(p)
+    _runtime_options(p)
+    p.set_defaults(func=cmd_response)
 
     p = sub.add_parser("info", help="what a built FMU is: pair, runtime, torque range, variables with units and ranges")
     p.add_argument("fmu", metavar="FILE.fmu")

@@ -178,3 +178,74 @@ def plot_contour(results: list[SweepResult], path: str | Path, direction: str = 
     if title:
         fig.suptitle(title)
     return save(fig, path)
+
+
+_SPECIAL_MARKERS = {"fold": ("X", "k"), "period-doubling": ("D", "C3"), "torus": ("s", "C4"), "grazing": ("v", "C5")}
+
+
+def plot_response(response, path: str | Path, sweep: SweepResult | None = None, title: str | None = None) -> Path:
+    """A_rms of the periodic orbits against mesh frequency: stable branches solid, unstable dashed,
+    the special points marked (folds X, period doublings diamonds, tori squares, grazing triangles),
+    and a stepped sweep's up and down points over them when given.
+
+    ``response`` is a :class:`gear_fmu.response.ResponseResult`."""
+    fig = Figure(figsize=(8.5, 5.0), layout="tight")
+    draw_response(fig.subplots(), response, sweep, title)
+    return save(fig, path)
+
+
+def draw_response(ax, response, sweep: SweepResult | None = None, title: str | None = None) -> None:
+    """The picture of :func:`plot_response` on the axes ``ax``."""
+    labelled = set()
+    for branch in response.branches():
+        f = [o.mesh_frequency for o in branch["orbits"]]
+        a = [o.arms * 1e6 for o in branch["orbits"]]
+        kind = "stable" if branch["stable"] else "unstable"
+        ax.plot(
+            f,
+            a,
+            "-" if branch["stable"] else "--",
+            color="C0" if branch["stable"] else "C1",
+            lw=1.6 if branch["stable"] else 1.2,
+            label=f"periodic orbits, {kind}" if kind not in labelled else None,
+            zorder=3,
+        )
+        labelled.add(kind)
+    if sweep is not None:
+        for direction, marker, colour in (("up", ".", "0.35"), ("down", "o", "C2")):
+            branch = getattr(sweep, direction)
+            if branch is not None and len(branch.mesh_frequency):
+                ax.plot(
+                    branch.mesh_frequency,
+                    branch.arms * 1e6,
+                    marker,
+                    color=colour,
+                    mfc="none" if marker == "o" else colour,
+                    ms=3.5 if marker == "o" else 2.5,
+                    ls="none",
+                    label=f"stepped sweep, {direction}",
+                    zorder=2,
+                )
+    for kind, (marker, colour) in _SPECIAL_MARKERS.items():
+        points = [p for p in response.special_points if p.kind == kind]
+        if points:
+            ax.plot(
+                [p.mesh_frequency for p in points],
+                [p.arms * 1e6 for p in points],
+                marker,
+                color=colour,
+                ms=8 if kind == "fold" else 6,
+                ls="none",
+                label=f"{kind} ({', '.join(f'{p.mesh_frequency:.0f}' for p in points)} Hz)",
+                zorder=5,
+            )
+    mark_resonances(ax, response.natural_frequency, response.settings.fmin, response.settings.fmax)
+    ax.set_xlabel("mesh frequency f_m [Hz]")
+    ax.set_ylabel("A_rms [µm]")
+    ax.set_title(
+        title
+        or f"{response.pair}, T = {response.torque:g} N.m, ETC {'on' if response.etc else 'off'}: periodic orbits by "
+        "shooting and continuation"
+    )
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)

@@ -1304,6 +1304,23 @@ class GearMeshSlave(Fmi2Slave):
             raise RuntimeError(f"the integration diverged in the sweep point from t = {current_time:g} s")
         return float(self._state[kernel.TIME])
 
+    def place_state(self, dte: float, dte_rate: float, mesh_phase: float) -> None:
+        """Put the mesh at q = ``dte`` [m], dq/dt = ``dte_rate`` [m/s] and the mesh phase x [rad] (not an
+        FMI call): what initialisation does with static_start off, so the same start state as an
+        FMU initialised with initial_dte, initial_dte_rate and initial_mesh_phase, the contact state
+        from u = q - epsilon(x). The shooting of :mod:`gear_fmu.response` starts its periods here."""
+        s = self._state
+        s[kernel.PHASE] = mesh_phase % self._params[kernel.PERIOD]
+        _, e, _ = kernel.mesh_at(self._coef, int(self.harmonics), self._params, self._knots, s[kernel.PHASE])
+        s[kernel.DTE], s[kernel.DTE_RATE] = dte, dte_rate
+        s[kernel.CONTACT] = float(kernel.contact_state(s[kernel.DTE] - e, self.half_backlash))
+
+    def unloaded_error_at(self, mesh_phase: float) -> float:
+        """epsilon at the mesh phase x [rad] and the current torque [m] (the unloaded_transmission_error
+        output at that phase, without the FMI layer)."""
+        x = mesh_phase % self._params[kernel.PERIOD]
+        return float(kernel.mesh_at(self._coef, int(self.harmonics), self._params, self._knots, x)[1])
+
     def mesh_state(self) -> tuple[float, float, int]:
         """(q [m], dq/dt [m/s], contact state) now: what a sweep samples, without the FMI layer."""
         s = self._state

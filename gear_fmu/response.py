@@ -1,0 +1,723 @@
+"""The whole frequency response of the mesh: periodic orbits by shooting, continued in frequency.
+
+A stepped sweep (:mod:`gear_fmu.sweep`) follows whichever stable branch its direction leads it
+along and jumps where that branch ends. Here the periodic orbits themselves are the unknowns, so
+the unstable branch between the jumps and the folds where they happen come out too (the picture of
+Kahraman and Singh, J. Sound Vib. 142 (1990) 49-75, drawn there by harmonic balance).
+
+**Period map.** The mesh equation is periodic in the mesh phase x (period 2 pi for a Fourier FMU,
+2 pi L over L mesh cycles for a hunting-period one), and at a mesh frequency f_m the phase turns
+at x' = 2 pi f_m. Starting at x = 0 from z0 = (q, dq/dt), ``cycles`` mesh periods T = cycles / f_m
+later the mesh is at P(z0, f_m): the same kernel step as the FMU's doStep of T, from the state an
+FMU initialised with ``static_start = false``, ``initial_dte = q``, ``initial_dte_rate = dq/dt``
+and ``initial_mesh_phase = 0`` holds. A periodic orbit is a fixed point, P(z0, f_m) = z0.
+
+**Shooting.** Newton's method on R(z0, f_m) = P(z0, f_m) - z0 with the Jacobian by forward
+differences (relative step 1e-7 of the scaled unknowns). The contact edges make P piecewise smooth;
+the kernel locates each edge on the cubic Hermite interpolant of u = q - epsilon, so a perturbed
+start crosses the same edges at shifted times and the difference quotient includes the saltation
+of each crossing (the jump of the flow's Jacobian there) without writing it down. Where an orbit
+grazes an edge, P is not differentiable; the continuation then takes smaller steps through it.
+
+**Stability.** The monodromy matrix M = dP/dz0 at the orbit: its eigenvalues are the Floquet
+multipliers mu, and the orbit is stable when every |mu| < 1. For a linear damped mesh they are
+exp((-zeta w_n +- i w_d) T) (``tests/test_response.py``).
+
+**Continuation.** Pseudo-arclength (Keller 1977) on y = (q / q_s, (dq/dt) / v_s, f_m / f_n) with
+q_s the static deflection, v_s = 2 pi f_n q_s: predictor y + ds t along the unit tangent t (the
+cross product of the two rows of dR/dy, oriented like the previous one), corrector Newton on
+[R(y); t . (y - y_pred)] = 0, the step ds grown or halved by the corrector's iterations.
+
+**Special points** between consecutive orbits:
+
+* fold (saddle-node): df_m/ds changes sign; located at the vertex of the parabola f_m(s) through
+  the three orbits around it (one real multiplier crosses +1 there);
+* period doubling: det(M + I) changes sign (a real multiplier crosses -1);
+* torus (Neimark-Sacker): a complex pair crosses |mu| = 1 (det M - 1 changes sign, complex mu);
+* grazing: the least margin of contact over the orbit's samples, min (u - b) on the drive flank,
+  changes sign (the first contact loss on the branch), located by linear interpolation.
+
+The harmonics A_1..A_3 and A_rms come from ``samples_per_cycle`` samples of q over the orbit's
+period by the same exact DFT as the sweep (:func:`gear_fmu.harmonics.harmonic_amplitudes`), so a
+stable orbit and a settled sweep point at the same frequency give the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .fmu_info import tables_from_fmu
+from .harmonics import harmonic_amplitudes
+from .sweep import table_natural_frequency
+
+__all__ = [
+    "ResponseSettings",
+    "Orbit",
+    "SpecialPoint",
+    "ResponseResult",
+    "DirectPeriodMap",
+    "FmuPeriodMap",
+    "period_map",
+    "shoot",
+    "continue_orbits",
+    "frequency_response",
+    "orbits_at",
+]
+
+# Set by the response itself (the start state, the swept speed and the torque of the map).
+RESPONSE_CONTROLLED = ("static_start", "initial_dte", "initial_dte_rate", "initial_mesh_phase", "gear_speed")
+
+
+@dataclass(frozen=True)
+class ResponseSettings:
+    """Settings of a continuation.
+
+    Attributes
+    ----------
+    fmin, fmax : float
+        Mesh-frequency range [Hz], 0 < fmin < fmax; the continuation starts at fmin and ends where
+        the branch leaves the range.
+    cycles : int
+        Mesh cycles per period of the orbits (1; 2 for period-doubled orbits). A hunting-period
+        FMU multiplies it by its L cycles.
+    samples_per_cycle : int
+        Samples of q per mesh cycle for the harmonics and the contact flags (>= 8).
+    step, min_step, max_step : float
+        Arclength steps in the scaled unknowns (the initial step, and its bounds).
+    tolerance : float
+        Newton converges when the scaled correction is below it.
+    max_points : int
+        At most this many orbits.
+    """
+
+    fmin: float = 500.0
+    fmax: float = 3500.0
+    cycles: int = 1
+    samples_per_cycle: int = 16
+    step: float = 0.01
+    min_step: float = 1e-5
+    max_step: float = 0.05
+    tolerance: float = 1e-9
+    max_points: int = 5000
+
+    def __post_init__(self):
+        if not (math.isfinite(self.fmin) and math.isfinite(self.fmax) and 0.0 < self.fmin < self.fmax):
+            raise ValueError(f"need 0 < fmin < fmax (got fmin = {self.fmin} Hz, fmax = {self.fmax} Hz)")
+        if not (isinstance(self.cycles, int) and 1 <= self.cycles <= 64):
+            raise ValueError(f"cycles must be an integer in [1, 64] (got {self.cycles!r})")
+        if not 8 <= self.samples_per_cycle <= 1024:
+            raise ValueError(f"samples_per_cycle must be in [8, 1024] (got {self.samples_per_cycle})")
+        if not (0.0 < self.min_step <= self.step <= self.max_step <= 1.0):
+            raise ValueError(
+                f"need 0 < min_step <= step <= max_step <= 1 (got {self.min_step}, {self.step}, {self.max_step})"
+            )
+        if not (1e-14 <= self.tolerance <= 1e-3):
+            raise ValueError(f"tolerance must be in [1e-14, 1e-3] (got {self.tolerance})")
+        if not 2 <= self.max_points <= 100_000:
+            raise ValueError(f"max_points must be in [2, 100000] (got {self.max_points})")
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """One periodic orbit: its start state at x = 0 and what it looks like (SI units)."""
+
+    mesh_frequency: float  # [Hz]
+    dte: float  # q at x = 0 [m]
+    dte_rate: float  # dq/dt at x = 0 [m/s]
+    multipliers: tuple[complex, complex]  # Floquet multipliers
+    amplitudes: tuple[float, float, float]  # A_1, A_2, A_3 [m]
+    mean_dte: float  # [m]
+    rms: float  # [m], the plain rms of q - mean
+    separation: bool  # teeth apart at some sample
+    back_contact: bool  # back flank in contact at some sample
+    contact_margin: float  # min over the samples of u - b [m] (< 0: the drive flank let go)
+
+    @property
+    def arms(self) -> float:
+        """A_rms = sqrt(A_1^2 + A_2^2 + A_3^2) [m] (Section 5.2)."""
+        return math.sqrt(sum(a * a for a in self.amplitudes))
+
+    @property
+    def stable(self) -> bool:
+        """Every Floquet multiplier inside the unit circle."""
+        return max(abs(m) for m in self.multipliers) < 1.0
+
+    def to_dict(self) -> dict:
+        return {
+            "mesh_frequency": self.mesh_frequency,
+            "arms": self.arms,
+            "amplitudes": list(self.amplitudes),
+            "mean_dte": self.mean_dte,
+            "rms": self.rms,
+            "stable": self.stable,
+            "multipliers": [[m.real, m.imag] for m in self.multipliers],
+            "separation": self.separation,
+            "back_contact": self.back_contact,
+            "contact_margin": self.contact_margin,
+            "dte": self.dte,
+            "dte_rate": self.dte_rate,
+        }
+
+
+@dataclass(frozen=True)
+class SpecialPoint:
+    """A fold, period doubling, torus or grazing point between orbits ``index`` and ``index + 1``."""
+
+    kind: str  # "fold", "period-doubling", "torus" or "grazing"
+    mesh_frequency: float  # [Hz]
+    arms: float  # [m], interpolated
+    index: int
+
+    def to_dict(self) -> dict:
+        return {"kind": self.kind, "mesh_frequency": self.mesh_frequency, "arms": self.arms, "index": self.index}
+
+
+@dataclass
+class ResponseResult:
+    """A continuation of one pair at one torque."""
+
+    pair: str
+    torque: float
+    etc: bool
+    natural_frequency: float
+    settings: ResponseSettings
+    via: str
+    orbits: list[Orbit] = field(default_factory=list)
+    special_points: list[SpecialPoint] = field(default_factory=list)
+    integrated_cycles: int = 0  # mesh cycles the period maps integrated
+    elapsed_seconds: float = 0.0
+    stopped: str = ""  # why the continuation ended
+
+    def branches(self) -> list[dict]:
+        """The orbits split where stability changes: [{"stable", "orbits"}] in arclength order (the
+        two ends of a change share no orbit)."""
+        out: list[dict] = []
+        for orbit in self.orbits:
+            if not out or out[-1]["stable"] != orbit.stable:
+                out.append({"stable": orbit.stable, "orbits": []})
+            out[-1]["orbits"].append(orbit)
+        return out
+
+    def folds(self) -> list[float]:
+        """The fold frequencies [Hz], in arclength order."""
+        return [p.mesh_frequency for p in self.special_points if p.kind == "fold"]
+
+    def to_dict(self) -> dict:
+        return {
+            "pair": self.pair,
+            "torque": self.torque,
+            "etc": self.etc,
+            "natural_frequency": self.natural_frequency,
+            "via": self.via,
+            "settings": {k: getattr(self.settings, k) for k in self.settings.__dataclass_fields__},
+            "branches": [{"stable": b["stable"], **_columns(b["orbits"])} for b in self.branches()],
+            "special_points": [p.to_dict() for p in self.special_points],
+            "integrated_cycles": self.integrated_cycles,
+            "elapsed_seconds": self.elapsed_seconds,
+            "stopped": self.stopped,
+        }
+
+
+def _columns(orbits: list[Orbit]) -> dict:
+    rows = [o.to_dict() for o in orbits]
+    return {key: [r[key] for r in rows] for key in rows[0] if key != "stable"}
+
+
+# ------------------------------------------------------------------ period maps
+
+
+class DirectPeriodMap:
+    """The period map on the FMU's slave class in this process (the fast path, the same kernel)."""
+
+    via = "direct"
+
+    def __init__(self, tables: dict, parameters: dict):
+        from .steppers import DirectStepper
+
+        self._stepper = DirectStepper(tables, parameters)
+        self._slave = self._stepper.slave
+        self.teeth_gear = self._stepper.teeth_gear
+        self.half_backlash = float(self._slave.half_backlash)
+        self.integrated_cycles = 0
+
+    def _start(self, q: float, v: float, frequency: float) -> None:
+        self._stepper.set_speed(2 * math.pi * frequency / self.teeth_gear)
+        self._slave.place_state(q, v, 0.0)
+
+    def end_state(self, q: float, v: float, frequency: float, cycles: int) -> tuple[float, float]:
+        """(q, dq/dt) ``cycles`` mesh periods after (q, dq/dt) at x = 0 [m, m/s]."""
+        self._start(q, v, frequency)
+        self._stepper.step(cycles / frequency)
+        self.integrated_cycles += cycles
+        end_q, end_v, _ = self._stepper.sample()
+        return end_q, end_v
+
+    def samples(self, q: float, v: float, frequency: float, cycles: int, per_cycle: int):
+        """q [m], u - b [m] and the contact state after each of cycles * per_cycle equal steps (one
+        kernel call, as a sweep point's record)."""
+        self._start(q, v, frequency)
+        n = cycles * per_cycle
+        out_q, out_contact = np.empty(n), np.empty(n, dtype=np.int64)
+        self._stepper.run_point(1.0 / frequency, 0, per_cycle, out_q, out_contact)
+        phases = 2 * math.pi * np.arange(1, n + 1) / per_cycle
+        epsilon = np.array([self._slave.unloaded_error_at(x) for x in phases])
+        self.integrated_cycles += cycles
+        return out_q, out_q - epsilon - self.half_backlash, out_contact
+
+    def close(self) -> None:
+        self._stepper.close()
+
+
+class FmuPeriodMap:
+    """The period map through the FMU under fmpy (the validation path), native or PythonFMU.
+
+    An FMI 2.0 co-simulation FMU cannot be put into an arbitrary state, so each evaluation resets
+    the instance (fmi2Reset) and initialises it from (q, dq/dt) at x = 0 through the parameters
+    static_start = false, initial_dte, initial_dte_rate and initial_mesh_phase; then it steps."""
+
+    via = "fmu"
+
+    def __init__(self, path, parameters: dict):
+        from .host import MeshFMU
+
+        self._fmu = MeshFMU(path, "response", parameters=parameters)
+        self._parameters = dict(parameters)
+        tables = tables_from_fmu(path)
+        self.teeth_gear = int(tables["teeth_gear"])
+        self.half_backlash = float(self._parameters.get("half_backlash", tables["half_backlash"]))
+        self._vr_state = [self._fmu.vr("dte"), self._fmu.vr("dte_rate")]
+        self._vr_margin = [self._fmu.vr("dte"), self._fmu.vr("unloaded_transmission_error")]
+        self._vr_contact = [self._fmu.vr("contact_state")]
+        self.integrated_cycles = 0
+
+    def _start(self, q: float, v: float, frequency: float) -> None:
+        fmu, raw = self._fmu, self._fmu.raw
+        raw.reset()
+        if fmu.fmi_version == 2:
+            raw.setupExperiment(startTime=0.0)
+            raw.enterInitializationMode()
+        else:
+            raw.enterInitializationMode(startTime=0.0)
+        start = {
+            **self._parameters,
+            "static_start": False,
+            "initial_dte": q,
+            "initial_dte_rate": v,
+            "initial_mesh_phase": 0.0,
+            "gear_speed": 2 * math.pi * frequency / self.teeth_gear,
+        }
+        for name, value in start.items():
+            fmu.set(name, value)
+        raw.exitInitializationMode()
+        fmu.time = 0.0
+
+    def end_state(self, q: float, v: float, frequency: float, cycles: int) -> tuple[float, float]:
+        self._start(q, v, frequency)
+        self._fmu.step(cycles / frequency)
+        self.integrated_cycles += cycles
+        end_q, end_v = self._fmu.get_reals_vr(self._vr_state)
+        return end_q, end_v
+
+    def samples(self, q: float, v: float, frequency: float, cycles: int, per_cycle: int):
+        self._start(q, v, frequency)
+        n = cycles * per_cycle
+        out_q, out_margin, out_contact = np.empty(n), np.empty(n), np.empty(n, dtype=int)
+        h = 1.0 / (frequency * per_cycle)
+        for j in range(n):
+            self._fmu.step(h)
+            dte, epsilon = self._fmu.get_reals_vr(self._vr_margin)
+            out_q[j], out_margin[j] = dte, dte - epsilon - self.half_backlash
+            out_contact[j] = self._fmu.get_integers_vr(self._vr_contact)[0]
+        self.integrated_cycles += cycles
+        return out_q, out_margin, out_contact
+
+    def close(self) -> None:
+        self._fmu.close()
+
+
+def _check_parameters(parameters: dict | None) -> dict:
+    given = dict(parameters or {})
+    fixed = sorted(set(given) & set(RESPONSE_CONTROLLED + ("pinion_torque", "etc_enabled")))
+    if fixed:
+        raise ValueError(
+            f"{', '.join(fixed)} are set by the response itself (the torque and --no-etc are arguments); "
+            "leave them out of the parameters"
+        )
+    return given
+
+
+def period_map(source, torque: float, etc: bool = True, via: str = "direct", parameters: dict | None = None):
+    """A period map of an FMU (path) or its tables (dict, direct only) at ``torque`` [N m]."""
+    given = _check_parameters(parameters)
+    params = {**given, "pinion_torque": float(torque), "etc_enabled": bool(etc)}
+    if via == "direct":
+        tables = source if isinstance(source, dict) else tables_from_fmu(source)
+        return DirectPeriodMap(tables, {**params, "gear_speed": 1.0})
+    if via == "fmu":
+        if isinstance(source, dict):
+            raise ValueError("via='fmu' needs the FMU's path, not its tables")
+        return FmuPeriodMap(source, {**params, "gear_speed": 1.0})
+    raise ValueError(f"via must be 'direct' or 'fmu' (got {via!r})")
+
+
+# ------------------------------------------------------------------ shooting and continuation
+
+
+@dataclass(frozen=True)
+class _Scales:
+    dte: float  # [m]
+    rate: float  # [m/s]
+    frequency: float  # [Hz]
+
+    def unknowns(self, q: float, v: float, f: float) -> np.ndarray:
+        return np.array([q / self.dte, v / self.rate, f / self.frequency])
+
+    def values(self, y: np.ndarray) -> tuple[float, float, float]:
+        return float(y[0] * self.dte), float(y[1] * self.rate), float(y[2] * self.frequency)
+
+
+_DIFFERENCE = 1e-7  # forward-difference step of the scaled unknowns
+
+
+_CORRECTOR_ITERATIONS = 12  # chord iterations before the step is halved
+_EASY, _HARD = 6, 10  # corrector iterations below which the step grows, above which it shrinks
+
+
+def _residual(pmap, z: np.ndarray, scales: _Scales, cycles: int) -> np.ndarray:
+    """R(z) = P(z0, f) - z0, scaled (2)."""
+    q, v, f = scales.values(z)
+    end_q, end_v = pmap.end_state(q, v, f, cycles)
+    return np.array([(end_q - q) / scales.dte, (end_v - v) / scales.rate])
+
+
+def _residual_and_jacobian(pmap, y: np.ndarray, scales: _Scales, cycles: int) -> tuple[np.ndarray, np.ndarray]:
+    """R(y) (scaled, 2) and dR/dy (2 x 3) by forward differences."""
+
+    def residual(z: np.ndarray) -> np.ndarray:
+        return _residual(pmap, z, scales, cycles)
+
+    r = residual(y)
+    jac = np.empty((2, 3))
+    for j in range(3):
+        z = y.copy()
+        h = _DIFFERENCE * max(1.0, abs(y[j]))
+        z[j] += h
+        jac[:, j] = (residual(z) - r) / h
+    return r, jac
+
+
+def shoot(
+    pmap,
+    frequency: float,
+    guess: tuple[float, float],
+    scales: _Scales,
+    cycles: int = 1,
+    tolerance: float = 1e-9,
+    max_iterations: int = 30,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The periodic orbit at a fixed mesh frequency [Hz] by Newton from ``guess`` (q [m], dq/dt [m/s]):
+    the scaled unknowns y and dR/dy there. Raises RuntimeError if Newton does not converge."""
+    y = scales.unknowns(guess[0], guess[1], frequency)
+    for _ in range(max_iterations):
+        r, jac = _residual_and_jacobian(pmap, y, scales, cycles)
+        step = np.linalg.solve(jac[:, :2], -r)
+        y[:2] += step
+        if np.max(np.abs(step)) < tolerance:
+            return y, jac
+    raise RuntimeError(f"shooting did not converge at {frequency:g} Hz in {max_iterations} Newton iterations")
+
+
+def _tangent(jac: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
+    """The unit null vector of dR/dy (the cross product of its rows), along ``previous`` (or +f)."""
+    a, b = jac[0], jac[1]
+    t = np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    t /= np.linalg.norm(t)
+    if previous is None:
+        return t if t[2] > 0 else -t
+    return t if np.dot(t, previous) >= 0 else -t
+
+
+def _monodromy(jac: np.ndarray) -> np.ndarray:
+    """dP/dz0 from dR/dy (R = P - z, the scaling a similarity that leaves the eigenvalues)."""
+    return jac[:, :2] + np.eye(2)
+
+
+def _eigenvalues(m: np.ndarray) -> tuple[complex, complex]:
+    """The eigenvalues of a 2 x 2 matrix, the larger modulus first: tr/2 +- sqrt((tr/2)^2 - det)."""
+    half = 0.5 * float(m[0, 0] + m[1, 1])
+    det = float(m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0])
+    root = complex(half * half - det) ** 0.5
+    a, b = half + root, half - root
+    return (a, b) if abs(a) >= abs(b) else (b, a)
+
+
+def _orbit(pmap, y: np.ndarray, jac: np.ndarray, scales: _Scales, settings: ResponseSettings, cycles: int) -> Orbit:
+    q, v, f = scales.values(y)
+    mu = _eigenvalues(_monodromy(jac))
+    samples, margin, contact = pmap.samples(q, v, f, cycles, settings.samples_per_cycle)
+    amplitudes = harmonic_amplitudes(samples, settings.samples_per_cycle)  # mesh orders 1..3 over whole cycles
+    mean = float(samples.mean())
+    return Orbit(
+        mesh_frequency=f,
+        dte=q,
+        dte_rate=v,
+        multipliers=(complex(mu[0]), complex(mu[1])),
+        amplitudes=tuple(float(a) for a in amplitudes),  # type: ignore[arg-type]
+        mean_dte=mean,
+        rms=float(np.sqrt(np.mean((samples - mean) ** 2))),
+        separation=bool(np.any(contact == 0)),
+        back_contact=bool(np.any(contact == -1)),
+        contact_margin=float(margin.min()),
+    )
+
+
+def _correct(
+    pmap,
+    scales: _Scales,
+    cycles: int,
+    settings: ResponseSettings,
+    jac: np.ndarray,
+    row: np.ndarray,
+    anchor: np.ndarray,
+    sigma: float,
+) -> tuple[np.ndarray | None, int]:
+    """Solve R(z) = 0 and row . (z - anchor) = sigma from z = anchor + sigma row: quasi-Newton, the
+    Jacobian ``jac`` of a nearby orbit (with ``row`` it is regular), its inverse updated by
+    Broyden's good rank-one formula after each step. (z, iterations), or (None, iterations)."""
+    try:
+        inverse = np.linalg.inv(np.vstack([jac, row]))
+    except np.linalg.LinAlgError:
+        return None, 0
+    z = anchor + sigma * row
+    r = _residual(pmap, z, scales, cycles)
+    value = np.array([r[0], r[1], np.dot(row, z - anchor) - sigma])
+    for iterations in range(1, _CORRECTOR_ITERATIONS + 1):
+        step = -inverse @ value
+        z = z + step
+        if not np.all(np.isfinite(z)):
+            return None, iterations
+        if np.max(np.abs(step)) < settings.tolerance:
+            return z, iterations
+        r = _residual(pmap, z, scales, cycles)
+        new = np.array([r[0], r[1], np.dot(row, z - anchor) - sigma])
+        change = inverse @ (new - value)
+        denominator = float(step @ change)
+        if denominator != 0.0:
+            inverse += np.outer(step - change, step @ inverse) / denominator
+        value = new
+    return None, _CORRECTOR_ITERATIONS
+
+
+@dataclass
+class _Point:
+    """An orbit on the curve with what the continuation needs of it."""
+
+    y: np.ndarray  # scaled unknowns
+    jac: np.ndarray  # dR/dy
+    tangent: np.ndarray
+    orbit: Orbit
+
+
+def _point(
+    pmap, y: np.ndarray, previous: np.ndarray | None, scales: _Scales, settings: ResponseSettings, cycles: int
+) -> _Point:
+    _, jac = _residual_and_jacobian(pmap, y, scales, cycles)
+    return _Point(y, jac, _tangent(jac, previous), _orbit(pmap, y, jac, scales, settings, cycles))
+
+
+def continue_orbits(
+    pmap, scales: _Scales, settings: ResponseSettings, guess: tuple[float, float], cycles: int
+) -> tuple[list[_Point], str]:
+    """Pseudo-arclength continuation from the orbit at settings.fmin: the points, and why it stopped."""
+    y, _ = shoot(pmap, settings.fmin, guess, scales, cycles, settings.tolerance)
+    points = [_point(pmap, y, None, scales, settings, cycles)]
+    ds = settings.step
+    lo, hi = settings.fmin / scales.frequency, settings.fmax / scales.frequency
+    while len(points) < settings.max_points:
+        last = points[-1]
+        z, iterations = _correct(pmap, scales, cycles, settings, last.jac, last.tangent, last.y, ds)
+        if z is None or np.linalg.norm(z - last.y) > 2.0 * ds:  # a jump to another branch is no step
+            ds *= 0.5
+            if ds < settings.min_step:
+                return points, f"the corrector failed at {last.orbit.mesh_frequency:.1f} Hz"
+            continue
+        if not lo <= z[2] <= hi:  # the last orbit at the end of the range it left
+            end = settings.fmax if z[2] > hi else settings.fmin
+            q, v, _ = scales.values(z)
+            y, _ = shoot(pmap, end, (q, v), scales, cycles, settings.tolerance)
+            points.append(_point(pmap, y, last.tangent, scales, settings, cycles))
+            return points, f"left the frequency range at {end:g} Hz"
+        points.append(_point(pmap, z, last.tangent, scales, settings, cycles))
+        if iterations <= _EASY:
+            ds = min(ds * 1.5, settings.max_step)
+        elif iterations >= _HARD:
+            ds = max(ds * 0.5, settings.min_step)
+    return points, f"reached max_points = {settings.max_points}"
+
+
+# What changes sign at each kind of special point, from a point on the curve.
+def _fold_indicator(point: _Point) -> float:
+    return float(point.tangent[2])  # df/ds
+
+
+def _doubling_indicator(point: _Point) -> float:
+    return float(np.real(np.prod(np.array(point.orbit.multipliers) + 1.0)))  # det(M + I)
+
+
+def _torus_indicator(point: _Point) -> float:
+    mu = point.orbit.multipliers[0]
+    return abs(mu) - 1.0 if mu.imag != 0.0 else math.nan  # a complex pair on the unit circle
+
+
+def _grazing_indicator(point: _Point) -> float:
+    return point.orbit.contact_margin
+
+
+INDICATORS = {
+    "fold": _fold_indicator,
+    "period-doubling": _doubling_indicator,
+    "torus": _torus_indicator,
+    "grazing": _grazing_indicator,
+}
+_LOCATE_ITERATIONS = 8  # regula falsi steps on a special point
+
+
+def _locate(pmap, a: _Point, b: _Point, indicator, scales: _Scales, settings: ResponseSettings, cycles: int) -> _Point:
+    """The point between a and b on the curve where ``indicator`` is zero: the Illinois variant of
+    regula falsi in sigma = t_a . (y - y_a), each trial a corrected orbit on the curve; the
+    bracketing point nearer the root when a trial fails (a grazing point is not differentiable)."""
+    ga, gb = indicator(a), indicator(b)
+    lo, hi = 0.0, float(np.dot(a.tangent, b.y - a.y))
+    best = a if abs(ga) < abs(gb) else b
+    side = 0
+    for _ in range(_LOCATE_ITERATIONS):
+        sigma = lo + ga / (ga - gb) * (hi - lo)
+        z, _ = _correct(pmap, scales, cycles, settings, a.jac, a.tangent, a.y, sigma)
+        if z is None:
+            break
+        trial = _point(pmap, z, a.tangent, scales, settings, cycles)
+        g = indicator(trial)
+        if not math.isfinite(g):
+            break
+        best = trial
+        if g == 0.0 or abs(hi - lo) < settings.tolerance:
+            break
+        if (g > 0) == (ga > 0):
+            lo, ga = sigma, g
+            if side == -1:
+                gb *= 0.5
+            side = -1
+        else:
+            hi, gb = sigma, g
+            if side == 1:
+                ga *= 0.5
+            side = 1
+    return best
+
+
+def _special_points(
+    pmap, points: list[_Point], scales: _Scales, settings: ResponseSettings, cycles: int
+) -> tuple[list[_Point], list[SpecialPoint]]:
+    """The special points between consecutive points, each located on the curve and inserted
+    there: (all points in arclength order, the special points with their index among them)."""
+    merged: list[_Point] = []
+    found: list[SpecialPoint] = []
+    for i, a in enumerate(points):
+        merged.append(a)
+        if i + 1 == len(points):
+            break
+        b = points[i + 1]
+        located = []
+        for kind, indicator in INDICATORS.items():
+            ga, gb = indicator(a), indicator(b)
+            if math.isfinite(ga) and math.isfinite(gb) and ga * gb < 0:
+                at = _locate(pmap, a, b, indicator, scales, settings, cycles)
+                located.append((float(np.dot(a.tangent, at.y - a.y)), kind, at))
+        for _, kind, at in sorted(located, key=lambda item: item[0]):
+            if at is not a and at is not b:
+                merged.append(at)
+            found.append(SpecialPoint(kind, at.orbit.mesh_frequency, at.orbit.arms, len(merged) - 1))
+    return merged, found
+
+
+def _setup(source, torque: float, settings: ResponseSettings, via: str, etc: bool, parameters: dict | None):
+    """(tables, f_n, the period map, scales, cycles per orbit) of a source at a torque."""
+    if not (math.isfinite(torque) and torque != 0.0):
+        raise ValueError(f"the torque must be finite and nonzero N.m (got {torque}): the orbits need a loaded mesh")
+    _check_parameters(parameters)
+    tables = source if isinstance(source, dict) else tables_from_fmu(source)
+    fn = table_natural_frequency(tables, torque, etc)
+    pmap = period_map(source, torque, etc, via, parameters)
+    hunting = int(tables["hunting"]["cycles"]) if "hunting" in tables else 1
+    k0 = float(np.interp(abs(torque), tables["torque"], tables["etc" if etc else "no_etc"]["mean"]))
+    static = pmap.half_backlash + abs(torque) / tables["base_radius_pinion"] / k0
+    return tables, fn, pmap, _Scales(static, 2 * math.pi * fn * static, fn), settings.cycles * hunting
+
+
+def orbits_at(
+    source,
+    torque: float,
+    frequencies,
+    starts,
+    settings: ResponseSettings | None = None,
+    via: str = "direct",
+    etc: bool = True,
+    parameters: dict | None = None,
+) -> list[Orbit]:
+    """The periodic orbit at each mesh frequency [Hz] of ``frequencies``, shot (Newton at fixed
+    frequency) from the start state of the matching orbit of ``starts`` (an :class:`Orbit` of a
+    continuation, or a (q [m], dq/dt [m/s]) pair): the orbits of one branch at chosen frequencies."""
+    settings = settings or ResponseSettings()
+    _, _, pmap, scales, cycles = _setup(source, torque, settings, via, etc, parameters)
+    out = []
+    try:
+        for f, start in zip(frequencies, starts, strict=True):
+            guess = (start.dte, start.dte_rate) if isinstance(start, Orbit) else tuple(start)
+            y, jac = shoot(pmap, float(f), guess, scales, cycles, settings.tolerance)
+            out.append(_orbit(pmap, y, jac, scales, settings, cycles))
+    finally:
+        pmap.close()
+    return out
+
+
+def frequency_response(
+    source,
+    torque: float,
+    settings: ResponseSettings | None = None,
+    via: str = "direct",
+    etc: bool = True,
+    parameters: dict | None = None,
+) -> ResponseResult:
+    """The periodic orbits of the mesh from ``settings.fmin`` to ``settings.fmax`` at ``torque``
+    [N m], stable and unstable, with their folds, period doublings, tori and grazing points.
+
+    ``source`` is an FMU path (``via="direct"`` or ``"fmu"``) or its tables (``via="direct"``);
+    ``parameters`` are further FMU parameters (damping_ratio, half_backlash, harmonics, ...)."""
+    settings = settings or ResponseSettings()
+    started = time.perf_counter()
+    tables, fn, pmap, scales, cycles = _setup(source, torque, settings, via, etc, parameters)
+    try:
+        static = scales.dte
+        guess = (math.copysign(static, torque) if torque else 0.0, 0.0)
+        points, stopped = continue_orbits(pmap, scales, settings, guess, cycles)
+        points, special = _special_points(pmap, points, scales, settings, cycles)
+        orbits = [p.orbit for p in points]
+    finally:
+        pmap.close()
+    return ResponseResult(
+        pair=str(tables["pair"]),
+        torque=float(torque),
+        etc=bool(etc),
+        natural_frequency=fn,
+        settings=settings,
+        via=via,
+        orbits=orbits,
+        special_points=special,
+        integrated_cycles=pmap.integrated_cycles,
+        elapsed_seconds=time.perf_counter() - started,
+        stopped=stopped,
+    )

@@ -1,0 +1,181 @@
+"""Periodic orbits by shooting and their continuation (gear_fmu.response).
+
+The references are independent of the continuation: the closed-form frequency response and Floquet
+multipliers of a linear mesh, and the stepped sweep (a different algorithm: long transients on the
+same kernel) where it has settled.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import numpy as np
+import pytest
+
+from gear_fmu.cli import main
+from gear_fmu.response import ResponseSettings, frequency_response, orbits_at
+from gear_fmu.sweep import SweepSettings, run_sweep
+
+K_LINEAR = 3.0e8  # N/m
+EPSILON = 1.0e-6  # m, the first harmonic of the unloaded transmission error
+ZETA = 0.05
+
+
+@pytest.fixture(scope="module")
+def linear_tables(tables_b137):
+    """Constant K, epsilon = EPSILON cos x, b = 0 (set as a parameter): a linear mesh."""
+    tables = copy.deepcopy(tables_b137)
+    for key in ("etc", "no_etc"):
+        block = tables[key]
+        for name in ("cos", "sin", "ute_cos", "ute_sin"):
+            block[name] = np.zeros_like(block[name]).tolist()
+        block["mean"] = [K_LINEAR] * len(tables["torque"])
+        block["ute_mean"] = [0.0] * len(tables["torque"])
+        block["ute_cos"] = [[EPSILON] + [0.0] * (len(row) - 1) for row in tables_b137[key]["ute_cos"]]
+    return tables
+
+
+def test_a_linear_mesh_gives_its_frequency_response_and_floquet_multipliers(linear_tables):
+    """m u'' + c u' + K u = W - m x'^2 epsilon'' with u = q - epsilon, epsilon = a cos x: the DTE's
+    first harmonic is |q_1| / a = sqrt(1 + (2 zeta r)^2) / sqrt((1 - r^2)^2 + (2 zeta r)^2), r = w / w_n,
+    the higher ones zero, one stable branch without folds, and the multipliers of one
+    period T = 1 / f_m are exp((-zeta w_n +- i w_d) T)."""
+    mass = linear_tables["equivalent_mass"]
+    wn = math.sqrt(K_LINEAR / mass)
+    fn = wn / (2 * math.pi)
+    settings = ResponseSettings(fmin=0.3 * fn, fmax=1.6 * fn)
+    result = frequency_response(linear_tables, 150.0, settings,
+                                parameters={"half_backlash": 0.0, "damping_ratio": ZETA})
+    # with b = 0 the back flank takes over where u < 0, with the same stiffness: the drive flank's
+    # contact is lost (grazing points) but the mesh stays linear: no fold, doubling or torus
+    assert {p.kind for p in result.special_points} <= {"grazing"}
+    assert len(result.branches()) == 1 and result.branches()[0]["stable"]
+    f = np.array([o.mesh_frequency for o in result.orbits])
+    assert f[0] == pytest.approx(settings.fmin) and f[-1] == pytest.approx(settings.fmax)
+    r = 2 * math.pi * f / wn
+    closed = EPSILON * np.hypot(1, 2 * ZETA * r) / np.hypot(1 - r**2, 2 * ZETA * r)
+    first = np.array([o.amplitudes[0] for o in result.orbits])
+    assert np.max(np.abs(first / closed - 1)) < 2e-3
+    assert np.max(closed) / np.min(closed) > 5  # the resonance is in range
+    assert max(max(o.amplitudes[1:]) for o in result.orbits) < 1e-4 * EPSILON
+    wd = wn * math.sqrt(1 - ZETA**2)
+    for orbit in result.orbits[:: max(1, len(result.orbits) // 10)]:
+        period = 1.0 / orbit.mesh_frequency
+        expected = np.exp((-ZETA * wn + 1j * wd) * period)
+        mu = orbit.multipliers
+        assert abs(mu[0]) == pytest.approx(abs(expected), rel=1e-5)
+        assert abs(mu[0] - expected) < 1e-5 or abs(mu[0] - expected.conjugate()) < 1e-5
+        assert mu[1] == pytest.approx(mu[0].conjugate(), abs=1e-5)
+
+
+def test_a_mesh_that_never_separates_has_one_stable_branch_without_folds(fmus):
+    """B-1.37 with 30 % damping: the teeth never let go (the contact margin stays positive), so
+    there is one stable branch through the resonance and no special point."""
+    result = frequency_response(fmus["B-1.37"].path, 170.0, parameters={"damping_ratio": 0.3})
+    assert [p.kind for p in result.special_points] == []
+    assert all(o.stable and o.contact_margin > 0 and not o.separation for o in result.orbits)
+    assert all(np.diff([o.mesh_frequency for o in result.orbits]) > 0)  # no turning back
+
+
+@pytest.fixture(scope="module")
+def response_b137(fmus):
+    return frequency_response(fmus["B-1.37"].path, 170.0)
+
+
+def test_the_continuation_finds_both_jumps_folds_and_the_unstable_branch(response_b137):
+    """B-1.37 at 170 N.m: the low branch folds at 2603 Hz, the resonant one at 2166 Hz, with an
+    unstable branch joining them; the stepped sweep jumps at 2609 and 2163 Hz."""
+    kinds = [p.kind for p in response_b137.special_points]
+    assert kinds.count("fold") >= 2 and "grazing" in kinds
+    unstable = [b for b in response_b137.branches() if not b["stable"]]
+    assert unstable and max(len(b["orbits"]) for b in unstable) > 10
+    folds = response_b137.folds()
+    assert min(abs(f - 2603) for f in folds) < 10 and min(abs(f - 2166) for f in folds) < 10
+    # the grazing point (first contact loss) lies on the low branch just before its fold
+    grazing = min(p.mesh_frequency for p in response_b137.special_points if p.kind == "grazing")
+    assert 2500 < grazing < min(f for f in folds if f > 2500)
+    assert response_b137.integrated_cycles < 600 * 2 * 50 / 10  # a tenth of the sweep's cycles
+
+
+def test_the_stable_branches_are_the_settled_sweep_and_its_jumps_lie_at_the_folds(fmus, response_b137):
+    """Every point of the default 600-step sweep (up and down) lies within 1 % of A_rms on a stable
+    branch of the continuation (the orbit shot at the sweep's frequency from the nearest orbit of
+    each stable branch that spans it), except the one point per jump that lies within a sweep step
+    past a fold and has not settled. Each jump the sweep reports lies at a fold: the fold is inside
+    the last sweep step over which the sweep still sat on the old branch."""
+    path = fmus["B-1.37"].path
+    sweep = run_sweep(path, 170.0, SweepSettings(), via="direct")
+    spacing = (SweepSettings().fmax - SweepSettings().fmin) / (SweepSettings().steps - 1)
+    stable = [b["orbits"] for b in response_b137.branches() if b["stable"]]
+    folds = response_b137.folds()
+    for branch, sign in ((sweep.up, 1), (sweep.down, -1)):
+        targets, starts, owners = [], [], []
+        for i, f in enumerate(branch.mesh_frequency):
+            for k, orbits in enumerate(stable):
+                fs = np.array([o.mesh_frequency for o in orbits])
+                if fs.min() <= f <= fs.max():
+                    targets.append(f)
+                    starts.append(orbits[int(np.argmin(np.abs(fs - f)))])
+                    owners.append(i)
+        shot = orbits_at(path, 170.0, targets, starts)
+        error = np.full(len(branch.mesh_frequency), np.inf)
+        for i, orbit in zip(owners, shot):
+            error[i] = min(error[i], abs(orbit.arms / branch.arms[i] - 1))
+        unsettled = branch.mesh_frequency[error > 0.01]
+        assert len(unsettled) <= len(branch.jumps)
+        for f in unsettled:  # just past a fold, in the sweep's direction
+            assert any(0 < sign * (f - fold) <= spacing for fold in folds), f
+        assert np.median(error) < 1e-3
+        for jump in branch.jumps:
+            before = branch.mesh_frequency[(sign * (jump - branch.mesh_frequency) > 0) & (error < 0.01)]
+            last = before[np.argmax(sign * before)]  # the last settled point before the jump
+            assert any(0 < sign * (fold - last) <= spacing for fold in folds), (jump, last, folds)
+
+
+@pytest.mark.parametrize("runtime", ["python", "native"])
+def test_the_fmu_path_gives_the_direct_paths_orbits(fmus, response_b137, runtime, module_cache):
+    """Shooting through the FMU under fmpy (reset and initialised from each start state) gives the
+    orbits of the in-process path: below, on and above the separation, to 1e-9 of A_rms (the same
+    kernel; the native runtime gives the Python one's bits)."""
+    from gear_fmu.cache import cached_fmu
+    from model import load_pair
+
+    path = fmus["B-1.37"].path if runtime == "python" else cached_fmu(load_pair("B-1.37"), runtime="native")
+    picks = [o for o in response_b137.orbits if 1000 < o.mesh_frequency < 1010][:1]
+    picks += [b["orbits"][len(b["orbits"]) // 2] for b in response_b137.branches()[1:3]]
+    frequencies = [o.mesh_frequency * 1.001 for o in picks]
+    direct = orbits_at(fmus["B-1.37"].path, 170.0, frequencies, picks)
+    through = orbits_at(path, 170.0, frequencies, picks, via="fmu")
+    assert any(o.separation for o in direct)
+    for a, b in zip(direct, through):
+        assert b.arms == pytest.approx(a.arms, rel=1e-9)
+        assert np.allclose(a.multipliers, b.multipliers, atol=1e-6)
+        assert (a.separation, a.back_contact) == (b.separation, b.back_contact)
+
+
+def test_response_settings_and_parameters_are_checked():
+    with pytest.raises(ValueError, match="need 0 < fmin < fmax"):
+        ResponseSettings(fmin=3000.0, fmax=2000.0)
+    with pytest.raises(ValueError, match="cycles must be an integer in"):
+        ResponseSettings(cycles=0)
+    with pytest.raises(ValueError, match="set by the response itself"):
+        frequency_response({}, 170.0, parameters={"gear_speed": 3.0})
+    with pytest.raises(ValueError, match="the torque must be finite and nonzero"):
+        frequency_response({}, float("nan"))
+
+
+def test_cli_response_prints_branches_and_special_points(tmp_path, capsys):
+    assert main(["response", "--fmin", "2400", "--fmax", "2800", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {p["kind"] for p in out["special_points"]} >= {"fold"}
+    assert any(not b["stable"] for b in out["branches"])
+    branch = out["branches"][0]
+    assert {"mesh_frequency", "arms", "amplitudes", "multipliers", "separation", "back_contact"} <= set(branch)
+    plot = tmp_path / "response.png"
+    assert main(["response", "--fmin", "2400", "--fmax", "2800", "--plot", str(plot)]) == 0
+    assert plot.stat().st_size > 10_000
+    assert "fold at" in capsys.readouterr().out
+    assert main(["response", "--fmin", "-1"]) == 2
+    assert "--fmin must be a finite mesh frequency > 0 Hz" in capsys.readouterr().err
