@@ -1,10 +1,12 @@
-"""Parameter studies: many independent sweeps (over torques, pairs, ETC on/off) in parallel.
+"""Parameter studies: many independent sweeps or continuations (over torques, pairs, ETC on/off) in parallel.
 
 Any ``concurrent.futures.Executor`` runs them: a local process pool by default, or a Dask
 ``distributed`` client's executor (``client.get_executor()``) unchanged when one machine is not
 enough. FMUs are built (and cached) in the calling process first, so workers only sweep.
 Results come back as :class:`~gear_fmu.sweep.SweepResult` objects, one tidy table (CSV) and a
-contour plot of A_rms over torque x mesh frequency (Fig. 6.9, ``gear_fmu.plots.plot_contour``).
+contour plot of A_rms over torque x mesh frequency (Fig. 6.9, ``gear_fmu.plots.plot_contour``);
+with ``kind="response"`` as :class:`~gear_fmu.response.ResponseResult` objects, whose folds
+(:func:`fold_rows`) trace the jump frequencies against the studied parameter.
 """
 
 from __future__ import annotations
@@ -15,9 +17,10 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 from .fmu_info import tables_from_fmu
+from .response import ResponseResult, ResponseSettings, frequency_response
 from .sweep import SweepResult, SweepSettings, run_sweep
 
-__all__ = ["StudyCase", "StudyResults", "run_study", "study_rows", "warm_kernel"]
+__all__ = ["StudyCase", "StudyResults", "run_study", "study_rows", "fold_rows", "warm_kernel"]
 
 
 @dataclass(frozen=True)
@@ -32,6 +35,13 @@ class StudyCase:
 
 def _sweep_case(source, torque, settings, via, etc) -> SweepResult:
     return run_sweep(source, torque, settings, via=via, etc=etc)
+
+
+def _response_case(source, torque, settings, via, etc) -> ResponseResult:
+    return frequency_response(source, torque, settings, via=via, etc=etc)
+
+
+KINDS = {"sweep": (_sweep_case, SweepSettings), "response": (_response_case, ResponseSettings)}
 
 
 class StudyResults(list):
@@ -73,6 +83,7 @@ def warm_kernel() -> None:
     kernel.sweep_point(state, coef, 1, params, kernel.NO_KNOTS, 1.0, 1, 1, q, contact)
     kernel.outputs(state, coef, 1, params, kernel.NO_KNOTS)
     kernel.unloaded_error(coef, 1, 0.5)
+    kernel.mesh_at(coef, 1, params, kernel.NO_KNOTS, 0.5)  # the continuation's start states
     kernel.interpolate(np.array([0.0, 1.0]), np.zeros((2, 6)), 0.5, np.zeros(6))
 
 
@@ -84,8 +95,11 @@ def run_study(
     torque_range: tuple[float, float] | None = None,
     runtime: str = "python",
     fmi_version: int = 2,
+    kind: str = "sweep",
 ) -> StudyResults:
-    """Run independent sweeps in parallel; results in the order of ``cases``.
+    """Run independent sweeps (``kind="sweep"``) or continuations of periodic orbits
+    (``kind="response"``, :func:`gear_fmu.response.frequency_response`) in parallel; results in the
+    order of ``cases``.
 
     Returns a :class:`StudyResults` (a list of SweepResult) that also reports the wall time, the
     serial sum of the sweeps' times and their ratio, the parallel speed-up. With the direct path
@@ -94,7 +108,7 @@ def run_study(
     Parameters
     ----------
     cases : list of StudyCase
-    settings : SweepSettings
+    settings : SweepSettings, or ResponseSettings with kind="response"
     via : {"direct", "fmu"}, optional
         In-process Python slave (the default for the python runtime) or the FMU through fmpy in
         each worker (the default, and the only path, for the native runtime).
@@ -113,7 +127,12 @@ def run_study(
     from .build import DEFAULT_TORQUE_RANGE
     from .cache import cached_fmu
 
-    settings = settings or SweepSettings()
+    if kind not in KINDS:
+        raise ValueError(f"kind must be 'sweep' or 'response' (got {kind!r})")
+    job, default_settings = KINDS[kind]
+    settings = settings or default_settings()
+    if not isinstance(settings, default_settings):
+        raise ValueError(f"a {kind} study takes {default_settings.__name__} (got {type(settings).__name__})")
     if via is None:
         via = "fmu" if runtime == "native" else "direct"
     if runtime == "native" and via == "direct":
@@ -139,9 +158,7 @@ def run_study(
     pool: Executor = ProcessPoolExecutor(max_workers=workers) if executor is None else executor
     try:
         started = time.perf_counter()
-        futures = [
-            pool.submit(_sweep_case, sources[(c.pair, c.overrides)], c.torque, settings, via, c.etc) for c in cases
-        ]
+        futures = [pool.submit(job, sources[(c.pair, c.overrides)], c.torque, settings, via, c.etc) for c in cases]
         results = StudyResults(f.result() for f in futures)
         results.wall_seconds = time.perf_counter() - started
         results.serial_seconds = sum(r.elapsed_seconds for r in results)
@@ -155,3 +172,20 @@ def run_study(
 def study_rows(results: list[SweepResult]) -> list[dict]:
     """One tidy table of all sweeps: a row per case, direction and frequency."""
     return [row for res in results for row in res.rows()]
+
+
+def fold_rows(results: list[ResponseResult]) -> list[dict]:
+    """The special points of a response study, a row each: pair, torque [N m], ETC, kind (fold,
+    period-doubling, torus, grazing), mesh frequency [Hz] and A_rms [m] there."""
+    return [
+        {
+            "pair": res.pair,
+            "torque": res.torque,
+            "etc": res.etc,
+            "kind": point.kind,
+            "mesh_frequency": point.mesh_frequency,
+            "arms": point.arms,
+        }
+        for res in results
+        for point in res.special_points
+    ]

@@ -12,11 +12,17 @@ pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def run_example(name, tmp_path):
+def run_example(name, tmp_path, share_kernel=False):
+    """Run an example with a fresh FMU cache; ``share_kernel``: with this session's compiled numba
+    kernel (its cache folder), so the example does not compile it again (about 20 s here)."""
     import os
 
     png = tmp_path / f"{name}.png"
     env = dict(os.environ, GEAR_FMU_CACHE=str(tmp_path / "cache"), MPLBACKEND="Agg")
+    if share_kernel:
+        from gear_fmu.runtime.slave import _kernel_cache_roots
+
+        env["GEAR_FMU_KERNEL_CACHE"] = next(iter(_kernel_cache_roots()))
     done = subprocess.run([sys.executable, str(EXAMPLES / f"{name}.py"), "-o", str(png)], capture_output=True,
                           text=True, timeout=300, cwd=EXAMPLES, env=env)
     assert done.returncode == 0, done.stderr
@@ -87,3 +93,23 @@ def test_fig_crack_sweep_sidebands_grow_with_the_crack_and_match_the_static_ste(
         (r[0], *map(float, r[1:])) for r in rows]
     assert healthy < 1e-5 and 1e-3 < half < deep  # um
     assert 1.0 < half_500 / half_static < 1.08 and 1.0 < deep_500 / deep_static < 1.08
+
+
+def test_fig_response_finds_the_sweeps_jumps_at_its_folds_over_torque(tmp_path):
+    """At every torque the stepped sweep's jumps (up and down) lie just past a fold of the
+    continuation in the sweep's direction: the first frequency that shows the new amplitude is at
+    most one and a half sweep steps (7.5 Hz) beyond the fold."""
+    from gear_fmu.study import warm_kernel
+
+    warm_kernel()  # compiled once in this session's kernel cache, which the example then loads
+    out = run_example("fig_response", tmp_path, share_kernel=True)
+    rows = re.findall(r"T = ([\d.]+) N.m: folds at ([\d., ]+) Hz; sweep jumps up ([\d., -]+), down ([\d., -]+) Hz", out)
+    assert len(rows) == 6
+    step = 3000.0 / 599
+    for _, folds, up, down in rows:
+        folds = [float(f) for f in folds.split(",")]
+        up_jumps = [float(f) for f in up.split(",") if f.strip() != "-"]
+        down_jumps = [float(f) for f in down.split(",") if f.strip() != "-"]
+        assert up_jumps and down_jumps
+        assert all(any(0 < j - f <= 1.5 * step for f in folds) for j in up_jumps), (folds, up_jumps)
+        assert all(any(0 < f - j <= 1.5 * step for f in folds) for j in down_jumps), (folds, down_jumps)
