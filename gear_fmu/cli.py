@@ -478,6 +478,15 @@ def cmd_response(args) -> int:
     fmin, fmax = _sweep_range(args, tables_from_fmu(fmu), torque)
     settings = dataclasses.replace(settings, fmin=fmin, fmax=fmax)
     result = frequency_response(fmu, torque, settings, via=args.via, etc=not args.no_etc, parameters=parameters)
+    doubled = []
+    if args.doubled:
+        from .response import doubled_branch
+
+        for point in result.special_points:
+            if point.kind == "period-doubling":
+                doubled.append(
+                    doubled_branch(fmu, torque, result, point, via=args.via, etc=not args.no_etc, parameters=parameters)
+                )
     sweep = None
     if plot_path:
         from .plots import plot_response
@@ -493,9 +502,9 @@ def cmd_response(args) -> int:
                 etc=not args.no_etc,
                 parameters=parameters,
             )
-        plot_response(result, plot_path, sweep)
+        plot_response(result, plot_path, sweep, doubled=doubled)
     if args.json:
-        print(json.dumps(result.to_dict()))
+        print(json.dumps({**result.to_dict(), **({"doubled": [d.to_dict() for d in doubled]} if args.doubled else {})}))
         return 0
     print(
         f"{result.pair} at T = {result.torque:g} N.m, ETC {'on' if result.etc else 'off'}, via {result.via}: "
@@ -511,6 +520,14 @@ def cmd_response(args) -> int:
         )
     for point in result.special_points:
         print(f"  {point.kind} at {point.mesh_frequency:.1f} Hz, A_rms {point.arms * 1e6:.2f} um")
+    for d in doubled:
+        start = d.orbits[0]
+        print(
+            f"  period-doubled branch from {start.mesh_frequency:.1f} Hz: {len(d.orbits)} orbits, largest f_m/2 "
+            f"amplitude {max(o.subharmonic for o in d.orbits) * 1e6:.3g} um; {d.stopped}"
+        )
+    if args.doubled and not doubled:
+        print("  no period doubling in range: no doubled branch to follow")
     print(f"  continuation took {result.elapsed_seconds:.2f} s, {result.integrated_cycles} mesh cycles integrated")
     if plot_path:
         print(f"  plot: {plot_path}")
@@ -752,6 +769,11 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units): branches and special points")
     p.add_argument("--plot", metavar="FILE.png", help="plot the branches with the stepped sweep over them")
     p.add_argument("--no-sweep", action="store_true", help="with --plot: leave out the stepped sweep")
+    p.add_argument(
+        "--doubled",
+        action="store_true",
+        help="switch at every period doubling onto the period-doubled orbits and follow them (JSON key doubled)",
+    )
     _torque_range_option(p)
     _runtime_options(p)
     p.set_defaults(func=cmd_response)

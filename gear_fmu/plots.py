@@ -183,19 +183,32 @@ def plot_contour(results: list[SweepResult], path: str | Path, direction: str = 
 _SPECIAL_MARKERS = {"fold": ("X", "k"), "period-doubling": ("D", "C3"), "torus": ("s", "C4"), "grazing": ("v", "C5")}
 
 
-def plot_response(response, path: str | Path, sweep: SweepResult | None = None, title: str | None = None) -> Path:
+def plot_response(
+    response, path: str | Path, sweep: SweepResult | None = None, title: str | None = None, doubled=()
+) -> Path:
     """A_rms of the periodic orbits against mesh frequency: stable branches solid, unstable dashed,
     the special points marked (folds X, period doublings diamonds, tori squares, grazing triangles),
-    and a stepped sweep's up and down points over them when given.
+    a stepped sweep's up and down points over them when given, and period-doubled branches
+    (``doubled``, from :func:`gear_fmu.response.doubled_branch`) dotted, their f_m/2 order included.
 
     ``response`` is a :class:`gear_fmu.response.ResponseResult`."""
     fig = Figure(figsize=(8.5, 5.0), layout="tight")
-    draw_response(fig.subplots(), response, sweep, title)
+    draw_response(fig.subplots(), response, sweep, title, doubled)
     return save(fig, path)
 
 
-def draw_response(ax, response, sweep: SweepResult | None = None, title: str | None = None) -> None:
+def draw_response(ax, response, sweep: SweepResult | None = None, title: str | None = None, doubled=()) -> None:
     """The picture of :func:`plot_response` on the axes ``ax``."""
+    for k, branch in enumerate(doubled):
+        ax.plot(
+            [o.mesh_frequency for o in branch.orbits],
+            [o.arms_with_subharmonic * 1e6 for o in branch.orbits],
+            ":",
+            color="C3",
+            lw=1.4,
+            label="period-doubled orbits (A_rms with f_m/2)" if k == 0 else None,
+            zorder=3,
+        )
     labelled = set()
     for branch in response.branches():
         f = [o.mesh_frequency for o in branch["orbits"]]

@@ -44,6 +44,7 @@ stable orbit and a settled sweep point at the same frequency give the same numbe
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -66,6 +67,7 @@ __all__ = [
     "continue_orbits",
     "frequency_response",
     "orbits_at",
+    "doubled_branch",
 ]
 
 # Set by the response itself (the start state, the swept speed and the torque of the map).
@@ -135,11 +137,18 @@ class Orbit:
     separation: bool  # teeth apart at some sample
     back_contact: bool  # back flank in contact at some sample
     contact_margin: float  # min over the samples of u - b [m] (< 0: the drive flank let go)
+    cycles: int = 1  # mesh cycles per period of the orbit
+    subharmonic: float = 0.0  # amplitude of q at f_m / 2 [m] (period-doubled orbits; 0 for cycles = 1)
 
     @property
     def arms(self) -> float:
         """A_rms = sqrt(A_1^2 + A_2^2 + A_3^2) [m] (Section 5.2)."""
         return math.sqrt(sum(a * a for a in self.amplitudes))
+
+    @property
+    def arms_with_subharmonic(self) -> float:
+        """sqrt(A_rms^2 + A_1/2^2) [m]: A_rms with the f_m / 2 order of a period-doubled orbit."""
+        return math.sqrt(self.arms**2 + self.subharmonic**2)
 
     @property
     def stable(self) -> bool:
@@ -158,6 +167,8 @@ class Orbit:
             "separation": self.separation,
             "back_contact": self.back_contact,
             "contact_margin": self.contact_margin,
+            "cycles": self.cycles,
+            "subharmonic": self.subharmonic,
             "dte": self.dte,
             "dte_rate": self.dte_rate,
         }
@@ -461,6 +472,10 @@ def _orbit(pmap, y: np.ndarray, jac: np.ndarray, scales: _Scales, settings: Resp
     samples, margin, contact = pmap.samples(q, v, f, cycles, settings.samples_per_cycle)
     amplitudes = harmonic_amplitudes(samples, settings.samples_per_cycle)  # mesh orders 1..3 over whole cycles
     mean = float(samples.mean())
+    subharmonic = 0.0
+    if cycles % 2 == 0:  # order 1/2: bin cycles / 2 of the DFT over the record
+        j = np.arange(len(samples))
+        subharmonic = float(2.0 * abs(np.exp(-1j * np.pi * j / settings.samples_per_cycle) @ samples) / len(samples))
     return Orbit(
         mesh_frequency=f,
         dte=q,
@@ -472,6 +487,8 @@ def _orbit(pmap, y: np.ndarray, jac: np.ndarray, scales: _Scales, settings: Resp
         separation=bool(np.any(contact == 0)),
         back_contact=bool(np.any(contact == -1)),
         contact_margin=float(margin.min()),
+        cycles=cycles,
+        subharmonic=subharmonic,
     )
 
 
@@ -534,7 +551,14 @@ def continue_orbits(
 ) -> tuple[list[_Point], str]:
     """Pseudo-arclength continuation from the orbit at settings.fmin: the points, and why it stopped."""
     y, _ = shoot(pmap, settings.fmin, guess, scales, cycles, settings.tolerance)
-    points = [_point(pmap, y, None, scales, settings, cycles)]
+    return _continue([_point(pmap, y, None, scales, settings, cycles)], pmap, scales, settings, cycles)
+
+
+def _continue(
+    points: list[_Point], pmap, scales: _Scales, settings: ResponseSettings, cycles: int, stop=None
+) -> tuple[list[_Point], str]:
+    """Continue from the last of ``points`` along its tangent; ``stop(point)`` may end it with a
+    reason (a string)."""
     ds = settings.step
     lo, hi = settings.fmin / scales.frequency, settings.fmax / scales.frequency
     while len(points) < settings.max_points:
@@ -552,6 +576,9 @@ def continue_orbits(
             points.append(_point(pmap, y, last.tangent, scales, settings, cycles))
             return points, f"left the frequency range at {end:g} Hz"
         points.append(_point(pmap, z, last.tangent, scales, settings, cycles))
+        reason = stop(points[-1]) if stop is not None else None
+        if reason:
+            return points, reason
         if iterations <= _EASY:
             ds = min(ds * 1.5, settings.max_step)
         elif iterations >= _HARD:
@@ -560,8 +587,12 @@ def continue_orbits(
 
 
 # What changes sign at each kind of special point, from a point on the curve.
+_VERTICAL = 1e-6  # |df/ds| below which a branch counts as vertical: no fold from round-off
+
+
 def _fold_indicator(point: _Point) -> float:
-    return float(point.tangent[2])  # df/ds
+    slope = float(point.tangent[2])  # df/ds
+    return slope if abs(slope) > _VERTICAL else math.nan
 
 
 def _doubling_indicator(point: _Point) -> float:
@@ -682,6 +713,81 @@ def orbits_at(
     finally:
         pmap.close()
     return out
+
+
+_UNBOUNDED = 20.0  # static deflections: a doubled branch grown past this has no nonlinearity to bound it
+
+
+def doubled_branch(
+    source,
+    torque: float,
+    response: ResponseResult,
+    point: SpecialPoint,
+    settings: ResponseSettings | None = None,
+    via: str = "direct",
+    etc: bool = True,
+    parameters: dict | None = None,
+) -> ResponseResult:
+    """Switch at the period-doubling ``point`` of ``response`` onto the branch of period-doubled
+    orbits and continue it (the orbits span 2 ``response.settings.cycles`` mesh cycles).
+
+    At the point, P has the multiplier -1 with eigenvector v, so P^2 has a pitchfork there: the
+    period-1 orbit goes on as a fixed point of P^2, and the doubled branch leaves it along (v, 0) in
+    (z, f_m), whichever side of f_m it then turns to. The first doubled orbit is the corrected
+    point on P^2 at arclength ``settings.step`` along (v, 0); the continuation then goes on as
+    usual and stops where the branch leaves the range or rejoins the period-1 branch (the orbit is
+    again a fixed point of P, at another period doubling). The special points are those of P^2."""
+    if point.kind != "period-doubling":
+        raise ValueError(f"a doubled branch starts at a period-doubling point (got a {point.kind})")
+    base = response.settings
+    settings = settings or dataclasses.replace(base, cycles=2 * base.cycles)
+    if settings.cycles != 2 * base.cycles:
+        raise ValueError(f"the doubled orbits span {2 * base.cycles} cycles (settings.cycles is {settings.cycles})")
+    started = time.perf_counter()
+    tables, fn, pmap, scales, cycles = _setup(source, torque, settings, via, etc, parameters)
+    single = cycles // 2
+    try:
+        orbit = response.orbits[point.index]
+        y = scales.unknowns(orbit.dte, orbit.dte_rate, orbit.mesh_frequency)
+        _, jac = _residual_and_jacobian(pmap, y, scales, single)
+        values, vectors = np.linalg.eig(_monodromy(jac))
+        v = np.real(vectors[:, int(np.argmin(np.abs(values + 1.0)))])
+        row = np.array([v[0], v[1], 0.0]) / np.linalg.norm(v)
+        _, jac2 = _residual_and_jacobian(pmap, y + settings.step * row, scales, cycles)  # off the pitchfork
+        z, _ = _correct(pmap, scales, cycles, settings, jac2, row, y, settings.step)
+        if z is None:
+            raise RuntimeError(f"no period-doubled orbit next to the period doubling at {point.mesh_frequency:.1f} Hz")
+        first = _point(pmap, z, row, scales, settings, cycles)
+
+        def ended(p: _Point) -> str | None:
+            r = _residual(pmap, p.y, scales, single)
+            if np.max(np.abs(r)) < 1e3 * settings.tolerance:
+                return f"rejoined the period-1 branch at {p.orbit.mesh_frequency:.1f} Hz"
+            if max(abs(p.orbit.dte), p.orbit.subharmonic) > _UNBOUNDED * scales.dte:
+                return (
+                    f"the doubled orbits grew past {_UNBOUNDED:g} static deflections at {p.orbit.mesh_frequency:.1f} Hz "
+                    "without saturating (the back flank makes a large-amplitude mesh linear, and a linear "
+                    "parametric resonance has no bound)"
+                )
+            return None
+
+        points, stopped = _continue([first], pmap, scales, settings, cycles, stop=ended)
+        points, special = _special_points(pmap, points, scales, settings, cycles)
+    finally:
+        pmap.close()
+    return ResponseResult(
+        pair=str(tables["pair"]),
+        torque=float(torque),
+        etc=bool(etc),
+        natural_frequency=fn,
+        settings=settings,
+        via=via,
+        orbits=[p.orbit for p in points],
+        special_points=special,
+        integrated_cycles=pmap.integrated_cycles,
+        elapsed_seconds=time.perf_counter() - started,
+        stopped=stopped,
+    )
 
 
 def frequency_response(

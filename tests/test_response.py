@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from gear_fmu.cli import main
-from gear_fmu.response import ResponseSettings, frequency_response, orbits_at
+from gear_fmu.response import ResponseSettings, SpecialPoint, frequency_response, orbits_at
 from gear_fmu.sweep import SweepSettings, run_sweep
 
 K_LINEAR = 3.0e8  # N/m
@@ -179,3 +179,76 @@ def test_cli_response_prints_branches_and_special_points(tmp_path, capsys):
     assert "fold at" in capsys.readouterr().out
     assert main(["response", "--fmin", "-1"]) == 2
     assert "--fmin must be a finite mesh frequency > 0 Hz" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def mathieu_tables(tables_b137):
+    """Constant epsilon = 0, K = K0 (1 + MU cos x), b = 0 (a parameter): the damped Mathieu mesh."""
+    tables = copy.deepcopy(tables_b137)
+    for key in ("etc", "no_etc"):
+        block = tables[key]
+        for name in ("cos", "sin", "ute_cos", "ute_sin"):
+            block[name] = np.zeros_like(block[name]).tolist()
+        block["mean"] = [K_LINEAR] * len(tables["torque"])
+        block["ute_mean"] = [0.0] * len(tables["torque"])
+        block["cos"] = [[MU * K_LINEAR] + [0.0] * (len(row) - 1) for row in tables_b137[key]["cos"]]
+    return tables
+
+
+MU = 0.2
+LINEAR = {"half_backlash": 0.0, "damping_ratio": 0.04}
+
+
+def _mathieu_det(frequency: float, wn: float, zeta: float) -> float:
+    """det(M + I) of q'' + 2 zeta wn q' + wn^2 (1 + MU cos(2 pi f t)) q = 0 over one period, by scipy."""
+    from scipy.integrate import solve_ivp
+
+    w = 2 * math.pi * frequency
+
+    def rhs(t, y):
+        return [y[1], -2 * zeta * wn * y[1] - wn**2 * (1 + MU * math.cos(w * t)) * y[0]]
+
+    columns = [solve_ivp(rhs, (0, 1 / frequency), y0, method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1]
+               for y0 in ([1.0, 0.0], [0.0, 1.0])]
+    return float(np.linalg.det(np.array(columns).T + np.eye(2)))
+
+
+def test_period_doublings_are_the_mathieu_tongue_and_the_switch_follows_the_doubled_orbits(mathieu_tables):
+    """Around f_m = 2 f_n the parametric excitation destabilises the orbit: the continuation's two
+    period doublings lie where scipy's own Floquet integration of the damped Mathieu equation puts
+    det(M + I) = 0 (to 1e-6), and inside them the orbits are unstable. Switching at the lower one
+    follows period-doubled orbits: in this linear mesh they stand at the doubling's frequency (the
+    branch is vertical), each a fixed point of P^2 but not of P, with the multipliers of P^2 at
+    +1 and exp(-4 zeta w_n T) (Liouville: mu_1 mu_2 = exp(-2 zeta w_n T) for P, with mu_1 = -1),
+    until they grow past the bound and the switch says why it stopped."""
+    from scipy.optimize import brentq
+
+    from gear_fmu.response import doubled_branch
+
+    mass = mathieu_tables["equivalent_mass"]
+    wn = math.sqrt(K_LINEAR / mass)
+    fn = wn / (2 * math.pi)
+    zeta = LINEAR["damping_ratio"]
+    result = frequency_response(mathieu_tables, 150.0, ResponseSettings(fmin=1.8 * fn, fmax=2.2 * fn), parameters=LINEAR)
+    doublings = [p for p in result.special_points if p.kind == "period-doubling"]
+    assert len(doublings) == 2
+    expected = [brentq(_mathieu_det, 1.8 * fn, 2.0 * fn, args=(wn, zeta), xtol=1e-6),
+                brentq(_mathieu_det, 2.0 * fn, 2.2 * fn, args=(wn, zeta), xtol=1e-6)]
+    found = sorted(p.mesh_frequency for p in doublings)
+    assert found == pytest.approx(expected, rel=1e-6)
+    inside = [o for o in result.orbits if found[0] + 1 < o.mesh_frequency < found[1] - 1]
+    assert inside and not any(o.stable for o in inside)
+    low = min(doublings, key=lambda p: p.mesh_frequency)
+    doubled = doubled_branch(mathieu_tables, 150.0, result, low, parameters=LINEAR)
+    assert doubled.settings.cycles == 2 and "grew past" in doubled.stopped
+    orbits = doubled.orbits
+    assert len(orbits) > 10
+    assert max(abs(o.mesh_frequency / low.mesh_frequency - 1) for o in orbits) < 1e-5
+    assert orbits[-1].subharmonic > 10 * orbits[1].subharmonic > 0
+    period = 2.0 / low.mesh_frequency
+    for orbit in orbits[1::10]:
+        mu = sorted(orbit.multipliers, key=lambda m: m.real)
+        assert mu[1] == pytest.approx(1.0, abs=1e-4)
+        assert mu[0] == pytest.approx(math.exp(-2 * zeta * wn * period), abs=1e-4)
+    with pytest.raises(ValueError, match="starts at a period-doubling point"):
+        doubled_branch(mathieu_tables, 150.0, result, SpecialPoint("fold", 0.0, 0.0, 0), parameters=LINEAR)
