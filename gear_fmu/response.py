@@ -25,17 +25,21 @@ exp((-zeta w_n +- i w_d) T) (``tests/test_response.py``).
 
 **Continuation.** Pseudo-arclength (Keller 1977) on y = (q / q_s, (dq/dt) / v_s, f_m / f_n) with
 q_s the static deflection, v_s = 2 pi f_n q_s: predictor y + ds t along the unit tangent t (the
-cross product of the two rows of dR/dy, oriented like the previous one), corrector Newton on
-[R(y); t . (y - y_pred)] = 0, the step ds grown or halved by the corrector's iterations.
+cross product of the two rows of dR/dy, oriented like the previous one), corrector on
+[R(y); t . (y - y_pred)] = 0 by quasi-Newton steps from the last orbit's Jacobian with Broyden's
+rank-one updates of its inverse, the step ds grown or halved by the corrector's iterations.
 
-**Special points** between consecutive orbits:
+**Special points**, where an indicator changes sign between consecutive orbits, each located on
+the curve by regula falsi (Illinois) in the arclength and inserted among the orbits:
 
-* fold (saddle-node): df_m/ds changes sign; located at the vertex of the parabola f_m(s) through
-  the three orbits around it (one real multiplier crosses +1 there);
-* period doubling: det(M + I) changes sign (a real multiplier crosses -1);
-* torus (Neimark-Sacker): a complex pair crosses |mu| = 1 (det M - 1 changes sign, complex mu);
-* grazing: the least margin of contact over the orbit's samples, min (u - b) on the drive flank,
-  changes sign (the first contact loss on the branch), located by linear interpolation.
+* fold (saddle-node): df_m/ds (one real multiplier crosses +1 there);
+* period doubling: det(M + I) (a real multiplier crosses -1);
+* torus (Neimark-Sacker): |mu| - 1 of a complex pair;
+* grazing: the least margin of contact over the orbit's samples, min (u - b) on the drive flank
+  (the first contact loss on the branch).
+
+**Period-doubled orbits** (:func:`doubled_branch`): at a period doubling P^2 has a pitchfork; the
+doubled branch leaves along the eigenvector of the multiplier -1 and is continued on P^2.
 
 The harmonics A_1..A_3 and A_rms come from ``samples_per_cycle`` samples of q over the orbit's
 period by the same exact DFT as the sweep (:func:`gear_fmu.harmonics.harmonic_amplitudes`), so a
