@@ -398,7 +398,18 @@ class _Scales:
 _DIFFERENCE = 1e-7  # forward-difference step of the scaled unknowns
 
 
-_CORRECTOR_ITERATIONS = 12  # chord iterations before the step is halved
+_CORRECTOR_ITERATIONS = 12  # corrector iterations before the step is halved
+
+
+def _evaluation_errors() -> tuple[type[BaseException], ...]:
+    from fmpy.fmi1 import FMICallException
+
+    from .host import FMUInitializationError
+
+    return (RuntimeError, FMICallException, FMUInitializationError)
+
+
+_EVALUATION_ERRORS = _evaluation_errors()  # what a period map raises for a start it cannot run
 _EASY, _HARD = 6, 10  # corrector iterations below which the step grows, above which it shrinks
 
 
@@ -514,7 +525,10 @@ def _correct(
     except np.linalg.LinAlgError:
         return None, 0
     z = anchor + sigma * row
-    r = _residual(pmap, z, scales, cycles)
+    try:
+        r = _residual(pmap, z, scales, cycles)
+    except _EVALUATION_ERRORS:  # a start the FMU refuses or a period that diverges: no step
+        return None, 0
     value = np.array([r[0], r[1], np.dot(row, z - anchor) - sigma])
     for iterations in range(1, _CORRECTOR_ITERATIONS + 1):
         step = -inverse @ value
@@ -523,7 +537,10 @@ def _correct(
             return None, iterations
         if np.max(np.abs(step)) < settings.tolerance:
             return z, iterations
-        r = _residual(pmap, z, scales, cycles)
+        try:
+            r = _residual(pmap, z, scales, cycles)
+        except _EVALUATION_ERRORS:
+            return None, iterations
         new = np.array([r[0], r[1], np.dot(row, z - anchor) - sigma])
         change = inverse @ (new - value)
         denominator = float(step @ change)
