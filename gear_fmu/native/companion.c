@@ -110,23 +110,11 @@ gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, doubl
         gm_log(m, GM_ERROR, "value reference %u has no input derivative: it is not an input of this FMU", vr);
         return GM_ERROR;
     }
-    if (m->d.model_exchange) {
-        gm_log(m, GM_ERROR, "input derivatives are a co-simulation call; in Model Exchange the host integrates the inputs");
-        return GM_ERROR;
-    }
     if (m->d.phase == GM_TERMINATED) {
         gm_log(m, GM_ERROR, "the derivative of %s cannot be set after terminate", NAMES[vr]);
         return GM_ERROR;
     }
-    if (order != 1 && order != 2) {
-        gm_log(m, GM_ERROR,
-               "input derivatives of order %d are not supported: order 1 (a ramp over the step) or 2 (a parabola)", order);
-        return GM_ERROR;
-    }
-    if (!isfinite(value)) {
-        gm_log(m, GM_ERROR, "the derivative of %s must be finite (got %g); it is kept", NAMES[vr], value);
-        return GM_ERROR;
-    }
+    if (gm_input_derivative_allowed(m, NAMES[vr], order, value) != GM_OK) return GM_ERROR;
     *(order == 1 ? &m->d.rate[vr] : &m->d.accel[vr]) = value;
     return GM_OK;
 }

@@ -1728,24 +1728,12 @@ static gm_status settable(const gm_model *m, const char *name, int is_parameter)
 gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, double value) {
     gm_status status = settable(m, vr == VR_PINION_TORQUE ? "pinion_torque's derivative" : "an input derivative", 0);
     if (status != GM_OK) return status;
-    if (m->d.model_exchange) {
-        gm_log(m, GM_ERROR, "input derivatives are a co-simulation call; in Model Exchange the host integrates the inputs");
-        return GM_ERROR;
-    }
     if (vr != VR_PINION_TORQUE && vr != VR_GEAR_SPEED) {
         gm_log(m, GM_ERROR, "value reference %u has no input derivative: only pinion_torque and gear_speed are inputs", vr);
         return GM_ERROR;
     }
-    if (order != 1 && order != 2) {
-        gm_log(m, GM_ERROR,
-               "input derivatives of order %d are not supported: order 1 (a ramp over the step) or 2 (a parabola)", order);
-        return GM_ERROR;
-    }
-    if (!isfinite(value)) {
-        gm_log(m, GM_ERROR, "the derivative of %s must be finite (got %g); it is kept",
-               vr == VR_PINION_TORQUE ? "pinion_torque" : "gear_speed", value);
-        return GM_ERROR;
-    }
+    status = gm_input_derivative_allowed(m, vr == VR_PINION_TORQUE ? "pinion_torque" : "gear_speed", order, value);
+    if (status != GM_OK) return status;
     if (vr == VR_PINION_TORQUE) {
         *(order == 1 ? &m->d.torque_rate : &m->d.torque_accel) = value;
     } else {

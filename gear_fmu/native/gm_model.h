@@ -106,6 +106,10 @@ gm_status gm_directional_derivative(gm_model *m, const unsigned int *unknowns, s
    the orders not set are 0. Orders 1 and 2 only. */
 #ifdef GM_INPUT_DERIVATIVES
 gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, double value);
+/* gm_state.c's check of an input derivative for the input ``name`` that the model has already found
+   settable: GM_ERROR, logged, for a Model Exchange instance, an order other than 1 or 2, or a
+   non-finite value (the derivative then stays as it was). */
+gm_status gm_input_derivative_allowed(const gm_model *m, const char *name, int order, double value);
 #endif
 
 #endif

@@ -77,6 +77,27 @@ gm_status gm_step_problem(const gm_model *m, double current_time, double step_si
     return GM_OK;
 }
 
+/* ------------------------------------------------------------------ input derivatives */
+
+#ifdef GM_INPUT_DERIVATIVES
+gm_status gm_input_derivative_allowed(const gm_model *m, const char *name, int order, double value) {
+    if (m->d.model_exchange) {
+        gm_log(m, GM_ERROR, "input derivatives are a co-simulation call; in Model Exchange the host integrates the inputs");
+        return GM_ERROR;
+    }
+    if (order != 1 && order != 2) {
+        gm_log(m, GM_ERROR,
+               "input derivatives of order %d are not supported: order 1 (a ramp over the step) or 2 (a parabola)", order);
+        return GM_ERROR;
+    }
+    if (!isfinite(value)) {
+        gm_log(m, GM_ERROR, "the derivative of %s must be finite (got %g); it is kept", name, value);
+        return GM_ERROR;
+    }
+    return GM_OK;
+}
+#endif
+
 /* ------------------------------------------------------------------ Model Exchange's modes */
 
 #ifdef GM_MODEL_EXCHANGE
