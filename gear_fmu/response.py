@@ -422,17 +422,13 @@ def _residual(pmap, z: np.ndarray, scales: _Scales, cycles: int) -> np.ndarray:
 
 def _residual_and_jacobian(pmap, y: np.ndarray, scales: _Scales, cycles: int) -> tuple[np.ndarray, np.ndarray]:
     """R(y) (scaled, 2) and dR/dy (2 x 3) by forward differences."""
-
-    def residual(z: np.ndarray) -> np.ndarray:
-        return _residual(pmap, z, scales, cycles)
-
-    r = residual(y)
+    r = _residual(pmap, y, scales, cycles)
     jac = np.empty((2, 3))
     for j in range(3):
         z = y.copy()
         h = _DIFFERENCE * max(1.0, abs(y[j]))
         z[j] += h
-        jac[:, j] = (residual(z) - r) / h
+        jac[:, j] = (_residual(pmap, z, scales, cycles) - r) / h
     return r, jac
 
 
@@ -736,6 +732,33 @@ def orbits_at(
     return out
 
 
+def _traced(
+    source, torque: float, settings: ResponseSettings, via: str, etc: bool, parameters: dict | None, curve
+) -> ResponseResult:
+    """A continuation run on a fresh period map: ``curve(pmap, scales, cycles)`` gives the points and
+    why it stopped; the special points are located on them and the result assembled."""
+    started = time.perf_counter()
+    tables, fn, pmap, scales, cycles = _setup(source, torque, settings, via, etc, parameters)
+    try:
+        points, stopped = curve(pmap, scales, cycles)
+        points, special = _special_points(pmap, points, scales, settings, cycles)
+    finally:
+        pmap.close()
+    return ResponseResult(
+        pair=str(tables["pair"]),
+        torque=float(torque),
+        etc=bool(etc),
+        natural_frequency=fn,
+        settings=settings,
+        via=via,
+        orbits=[p.orbit for p in points],
+        special_points=special,
+        integrated_cycles=pmap.integrated_cycles,
+        elapsed_seconds=time.perf_counter() - started,
+        stopped=stopped,
+    )
+
+
 _UNBOUNDED = 20.0  # static deflections: a doubled branch grown past this has no nonlinearity to bound it
 
 
@@ -764,11 +787,10 @@ def doubled_branch(
     settings = settings or dataclasses.replace(base, cycles=2 * base.cycles)
     if settings.cycles != 2 * base.cycles:
         raise ValueError(f"the doubled orbits span {2 * base.cycles} cycles (settings.cycles is {settings.cycles})")
-    started = time.perf_counter()
-    tables, fn, pmap, scales, cycles = _setup(source, torque, settings, via, etc, parameters)
-    single = cycles // 2
-    try:
-        orbit = response.orbits[point.index]
+    orbit = response.orbits[point.index]
+
+    def curve(pmap, scales: _Scales, cycles: int):
+        single = cycles // 2
         y = scales.unknowns(orbit.dte, orbit.dte_rate, orbit.mesh_frequency)
         _, jac = _residual_and_jacobian(pmap, y, scales, single)
         values, vectors = np.linalg.eig(_monodromy(jac))
@@ -778,7 +800,6 @@ def doubled_branch(
         z, _ = _correct(pmap, scales, cycles, settings, jac2, row, y, settings.step)
         if z is None:
             raise RuntimeError(f"no period-doubled orbit next to the period doubling at {point.mesh_frequency:.1f} Hz")
-        first = _point(pmap, z, row, scales, settings, cycles)
 
         def ended(p: _Point) -> str | None:
             r = _residual(pmap, p.y, scales, single)
@@ -792,23 +813,10 @@ def doubled_branch(
                 )
             return None
 
-        points, stopped = _continue([first], pmap, scales, settings, cycles, stop=ended)
-        points, special = _special_points(pmap, points, scales, settings, cycles)
-    finally:
-        pmap.close()
-    return ResponseResult(
-        pair=str(tables["pair"]),
-        torque=float(torque),
-        etc=bool(etc),
-        natural_frequency=fn,
-        settings=settings,
-        via=via,
-        orbits=[p.orbit for p in points],
-        special_points=special,
-        integrated_cycles=pmap.integrated_cycles,
-        elapsed_seconds=time.perf_counter() - started,
-        stopped=stopped,
-    )
+        first = _point(pmap, z, row, scales, settings, cycles)
+        return _continue([first], pmap, scales, settings, cycles, stop=ended)
+
+    return _traced(source, torque, settings, via, etc, parameters, curve)
 
 
 def frequency_response(
@@ -825,26 +833,9 @@ def frequency_response(
     ``source`` is an FMU path (``via="direct"`` or ``"fmu"``) or its tables (``via="direct"``);
     ``parameters`` are further FMU parameters (damping_ratio, half_backlash, harmonics, ...)."""
     settings = settings or ResponseSettings()
-    started = time.perf_counter()
-    tables, fn, pmap, scales, cycles = _setup(source, torque, settings, via, etc, parameters)
-    try:
-        static = scales.dte
-        guess = (math.copysign(static, torque) if torque else 0.0, 0.0)
-        points, stopped = continue_orbits(pmap, scales, settings, guess, cycles)
-        points, special = _special_points(pmap, points, scales, settings, cycles)
-        orbits = [p.orbit for p in points]
-    finally:
-        pmap.close()
-    return ResponseResult(
-        pair=str(tables["pair"]),
-        torque=float(torque),
-        etc=bool(etc),
-        natural_frequency=fn,
-        settings=settings,
-        via=via,
-        orbits=orbits,
-        special_points=special,
-        integrated_cycles=pmap.integrated_cycles,
-        elapsed_seconds=time.perf_counter() - started,
-        stopped=stopped,
-    )
+
+    def curve(pmap, scales: _Scales, cycles: int):
+        guess = (math.copysign(scales.dte, torque), 0.0)  # the static deflection
+        return continue_orbits(pmap, scales, settings, guess, cycles)
+
+    return _traced(source, torque, settings, via, etc, parameters, curve)

@@ -23,18 +23,26 @@ EPSILON = 1.0e-6  # m, the first harmonic of the unloaded transmission error
 ZETA = 0.05
 
 
-@pytest.fixture(scope="module")
-def linear_tables(tables_b137):
-    """Constant K, epsilon = EPSILON cos x, b = 0 (set as a parameter): a linear mesh."""
+def _one_harmonic_tables(tables_b137, stiffness_cos: float, epsilon_cos: float) -> dict:
+    """B-1.37's tables with K_m = K_LINEAR + stiffness_cos cos x and epsilon = epsilon_cos cos x at
+    every torque, no other harmonic."""
     tables = copy.deepcopy(tables_b137)
     for key in ("etc", "no_etc"):
         block = tables[key]
-        for name in ("cos", "sin", "ute_cos", "ute_sin"):
+        first = [[1.0] + [0.0] * (len(row) - 1) for row in block["cos"]]
+        for name in ("sin", "ute_sin"):
             block[name] = np.zeros_like(block[name]).tolist()
+        block["cos"] = (stiffness_cos * np.array(first)).tolist()
+        block["ute_cos"] = (epsilon_cos * np.array(first)).tolist()
         block["mean"] = [K_LINEAR] * len(tables["torque"])
         block["ute_mean"] = [0.0] * len(tables["torque"])
-        block["ute_cos"] = [[EPSILON] + [0.0] * (len(row) - 1) for row in tables_b137[key]["ute_cos"]]
     return tables
+
+
+@pytest.fixture(scope="module")
+def linear_tables(tables_b137):
+    """Constant K, epsilon = EPSILON cos x, b = 0 (set as a parameter): a linear mesh."""
+    return _one_harmonic_tables(tables_b137, 0.0, EPSILON)
 
 
 def test_a_linear_mesh_gives_its_frequency_response_and_floquet_multipliers(linear_tables):
@@ -184,15 +192,7 @@ def test_cli_response_prints_branches_and_special_points(tmp_path, capsys):
 @pytest.fixture(scope="module")
 def mathieu_tables(tables_b137):
     """Constant epsilon = 0, K = K0 (1 + MU cos x), b = 0 (a parameter): the damped Mathieu mesh."""
-    tables = copy.deepcopy(tables_b137)
-    for key in ("etc", "no_etc"):
-        block = tables[key]
-        for name in ("cos", "sin", "ute_cos", "ute_sin"):
-            block[name] = np.zeros_like(block[name]).tolist()
-        block["mean"] = [K_LINEAR] * len(tables["torque"])
-        block["ute_mean"] = [0.0] * len(tables["torque"])
-        block["cos"] = [[MU * K_LINEAR] + [0.0] * (len(row) - 1) for row in tables_b137[key]["cos"]]
-    return tables
+    return _one_harmonic_tables(tables_b137, MU * K_LINEAR, 0.0)
 
 
 MU = 0.2
