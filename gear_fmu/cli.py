@@ -38,6 +38,35 @@ def _set_option(p: argparse.ArgumentParser, help_text: str) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[], help=help_text)
 
 
+def _source_and_range_options(p: argparse.ArgumentParser) -> None:
+    """PAIR_OR_FMU, --torque, --fmin and --fmax of the commands that run an FMU over frequency."""
+    p.add_argument(
+        "source",
+        nargs="?",
+        default="B-1.37",
+        metavar="PAIR_OR_FMU",
+        help="built-in pair, TOML file or a built .fmu (default B-1.37)",
+    )
+    _torque_option(
+        p,
+        "pinion torque T [N.m] (default 170, or just below the torque at which four pairs would share a pair's load; "
+        "for an .fmu its nominal torque)",
+        default=None,
+    )
+    p.add_argument(
+        "--fmin",
+        type=float,
+        default=None,
+        help="lowest mesh frequency [Hz] (default 0.2 f_n at the torque, cut to one digit: 500 for B-1.37)",
+    )
+    p.add_argument(
+        "--fmax",
+        type=float,
+        default=None,
+        help="highest mesh frequency [Hz] (default 1.2 f_n, rounded up to two digits: 3500 for B-1.37)",
+    )
+
+
 def _torque_range_option(p: argparse.ArgumentParser) -> None:
     from .build import DEFAULT_TORQUE_RANGE
 
@@ -399,14 +428,19 @@ def _sweep_range(args, tables: dict, torque: float):
     return fmin, fmax
 
 
+def _check_frequencies(args) -> None:
+    """--fmin and --fmax, where given, are finite mesh frequencies > 0 Hz."""
+    for name, value in (("--fmin", args.fmin), ("--fmax", args.fmax)):
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            raise UsageError(f"{name} must be a finite mesh frequency > 0 Hz (got {value:g})")
+
+
 def cmd_sweep(args) -> int:
     from .fmu_info import tables_from_fmu
     from .sweep import SweepSettings, run_sweep, write_csv
 
     # the other settings are checked before the FMU is built; the range may follow from its f_n
-    for name, value in (("--fmin", args.fmin), ("--fmax", args.fmax)):
-        if value is not None and not (math.isfinite(value) and value > 0.0):
-            raise UsageError(f"{name} must be a finite mesh frequency > 0 Hz (got {value:g})")
+    _check_frequencies(args)
     given = args.fmin is not None and args.fmax is not None
     provisional = (args.fmin, args.fmax) if given else (1.0, 2.0)
     settings = SweepSettings(
@@ -462,9 +496,7 @@ def cmd_response(args) -> int:
     from .fmu_info import tables_from_fmu
     from .response import ResponseSettings, frequency_response
 
-    for name, value in (("--fmin", args.fmin), ("--fmax", args.fmax)):
-        if value is not None and not (math.isfinite(value) and value > 0.0):
-            raise UsageError(f"{name} must be a finite mesh frequency > 0 Hz (got {value:g})")
+    _check_frequencies(args)
     if args.fmin is not None and args.fmax is not None and not args.fmin < args.fmax:
         raise UsageError(f"--fmin must be below --fmax (got {args.fmin:g}, {args.fmax:g} Hz)")
     settings = ResponseSettings(
@@ -671,31 +703,7 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
 
     d = SweepSettings()
     p = sub.add_parser("sweep", help="stepped frequency sweep of the FMU (up, down or both) with fmpy")
-    p.add_argument(
-        "source",
-        nargs="?",
-        default="B-1.37",
-        metavar="PAIR_OR_FMU",
-        help="built-in pair, TOML file or a built .fmu (default B-1.37)",
-    )
-    _torque_option(
-        p,
-        "pinion torque T [N.m] (default 170, or just below the torque at which four pairs would share a pair's load; "
-        "for an .fmu its nominal torque)",
-        default=None,
-    )
-    p.add_argument(
-        "--fmin",
-        type=float,
-        default=None,
-        help="lowest mesh frequency [Hz] (default 0.2 f_n at the sweep torque, cut to one digit: 500 for B-1.37)",
-    )
-    p.add_argument(
-        "--fmax",
-        type=float,
-        default=None,
-        help="highest mesh frequency [Hz] (default 1.2 f_n, rounded up to two digits: 3500 for B-1.37)",
-    )
+    _source_and_range_options(p)
     p.add_argument("--steps", type=int, default=d.steps, help=f"frequency steps per branch (default {d.steps})")
     p.add_argument("--direction", choices=["up", "down", "both"], default="both", help="sweep direction (default both)")
     p.add_argument(
@@ -732,16 +740,7 @@ def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
     p = sub.add_parser(
         "response", help="periodic orbits by shooting and continuation: stable and unstable branches, folds"
     )
-    p.add_argument(
-        "source",
-        nargs="?",
-        default="B-1.37",
-        metavar="PAIR_OR_FMU",
-        help="built-in pair, TOML file or a built .fmu (default B-1.37)",
-    )
-    _torque_option(p, "pinion torque T [N.m] (default as for sweep)", default=None)
-    p.add_argument("--fmin", type=float, default=None, help="start of the continuation [Hz] (default as for sweep)")
-    p.add_argument("--fmax", type=float, default=None, help="end of the continuation [Hz] (default as for sweep)")
+    _source_and_range_options(p)
     p.add_argument(
         "--via",
         choices=["fmu", "direct"],
