@@ -184,8 +184,13 @@ class _Coupling:
         self.previous: np.ndarray | None = None  # the sources at the last communication point
         self.scale = np.zeros(len(links))  # the largest |y| of each connection so far
 
+    def read(self) -> np.ndarray:
+        """Each connection's source value now."""
+        return np.array([src.get_reals_vr([out])[0] for src, out, _, _ in self.links])
+
     def sources(self) -> np.ndarray:
-        values = np.array([src.get_reals_vr([out])[0] for src, out, _, _ in self.links])
+        """The source values at a communication point, which also widen ``scale``."""
+        values = self.read()
         self.scale = np.maximum(self.scale, np.abs(values))
         return values
 
@@ -222,7 +227,7 @@ class _Coupling:
                 self.set_inputs(now, guess, mean=True)
                 for fmu in fmus:
                     fmu.step(self.step)
-                new = np.array([src.get_reals_vr([out])[0] for src, out, _, _ in self.links])
+                new = self.read()
                 bound = tolerance * np.maximum(self.scale, np.abs(new))
                 residual = np.abs(new - guess)
                 guess = new
