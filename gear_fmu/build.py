@@ -41,6 +41,7 @@ import numpy as np
 from model import GearPair, ModelOptions, build_model, stiffness_table
 from model.geometry import body_inertia, half_backlash
 
+from .launcher import add_launcher
 from .variables import UNITS, variables
 
 __all__ = [
@@ -51,11 +52,15 @@ __all__ = [
     "substitute",
     "DEFAULT_TORQUE_RANGE",
     "DEFAULT_TORQUES",
+    "DEFAULT_RANGE_TORQUES",
+    "DefaultTable",
+    "default_table",
     "RUNTIMES",
 ]
 
 DEFAULT_TORQUE_RANGE = (10.0, 200.0)
-DEFAULT_TORQUES = 20
+DEFAULT_TORQUES = 20  # points of a table whose range is given
+DEFAULT_RANGE_TORQUES = 100  # points of the default table, which spans two decades (default_table)
 TABLE_HARMONICS = 8
 # The exit guard's module name inside an FMU: the same code in every FMU, so one shared name is right.
 EXIT_GUARD = "pythonfmu_exit_guard"
@@ -82,6 +87,7 @@ class FmuSpec:
     fmi_version: int = 2
     kernel_library: bool = False  # python runtime: the kernel is compiled into the FMU as a C library
     platforms: tuple[str, ...] = ()  # the platform tuples with a compiled binary (native) or kernel library (python)
+    launcher: str = ""  # python runtime: what binaries/linux64 holds (gear-fmu's launcher or PythonFMU's alone)
 
 
 def _slug(name: str) -> str:
@@ -264,42 +270,66 @@ def round_down(value: float, digits: int = 3) -> float:
     return math.floor(value / scale) * scale
 
 
-def default_torque_range(pair: GearPair, covering: float | None = None) -> tuple[float, float]:
-    """The stiffness-table range [N m] a pair's FMU is built with when none is asked for.
+@dataclass(frozen=True)
+class DefaultTable:
+    """The stiffness table a pair's FMU is built with when none is asked for (``default_table``)."""
 
-    ``DEFAULT_TORQUE_RANGE``, widened to include ``covering`` (a sweep torque) when given, with its
-    top capped just below the torque at which the extended contact ratio reaches
-    ``MAX_LOADED_PAIRS`` (the model supports up to three loaded pairs; pair B-1.37 gets there only
-    at about 2.1 kN m).
+    torque_range: tuple[float, float]  # |T| [N m]
+    torques: int  # grid points
+    reason: str  # why the top is where it is, for the build's output
+
+
+def default_table(pair: GearPair, covering: float | None = None) -> DefaultTable:
+    """The stiffness table [N m] of a pair's FMU when none is asked for: what the pair's flanks carry.
+
+    The top is the torque at which the nominal pitch-point contact stress reaches
+    :func:`model.capacity.table_contact_stress` (1.5 GPa for steel, the endurance limit of
+    case-hardened flanks, ISO 6336-5; 1125 N m for B-1.37), cut below the torque at which the
+    extended contact ratio reaches ``MAX_LOADED_PAIRS`` (the model supports up to three loaded
+    pairs; B-1.37 gets there at about 2.1 kN m), and widened to include ``covering`` (a sweep
+    torque) when given. The bottom is 1 % of the top: below it the first point's coefficients hold,
+    which a start from rest needs. ``DEFAULT_RANGE_TORQUES`` points keep the grid spacing at 1 % of
+    the top, as fine as the fixed [10, 200] N m table of 20 points was for B-1.37 (a hunting-period
+    pair keeps ``DEFAULT_TORQUES``: its tables grow with every point).
 
     Raises
     ------
     ContactRatioError
-        When ``covering`` itself lies at or above that torque.
+        When ``covering`` itself lies at or above the contact-ratio limit.
     """
     from model import MAX_LOADED_PAIRS, ContactRatioError, contact_ratio_torque
+    from model.capacity import table_contact_stress, torque_at_contact_stress
 
-    lo, hi = DEFAULT_TORQUE_RANGE
-    if covering is not None:
-        t = abs(float(covering))
-        lo, hi = min(lo, t), max(hi, t)
+    sigma = table_contact_stress(pair)
+    hi = round_down(torque_at_contact_stress(pair, sigma))
+    reason = f"nominal contact stress {sigma / 1e9:.3g} GPa at the top"
+    t = abs(float(covering)) if covering is not None else 0.0
     model = build_model(pair)
     try:
-        model.contact_interval(hi / model.mesh.pinion.base_radius)
-        return lo, hi
+        model.contact_interval(max(hi, t) / model.mesh.pinion.base_radius)
     except ContactRatioError:
-        pass
-    limit = contact_ratio_torque(model, MAX_LOADED_PAIRS)
-    if covering is not None and abs(float(covering)) >= limit:
-        raise ContactRatioError(
-            f"pair {pair.name!r} at torque {abs(float(covering)):g} N.m: above {limit:.4g} N.m the extended contact "
-            f"ratio reaches {MAX_LOADED_PAIRS} ({MAX_LOADED_PAIRS + 1} loaded tooth pairs, not modelled); "
-            f"choose --torque below {limit:.4g}"
-        )
-    hi = round_down(limit * (1 - 1e-3))
-    if lo >= hi:
-        lo = hi / 20.0
-    return lo, hi
+        limit = contact_ratio_torque(model, MAX_LOADED_PAIRS)
+        if t >= limit:
+            raise ContactRatioError(
+                f"pair {pair.name!r} at torque {t:g} N.m: above {limit:.4g} N.m the extended contact "
+                f"ratio reaches {MAX_LOADED_PAIRS} ({MAX_LOADED_PAIRS + 1} loaded tooth pairs, not modelled); "
+                f"choose --torque below {limit:.4g}"
+            ) from None
+        if limit * (1 - 1e-3) < hi:
+            hi = round_down(limit * (1 - 1e-3))
+            reason = f"{MAX_LOADED_PAIRS + 1} loaded tooth pairs just above the top"
+    lo = round_down(hi / 100.0)
+    if t > hi:
+        hi, reason = t, "the torque asked for at the top"
+    if 0.0 < t < lo:
+        lo = t
+    hunting = pair.pinion.deviates or pair.gear.deviates
+    return DefaultTable((lo, hi), DEFAULT_TORQUES if hunting else DEFAULT_RANGE_TORQUES, reason)
+
+
+def default_torque_range(pair: GearPair, covering: float | None = None) -> tuple[float, float]:
+    """The |T| range [N m] of :func:`default_table`."""
+    return default_table(pair, covering).torque_range
 
 
 def _installed_builder():
@@ -371,6 +401,24 @@ def _compile_kernel_libraries(
             return {}
         out[platform] = relative
     return out
+
+
+def entry_module(model_name: str, implementation: str) -> str:
+    """The module PythonFMU's library loads (``slavemodule.txt``): it imports the slave class from
+    ``implementation`` and nothing else.
+
+    PythonFMU 0.7.0 imports this module and then, at every fmi2Instantiate, compiles and runs its
+    whole source again in the module's namespace (to find the Fmi2Slave subclass), and releases the
+    module's dict once more than it took it. With the slave's 1,500 lines in this file, each
+    instance left a copy of every class and function behind: 175 kB per instantiate/free cycle,
+    measured. Here a second run only binds the class already imported, and appends the namespace to
+    a list, which holds the reference the library releases (8 bytes per instantiation).
+    """
+    return (
+        f'"""PythonFMU entry module of {model_name} (written by gear-fmu build; see gear_fmu.build.entry_module)."""\n'
+        'globals().setdefault("_HELD_BY_PYTHONFMU", []).append(globals())\n'
+        f"from {implementation} import {model_name}  # noqa: E402\n"
+    )
 
 
 def substitute(template: str, old: str, new: str) -> str:
@@ -507,8 +555,10 @@ def build_fmu(
         descriptions = {v.name: v.description for v in variables(tables)}
         source = substitute(source, "DESCRIPTIONS: dict = {}  # @descriptions", f"DESCRIPTIONS = {descriptions!r}")
         source = substitute(source, "class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
+        implementation = tmp / f"{module_name}_slave.py"
+        implementation.write_text(source, encoding="utf-8")
         script = tmp / f"{module_name}.py"
-        script.write_text(source, encoding="utf-8")
+        script.write_text(entry_module(model_name, implementation.stem), encoding="utf-8")
         (tmp / f"{kernel_module}.py").write_text(
             runtime_files.joinpath("kernel.py").read_text(encoding="utf-8"), encoding="utf-8"
         )
@@ -518,15 +568,16 @@ def build_fmu(
         built = FmuBuilder.build_FMU(
             script,
             dest=tmp / "out",
-            project_files=[tmp / f"{kernel_module}.py", *tables_files, guard, *extra],
+            project_files=[implementation, tmp / f"{kernel_module}.py", *tables_files, guard, *extra],
             canGetAndSetFMUstate=True,
             canSerializeFMUstate=True,
         )
-        sys.modules.pop(module_name, None)
-        sys.modules.pop(kernel_module, None)
+        for name in (module_name, implementation.stem, kernel_module):
+            sys.modules.pop(name, None)
         with zipfile.ZipFile(built) as z:
             if f"binaries/linux64/{model_name}.so" not in z.namelist():
                 raise RuntimeError(f"the FMU built for {pair.name!r} lacks binaries/linux64/{model_name}.so")
+        launcher = add_launcher(Path(built), model_name)
         shutil.copyfile(built, output)
     return FmuSpec(
         path=output,
@@ -535,4 +586,5 @@ def build_fmu(
         tables=tables,
         kernel_library=bool(libraries),
         platforms=tuple(libraries),
+        launcher=launcher.note,
     )

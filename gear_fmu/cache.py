@@ -17,6 +17,7 @@ from importlib import resources
 from pathlib import Path
 
 from .build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, build_fmu, fmu_tables
+from .launcher import launcher_digest
 
 __all__ = ["CacheError", "cache_dir", "cached_fmu", "cache_entries", "clear_cache", "CacheEntry"]
 
@@ -48,6 +49,7 @@ def runtime_sources_digest(runtime: str) -> str:
         h.update(name.encode() + b"\0" + native.joinpath(name).read_bytes())
     # the variable table's units are written into the slave at build time
     h.update(b"variables.py\0" + resources.files("gear_fmu").joinpath("variables.py").read_bytes())
+    h.update(b"launcher\0" + launcher_digest().encode())  # binaries/linux64, which loads this Python
     return h.hexdigest()
 
 

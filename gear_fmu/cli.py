@@ -68,17 +68,15 @@ def _source_and_range_options(p: argparse.ArgumentParser) -> None:
 
 
 def _torque_range_option(p: argparse.ArgumentParser) -> None:
-    from .build import DEFAULT_TORQUE_RANGE
-
-    lo, hi = DEFAULT_TORQUE_RANGE
     p.add_argument(
         "--torque-range",
         nargs=2,
         type=float,
         metavar=("MIN", "MAX"),
         default=None,
-        help=f"|T| range of the FMU's stiffness table [N.m] (default {lo:g} {hi:g}, capped below the "
-        "torque at which four pairs would share the load, and widened to cover --torque)",
+        help="|T| range of the FMU's stiffness table [N.m] (default: up to the torque whose nominal contact "
+        "stress is 1.5 GPa for steel, capped below the torque at which four pairs would share the load, from 1 %% "
+        "of that, and widened to cover --torque)",
     )
 
 
@@ -100,13 +98,17 @@ PAIR_SET_HELP = "override a field of the pair, e.g. bore_radius=0.03 (both bodie
 
 
 def _add_build_arguments(p: argparse.ArgumentParser) -> None:
-    from .build import DEFAULT_TORQUES
+    from .build import DEFAULT_RANGE_TORQUES, DEFAULT_TORQUES
 
     p.add_argument("pair", help="built-in pair name (see 'gear-fmu pairs') or path to a TOML file")
     p.add_argument("-o", "--output", metavar="FILE.fmu", help="where to write the FMU (default GearMesh_<pair>.fmu)")
     _torque_range_option(p)
     p.add_argument(
-        "--torques", type=int, default=DEFAULT_TORQUES, help=f"torque grid points (default {DEFAULT_TORQUES})"
+        "--torques",
+        type=int,
+        default=None,
+        help=f"torque grid points (default {DEFAULT_RANGE_TORQUES} over the default range, {DEFAULT_TORQUES} over "
+        "a --torque-range)",
     )
     _set_option(p, PAIR_SET_HELP)
     _runtime_options(p)
@@ -389,11 +391,15 @@ def cmd_build(args) -> int:
                 "--platforms chooses the platforms of the kernel library: it cannot go with --no-kernel-library"
             )
         require_toolchains(parse_platforms(args.platforms, args.fmi))  # before the tables are computed
+    from .build import DEFAULT_TORQUES, default_table
+
+    table = default_table(pair) if args.torque_range is None else None
+    torques = args.torques if args.torques is not None else table.torques if table else DEFAULT_TORQUES
     spec = build_fmu(
         pair,
         output,
-        _table_range(pair, args.torque_range, None),
-        args.torques,
+        table.torque_range if table else _table_range(pair, args.torque_range, None),
+        torques,
         runtime=args.runtime,
         fmi_version=args.fmi,
         source_only=args.source_only,
@@ -412,6 +418,13 @@ def cmd_build(args) -> int:
     print(
         f"built {spec.path} (FMI {spec.fmi_version}.0, {what}, model {spec.model_name}, torque table {lo:g}-{hi:g} N.m)"
     )
+    if table:
+        print(
+            f"  torque table: the default, {len(spec.tables['torque'])} points up to {hi:g} N.m ({table.reason}); "
+            "above it the top's stiffness holds, with a notice (--torque-range to choose)"
+        )
+    if spec.launcher:
+        print(f"  {spec.launcher}")
     return 0
 
 
@@ -446,23 +459,27 @@ def _sweep_source(args):
         raise UsageError("--via direct runs the Python slave in this process; sweep the native FMU with --via fmu")
     pair = load_pair(args.source, overrides)
     torque, torque_range = args.torque, None
-    if torque is None:
-        from .build import default_torque_range
+    from .build import DEFAULT_TORQUES, default_table
 
-        default_range = default_torque_range(pair)
-        top = default_range[1]
+    torques = DEFAULT_TORQUES
+    if torque is None:
+        table = default_table(pair)
+        top = table.torque_range[1]
         torque = min(DEFAULT_TORQUE, top)
         if torque < DEFAULT_TORQUE:
             warnings.warn(
-                f"pair {pair.name}: four tooth pairs would share the load just above {top:g} N.m (the model "
-                f"covers up to three): sweeping at {torque:g} N.m instead of {DEFAULT_TORQUE:g} (choose with --torque)",
+                f"pair {pair.name}: the default table ends at {top:g} N.m ({table.reason}): sweeping at "
+                f"{torque:g} N.m instead of {DEFAULT_TORQUE:g} (choose with --torque)",
                 stacklevel=1,
             )
         if args.torque_range is None:
-            torque_range = default_range  # it holds the default torque already
+            torque_range, torques = table.torque_range, table.torques  # it holds the default torque already
+    elif args.torque_range is None:
+        table = default_table(pair, torque)
+        torque_range, torques = table.torque_range, table.torques
     if torque_range is None:
         torque_range = _table_range(pair, args.torque_range, torque)
-    return cached_fmu(pair, torque_range, runtime=args.runtime, fmi_version=args.fmi), torque, {}
+    return cached_fmu(pair, torque_range, torques, runtime=args.runtime, fmi_version=args.fmi), torque, {}
 
 
 def _pair_argument(tables: dict) -> str:

@@ -21,11 +21,11 @@ from .native_export import (
     _log_categories,
     _number,
     _root,
-    _standard_header,
     _unit_definitions,
     _vendor_annotations,
     _zip,
     compile_binaries,
+    standard_header,
 )
 
 __all__ = ["CompanionVariable", "COMPANIONS", "STATES", "companion_variables", "build_native_companion"]
@@ -227,7 +227,7 @@ def _sources(name: str, token: str) -> dict[str, bytes]:
     files = {f: native.joinpath(f).read_bytes() for f in (*COMMON_SOURCES, f"{name}.c")}
     files["config.h"] = _config_header(name, token).encode()
     for header in ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"):
-        files[header] = _standard_header(header)
+        files[header] = standard_header(header)
     return files
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
     calloc,
@@ -225,10 +226,16 @@ class MeshFMU:
                 self._fmu.enterInitializationMode(startTime=self.start_time)
             for name, value in self.parameters.items():
                 self.set(name, value)
-            self._fmu.exitInitializationMode()
+            try:
+                self._fmu.exitInitializationMode()
+                failed = None
+            except FMICallException as exc:  # an Error: the reason is in the log
+                failed = exc
             refused = [m for status, m in self.messages if status >= 3]
-            if refused:  # the PythonFMU runtime cannot return fmi2Error: it refuses with an error log
+            if refused:  # the FMU said why (PythonFMU alone refuses with an error log and returns OK)
                 raise FMUInitializationError("; ".join(refused))
+            if failed is not None:
+                raise failed
         except Exception as exc:
             log = "; ".join(m for _, m in self.messages) or "no log message"
             self._fmu.freeInstance()

@@ -52,6 +52,7 @@ __all__ = [
     "build_native_fmu",
     "compile_binaries",
     "compile_kernel_library",
+    "standard_header",
     "SOURCES",
     "CFLAGS",
 ]
@@ -541,7 +542,7 @@ def build_description(model_identifier: str) -> bytes:
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8") + b"\n"
 
 
-def _standard_header(name: str) -> bytes:
+def standard_header(name: str) -> bytes:
     """An FMI standard header: gear_fmu/native's own copy where it has one (``fmi2Functions.h``, whose
     export and FMI2_FUNCTION_PREFIX definitions are the standard's, not fmpy's altered ones), else
     fmpy's (fmpy/c-code)."""
@@ -564,7 +565,7 @@ def source_files(tables: dict, model_identifier: str, token: str, fmi_version: i
     files["config.h"] = config_header(tables, model_identifier, token, fmi_version).encode()
     files["tables.h"] = tables_header(tables).encode()
     for name in STANDARD_HEADERS[fmi_version]:
-        files[name] = _standard_header(name)
+        files[name] = standard_header(name)
     if fmi_version == 3:
         files["buildDescription.xml"] = build_description(model_identifier)
     return files

@@ -195,10 +195,12 @@ def compile_shared_library(
     output: Path,
     name: str,
     compiler: str | None = None,
+    libraries: Sequence[str] = (),
 ) -> None:
     """Compile the translation ``units`` of ``sources`` (file name -> bytes) into the shared library
     ``output`` for ``platform``; ``name`` is the library's file name as shipped (macOS install name).
-    ``compiler`` overrides the C compiler of this machine's own platform.
+    ``compiler`` overrides the C compiler of this machine's own platform; ``libraries`` are extra
+    link options (``-ldl``).
 
     Raises
     ------
@@ -214,6 +216,7 @@ def compile_shared_library(
         cmd = [*command, *_flags(platform, name), "-I.", "-o", "binary" + TARGETS[platform].extension, *units]
         if not platform.endswith("darwin"):
             cmd.append("-lm")  # in libSystem on macOS
+        cmd.extend(libraries)
         env = dict(os.environ)
         if platform.endswith("darwin"):
             env.setdefault("ZIG_GLOBAL_CACHE_DIR", str(_zig_cache()))

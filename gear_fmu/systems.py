@@ -60,6 +60,9 @@ DEFAULT_EXPERIMENTS = {"drivetrain": (0.35, 1e-5), "two-stage": (0.15, 5e-6)}
 SYSTEM_NAMES = tuple(DEFAULT_EXPERIMENTS)
 
 
+COMPANION_CLASSES = {"motor": "Motor", "load": "Load", "shaft": "Shaft"}  # each file's Fmi2Slave: the model identifier
+
+
 def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python") -> Path:
     """The FMU of a companion (``motor``, ``load`` or ``shaft``), built once per source version:
     a PythonFMU slave (``runtime="python"``) or plain C (``"native"``, gear_fmu.companion_export)."""
@@ -81,12 +84,14 @@ def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python"
     from pythonfmu.builder import FmuBuilder
 
     from .build import EXIT_GUARD
+    from .launcher import add_launcher, launcher_digest
 
     text = resources.files("gear_fmu").joinpath("companions", f"{name}.py").read_bytes()
     guard = resources.files("gear_fmu").joinpath("runtime", "exit_guard.py").read_bytes()
     folder = Path(folder) if folder is not None else cache_dir() / "companions"
     folder.mkdir(parents=True, exist_ok=True)
-    target = folder / f"{name}-{hashlib.sha256(text + guard).hexdigest()[:12]}.fmu"
+    digest = hashlib.sha256(text + guard + launcher_digest().encode()).hexdigest()
+    target = folder / f"{name}-{digest[:12]}.fmu"
     if not target.is_file():
         with tempfile.TemporaryDirectory(prefix="gear_fmu_companion_") as tmp:
             script, module = Path(tmp) / f"{name}.py", Path(tmp) / f"{EXIT_GUARD}.py"
@@ -95,6 +100,7 @@ def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python"
             sys.path.insert(0, tmp)  # the builder imports the script, which imports the guard
             try:
                 built = FmuBuilder.build_FMU(script, dest=Path(tmp) / "out", project_files=[module])
+                add_launcher(Path(built), COMPANION_CLASSES[name])
             finally:
                 sys.path.remove(tmp)
                 sys.modules.pop(EXIT_GUARD, None)

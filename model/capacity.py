@@ -25,10 +25,23 @@ import warnings
 from .geometry import MeshGeometry, mesh_geometry
 from .pair import GearPair, GeometryWarning
 
-__all__ = ["pitch_contact_stress", "warn_implausible_load", "CONTACT_STRESS_LIMIT"]
+__all__ = [
+    "pitch_contact_stress",
+    "torque_at_contact_stress",
+    "table_contact_stress",
+    "warn_implausible_load",
+    "CONTACT_STRESS_LIMIT",
+    "ENDURANCE_CONTACT_STRESS",
+]
 
 # [Pa]: above this nominal contact stress a load is reported (module docstring).
 CONTACT_STRESS_LIMIT = 3.0e9
+# [Pa]: the contact endurance limit sigma_H,lim of case-hardened steel (ISO 6336-5, MQ), the load
+# capacity a default stiffness table reaches (gear_fmu.build.default_torque_range).
+ENDURANCE_CONTACT_STRESS = 1.5e9
+# [Pa]: E' = E / (1 - nu^2) of the softest steel (E = 200 GPa, nu = 0.3): the modulus from which
+# on ENDURANCE_CONTACT_STRESS holds unscaled (table_contact_stress).
+STEEL_PLANE_MODULUS = 200e9 / (1.0 - 0.3**2)
 
 
 def pitch_contact_stress(pair: GearPair, torque: float, mesh: MeshGeometry | None = None) -> float:
@@ -42,6 +55,28 @@ def pitch_contact_stress(pair: GearPair, torque: float, mesh: MeshGeometry | Non
     force = abs(torque) / mesh.pinion.base_radius
     e_plane = pair.youngs_modulus / (1.0 - pair.poisson_ratio**2)
     return math.sqrt(force * e_plane / (2.0 * math.pi * pair.face_width * rho_red))
+
+
+def torque_at_contact_stress(pair: GearPair, sigma: float, mesh: MeshGeometry | None = None) -> float:
+    """T [N m]: the pinion torque whose nominal pitch-point contact stress is ``sigma`` [Pa], the
+    inverse of :func:`pitch_contact_stress`: from sigma^2 = F_n E' / (2 pi b rho_red) with
+    F_n = T / r_b1, T = 2 pi b rho_red r_b1 sigma^2 / E'."""
+    mesh = mesh_geometry(pair) if mesh is None else mesh
+    rho_1 = mesh.pinion.base_radius * math.tan(mesh.pressure_angle)
+    rho_2 = mesh.gear.base_radius * math.tan(mesh.pressure_angle)
+    rho_red = rho_1 * rho_2 / (rho_1 + rho_2)
+    e_plane = pair.youngs_modulus / (1.0 - pair.poisson_ratio**2)
+    return 2.0 * math.pi * pair.face_width * rho_red * mesh.pinion.base_radius * sigma**2 / e_plane
+
+
+def table_contact_stress(pair: GearPair) -> float:
+    """The nominal contact stress [Pa] a pair's default stiffness table reaches: steel's endurance
+    limit ``ENDURANCE_CONTACT_STRESS`` (1.5 GPa) for E' of steel and above, and for a softer
+    material scaled with its plane modulus E', so the contact strain sigma_H / E' stays steel's at
+    its limit (0.68 %: 23 MPa for acetal, E = 3 GPa, whose allowable contact stress is some
+    40 MPa)."""
+    e_plane = pair.youngs_modulus / (1.0 - pair.poisson_ratio**2)
+    return ENDURANCE_CONTACT_STRESS * min(1.0, e_plane / STEEL_PLANE_MODULUS)
 
 
 def warn_implausible_load(

@@ -202,25 +202,30 @@ def test_a_sweep_torque_outside_the_fmus_table_is_refused_with_the_rebuild_comma
 
 
 def test_a_pair_sweep_builds_a_table_that_covers_its_torque(cache, capsys):
-    assert main(["sweep", "B-1.37", "--torque", "250", "--steps", "2", "--transient-cycles", "2",
+    """The default table reaches 1120 N.m for B-1.37 (1.5 GPa); a sweep torque above it widens it."""
+    assert main(["sweep", "B-1.37", "--torque", "1500", "--steps", "2", "--transient-cycles", "2",
                  "--recorded-cycles", "1", "--direction", "up", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     (fmu,) = cache.glob("*.fmu")
     from gear_fmu.fmu_info import tables_from_fmu
 
-    assert tables_from_fmu(fmu)["torque"][-1] == 250.0 and out["torque"] == 250.0
+    tables = tables_from_fmu(fmu)
+    assert tables["torque"][-1] == 1500.0 and out["torque"] == 1500.0 and len(tables["torque"]) == 100
     assert main(["sweep", "B-1.37", "--torque", "250", "--torque-range", "10", "200"]) == 2
     _one_error_line(capsys, "--torque 250 N.m lies outside --torque-range 10 200")
 
 
 def test_sweep_of_pair_a_runs_in_triple_contact(cache, capsys):
-    """Pair A has three loaded pairs above T3 = 50.3 N.m: its default sweep runs at 170 N.m, no
-    warning, over the range that follows its f_n (13.1 kHz: 2000-16000 Hz, not B-1.37's 500-3500)."""
+    """Pair A has three loaded pairs above T3 = 50.3 N.m: its default sweep runs at the top of its
+    default table (79.9 N.m, 1.5 GPa; the 170 N.m of B-1.37 would be 2.4 GPa), with one warning line,
+    over the range that follows its f_n (2000-16000 Hz, not B-1.37's 500-3500)."""
     assert main(["sweep", "A", "--steps", "3", "--direction", "up",
                  "--transient-cycles", "2", "--recorded-cycles", "1", "--json"]) == 0
     captured = capsys.readouterr()
     out = json.loads(captured.out)
-    assert out["torque"] == 170.0 and captured.err == ""
+    assert out["torque"] == 79.9
+    assert captured.err.strip() == ("gear-fmu: warning: pair A: the default table ends at 79.9 N.m (nominal contact "
+                                    "stress 1.5 GPa at the top): sweeping at 79.9 N.m instead of 170 (choose with --torque)")
     fn = out["natural_frequency"]
     assert out["settings"]["fmin"] <= fn / 4 and out["settings"]["fmax"] >= 1.2 * fn > 12000.0
     assert (out["settings"]["fmin"], out["settings"]["fmax"]) == resonance_range(fn)
@@ -229,7 +234,7 @@ def test_sweep_of_pair_a_runs_in_triple_contact(cache, capsys):
     from gear_fmu.fmu_info import tables_from_fmu
 
     tables = tables_from_fmu(fmu)
-    assert tables["torque"][0] == 10.0 and tables["torque"][-1] == 200.0
+    assert tables["torque"][0] == 0.799 and tables["torque"][-1] == 79.9
     ecr = np.array(tables["etc"]["extended_contact_ratio"])
     assert ecr[0] < 2.0 < ecr[-1] and np.all(np.diff(ecr) > 0)  # one table across ECR = 2
 
@@ -271,21 +276,30 @@ def test_start_values_accept_numpy_scalars_but_not_bool_for_numbers():
             coerce_start_values(declared, {name: bad})
 
 
-def test_the_default_table_top_stays_below_four_loaded_pairs():
-    """The table's top is cut below the torque where the ECR reaches 3 (the model's limit), never above."""
-    from gear_fmu.build import default_torque_range, round_down
+def test_the_default_table_reaches_the_load_capacity_and_stays_below_four_loaded_pairs():
+    """The top is the torque of a 1.5 GPa nominal contact stress for steel (scaled with E' for a
+    softer material), cut (never rounded up) to three digits; the bottom 1 % of it; a torque asked
+    for widens it, and one at or above the ECR = 3 torque (the model's limit) is refused."""
+    from gear_fmu.build import DEFAULT_RANGE_TORQUES, default_table, default_torque_range, round_down
     from model import ContactRatioError, build_model, contact_ratio_torque, load_pair
+    from model.capacity import pitch_contact_stress
 
     # cut, never rounded up: 0.999 x 100.7 = 100.6 must not become 101 (above the limit)
     assert round_down(100.5993) == 100.0 and round_down(50.2474) == 50.2 and round_down(0.0123456) == 0.0123
     for x in (100.5993, 99.96, 1.0049, 7.777e4):
         assert round_down(x) <= x
-    assert default_torque_range(load_pair("A")) == (10.0, 200.0)  # across ECR = 2 at 50.3 N.m
-    # the high-contact-ratio pair in acetal (E = 3 GPa) reaches ECR 3 below 200 N.m
+    for name, top in (("A", 79.9), ("B-1.37", 1120.0), ("fzg-c", 247.0)):
+        pair = load_pair(name)
+        table = default_table(pair)
+        assert table.torque_range == (round_down(top / 100), top) and table.torques == DEFAULT_RANGE_TORQUES
+        assert 1.49e9 < pitch_contact_stress(pair, top) <= 1.5e9  # at most 1.5 GPa: cut, not rounded up
+    # the high-contact-ratio pair in acetal (E = 3 GPa): E'/E'_steel = 0.0156 of 1.5 GPa
     pair = load_pair(HCR, {"youngs_modulus": 3.0e9, "poisson_ratio": 0.35, "density": 1410.0})
+    table = default_table(pair)
+    assert pitch_contact_stress(pair, table.torque_range[1]) == pytest.approx(23.3e6, rel=0.01)
+    assert "0.0233 GPa" in table.reason
     limit = contact_ratio_torque(build_model(pair), 3.0)
-    lo, hi = default_torque_range(pair)
-    assert limit < 200.0 and lo == 10.0 and limit * 0.99 < hi < limit
+    assert default_torque_range(pair, covering=0.9 * limit) == (table.torque_range[0], 0.9 * limit)
     with pytest.raises(ContactRatioError, match="reaches 3"):
         default_torque_range(pair, covering=limit * 1.01)
 

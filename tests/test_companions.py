@@ -158,8 +158,25 @@ def test_companion_statuses(tmp_path):
         fmu.set("torque", float("nan"))
         t, speed = fmu.time, fmu.get("speed")
         status = fmu.raw._functions["fmi2DoStep"](fmu.raw.component, t, 1e-4, 1)  # without fmpy's raise
-        assert status == 2 and fmu.get("speed") == speed  # Discard, state kept
+        assert status == 3 and fmu.get("speed") == speed  # Error (no retry takes it), state kept, as the mesh
         assert any("input torque must be finite" in m for _, m in fmu.messages)
+
+
+@pytest.mark.parametrize("name, port", [("load", "torque"), ("shaft", "output_speed")])
+def test_a_non_finite_input_is_an_error_with_the_state_kept_in_both_runtimes(pairs_of_fmus, name, port):
+    """The Python companions kept NaN in their state and returned a silent Discard; now, as the
+    native ones and the mesh: Error with the reason, the state kept, and a finite input goes on."""
+    for runtime in ("python", "native"):
+        with MeshFMU(pairs_of_fmus[name][runtime], name) as fmu:
+            fmu.step(1e-4)
+            t, speed = fmu.time, fmu.get("speed")
+            fmu.set(port, float("nan"))
+            status = fmu.raw._functions["fmi2DoStep"](fmu.raw.component, t, 1e-4, 1)  # without fmpy's raise
+            assert status == 3 and fmu.get("speed") == speed, runtime
+            assert any(f"input {port} must be finite (got nan)" in m for _, m in fmu.messages), runtime
+            fmu.set(port, 0.0)
+            fmu.step(1e-4)
+            assert math.isfinite(fmu.get("speed"))
 
 
 @needs_compiler

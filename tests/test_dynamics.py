@@ -261,11 +261,15 @@ def test_non_finite_input_refused_and_instance_usable(tmp_path, tables_b137, por
     assert slave.do_step(0.001, 1e-4)
 
 
-def test_torque_outside_table_is_clamped_with_warning(tmp_path, tables_b137):
+def test_torque_outside_table_is_clamped_with_a_notice(tmp_path, tables_b137):
+    """Status OK (a strict master runs on) with one log line naming |T| and the table."""
     slave = make_slave(tmp_path, tables_b137)
     slave.pinion_torque = 500.0
     assert slave.do_step(0.0, 1e-4)
-    assert any("above the stiffness table" in m for m in _logged(slave, "warning"))
+    assert [m for m in _logged(slave, "ok") if "above the stiffness table" in m] == [
+        "pinion_torque |T| = 500 N.m is above the stiffness table [10, 200] N.m: the stiffness harmonics of "
+        "200 N.m are held (the load itself is applied in full); rebuild with a wider --torque-range"]
+    assert not _logged(slave, "warning")
     assert slave._params[kernel.LOAD] == pytest.approx(500.0 / tables_b137["base_radius_pinion"])
     assert slave._coef[0] == pytest.approx(tables_b137["etc"]["mean"][-1])
 
@@ -289,7 +293,7 @@ def test_zero_and_negative_gear_speed_are_documented_behaviour(tmp_path, tables_
     assert any("negative" in m for m in _logged(slave, "ok")) and not _logged(slave, "warning")
 
 
-def test_below_the_table_holds_its_first_point_quietly_and_above_warns_once(tmp_path, tables_b137):
+def test_below_the_table_holds_its_first_point_quietly_and_above_notes_once(tmp_path, tables_b137):
     slave = make_slave(tmp_path, tables_b137, pinion_torque=0.0, gear_speed=0.0)  # a start from rest
     assert not _logged(slave, "warning")
     for torque in (0.0, 3.0, -5.0, 0.0):
@@ -297,10 +301,12 @@ def test_below_the_table_holds_its_first_point_quietly_and_above_warns_once(tmp_
         assert slave.do_step(0.0, 1e-4)
         assert slave._coef[0] == tables_b137["etc"]["mean"][0]  # the lowest point's K0, bit for bit
     assert not _logged(slave, "warning")
-    for torque in (500.0, 600.0, 100.0, 700.0):  # two excursions above the table
+    for torque in (500.0, 600.0, 100.0, 700.0, 150.0, math.nextafter(200.0, 300.0)):  # three excursions above
         slave.pinion_torque = torque
         assert slave.do_step(0.0, 1e-4)
-    assert len([m for m in _logged(slave, "warning") if "above the stiffness table" in m]) == 2
+    notes = [m for m in _logged(slave, "ok") if "above the stiffness table" in m]
+    assert len(notes) == 3 and not _logged(slave, "warning")
+    assert notes[-1].startswith("pinion_torque |T| = 200.00000000000003 N.m is above")  # not "200", as %g printed
 
 
 def test_do_step_before_initialization(tmp_path, tables_b137):
@@ -314,8 +320,38 @@ def test_do_step_before_initialization(tmp_path, tables_b137):
 def test_bad_communication_steps(tmp_path, tables_b137, step):
     slave = make_slave(tmp_path, tables_b137)
     assert slave.do_step(0.0, step) is False
-    assert _logged(slave, "error")
+    assert _logged(slave, "discard") and not _logged(slave, "error")  # a smaller step goes: Discard, as native
     assert slave.do_step(0.0, 1e-4)
+
+
+def test_the_life_cycle_refuses_calls_in_the_wrong_state_and_changes_nothing(tmp_path, tables_b137):
+    """Each call out of order is refused with an error log, as the native runtime's gm_state.c does,
+    and the instance goes on where it was (PythonFMU itself let all of these through)."""
+    (tmp_path / "tables.json").write_text(json.dumps(tables_b137))
+    slave = GearMeshSlave(instance_name="t", resources=str(tmp_path))
+    slave.exit_initialization_mode()  # before enterInitializationMode
+    assert any("only allowed in initialization mode" in m for m in _logged(slave, "error"))
+    assert not slave._initialized
+    slave.setup_experiment(float("nan"))
+    assert any("start time must be finite (got nan)" in m for m in _logged(slave, "error"))
+    slave.setup_experiment(0.0)
+    slave.enter_initialization_mode()
+    slave.exit_initialization_mode()
+    run(slave, 0.002, 1e-4)
+    energy = get(slave, "mesh_potential_energy")
+    slave.log_queue.clear()
+    for call in (lambda: slave.setup_experiment(0.0), slave.enter_initialization_mode, slave.exit_initialization_mode):
+        call()  # in the middle of a run: nothing is re-initialised
+    assert len(_logged(slave, "error")) == 3
+    assert get(slave, "mesh_potential_energy") == energy and slave._state[0] == pytest.approx(0.002)
+    slave.terminate()
+    slave.log_queue.clear()
+    assert slave.do_step(0.002, 1e-4) is False
+    slave.set_real([next(vr for vr, v in slave.vars.items() if v.name == "pinion_torque")], [50.0])
+    assert [m for m in _logged(slave, "error") if "after terminate" in m] == [
+        "doStep called after terminate", "pinion_torque cannot be set after terminate; the value is refused"]
+    slave.terminate()
+    assert any("terminate is only allowed after exitInitializationMode" in m for m in _logged(slave, "error"))
 
 
 @pytest.mark.parametrize(

@@ -119,7 +119,7 @@ def test_fmi_errors_are_statuses_not_crashes(fmus):
     with MeshFMU(fmus["B-1.37"].path) as fmu:
         fmu.step(1e-4)
         fmu.set("pinion_torque", float("nan"))
-        with pytest.raises(FMICallException, match="DoStep failed with status 2"):
+        with pytest.raises(FMICallException, match="DoStep failed with status 3"):  # Error: no retry takes it
             fmu.step(1e-4)
         fmu.set("pinion_torque", 100.0)
         fmu.step(1e-4)  # still usable
@@ -130,8 +130,10 @@ def test_fmi_errors_are_statuses_not_crashes(fmus):
     assert "pinion_torque must be finite" in log and "step size must be finite and > 0" in log
 
 
-def test_invalid_parameter_is_refused_with_message_and_steps_are_discarded(fmus):
-    """No fmi2Fatal (PythonFMU would release its objects twice): an error log, then every doStep discarded."""
+def test_invalid_parameter_is_an_error_and_the_instance_stays_in_initialization(fmus):
+    """No fmi2Fatal (PythonFMU would release its objects twice): exitInitializationMode returns
+    fmi2Error with the reason logged, as in the native runtime; the instance stays in initialization
+    mode, so a valid value and a second exit start it."""
     with pytest.raises(FMUInitializationError, match=r"initialization refused: invalid parameter: half_backlash must be in"):
         MeshFMU(fmus["B-1.37"].path, parameters={"half_backlash": -1e-3})
     from fmpy.fmi2 import FMU2Slave
@@ -140,18 +142,23 @@ def test_invalid_parameter_is_refused_with_message_and_steps_are_discarded(fmus)
     with MeshFMU(md_path) as probe:  # a raw instance with the invalid value, stepped anyway
         raw = FMU2Slave(guid=probe.description.guid, unzipDirectory=probe._dir,
                         modelIdentifier=probe.description.coSimulation.modelIdentifier, instanceName="raw")
-        raw.instantiate(callbacks=probe._callbacks, loggingOn=True)
+        raw.instantiate(callbacks=probe._callbacks, loggingOn=False)
         raw.setupExperiment(startTime=0.0)
         raw.enterInitializationMode()
         raw.setReal([probe.vr("half_backlash")], [-1.0])
-        raw.exitInitializationMode()  # returns OK: PythonFMU cannot return fmi2Error
-        for _ in range(3):
-            with pytest.raises(FMICallException, match="status 2"):
-                raw.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-4)
+        with pytest.raises(FMICallException, match="ExitInitializationMode failed with status 3"):
+            raw.exitInitializationMode()
+        with pytest.raises(FMICallException, match="DoStep failed with status 3"):
+            raw.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-4)
+        raw.setReal([probe.vr("half_backlash")], [1e-5])
+        raw.exitInitializationMode()  # now valid: it starts
+        raw.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-4)
+        raw.terminate()
         raw.freeInstance()
         probe.step(1e-4)  # the other instance still runs
         log = [m for _, m in probe.messages]
-    assert sum("half_backlash must be in" in m and "step refused" in m for m in log) == 3
+    assert sum("half_backlash must be in" in m and "stays in initialization mode" in m for m in log) == 1
+    assert sum("half_backlash must be in" in m and "step refused" in m for m in log) == 1
 
 
 def test_misuse_is_refused_with_an_error_log_never_fatal(fmus):
@@ -159,17 +166,23 @@ def test_misuse_is_refused_with_an_error_log_never_fatal(fmus):
     with MeshFMU(fmus["B-1.37"].path) as fmu:
         raw = fmu.raw
         dte = fmu.get("dte")
-        raw.setReal([fmu.vr("dte")], [1.0])
-        raw.setReal([fmu.vr("equivalent_mass")], [1.0])
-        raw.setReal([999], [1.0])
-        raw.setInteger([fmu.vr("pinion_torque")], [3])
-        assert raw.getReal([999]) == [0.0]
-        raw.setReal([fmu.vr("damping_ratio")], [0.5])  # fixed after initialization
+        refused = [
+            lambda: raw.setReal([fmu.vr("dte")], [1.0]),
+            lambda: raw.setReal([fmu.vr("equivalent_mass")], [1.0]),
+            lambda: raw.setReal([999], [1.0]),
+            lambda: raw.setInteger([fmu.vr("pinion_torque")], [3]),
+            lambda: raw.getReal([999]),
+            lambda: raw.setReal([fmu.vr("damping_ratio")], [0.5]),  # fixed after initialization
+        ]
+        for call in refused:  # each an fmi2Error (PythonFMU alone returned OK), none fmi2Fatal
+            with pytest.raises(FMICallException, match="failed with status 3"):
+                call()
         assert fmu.get("dte") == dte and fmu.get("damping_ratio") == 0.04
         for _ in range(1000):
             fmu.step(1e-5)
         blob = fmu.serialize(fmu.get_state())
-        fmu.set_state(fmu.deserialize((b"not json", 0.0)))  # refused, state kept
+        with pytest.raises(FMICallException, match="failed with status 3"):
+            fmu.set_state(fmu.deserialize((b"not json", 0.0)))  # refused, state kept
         fmu.step(1e-5)
         log = " | ".join(m for s, m in fmu.messages if s == 3)
     assert blob[0]

@@ -188,7 +188,7 @@ MISUSE = {
     "last_successful_time_kept": (1, False), "terminated_not_set": (1, False), "inf_torque": (3, True),
     "nan_speed": (3, True), "zero_step": (2, True), "negative_step": (2, True), "nan_step": (2, True),
     "nan_time": (2, True), "huge_step": (2, True), "recovered": (0, False), "last_successful_time_advanced": (1, False),
-    "torque_outside_table": (1, True), "clamp_warned_once": (0, False), "deserialize_garbage": (3, True),
+    "torque_outside_table": (0, True), "clamp_warned_once": (0, False), "deserialize_garbage": (3, True),
     "deserialize_null": (3, True), "set_state_null": (3, True), "terminate": (0, False),
     "step_after_terminate": (3, True), "set_after_terminate": (3, True), "get_after_terminate": (0, False),
     "reset": (0, False), "init_after_reset": (0, False), "steps_after_reset": (0, False),
@@ -499,14 +499,14 @@ def test_fmi3_status_semantics(native):
         fmu.set("pinion_torque", float("nan"))
         status, last, terminate = _raw_do_step(fmu, 1e-5)
         assert (status, last, terminate) == (3, t, False)  # Error: no retry can take it; the state kept
-        fmu.set("pinion_torque", 500.0)  # outside the table: a warning, the step is taken
+        fmu.set("pinion_torque", 500.0)  # outside the table: OK with a notice, the step is taken
         status, last, terminate = _raw_do_step(fmu, 1e-5)
-        assert status == 1 and last == pytest.approx(t + 1e-5, abs=1e-18) and not terminate
+        assert status == 0 and last == pytest.approx(t + 1e-5, abs=1e-18) and not terminate
         log = [(s, m) for s, m in fmu.messages]
     statuses = {s for s, _ in log}
-    assert statuses == {1, 3}
+    assert statuses == {0, 3}
     assert any("pinion_torque must be finite" in m for s, m in log if s == 3)
-    assert any("above the stiffness table" in m for s, m in log if s == 1)
+    assert any("above the stiffness table" in m for s, m in log if s == 0)
     with pytest.raises(Exception, match="Failed to instantiate"):
         from fmpy.fmi3 import FMU3Slave
 

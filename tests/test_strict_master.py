@@ -9,13 +9,12 @@ logged with a status above OK. It replays the inputs a mesh FMU sees:
 * a start from rest (T = 0, omega = 0) through a torque ramp, a load step and a reversal of torque
   and speed through zero.
 
-The Python runtime runs in the same C master with libpython preloaded, as a non-Python tool hosts it.
+The Python runtime runs in the same C master with nothing preloaded and no Python on PATH: its
+launcher loads the interpreter, as in any non-Python tool.
 """
 
 from __future__ import annotations
 
-import os
-import sys
 import sysconfig
 from pathlib import Path
 
@@ -54,7 +53,7 @@ def meshes(tmp_path_factory):
         folder = tmp_path_factory.mktemp(f"mesh-{runtime}")
         fmpy.extract(str(path), str(folder))
         tables = tables_from_fmu(path)
-        library = next((folder / "binaries" / "linux64").glob("*.so"))
+        library = folder / "binaries" / "linux64" / f"{tables['model_name']}.so"
         out[runtime] = (library, tables["guid"], tables)
     return out
 
@@ -80,11 +79,11 @@ def from_rest_inputs() -> np.ndarray:
 
 
 def _python_env() -> dict:
-    """What a non-Python host needs to run a PythonFMU FMU: libpython preloaded, this Python first
-    on PATH (it decides the environment)."""
+    """A non-Python host's environment for the Python runtime: nothing preloaded and no Python on
+    PATH; the FMU's launcher loads the interpreter that built it."""
     if not LIBPYTHON.is_file():
-        pytest.skip(f"this Python has no shared libpython ({LIBPYTHON}) for a C host to preload")
-    return {"LD_PRELOAD": str(LIBPYTHON), "PATH": os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"]}
+        pytest.skip(f"this Python has no shared libpython ({LIBPYTHON}) for the launcher to load")
+    return {"LD_PRELOAD": "", "PATH": "/usr/bin:/bin", "PYTHONPATH": "", "PYTHONHOME": ""}
 
 
 @pytest.mark.parametrize("runtime", ["native", "python"])
@@ -129,15 +128,46 @@ def test_both_runtimes_give_the_same_bits_under_the_strict_master(host, meshes, 
     assert np.array_equal(runs["native"].outputs, runs["python"].outputs)
 
 
-def test_above_the_table_the_native_runtime_warns_and_the_strict_master_stops(host, meshes, tmp_path):
-    """The real limit stays a Warning: the master stops at the first step above 250 N.m."""
-    library, guid, tables = meshes["native"]
+def test_above_the_table_both_runtimes_note_it_and_the_strict_master_runs_on(host, meshes, tmp_path):
+    """1.2 times the table's top (300 N.m on [10, 250]) from row 4000: every call OK in both
+    runtimes, the same bits, and one notice (status OK) naming |T| and the table."""
     rows = from_rest_inputs()
     rows[4000:, 1] = 300.0
-    run = host.run(library, guid, rows, value_references(tables, OUTPUTS), folder=tmp_path)
-    assert run.returncode == 1
-    assert "fmi2DoStep at row 4000 returned status 1" in run.stdout
-    assert "above the stiffness table [10, 250] N.m" in run.stdout
+    runs = _in_both_runtimes(host, meshes, rows, tmp_path)
+    assert np.array_equal(runs["native"].outputs, runs["python"].outputs)
+    assert runs["native"].outputs[-1, 2] == pytest.approx(300.0 / meshes["native"][2]["base_radius_pinion"], rel=0.05)
+
+
+@pytest.fixture(scope="module")
+def default_meshes(tmp_path_factory):
+    """B-1.37 built as `gear-fmu build B-1.37` builds it (the default table, to 1.5 GPa), both runtimes."""
+    import fmpy
+
+    from gear_fmu.build import build_fmu, default_table
+    from model import load_pair
+
+    pair = load_pair("B-1.37")
+    table = default_table(pair)
+    out = {}
+    for runtime in ("native", "python"):
+        folder = tmp_path_factory.mktemp(f"default-{runtime}")
+        path = build_fmu(pair, folder / "mesh.fmu", table.torque_range, table.torques, runtime=runtime).path
+        fmpy.extract(str(path), str(folder / "x"))
+        tables = tables_from_fmu(path)
+        out[runtime] = (folder / "x" / "binaries" / "linux64" / f"{tables['model_name']}.so", tables["guid"], tables)
+    return out
+
+
+def test_a_default_built_fmu_runs_from_rest_to_one_and_a_half_times_the_old_top_with_every_status_ok(
+        host, default_meshes, tmp_path):
+    """From rest to 300 N.m (1.5 x the old fixed table's 200 N.m), a load step, a reversal to -136 N.m:
+    every call OK in both runtimes, and the same bits."""
+    rows = from_rest_inputs()
+    rows[:, 1] *= 300.0 / 220.0
+    assert rows[:, 1].max() == pytest.approx(300.0)
+    runs = _in_both_runtimes(host, default_meshes, rows, tmp_path)
+    assert np.array_equal(runs["native"].outputs, runs["python"].outputs)
+    assert default_meshes["native"][2]["torque"][-1] == 1120.0
 
 
 @pytest.fixture(scope="module")
@@ -156,7 +186,7 @@ def hunting_meshes(tmp_path_factory):
         folder = tmp_path_factory.mktemp(f"hunting-{runtime}")
         path = build_fmu(pair, folder / "mesh.fmu", (10.0, 250.0), 4, runtime=runtime).path
         fmpy.extract(str(path), str(folder / "x"))
-        library = next((folder / "x" / "binaries" / "linux64").glob("*.so"))
+        library = folder / "x" / "binaries" / "linux64" / f"{tables_from_fmu(path)['model_name']}.so"
         out[runtime] = (library, tables_from_fmu(path)["guid"], tables_from_fmu(path))
     return out
 

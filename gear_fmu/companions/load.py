@@ -13,6 +13,7 @@ file in C, operation for operation (squares as products, so both give the same b
 import math
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu.enums import Fmi2Status
 from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 
 
@@ -90,6 +91,10 @@ class Load(Fmi2Slave):
         self.speed = self.initial_speed
 
     def do_step(self, current_time, step_size):
+        if not math.isfinite(self.torque):  # an Error (the launcher's), as native: no retry takes it
+            self.log(f"input torque must be finite (got {self.torque}); step refused, state kept", Fmi2Status.error)
+            return False
+        before = self.speed, self.work, self.input_work
         resisting = self.load_step_torque if current_time >= self.load_step_time - 1e-12 else self.load_torque
         drive = self.torque - resisting
         w0, h, c, j = self.speed, step_size, self.viscous, self.inertia
@@ -108,4 +113,11 @@ class Load(Fmi2Slave):
             square = w0 * w0 * h + w0 * a * h * h + a * a * (h * h * h) / 3.0
         self.work += c * square + resisting * mean
         self.input_work += self.torque * mean
-        return math.isfinite(self.speed)
+        if not all(math.isfinite(v) for v in (self.speed, self.work, self.input_work)):
+            self.speed, self.work, self.input_work = before  # only a finite end is kept
+            self.log(
+                f"the step at t = {current_time:g} s ended with a non-finite value; step refused, state kept",
+                Fmi2Status.discard,
+            )
+            return False
+        return True

@@ -10,6 +10,7 @@ gear_fmu/native/shaft.c is this file in C, operation for operation.
 import math
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu.enums import Fmi2Status
 from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 
 SUBSTEPS = 16
@@ -77,6 +78,13 @@ class Shaft(Fmi2Slave):
         return (self.torque - shaft) / self.inertia, w - self.output_speed
 
     def do_step(self, current_time, step_size):
+        for name in ("torque", "output_speed"):  # an Error (the launcher's), as native: no retry takes it
+            if not math.isfinite(getattr(self, name)):
+                self.log(
+                    f"input {name} must be finite (got {getattr(self, name)}); step refused, state kept",
+                    Fmi2Status.error,
+                )
+                return False
         h = step_size / SUBSTEPS
         w, phi = self.speed, self.twist
         for _ in range(SUBSTEPS):
@@ -86,5 +94,11 @@ class Shaft(Fmi2Slave):
             a4, b4 = self._rates(w + h * a3, phi + h * b3)
             w += h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
             phi += h / 6.0 * (b1 + 2 * b2 + 2 * b3 + b4)
-        self.speed, self.twist = w, phi
-        return math.isfinite(w) and math.isfinite(phi)
+        if not (math.isfinite(w) and math.isfinite(phi)):
+            self.log(
+                f"the step at t = {current_time:g} s ended with a non-finite value; step refused, state kept",
+                Fmi2Status.discard,
+            )
+            return False
+        self.speed, self.twist = w, phi  # only a finite end is kept
+        return True

@@ -5,8 +5,9 @@
  * logging and FMU states are gm_state.c's.
  *
  * Statuses: a parameter set after initialisation, an output set, an unknown value reference or a
- * wrong type is Error; NaN or inf on an input, a non-positive step, a step that ends non-finite are
- * Discard with the state kept; a normal run returns OK from every call.
+ * wrong type is Error, and so is NaN or inf on an input (no smaller step takes it); a non-positive
+ * step and a step that ends non-finite are Discard with the state kept; a normal run returns OK from
+ * every call.
  */
 #include <math.h>
 #include <stdio.h>
@@ -131,9 +132,9 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
     status = gm_step_problem(m, current_time, step_size);
     if (status != GM_OK) return status;
     for (vr = 0; vr < CP_VARIABLES; ++vr) {
-        if (CAUSALITY[vr] == CP_INPUT && !isfinite(d->value[vr])) {
-            gm_log(m, GM_DISCARD, "input %s must be finite (got %g); step refused, state kept", NAMES[vr], d->value[vr]);
-            return GM_DISCARD;
+        if (CAUSALITY[vr] == CP_INPUT && !isfinite(d->value[vr])) { /* Error, as the mesh: no retry takes it */
+            gm_log(m, GM_ERROR, "input %s must be finite (got %g); step refused, state kept", NAMES[vr], d->value[vr]);
+            return GM_ERROR;
         }
     }
     for (vr = 0; vr < CP_VARIABLES && d->rate[vr] == 0.0 && d->accel[vr] == 0.0; ++vr) {
@@ -311,8 +312,8 @@ gm_status gm_get_derivatives(gm_model *m, double *dx, size_t nx) {
     if (status != GM_OK) return status;
     for (vr = 0; vr < CP_VARIABLES; ++vr) {
         if (CAUSALITY[vr] == CP_INPUT && !isfinite(m->d.value[vr])) {
-            gm_log(m, GM_DISCARD, "input %s must be finite (got %g)", NAMES[vr], m->d.value[vr]);
-            return GM_DISCARD;
+            gm_log(m, GM_ERROR, "input %s must be finite (got %g)", NAMES[vr], m->d.value[vr]);
+            return GM_ERROR;
         }
     }
     cp_rates(&m->d, m->d.state[GM_TIME], dx);

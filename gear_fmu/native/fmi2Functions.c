@@ -7,6 +7,7 @@
  * states. It knows nothing of gears; the model checks the call order and the values.
  * Written against the FMI 2.0 standard headers (fmi2Functions.h, shipped in the FMU's sources).
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -37,15 +38,16 @@ static fmi2Status to_fmi2(gm_status status) {
     }
 }
 
-/* Pass a message to the host's logger: the reason of every status above OK always (as the Modelica
-   Reference-FMUs log errors whatever loggingOn says, so a host that left logging off still learns
-   why a call failed); with logging on, the notices too, filtered by the categories the host chose. */
+/* Pass a message to the host's logger whatever loggingOn says: the reason of every status above OK
+   (as the Modelica Reference-FMUs log errors, so a host that left logging off still learns why a
+   call failed) and the model's notices, which have status OK and come once per event (a torque
+   above the table, a reversed speed), so a strict master runs on and the user still learns of
+   them. With logging on the host's categories filter both. */
 static void log_message(Instance *inst, fmi2Status status, const char *message) {
     char escaped[2048];
     size_t i = 0, j = 0;
     unsigned int category = status == fmi2OK ? 0u : (unsigned int)status;
     if (inst == NULL || inst->functions.logger == NULL || category > 4u) return;
-    if (!inst->logging_on && status == fmi2OK) return;
     if (inst->logging_on && !(inst->categories & (1u << category)) && !(inst->categories & 1u)) return;
     /* The message is a printf format for the host: escape '%'. */
     while (message[i] != '\0' && j + 2 < sizeof escaped) {
@@ -163,6 +165,10 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
     (void)stopTime;
     if (inst->model.d.phase != GM_INSTANTIATED) {
         return refuse(inst, "fmi2SetupExperiment is only allowed after fmi2Instantiate or fmi2Reset");
+    }
+    if (!isfinite(startTime)) { /* refused here, not later at enterInitializationMode, as the Python runtime does */
+        gm_log(&inst->model, GM_ERROR, "the start time must be finite (got %g)", startTime);
+        return fmi2Error;
     }
     inst->setup_start_time = startTime;
     return fmi2OK;

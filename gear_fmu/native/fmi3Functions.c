@@ -37,13 +37,12 @@ static fmi3Status to_fmi3(gm_status status) {
     }
 }
 
-/* The reason of every status above OK always reaches the host (fmi2Functions.c's log_message); with
-   logging on, the notices too, filtered by the categories the host chose. */
+/* The reason of every status above OK and the model's notices (status OK, once per event) always
+   reach the host (fmi2Functions.c's log_message); with logging on, filtered by its categories. */
 static void model_logger(void *context, gm_status status, const char *message) {
     Instance *inst = (Instance *)context;
     unsigned int category = (unsigned int)to_fmi3(status);
     if (inst == NULL || inst->log_message == NULL) return;
-    if (!inst->logging_on && status == GM_OK) return;
     if (inst->logging_on && !(inst->categories & (1u << category)) && !(inst->categories & 1u)) return;
     inst->log_message(inst->environment, to_fmi3(status), CATEGORY_NAMES[category], message);
 }

@@ -912,12 +912,13 @@ static void initialize_state(gm_data *d) {
 }
 
 /* |T| above the table's last torque: the harmonics of that torque are held, which understates the
-   extended contact of a heavier load. Below the first torque (a start from rest, a load reversal
-   through zero) the first point's coefficients hold without a warning: see slave.py's _warn_clamp. */
-static void warn_clamp(const gm_model *m, double torque) {
-    gm_log(m, GM_WARNING,
-           "pinion_torque |T| = %g N.m is above the stiffness table [%g, %g] N.m: the stiffness harmonics of %g N.m "
-           "are held (the load itself is applied in full); rebuild with a wider --torque-range",
+   extended contact of a heavier load; a notice with status OK, once per excursion, so a strict
+   master runs on (see slave.py's _note_clamp). Below the first torque (a start from rest, a load
+   reversal through zero) the first point's coefficients hold quietly. */
+static void note_clamp(const gm_model *m, double torque) {
+    gm_log(m, GM_OK,
+           "pinion_torque |T| = %.17g N.m is above the stiffness table [%.17g, %.17g] N.m: the stiffness harmonics "
+           "of %.17g N.m are held (the load itself is applied in full); rebuild with a wider --torque-range",
            fabs(torque), GM_TORQUE_GRID[0], GM_TORQUE_GRID[GM_TORQUE_POINTS - 1], GM_TORQUE_GRID[GM_TORQUE_POINTS - 1]);
 }
 
@@ -982,10 +983,7 @@ gm_status gm_exit_initialization(gm_model *m) {
     d->fn_step = fn_limited_step(d);
     d->phase = GM_STEPPING;
     d->event_mode = d->model_exchange; /* Model Exchange continues in event mode */
-    if (d->clamp > 0) { /* above the table: a real limit; below it the lowest point holds, quietly */
-        warn_clamp(m, d->pinion_torque);
-        return GM_WARNING;
-    }
+    if (d->clamp > 0) note_clamp(m, d->pinion_torque); /* above the table: a notice; below it, quiet */
     return GM_OK;
 }
 
@@ -1019,18 +1017,14 @@ static int vertex_in(double rate, double accel, double duration, double *t_verte
     return *t_vertex > 0.0 && *t_vertex < duration;
 }
 
-/* The coefficients of torque T with the clamp warning of take_inputs (once per excursion above the table). */
+/* The coefficients of torque T, with the clamp notice of take_inputs (once per excursion above the table). */
 static gm_status torque_coefficients(gm_model *m, double torque) {
     gm_data *d = &m->d;
-    gm_status status = GM_OK;
     int flag = load_coefficients(d, torque);
-    if (flag > 0 && d->clamp <= 0) { /* once per excursion above the table */
-        warn_clamp(m, torque);
-        status = GM_WARNING;
-    }
+    if (flag > 0 && d->clamp <= 0) note_clamp(m, torque); /* once per excursion above the table */
     d->clamp = flag;
     d->fn_step = fn_limited_step(d);
-    return status;
+    return GM_OK;
 }
 
 /* The inputs of the step ahead (co-simulation) or of the point the solver asks for (Model Exchange):

@@ -355,8 +355,25 @@ def _refused(self, *args):
     return False
 
 
+def _drop_repeated_path(folder):
+    """Keep one ``folder`` entry on ``sys.path``: PythonFMU 0.7.0 inserts the resources folder at
+    every instantiation, so sys.path grew by one entry per instance."""
+    if folder and sys.path.count(folder) > 1:
+        first = sys.path.index(folder)
+        sys.path[first + 1 :] = [p for p in sys.path[first + 1 :] if p != folder]
+
+
 class StepRefused(Exception):
-    """A communication step is refused; the message says why."""
+    """A communication step is refused; the message says why, ``status`` how (as the native runtime:
+    Error for what no smaller step can take, Discard for a step the master may retry smaller)."""
+
+    def __init__(self, message, status=Fmi2Status.error):
+        super().__init__(message)
+        self.status = status
+
+
+# The life cycle of an instance, as the native runtime's gm_phase (gm_model.h).
+INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED = 0, 1, 2, 3
 
 
 class UnitReal(Real):
@@ -383,6 +400,7 @@ class GearMeshSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        _drop_repeated_path(self.resources)
         use_kernel(self.resources)
         with open(os.path.join(self.resources, TABLES_FILE), encoding="utf-8") as fh:
             data = json.load(fh)
@@ -452,7 +470,8 @@ class GearMeshSlave(Fmi2Slave):
 
         self._state = kernel.new_state()
         self._params = kernel.new_params()
-        self._initialized = False
+        self._initialized = False  # phase >= STEPPING, kept apart: the per-step paths test it
+        self._phase = INSTANTIATED
         self._pinion_model = False
         self._refusal = None  # why the instance refuses to step (invalid parameters), or None
         self._clamp = 0
@@ -876,6 +895,8 @@ class GearMeshSlave(Fmi2Slave):
                 self.log(f"{var.name} is an output and cannot be set; the value is refused", Fmi2Status.error)
             elif var.causality == Fmi2Causality.local:
                 self.log(f"{var.name} is a constant and cannot be set; the value is refused", Fmi2Status.error)
+            elif self._phase == TERMINATED:
+                self.log(f"{var.name} cannot be set after terminate; the value is refused", Fmi2Status.error)
             elif self._initialized and vr in self._fixed_refs:
                 self.log(f"parameter {var.name} is fixed after initialization; the value is kept", Fmi2Status.error)
             else:
@@ -885,7 +906,7 @@ class GearMeshSlave(Fmi2Slave):
 
     @never_raises(_nothing)
     def set_real(self, vrs, values):
-        if self._real_inputs.issuperset(vrs):  # the per-step case: inputs only
+        if self._real_inputs.issuperset(vrs) and self._phase != TERMINATED:  # the per-step case: inputs only
             super().set_real(vrs, values)
         else:
             super().set_real(*self._accepted(vrs, values, Real, "a Real"))
@@ -931,10 +952,28 @@ class GearMeshSlave(Fmi2Slave):
                 values = []  # a loop, not a comprehension: Python 3.11 makes a frame for each of those
                 for vr in vrs:
                     values.append(getters[vr]())
-                return values
+                if math.isfinite(sum(values)):  # one test for all (a sum of finite values may still overflow)
+                    return values
+                return self._refuse_non_finite(vrs, values)
         except Exception:  # noqa: BLE001 - an unknown reference, or a bug the checked path logs
             pass
-        return self._checked_values(vrs, Real, "a Real", float)
+        values = self._checked_values(vrs, Real, "a Real", float)
+        return values if math.isfinite(sum(values)) else self._refuse_non_finite(vrs, values)
+
+    def _refuse_non_finite(self, vrs, values):
+        """The values of a getReal, with an error log (the launcher's fmi2Error) for the first one that
+        is not finite: never OK with inf or NaN, as in the native runtime (huge but finite inputs can
+        drive an energy past the range of a double)."""
+        for vr, value in zip(vrs, values):
+            if not math.isfinite(value):
+                name = self.vars[vr].name if vr in self.vars else str(vr)
+                self.log(
+                    f"{name} is not finite ({value}) at pinion_torque = {self.pinion_torque:g} N.m and gear_speed = "
+                    f"{self.gear_speed:g} rad/s (beyond what a double represents); the values are returned with Error",
+                    Fmi2Status.error,
+                )
+                break
+        return values
 
     def get_integer(self, vrs):
         try:
@@ -1002,8 +1041,8 @@ class GearMeshSlave(Fmi2Slave):
         return root
 
     # ---------------------------------------------------------------- helpers
-    def _error(self, message):
-        self.log(message, Fmi2Status.error)
+    def _error(self, message, status=Fmi2Status.error):
+        self.log(message, status)
         return False
 
     def _check_parameters(self):
@@ -1119,7 +1158,7 @@ class GearMeshSlave(Fmi2Slave):
 
     def _pinion_kinetic_energy(self):
         """J_p w_p^2 / 2 [J], J_p with the extra inertia (w * w, as the native runtime computes it)."""
-        w = self._pinion_speed()
+        w = float(self._pinion_speed())  # a Python float: an overflow gives inf without a numpy warning
         return 0.5 * (self._pinion_inertia + self.extra_pinion_inertia) * w * w
 
     def _update_outputs(self):
@@ -1148,21 +1187,47 @@ class GearMeshSlave(Fmi2Slave):
         self._update_outputs()
 
     # ---------------------------------------------------------------- FMI calls
+    # The life cycle is checked as the native runtime checks it (gm_state.c), with its messages. A
+    # refused call logs an error and changes nothing; gear-fmu's launcher returns fmi2Error for it
+    # (PythonFMU alone returns OK with the log).
     @never_raises(_nothing)
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self._start_time = float(start_time)
+        if self._phase != INSTANTIATED:
+            self.log("fmi2SetupExperiment is only allowed after fmi2Instantiate or fmi2Reset", Fmi2Status.error)
+        elif not math.isfinite(start_time):
+            self.log(f"the start time must be finite (got {start_time})", Fmi2Status.error)
+        else:
+            self._start_time = float(start_time)
+
+    @never_raises(_nothing)
+    def enter_initialization_mode(self):
+        if self._phase != INSTANTIATED:
+            self.log(
+                "enterInitializationMode is only allowed once, right after instantiation or reset", Fmi2Status.error
+            )
+        else:
+            self._phase = INITIALIZATION
+
+    @never_raises(_nothing)
+    def terminate(self):
+        if self._phase != STEPPING:
+            self.log("terminate is only allowed after exitInitializationMode", Fmi2Status.error)
+        else:
+            self._phase = TERMINATED
+            self._fast = (math.nan, math.nan, math.nan)  # no step after terminate takes the per-step path
 
     @never_raises(_nothing)
     def exit_initialization_mode(self):
+        if self._phase != INITIALIZATION:
+            self.log("exitInitializationMode is only allowed in initialization mode", Fmi2Status.error)
+            return
         problems = self._check_parameters()
         if problems:
             # Raising here would give fmi2Fatal, after which PythonFMU releases its objects twice and
-            # the host dies later. The instance refuses to run instead: every doStep is discarded with
-            # this message (PythonFMU cannot return fmi2Error from exitInitializationMode).
+            # the host dies later. The call is refused with an error log instead, and the instance
+            # stays in initialization mode: set valid values and exit again, or free it.
             self._refusal = "invalid parameter: " + "; ".join(problems)
-            self.log(
-                f"{self._refusal}; every doStep is refused, free the instance and set valid values", Fmi2Status.error
-            )
+            self.log(f"{self._refusal}; the instance stays in initialization mode", Fmi2Status.error)
             return
         self._refusal = None
         self._initialize_state()
@@ -1172,9 +1237,7 @@ class GearMeshSlave(Fmi2Slave):
                 f"the start state is not finite at pinion_torque = {self.pinion_torque:g} N.m and gear_speed = "
                 f"{self.gear_speed:g} rad/s (the inputs are beyond what the mesh can represent)"
             )
-            self.log(
-                f"{self._refusal}; every doStep is refused, free the instance and set valid values", Fmi2Status.error
-            )
+            self.log(f"{self._refusal}; the instance stays in initialization mode", Fmi2Status.error)
             return
         self._state[kernel.TIME] = getattr(self, "_start_time", 0.0)
         self._harmonics = int(self.harmonics)
@@ -1183,11 +1246,14 @@ class GearMeshSlave(Fmi2Slave):
         self._pinion_model = int(self.mass_model) == 1
         self._fn_step = self._fn_limited_step()
         self._initialized = True
+        self._phase = STEPPING
         if self._clamp > 0:
-            self._warn_clamp(self.pinion_torque)
+            self._note_clamp(self.pinion_torque)
 
-    def _warn_clamp(self, torque):
-        """Log that |T| lies above the table (once per excursion): a real limit of the build.
+    def _note_clamp(self, torque):
+        """Log that |T| lies above the table (once per excursion): a real limit of the build, as a
+        notice with status OK, so a strict master runs on (the launcher and the native runtime pass
+        notices to the host whatever loggingOn says).
 
         Above the last torque the harmonics of that torque are held, which understates the contact
         extension (ETC) of the heavier load. Below the first torque (a start from rest, a load
@@ -1197,11 +1263,12 @@ class GearMeshSlave(Fmi2Slave):
         Hertz stiffness goes as F^0.1, Eq. 2.5) and its contact shorter (ETC vanishes with the load),
         so near T = 0 the FMU's natural frequency is that of the table's first torque.
         """
+        top = self._grid[-1]
         self.log(
-            f"pinion_torque |T| = {abs(torque):g} N.m is above the stiffness table "
-            f"[{self._grid[0]:g}, {self._grid[-1]:g}] N.m: the stiffness harmonics of {self._grid[-1]:g} N.m are held "
+            f"pinion_torque |T| = {abs(torque):.17g} N.m is above the stiffness table "
+            f"[{self._grid[0]:.17g}, {top:.17g}] N.m: the stiffness harmonics of {top:.17g} N.m are held "
             f"(the load itself is applied in full); rebuild with a wider --torque-range",
-            Fmi2Status.warning,
+            Fmi2Status.ok,
         )
 
     def do_step(self, current_time, step_size):
@@ -1219,7 +1286,10 @@ class GearMeshSlave(Fmi2Slave):
                     return True
                 state[0] = time_before
                 self._fast = (math.nan, math.nan, math.nan)
-                return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
+                return self._error(
+                    f"the integration diverged in the step at t = {current_time:g} s; step refused, state kept",
+                    Fmi2Status.discard,
+                )
         except Exception:  # noqa: BLE001 - the checked path below logs what goes wrong
             pass
         return self._checked_step(current_time, step_size)
@@ -1230,12 +1300,15 @@ class GearMeshSlave(Fmi2Slave):
         try:
             saved = self._prepare(current_time, step_size)
         except StepRefused as refused:
-            return self._error(str(refused))
+            return self._error(str(refused), refused.status)
         # The kernel writes the state back only when the step ended finite.
         if self._step(step_size) < 0:
             state[kernel.TIME], state[kernel.DTE_RATE], state[kernel.GEAR_SPEED] = saved
             self._fast = (math.nan, math.nan, math.nan)
-            return self._error(f"the integration diverged in the step at t = {current_time:g} s; state kept")
+            return self._error(
+                f"the integration diverged in the step at t = {current_time:g} s; step refused, state kept",
+                Fmi2Status.discard,
+            )
         self._fast = (step_size, self.pinion_torque, self.gear_speed)
         return True
 
@@ -1252,12 +1325,24 @@ class GearMeshSlave(Fmi2Slave):
     def _prepare(self, current_time, step_size):
         """Check a step from ``current_time`` and set the kernel parameters for it; returns the state
         entries to restore if it fails. Raises StepRefused with the message."""
-        if self._refusal:
-            raise StepRefused(f"{self._refusal}; step refused")
-        if not self._initialized:
-            raise StepRefused("doStep called before the FMU was initialized (exitInitializationMode)")
+        if self._phase == TERMINATED:
+            raise StepRefused("doStep called after terminate")
+        if self._phase != STEPPING:
+            raise StepRefused(
+                f"{self._refusal}; step refused"
+                if self._refusal
+                else "doStep called before the FMU was initialized (exitInitializationMode)"
+            )
+        if not math.isfinite(current_time):
+            raise StepRefused(
+                f"communication point must be finite (got {current_time} s); step refused, state kept",
+                Fmi2Status.discard,
+            )
         if not (math.isfinite(step_size) and step_size > 0.0):
-            raise StepRefused(f"communication step size must be finite and > 0 s (got {step_size})")
+            raise StepRefused(
+                f"communication step size must be finite and > 0 s (got {step_size}); step refused, state kept",
+                Fmi2Status.discard,
+            )
         torque, speed = self.pinion_torque, self.gear_speed
         p = self._params
         if torque != self._last_torque or speed != self._last_speed:  # else p is already set for them
@@ -1268,7 +1353,7 @@ class GearMeshSlave(Fmi2Slave):
             if torque != self._last_torque:
                 flag = self._load_coefficients(torque)
                 if flag > 0 and self._clamp <= 0:  # once per excursion above the table
-                    self._warn_clamp(torque)
+                    self._note_clamp(torque)
                 self._clamp = flag
                 self._fn_step = self._fn_limited_step()
             if speed < 0.0 and not self._warned_reverse:
@@ -1284,7 +1369,8 @@ class GearMeshSlave(Fmi2Slave):
         if step_size > MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:  # no division: the limit may be 0
             raise StepRefused(
                 f"communication step {step_size:g} s needs more than {MAX_SUBSTEPS_PER_CALL} sub-steps "
-                f"(sub-step {p[kernel.MAX_STEP]:.3g} s); use a step below {MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:.3g} s"
+                f"(sub-step {p[kernel.MAX_STEP]:.3g} s); use a step below {MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:.3g} s",
+                Fmi2Status.discard,
             )
         state = self._state
         saved = state[kernel.TIME], state[kernel.DTE_RATE], state[kernel.GEAR_SPEED]
@@ -1378,6 +1464,7 @@ class GearMeshSlave(Fmi2Slave):
             "params": self._params.tolist(),
             "coef": self._coef.tolist(),
             "flags": [self._initialized, self._clamp, self._warned_reverse, self._last_torque, self._refusal],
+            "phase": self._phase,
         }
 
     @staticmethod
@@ -1494,6 +1581,11 @@ class GearMeshSlave(Fmi2Slave):
             return f"the sub-step limit must be >= 0 s (got {state['params'][kernel.MAX_STEP]})"
         if flags[0] and not math.isfinite(flags[3]):
             return f"the torque of the coefficients must be finite (got {flags[3]})"
+        phase = state.get("phase", STEPPING if flags[0] else INSTANTIATED)  # a state saved before phases
+        if not (isinstance(phase, int) and not isinstance(phase, bool) and INSTANTIATED <= phase <= TERMINATED):
+            return f"phase must be an integer in [{INSTANTIATED}, {TERMINATED}] (got {phase!r})"
+        if (phase >= STEPPING) != flags[0]:
+            return f"phase {phase} does not fit the initialized flag {flags[0]}"
         return None
 
     def _restored_problem(self):
@@ -1547,6 +1639,7 @@ class GearMeshSlave(Fmi2Slave):
         self._params[:] = state["params"]
         self._coef = np.array(state["coef"], dtype=float)
         self._initialized, self._clamp, self._warned_reverse, self._last_torque, self._refusal = state["flags"]
+        self._phase = state.get("phase", STEPPING if self._initialized else INSTANTIATED)
         self._last_speed = math.nan  # the restored parameters are set again at the next step
         self._fast = (math.nan, math.nan, math.nan)
         self._harmonics = int(self.harmonics)

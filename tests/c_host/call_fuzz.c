@@ -7,6 +7,9 @@
  *
  *   call_fuzz SEQUENCES SEED VARIABLES [me]
  *
+ * Linked with tests/c_host/dl_forward.c instead of the sources, it drives the FMU library named by
+ * $FUZZ_FMU_LIBRARY, instantiated with $FUZZ_RESOURCE_URI four times in five (the Python runtime).
+ *
  * Each sequence instantiates (co-simulation, or Model Exchange with "me"; now and then with a wrong
  * GUID, an odd resource URI or no logger) and makes up to 60 calls drawn at random from every FMI
  * 2.0 function of the interface, in any order (the wrong ones included), with arguments drawn from
@@ -77,11 +80,14 @@ static fmi2Status counted(fmi2Status status) {
 static fmi2Component instantiate(const fmi2CallbackFunctions *cb) {
     static const char *uris[] = {"file:///tmp/resources", "file:/tmp/resources", "file://localhost/tmp/resources", "",
                                  "not a uri"};
+    const char *resources = getenv("FUZZ_RESOURCE_URI"); /* an FMU that reads its resources (dl_forward.c) */
+    const char *uri = uris[pick(5)];
     const char *guid = pick(20) == 0 ? "{wrong}" : INSTANTIATION_TOKEN;
     fmi2Type type = model_exchange ? fmi2ModelExchange : fmi2CoSimulation;
     if (pick(30) == 0) type = model_exchange ? fmi2CoSimulation : fmi2ModelExchange;
     calls += 1;
-    return fmi2Instantiate(pick(30) == 0 ? NULL : "fuzz", type, guid, uris[pick(5)], cb, fmi2False, pick(2));
+    if (resources != NULL && pick(5) != 0) uri = resources;
+    return fmi2Instantiate(pick(30) == 0 ? NULL : "fuzz", type, guid, uri, cb, fmi2False, pick(2));
 }
 
 static void one_sequence(void) {
