@@ -240,7 +240,8 @@ def test_directional_derivatives_match_central_differences(me_fmus, case):
 
 def test_a_strict_host_sees_only_ok_from_a_start_from_rest(me_fmus):
     """Gear speed and torque zero at the start (the table's lowest point holds quietly), then a
-    run through the whole ME cycle: every call returns OK."""
+    run through the whole ME cycle to 300 N.m, 1.5 times the table's top (its top holds, with a
+    notice; this was a Warning, and fmusim's CVODE failed on it): every call returns OK."""
     statuses = []
 
     def log_call(message: str) -> None:
@@ -248,7 +249,7 @@ def test_a_strict_host_sees_only_ok_from_a_start_from_rest(me_fmus):
 
     for version in (2, 3):
         statuses.clear()  # (fmpy logs freeInstance, which returns nothing, without a status)
-        signals = np.array([(0.0, 0.0, 0.0), (0.02, 100.0, 300.0)],
+        signals = np.array([(0.0, 0.0, 0.0), (0.02, 300.0, 300.0)],
                            dtype=[("time", float), ("pinion_torque", float), ("gear_speed", float)])
         simulate_fmu(str(me_fmus[version].path), fmi_type="ModelExchange", solver="CVode", stop_time=0.02,
                      output_interval=1e-4, start_values={"pinion_torque": 0.0, "gear_speed": 0.0}, input=signals,
