@@ -11,7 +11,7 @@ timed in this run; each ratio is of two numbers measured here:
    limit of fmpy's ctypes calls; the Python FMU against the empty PythonFMU slave (its limit);
    and the RK45 slave against ours.
 2. **doStep alone in a C host** (``tests/c_host/fmi2_host.c``): the native FMU against the Python
-   one, which a C host can only load with libpython preloaded.
+   one, which its launcher starts there with nothing preloaded.
 3. **Start-up**: a fresh process instantiates, initialises and takes the first step, in the C
    host and under fmpy (fmpy's unzip of the FMU reported apart): the Python FMU with its kernel
    compiled into it as a C library (the default where a compiler is found), and with the numba
@@ -29,7 +29,6 @@ import json
 import math
 import subprocess
 import sys
-import sysconfig
 import tempfile
 import time
 import zipfile
@@ -206,8 +205,9 @@ def c_host(folder: Path, compiler: str) -> Path:
     return exe
 
 
-def host_bench(exe: Path, fmu: Path, folder: Path, steps: int, python_host: bool, step: float = 1e-4) -> tuple[float, float, float]:
-    """(doStep, set+doStep+get, start-up) [s] from the C host; the Python FMU needs libpython preloaded."""
+def host_bench(exe: Path, fmu: Path, folder: Path, steps: int, step: float = 1e-4) -> tuple[float, float, float]:
+    """(doStep, set+doStep+get, start-up) [s] from the C host, nothing preloaded and no Python on PATH
+    (the Python FMU's launcher loads its interpreter)."""
     target = folder / f"{fmu.stem}-host"
     with zipfile.ZipFile(fmu) as z:
         z.extractall(target)
@@ -216,9 +216,6 @@ def host_bench(exe: Path, fmu: Path, folder: Path, steps: int, python_host: bool
     ident = md.split('modelIdentifier="', 1)[1].split('"', 1)[0]
     lib = target / "binaries" / "linux64" / f"{ident}.so"
     env = {"PATH": "/usr/bin:/bin"}
-    if python_host:
-        libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
-        env = {"LD_PRELOAD": str(libpython), "PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin"}
     runs = []
     for _ in range(3):
         out = subprocess.run([str(exe), "bench", str(lib), guid, str(steps), repr(step)], capture_output=True, text=True, env=env,
@@ -270,7 +267,7 @@ def main(argv=None):
         per = {k: v / steps * 1e6 for k, v in t.items()}
 
         exe = c_host(tmp, compiler)
-        host = {h: (host_bench(exe, native2, tmp, 100_000, False, h), host_bench(exe, python_fmu, tmp, 20_000, True, h))
+        host = {h: (host_bench(exe, native2, tmp, 100_000, h), host_bench(exe, python_fmu, tmp, 20_000, h))
                 for h in (1e-4, 1e-5)}
         host_native, host_python = host[1e-4]
         start_native = startup_fmpy(native2)
@@ -311,7 +308,7 @@ def main(argv=None):
               f" -> native {pyt[0] / nat[0]:5.1f}x faster (target >= 20x); set+doStep+get native {nat[1] * 1e6:6.2f} us,"
               f" Python {pyt[1] * 1e6:6.2f} us")
     print(f"   start-up to the end of the first step: native {host_native[2] * 1e3:7.2f} ms   "
-          f"Python {host_python[2] * 1e3:7.1f} ms (libpython preloaded)")
+          f"Python {host_python[2] * 1e3:7.1f} ms (its launcher loads libpython)")
     print("\n3. start-up in a fresh Python process under fmpy, best of 3 (fmpy import + unzip | instantiate .. first step)")
     print(f"   native FMU   {start_native[0] * 1e3:7.1f} ms | {start_native[1] * 1e3:7.2f} ms   (target <= 10 ms)")
     print(f"   Python FMU   {start_python[0] * 1e3:7.1f} ms | {start_python[1] * 1e3:7.1f} ms   "
