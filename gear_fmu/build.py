@@ -577,7 +577,7 @@ def build_fmu(
         with zipfile.ZipFile(built) as z:
             if f"binaries/linux64/{model_name}.so" not in z.namelist():
                 raise RuntimeError(f"the FMU built for {pair.name!r} lacks binaries/linux64/{model_name}.so")
-        launcher = add_launcher(Path(built), model_name)
+        launcher = add_launcher(Path(built))
         shutil.copyfile(built, output)
     return FmuSpec(
         path=output,

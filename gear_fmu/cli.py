@@ -359,12 +359,8 @@ def _hunting(model, args, started) -> int:
     return 0
 
 
-def _table_range(pair, torque_range, covering: float | None) -> tuple[float, float]:
-    """The stiffness-table range to build: the user's (checked), or the pair's default."""
-    from .build import default_torque_range
-
-    if torque_range is None:
-        return default_torque_range(pair, covering)
+def _table_range(torque_range, covering: float | None) -> tuple[float, float]:
+    """The user's --torque-range, checked to hold ``covering`` (the default table is ``default_table``'s)."""
     lo, hi = (float(v) for v in torque_range)
     if covering is not None and not lo <= abs(covering) <= hi:
         raise UsageError(f"--torque {covering:g} N.m lies outside --torque-range {lo:g} {hi:g}; widen the range")
@@ -398,7 +394,7 @@ def cmd_build(args) -> int:
     spec = build_fmu(
         pair,
         output,
-        table.torque_range if table else _table_range(pair, args.torque_range, None),
+        table.torque_range if table else _table_range(args.torque_range, None),
         torques,
         runtime=args.runtime,
         fmi_version=args.fmi,
@@ -478,7 +474,7 @@ def _sweep_source(args):
         table = default_table(pair, torque)
         torque_range, torques = table.torque_range, table.torques
     if torque_range is None:
-        torque_range = _table_range(pair, args.torque_range, torque)
+        torque_range = _table_range(args.torque_range, torque)
     return cached_fmu(pair, torque_range, torques, runtime=args.runtime, fmi_version=args.fmi), torque, {}
 
 

@@ -11,7 +11,6 @@ when the host has none, checks the GUID and the resource folder, turns the slave
 
 from __future__ import annotations
 
-import re
 import site
 import sys
 import sysconfig
@@ -92,14 +91,7 @@ def config_header(guid: str, libpython: Path) -> str:
     )
 
 
-def _guid(model_description: bytes) -> str:
-    found = re.search(rb'\bguid="([^"]+)"', model_description)
-    if found is None:
-        raise RuntimeError("the FMU's modelDescription.xml has no guid")
-    return found.group(1).decode()
-
-
-def add_launcher(fmu: Path, model_identifier: str) -> LauncherResult:
+def add_launcher(fmu: Path) -> LauncherResult:
     """Put the launcher in front of PythonFMU's Linux library in the FMU at ``fmu`` (rewritten in place).
 
     The launcher is compiled here, for x86_64 Linux, with this interpreter's libpython and
@@ -107,6 +99,8 @@ def add_launcher(fmu: Path, model_identifier: str) -> LauncherResult:
     without a shared libpython) the FMU keeps PythonFMU's library alone, and the note says what a
     non-Python host then lacks.
     """
+    from fmpy import read_model_description
+
     from .native_export import NativeBuildError, find_compiler, standard_header
     from .platforms import compile_shared_library, host_platform
 
@@ -118,6 +112,8 @@ def add_launcher(fmu: Path, model_identifier: str) -> LauncherResult:
         return LauncherResult(False, f"linux64: {bare} (this Python has no shared libpython to load)")
     if find_compiler() is None:
         return LauncherResult(False, f"linux64: {bare} (no C compiler found for the launcher)")
+    description = read_model_description(str(fmu))
+    model_identifier = description.coSimulation.modelIdentifier
     library = f"binaries/linux64/{model_identifier}.so"
     with zipfile.ZipFile(fmu) as z:
         members = {info.filename: (info, z.read(info)) for info in z.infolist()}
@@ -126,7 +122,7 @@ def add_launcher(fmu: Path, model_identifier: str) -> LauncherResult:
     native = resources.files("gear_fmu.native")
     sources = {name: standard_header(name) for name in HEADERS}
     sources["launcher.c"] = native.joinpath("launcher.c").read_bytes()
-    sources["launcher_config.h"] = config_header(_guid(members["modelDescription.xml"][1]), libpython).encode()
+    sources["launcher_config.h"] = config_header(description.guid, libpython).encode()
     with tempfile.TemporaryDirectory(prefix="gear_fmu_launcher_") as tmp:
         binary = Path(tmp) / "launcher.so"
         try:

@@ -60,9 +60,6 @@ DEFAULT_EXPERIMENTS = {"drivetrain": (0.35, 1e-5), "two-stage": (0.15, 5e-6)}
 SYSTEM_NAMES = tuple(DEFAULT_EXPERIMENTS)
 
 
-COMPANION_CLASSES = {"motor": "Motor", "load": "Load", "shaft": "Shaft"}  # each file's Fmi2Slave: the model identifier
-
-
 def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python") -> Path:
     """The FMU of a companion (``motor``, ``load`` or ``shaft``), built once per source version:
     a PythonFMU slave (``runtime="python"``) or plain C (``"native"``, gear_fmu.companion_export)."""
@@ -100,7 +97,7 @@ def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python"
             sys.path.insert(0, tmp)  # the builder imports the script, which imports the guard
             try:
                 built = FmuBuilder.build_FMU(script, dest=Path(tmp) / "out", project_files=[module])
-                add_launcher(Path(built), COMPANION_CLASSES[name])
+                add_launcher(Path(built))
             finally:
                 sys.path.remove(tmp)
                 sys.modules.pop(EXIT_GUARD, None)

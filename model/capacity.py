@@ -59,14 +59,9 @@ def pitch_contact_stress(pair: GearPair, torque: float, mesh: MeshGeometry | Non
 
 def torque_at_contact_stress(pair: GearPair, sigma: float, mesh: MeshGeometry | None = None) -> float:
     """T [N m]: the pinion torque whose nominal pitch-point contact stress is ``sigma`` [Pa], the
-    inverse of :func:`pitch_contact_stress`: from sigma^2 = F_n E' / (2 pi b rho_red) with
-    F_n = T / r_b1, T = 2 pi b rho_red r_b1 sigma^2 / E'."""
-    mesh = mesh_geometry(pair) if mesh is None else mesh
-    rho_1 = mesh.pinion.base_radius * math.tan(mesh.pressure_angle)
-    rho_2 = mesh.gear.base_radius * math.tan(mesh.pressure_angle)
-    rho_red = rho_1 * rho_2 / (rho_1 + rho_2)
-    e_plane = pair.youngs_modulus / (1.0 - pair.poisson_ratio**2)
-    return 2.0 * math.pi * pair.face_width * rho_red * mesh.pinion.base_radius * sigma**2 / e_plane
+    inverse of :func:`pitch_contact_stress`: sigma goes as sqrt(T) (sigma^2 = F_n E' / (2 pi b
+    rho_red), F_n = T / r_b1), so T = (sigma / sigma(1 N m))^2 N m."""
+    return (sigma / pitch_contact_stress(pair, 1.0, mesh)) ** 2
 
 
 def table_contact_stress(pair: GearPair) -> float:

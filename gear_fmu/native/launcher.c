@@ -446,57 +446,24 @@ fmi2Status fmi2Reset(fmi2Component c) { FORWARD(c, reset(inst->component)); }
 
 /* ------------------------------------------------------------------ variables */
 
-#define CHECK_ARRAYS(vr, nvr, value)                                                             \
-    if ((nvr) > 0 && ((vr) == NULL || (value) == NULL))                                         \
-    return refuse(inst, "variable access: a NULL array was passed with n > 0")
+/* One get or set of the variables, its arrays checked: fmi2<Name> forwarding to inner.<field>. */
+#define ACCESS(Name, field, Type)                                                                  \
+    fmi2Status fmi2##Name(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, Type value[]) { \
+        BEGIN(c);                                                                                  \
+        if (nvr > 0 && (vr == NULL || value == NULL)) {                                            \
+            return refuse(inst, "variable access: a NULL array was passed with n > 0");            \
+        }                                                                                          \
+        return outcome(inst, inner.field(inst->component, vr, nvr, value));                        \
+    }
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    BEGIN(c);
-    CHECK_ARRAYS(vr, nvr, value);
-    return outcome(inst, inner.get_real(inst->component, vr, nvr, value));
-}
-
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-    BEGIN(c);
-    CHECK_ARRAYS(vr, nvr, value);
-    return outcome(inst, inner.get_integer(inst->component, vr, nvr, value));
-}
-
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-    BEGIN(c);
-    CHECK_ARRAYS(vr, nvr, value);
-    return outcome(inst, inner.get_boolean(inst->component, vr, nvr, value));
-}
-
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-    BEGIN(c);
-    CHECK_ARRAYS(vr, nvr, value);
-    return outcome(inst, inner.get_string(inst->component, vr, nvr, value));
-}
-
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    BEGIN(c);
-    CHECK_ARRAYS(vr, nvr, value);
-    return outcome(inst, inner.set_real(inst->component, vr, nvr, value));
-}
-
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-    BEGIN(c);
-    CHECK_ARRAYS(vr, nvr, value);
-    return outcome(inst, inner.set_integer(inst->component, vr, nvr, value));
-}
-
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-    BEGIN(c);
-    CHECK_ARRAYS(vr, nvr, value);
-    return outcome(inst, inner.set_boolean(inst->component, vr, nvr, value));
-}
-
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-    BEGIN(c);
-    CHECK_ARRAYS(vr, nvr, value);
-    return outcome(inst, inner.set_string(inst->component, vr, nvr, value));
-}
+ACCESS(GetReal, get_real, fmi2Real)
+ACCESS(GetInteger, get_integer, fmi2Integer)
+ACCESS(GetBoolean, get_boolean, fmi2Boolean)
+ACCESS(GetString, get_string, fmi2String)
+ACCESS(SetReal, set_real, const fmi2Real)
+ACCESS(SetInteger, set_integer, const fmi2Integer)
+ACCESS(SetBoolean, set_boolean, const fmi2Boolean)
+ACCESS(SetString, set_string, const fmi2String)
 
 /* ------------------------------------------------------------------ FMU states */
 
