@@ -71,12 +71,22 @@ def test_the_data_as_written_say_why_they_need_a_backlash():
     assert geo.half_backlash(pair) == pytest.approx((20e-6 * math.cos(math.radians(20)) - 6.0e-8) / 2, rel=1e-3)
 
 
-@pytest.mark.parametrize("name", sorted(builtin_pairs()))
+def _unshifted(name: str) -> bool:
+    pair = load_pair(name)
+    return not (pair.pinion.profile_shift or pair.gear.profile_shift or pair.centre_distance is not None)
+
+
+UNSHIFTED = sorted(name for name in builtin_pairs() if _unshifted(name))
+
+
+def test_the_built_in_pairs_are_unshifted_but_fzg_c():
+    assert sorted(builtin_pairs()) == sorted([*UNSHIFTED, "fzg-c"])
+
+
+@pytest.mark.parametrize("name", UNSHIFTED)
 def test_unshifted_pairs_keep_the_paper_geometry_bit_for_bit(name):
     """x = 0 on the standard centre distance: Appendix C's formulas, evaluated here, to the last bit."""
     pair = load_pair(name)
-    if pair.pinion.profile_shift or pair.gear.profile_shift or pair.centre_distance is not None:
-        pytest.skip("a shifted pair")
     g = mesh_geometry(pair)
     a, zp = pair.pressure_angle, pair.pinion.teeth
     assert g.pressure_angle == a
