@@ -42,7 +42,7 @@ from model import GearPair, ModelOptions, build_model, stiffness_table
 from model.geometry import body_inertia, half_backlash
 
 from .launcher import add_launcher
-from .variables import UNITS, variables
+from .variables import DEPENDENCIES, UNITS, variables
 
 __all__ = [
     "FmuSpec",
@@ -550,6 +550,7 @@ def build_fmu(
         )
         source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
         source = substitute(source, "from gear_fmu.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}")
+        source = substitute(source, "DEPENDENCIES: dict = {}  # @dependencies", f"DEPENDENCIES = {DEPENDENCIES!r}")
         ranges = {v.name: (v.min, v.max) for v in variables(tables) if v.min is not None or v.max is not None}
         source = substitute(source, "RANGES: dict = {}  # @ranges", f"RANGES = {ranges!r}")
         descriptions = {v.name: v.description for v in variables(tables)}

@@ -31,6 +31,7 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 import numpy as np
 
 from .variables import (
+    DEPENDENCIES,
     DERIVATIVES,
     DISPLAY_UNITS,
     EVENT_INDICATORS,
@@ -292,34 +293,6 @@ def _type_attributes(var: Variable) -> dict[str, str]:
     return attrs
 
 
-# What each output and state derivative depends on in Model Exchange, among the knowns (the inputs
-# and the continuous states): the C model's me_evaluate reads these and no others. A state that is an
-# output depends on itself; contact_state, a discrete output, declares no list (it may depend on any).
-_MESH = ("dte", "velocity_state", "mesh_phase", "pinion_torque", "gear_speed")
-_DEPENDENCIES: dict[str, tuple[str, ...]] = {
-    "pinion_speed": ("velocity_state", "gear_speed"),
-    "gear_torque": _MESH,
-    "dte": ("dte",),
-    "dte_rate": ("velocity_state", "gear_speed"),
-    "mesh_force": _MESH,
-    "mesh_stiffness": ("mesh_phase", "pinion_torque"),
-    "mesh_frequency": ("gear_speed",),
-    "mesh_dissipated_energy": ("mesh_dissipated_energy",),
-    "mesh_potential_energy": ("dte", "mesh_phase", "pinion_torque"),
-    "input_work": ("input_work",),
-    "output_work": ("output_work",),
-    "pinion_kinetic_energy": ("velocity_state", "gear_speed"),
-    "mesh_damping": ("pinion_torque",),
-    "unloaded_transmission_error": ("mesh_phase", "pinion_torque"),
-    "static_transmission_error": ("mesh_phase", "pinion_torque"),
-    "der(velocity_state)": _MESH,
-    "der(mesh_phase)": ("gear_speed",),
-    "der(mesh_dissipated_energy)": ("velocity_state", "mesh_phase", "pinion_torque", "gear_speed"),
-    "der(input_work)": ("velocity_state", "pinion_torque", "gear_speed"),
-    "der(output_work)": _MESH,
-}
-
-
 def _root(
     fmi_version: int, model_name: str, token: str, description: str, indicators: int = len(EVENT_INDICATORS)
 ) -> Element:
@@ -460,9 +433,9 @@ def model_description(tables: dict, model_identifier: str, token: str, fmi_versi
             SubElement(sv, var.type, type_attrs)
 
         def deps2(name: str) -> dict[str, str]:
-            if name not in _DEPENDENCIES:
+            if name not in DEPENDENCIES:
                 return {}
-            return {"dependencies": " ".join(str(i) for i in sorted(index[k] for k in _DEPENDENCIES[name]))}
+            return {"dependencies": " ".join(str(i) for i in sorted(index[k] for k in DEPENDENCIES[name]))}
 
         structure = SubElement(root, "ModelStructure")
         outputs = SubElement(structure, "Outputs")
@@ -506,9 +479,9 @@ def model_description(tables: dict, model_identifier: str, token: str, fmi_versi
             SubElement(model_vars, fmi3_type[var.type], attrs)
 
         def deps3(name: str) -> dict[str, str]:
-            if name not in _DEPENDENCIES:
+            if name not in DEPENDENCIES:
                 return {}
-            refs = sorted(by_name[k].value_reference for k in _DEPENDENCIES[name])
+            refs = sorted(by_name[k].value_reference for k in DEPENDENCIES[name])
             return {"dependencies": " ".join(str(r) for r in refs)}
 
         structure = SubElement(root, "ModelStructure")

@@ -29,7 +29,39 @@ __all__ = [
     "STATE_NOMINALS",
     "TIME_VALUE_REFERENCE",
     "MASS_MODELS",
+    "DEPENDENCIES",
 ]
+
+# What each output and state derivative depends on, among the knowns (the inputs and, in Model
+# Exchange, the continuous states): the C model's me_evaluate reads these and no others. A state that
+# is an output depends on itself; contact_state, a discrete output, declares no list (it may depend on
+# any). Co-simulation has the same dependencies on the inputs (both runtimes' direct feedthrough:
+# gearmesh.c's cs_feed_through, slave.py's _feed_through), so one ModelStructure holds for both
+# interfaces, and the Python FMU declares the inputs of these lists.
+_MESH_KNOWNS = ("dte", "velocity_state", "mesh_phase", "pinion_torque", "gear_speed")
+DEPENDENCIES: dict[str, tuple[str, ...]] = {
+    "pinion_speed": ("velocity_state", "gear_speed"),
+    "gear_torque": _MESH_KNOWNS,
+    "dte": ("dte",),
+    "dte_rate": ("velocity_state", "gear_speed"),
+    "mesh_force": _MESH_KNOWNS,
+    "mesh_stiffness": ("mesh_phase", "pinion_torque"),
+    "mesh_frequency": ("gear_speed",),
+    "mesh_dissipated_energy": ("mesh_dissipated_energy",),
+    "mesh_potential_energy": ("dte", "mesh_phase", "pinion_torque"),
+    "input_work": ("input_work",),
+    "output_work": ("output_work",),
+    "pinion_kinetic_energy": ("velocity_state", "gear_speed"),
+    "mesh_damping": ("pinion_torque",),
+    "unloaded_transmission_error": ("mesh_phase", "pinion_torque"),
+    "static_transmission_error": ("mesh_phase", "pinion_torque"),
+    "der(velocity_state)": _MESH_KNOWNS,
+    "der(mesh_phase)": ("gear_speed",),
+    "der(mesh_dissipated_energy)": ("velocity_state", "mesh_phase", "pinion_torque", "gear_speed"),
+    "der(input_work)": ("velocity_state", "pinion_torque", "gear_speed"),
+    "der(output_work)": _MESH_KNOWNS,
+}
+
 
 # Base-unit exponents of each unit (FMI <BaseUnit>).
 UNITS: dict[str, dict[str, int]] = {

@@ -981,6 +981,8 @@ gm_status gm_exit_initialization(gm_model *m) {
     }
     d->state[GM_TIME] = d->start_time;
     d->fn_step = fn_limited_step(d);
+    d->output_torque = d->pinion_torque;
+    d->output_speed = d->gear_speed;
     d->phase = GM_STEPPING;
     d->event_mode = d->model_exchange; /* Model Exchange continues in event mode */
     if (d->clamp > 0) note_clamp(m, d->pinion_torque); /* above the table: a notice; below it, quiet */
@@ -1105,6 +1107,8 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
         d->speed_rate = 0.0;
         d->torque_accel = 0.0;
         d->speed_accel = 0.0;
+        d->output_torque = d->pinion_torque; /* the outputs are those of the inputs' trajectory */
+        d->output_speed = d->gear_speed;
         *last_time = d->state[GM_TIME];
         return end > status ? end : status;
     }
@@ -1125,7 +1129,31 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
             return GM_DISCARD;
         }
     }
+    d->output_torque = d->pinion_torque;
+    d->output_speed = d->gear_speed;
     *last_time = d->state[GM_TIME];
+    return status;
+}
+
+/* Co-simulation's direct feedthrough, the one Model Exchange has (and the one ModelStructure
+   declares for both): an output read after a new pinion_torque or gear_speed, before the next
+   doStep, is the output at the current state with the new inputs, as doStep would start from it.
+   The inputs are taken as doStep takes them (the coefficients of the new torque; with the pinion
+   mass model, the jump q' = R_bp w_p - R_bg w_g of a new gear speed, w_p being the state), and the
+   outputs are stored as initialisation stores them. Error, and the last step's outputs kept, for an
+   input that is not finite. The next doStep then finds its inputs taken, so its result is the same
+   bit for bit whether or not the outputs were read in between (slave.py's _feed_through). */
+static gm_status cs_feed_through(gm_model *m) {
+    gm_data *d = &m->d;
+    gm_status status = take_inputs(m, "; the outputs are those of the last step");
+    if (status > GM_WARNING) return status;
+    if (d->mass_model == 1 && d->gear_speed != d->state[GM_GEAR_SPEED]) {
+        d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (d->gear_speed - d->state[GM_GEAR_SPEED]);
+    }
+    d->state[GM_GEAR_SPEED] = d->gear_speed;
+    outputs(d->state, d->coef, d->active_harmonics, d->params, knots_of(d));
+    d->output_torque = d->pinion_torque;
+    d->output_speed = d->gear_speed;
     return status;
 }
 
@@ -1879,11 +1907,17 @@ static gm_status get_real(gm_model *m, unsigned int vr, double *value) {
         if (d->model_exchange && d->phase == GM_STEPPING) { /* the host moved the states or the inputs */
             status = me_refresh(m, point);
             if (status > GM_WARNING) return status;
-        } else if (vr == VR_DER_VELOCITY_STATE || vr == VR_DER_MESH_PHASE || vr == VR_DER_MESH_DISSIPATED_ENERGY ||
-                   vr == VR_DER_INPUT_WORK || vr == VR_DER_OUTPUT_WORK || vr == VR_DRIVE_FLANK_OVERLAP ||
-                   vr == VR_BACK_FLANK_OVERLAP) {
-            /* co-simulation: at the state, with the torque and gear speed it was integrated with */
-            me_evaluate(d, NULL, point, NULL);
+        } else {
+            if (d->phase == GM_STEPPING && (d->pinion_torque != d->output_torque || d->gear_speed != d->output_speed)) {
+                status = cs_feed_through(m); /* new inputs since the outputs were computed */
+                if (status > GM_WARNING) return status;
+            }
+            if (vr == VR_DER_VELOCITY_STATE || vr == VR_DER_MESH_PHASE || vr == VR_DER_MESH_DISSIPATED_ENERGY ||
+                vr == VR_DER_INPUT_WORK || vr == VR_DER_OUTPUT_WORK || vr == VR_DRIVE_FLANK_OVERLAP ||
+                vr == VR_BACK_FLANK_OVERLAP) {
+                /* co-simulation: at the state, with the torque and gear speed of its outputs */
+                me_evaluate(d, NULL, point, NULL);
+            }
         }
         switch (vr) {
         case VR_MESH_PHASE: *value = d->state[GM_PHASE]; return status;
@@ -2119,6 +2153,11 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
     if (!(isfinite(d->torque_rate) && isfinite(d->speed_rate) && isfinite(d->torque_accel) && isfinite(d->speed_accel))) {
         snprintf(message, size, "the input derivatives must be finite (got %g N.m/s, %g rad/s2, %g N.m/s2, %g rad/s3)",
                  d->torque_rate, d->speed_rate, d->torque_accel, d->speed_accel);
+        return 1;
+    }
+    if (!(isfinite(d->output_torque) && isfinite(d->output_speed))) {
+        snprintf(message, size, "the inputs of the outputs must be finite (got %g N.m, %g rad/s)", d->output_torque,
+                 d->output_speed);
         return 1;
     }
     if (!isfinite(d->last_torque)) {

@@ -88,6 +88,8 @@ typedef struct {
     double speed_rate;             /* d w_g / dt over the next step only [rad/s^2] (0: w_g held) */
     double torque_accel;           /* d2T/dt2 over the next step only [N m/s^2] (0: a ramp or held) */
     double speed_accel;            /* d2 w_g / dt2 over the next step only [rad/s^3] */
+    double output_torque;          /* co-simulation: the pinion_torque and gear_speed set when the outputs */
+    double output_speed;           /* were last computed [N m], [rad/s]; a new value brings them up to date */
 } gm_data;
 
 struct gm_model {
@@ -98,8 +100,8 @@ struct gm_model {
 
 /* The serialised state's format (gm_state.c) and the check of deserialised data (gearmesh.c). */
 #define GM_SERIAL_MAGIC "GEARFMU"
-#define GM_SERIAL_VERSION 6u /* 3: the unloaded transmission error; 4: the hunting-period knots; 5: Model Exchange,
-                                 input derivatives; 6: second-order input derivatives */
+#define GM_SERIAL_VERSION 7u /* 3: the unloaded transmission error; 4: the hunting-period knots; 5: Model Exchange,
+                                 input derivatives; 6: second-order input derivatives; 7: the inputs of the outputs */
 GM_HIDDEN_BEGIN
 int gm_data_problem(const gm_data *d, char *message, size_t size);
 GM_HIDDEN_END

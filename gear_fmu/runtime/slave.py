@@ -68,6 +68,10 @@ RANGES: dict = {}  # @ranges
 # hunting-period FMU describes harmonics and initial_mesh_phase for its own tables.
 DESCRIPTIONS: dict = {}  # @descriptions
 
+# The knowns each output depends on, gear_fmu.variables.DEPENDENCIES (the build writes it in here):
+# the native FMU's ModelStructure, of which this co-simulation FMU declares the inputs.
+DEPENDENCIES: dict = {}  # @dependencies
+
 TABLES_FILE = "tables.json"  # @tables-file
 
 
@@ -299,8 +303,6 @@ def _load_knots(path, shape):
 
 
 MAX_SUBSTEPS_PER_CALL = 2_000_000
-# Outputs that read the gear_speed input directly (in the paper mass model).
-DIRECT_FEEDTHROUGH = ("pinion_speed", "mesh_frequency", "pinion_kinetic_energy")
 
 
 def never_raises(fallback):
@@ -479,6 +481,7 @@ class GearMeshSlave(Fmi2Slave):
         self._last_torque = math.nan
         self._last_speed = math.nan  # the gear speed the step parameters were set for
         self._fast = (math.nan, math.nan, math.nan)  # (step size, torque, speed) of the last accepted step
+        self._output_inputs = (0.0, 0.0)  # (torque, speed) the outputs were computed with, once stepping
         self._step = None  # advance(duration) on this instance's arrays, bound at initialization
         self._coef_buffer = np.zeros(4 * self._hmax + 2)
         self._coef = np.zeros(2 * self.harmonics + 1)
@@ -946,6 +949,9 @@ class GearMeshSlave(Fmi2Slave):
     def get_real(self, vrs):
         # The per-step case, without the wrapper's call: outputs after initialization, whose getters
         # return floats as they are. Anything else (or raised) takes the checked path.
+        inputs = self._output_inputs
+        if (self.pinion_torque != inputs[0] or self.gear_speed != inputs[1]) and self._phase == STEPPING:
+            self._feed_through()
         try:
             if self._initialized:
                 getters = self._real_getters
@@ -1027,7 +1033,8 @@ class GearMeshSlave(Fmi2Slave):
         structure = root.find("ModelStructure")
         for unknown in structure.find("Outputs"):
             name = list(self.vars.values())[int(unknown.get("index")) - 1].name
-            unknown.set("dependencies", str(index["gear_speed"]) if name in DIRECT_FEEDTHROUGH else "")
+            inputs = sorted(index[k] for k in DEPENDENCIES.get(name, ()) if k in ("pinion_torque", "gear_speed"))
+            unknown.set("dependencies", " ".join(str(i) for i in inputs))
         # The outputs are computed from the inputs and parameters (as the native FMU declares them):
         # initial="calculated", no start value (PythonFMU writes "exact" with the value at the
         # default parameters, a promise broken as soon as one changes), each an initial unknown
@@ -1247,6 +1254,7 @@ class GearMeshSlave(Fmi2Slave):
         self._fn_step = self._fn_limited_step()
         self._initialized = True
         self._phase = STEPPING
+        self._output_inputs = (self.pinion_torque, self.gear_speed)
         if self._clamp > 0:
             self._note_clamp(self.pinion_torque)
 
@@ -1310,6 +1318,7 @@ class GearMeshSlave(Fmi2Slave):
                 Fmi2Status.discard,
             )
         self._fast = (step_size, self.pinion_torque, self.gear_speed)
+        self._output_inputs = (self.pinion_torque, self.gear_speed)
         return True
 
     def _bind_kernel(self):
@@ -1321,6 +1330,35 @@ class GearMeshSlave(Fmi2Slave):
             advance = kernel.advance_hunting if self._knot_tables else kernel.advance_cycle  # numba compiles one
             self._step = functools.partial(advance, self._state, self._coef, self._harmonics, self._params, self._knots)
         self._fast = (math.nan, math.nan, math.nan)
+
+    def _take_inputs(self, refusal: str) -> None:
+        """Take the current pinion_torque and gear_speed (as gm_do_step's take_inputs does): the
+        coefficients of a new torque with the notice of an excursion above the table, the notice of
+        a reversed speed, and the phase rate, line speed and sub-step limit of the gear speed.
+        Raises StepRefused (Error) for an input that is not finite, its message ending in refusal."""
+        torque, speed = self.pinion_torque, self.gear_speed
+        p = self._params
+        if torque != self._last_torque or speed != self._last_speed:  # else p is already set for them
+            if not math.isfinite(torque):
+                raise StepRefused(f"input pinion_torque must be finite (got {torque}); {refusal}")
+            if not math.isfinite(speed):
+                raise StepRefused(f"input gear_speed must be finite (got {speed}); {refusal}")
+            if torque != self._last_torque:
+                flag = self._load_coefficients(torque)
+                if flag > 0 and self._clamp <= 0:  # once per excursion above the table
+                    self._note_clamp(torque)
+                self._clamp = flag
+                self._fn_step = self._fn_limited_step()
+            if speed < 0.0 and not self._warned_reverse:
+                self._warned_reverse = True
+                # a reversal is normal operation: a notice with status OK, as in the native runtime
+                self.log("gear_speed is negative: the mesh phase runs backwards (reversed rotation)", Fmi2Status.ok)
+            rate = self._teeth_g * speed
+            p[kernel.PHASE_RATE] = rate
+            p[kernel.LINE_SPEED] = self._base_g * speed
+            fm_step = 2 * math.pi / (self.steps_per_cycle * abs(rate)) if rate else math.inf
+            p[kernel.MAX_STEP] = min(fm_step, self._fn_step)
+            self._last_speed = speed
 
     def _prepare(self, current_time, step_size):
         """Check a step from ``current_time`` and set the kernel parameters for it; returns the state
@@ -1343,29 +1381,8 @@ class GearMeshSlave(Fmi2Slave):
                 f"communication step size must be finite and > 0 s (got {step_size}); step refused, state kept",
                 Fmi2Status.discard,
             )
-        torque, speed = self.pinion_torque, self.gear_speed
-        p = self._params
-        if torque != self._last_torque or speed != self._last_speed:  # else p is already set for them
-            if not math.isfinite(torque):
-                raise StepRefused(f"input pinion_torque must be finite (got {torque}); step refused, state kept")
-            if not math.isfinite(speed):
-                raise StepRefused(f"input gear_speed must be finite (got {speed}); step refused, state kept")
-            if torque != self._last_torque:
-                flag = self._load_coefficients(torque)
-                if flag > 0 and self._clamp <= 0:  # once per excursion above the table
-                    self._note_clamp(torque)
-                self._clamp = flag
-                self._fn_step = self._fn_limited_step()
-            if speed < 0.0 and not self._warned_reverse:
-                self._warned_reverse = True
-                # a reversal is normal operation: a notice with status OK, as in the native runtime
-                self.log("gear_speed is negative: the mesh phase runs backwards (reversed rotation)", Fmi2Status.ok)
-            rate = self._teeth_g * speed
-            p[kernel.PHASE_RATE] = rate
-            p[kernel.LINE_SPEED] = self._base_g * speed
-            fm_step = 2 * math.pi / (self.steps_per_cycle * abs(rate)) if rate else math.inf
-            p[kernel.MAX_STEP] = min(fm_step, self._fn_step)
-            self._last_speed = speed
+        self._take_inputs("step refused, state kept")
+        speed, p = self.gear_speed, self._params
         if step_size > MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:  # no division: the limit may be 0
             raise StepRefused(
                 f"communication step {step_size:g} s needs more than {MAX_SUBSTEPS_PER_CALL} sub-steps "
@@ -1380,6 +1397,31 @@ class GearMeshSlave(Fmi2Slave):
             state[kernel.DTE_RATE] = state[kernel.DTE_RATE] - self._base_g * (speed - state[kernel.GEAR_SPEED])
         state[kernel.GEAR_SPEED] = speed
         return saved
+
+    @never_raises(_nothing)
+    def _feed_through(self) -> None:
+        """Co-simulation's direct feedthrough, the one Model Exchange has and ModelStructure declares:
+        outputs read after a new pinion_torque or gear_speed, before the next doStep, are those at
+        the current state with the new inputs, as doStep would start from it (gearmesh.c's
+        cs_feed_through, operation for operation).
+
+        The inputs are taken as doStep takes them: the coefficients of the new torque and, with the
+        pinion mass model, the jump q' = R_bp w_p - R_bg w_g of a new gear speed (w_p is the state).
+        The outputs are then stored as initialisation stores them. So the next doStep finds its
+        inputs taken, and its result is the same bit for bit whether or not the outputs were read in
+        between. An input that is not finite is an Error, and the last step's outputs are kept."""
+        try:
+            self._take_inputs("the outputs are those of the last step")
+        except StepRefused as refused:
+            self.log(str(refused), refused.status)
+            return
+        state, speed = self._state, self.gear_speed
+        if self._pinion_model and speed != state[kernel.GEAR_SPEED]:
+            state[kernel.DTE_RATE] = state[kernel.DTE_RATE] - self._base_g * (speed - state[kernel.GEAR_SPEED])
+        state[kernel.GEAR_SPEED] = speed
+        self._update_outputs()
+        self._output_inputs = (self.pinion_torque, speed)
+        self._fast = (math.nan, math.nan, math.nan)  # the next step takes the checked path, which records them
 
     def run_point(self, current_time, period, transient_cycles, samples_per_cycle, q_out, contact_out):
         """One frequency point of a stepped sweep in one kernel call (not an FMI call).
@@ -1409,6 +1451,7 @@ class GearMeshSlave(Fmi2Slave):
             < 0
         ):
             raise RuntimeError(f"the integration diverged in the sweep point from t = {current_time:g} s")
+        self._output_inputs = (self.pinion_torque, self.gear_speed)
         return float(self._state[kernel.TIME])
 
     def place_state(self, dte: float, dte_rate: float, mesh_phase: float) -> None:
@@ -1444,6 +1487,7 @@ class GearMeshSlave(Fmi2Slave):
         return {
             "guid": str(self.guid),
             "inputs": [self.pinion_torque, self.gear_speed],
+            "output_inputs": list(self._output_inputs),
             "parameters": [
                 self.damping_ratio,
                 self.half_backlash,
@@ -1533,6 +1577,8 @@ class GearMeshSlave(Fmi2Slave):
             problem = numbers(key, size)
             if problem:
                 return problem
+        if "output_inputs" in state and numbers("output_inputs", 2):
+            return numbers("output_inputs", 2)
         parameters = state.get("parameters")
         kinds = {
             "real": number,
@@ -1619,6 +1665,7 @@ class GearMeshSlave(Fmi2Slave):
     def _apply_state(self, state):
         """Put a state (checked by _layout_problem) into this instance."""
         self.pinion_torque, self.gear_speed = state["inputs"]
+        self._output_inputs = tuple(state.get("output_inputs", state["inputs"]))  # a state saved before it
         (
             self.damping_ratio,
             self.half_backlash,
