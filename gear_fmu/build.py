@@ -42,6 +42,7 @@ from model import GearPair, ModelOptions, build_model, stiffness_table
 from model.geometry import body_inertia, half_backlash
 
 from .launcher import add_launcher
+from .table_format import json_tables
 from .variables import DEPENDENCIES, UNITS, variables
 
 __all__ = [
@@ -247,21 +248,6 @@ def write_tables(tables: dict, json_path: Path, knots_name: str) -> list[Path]:
         written.append(path)
     json_path.write_text(json.dumps(plain, sort_keys=True, indent=1), encoding="utf-8")
     return written
-
-
-def json_tables(tables: dict) -> tuple[dict, np.ndarray | None]:
-    """The JSON part of FMU tables, and a hunting FMU's knots as one array (2, torques, M L, 5), ETC
-    first, or None: the knots go into a binary resource (``hunting_file``) instead of the JSON."""
-    hunting = tables.get("hunting")
-    if hunting is None or "etc" not in hunting:  # none, or the JSON part already (a native FMU's)
-        return tables, None
-    knots = np.stack([np.asarray(hunting["etc"], dtype=float), np.asarray(hunting["no_etc"], dtype=float)])
-    meta = {
-        "cycles": int(hunting["cycles"]),
-        "knots_per_cycle": int(hunting["knots_per_cycle"]),
-        "loose_without_etc": int(hunting.get("loose_without_etc", 0)),
-    }
-    return dict(tables, hunting=meta), knots
 
 
 def round_down(value: float, digits: int = 3) -> float:

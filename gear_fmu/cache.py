@@ -18,18 +18,13 @@ from pathlib import Path
 
 from .build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, build_fmu, fmu_tables
 from .launcher import launcher_digest
+from .paths import cache_dir
 
 __all__ = ["CacheError", "cache_dir", "cached_fmu", "cache_entries", "clear_cache", "CacheEntry"]
 
 
 class CacheError(OSError):
     """The cache folder cannot be used; the message names it and says what to do."""
-
-
-def cache_dir() -> Path:
-    """Where built FMUs are cached: $GEAR_FMU_CACHE, else ~/.cache/gear-fmu."""
-    base = os.environ.get("GEAR_FMU_CACHE")
-    return Path(base) if base else Path.home() / ".cache" / "gear-fmu"
 
 
 def runtime_sources_digest(runtime: str) -> str:

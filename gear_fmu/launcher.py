@@ -101,7 +101,8 @@ def add_launcher(fmu: Path) -> LauncherResult:
     """
     from fmpy import read_model_description
 
-    from .native_export import NativeBuildError, find_compiler, standard_header
+    from .compiler import NativeBuildError, find_compiler
+    from .native_export import standard_header
     from .platforms import compile_shared_library, host_platform
 
     bare = "PythonFMU's library alone: it loads only in a Python host or with libpython preloaded (LD_PRELOAD)"

@@ -154,7 +154,7 @@ def simulate_me(
     ``output_interval``, "events": the number of state, time and step events as a 1-element array}.
     This is :func:`simulate_me_system` on a system of one FMU.
     """
-    from .system import Component, System
+    from .system_spec import Component, System
 
     system = System("one", (Component("fmu", Path(fmu), dict(parameters or {})),), ())
     series = simulate_me_system(

@@ -20,7 +20,6 @@ import hashlib
 import json
 import math
 import os
-import shutil
 import tempfile
 import uuid
 import zipfile
@@ -30,6 +29,8 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 import numpy as np
 
+from .compiler import CompilerNotFoundError, NativeBuildError, find_compiler
+from .table_format import json_tables
 from .variables import (
     DEPENDENCIES,
     DERIVATIVES,
@@ -79,24 +80,6 @@ CFLAGS = (
     "-pedantic",
 )
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
-
-
-class NativeBuildError(RuntimeError):
-    """The native binary could not be built (no compiler, or the compiler failed)."""
-
-
-class CompilerNotFoundError(NativeBuildError):
-    """No C compiler to build the native binary with."""
-
-
-def find_compiler() -> str | None:
-    """The C compiler to use: $CC, else the first of cc, gcc, clang on PATH; None when there is none."""
-    candidates = [os.environ["CC"]] if os.environ.get("CC") else ["cc", "gcc", "clang"]
-    for name in candidates:
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
 
 
 def _c_double(value: float) -> str:
@@ -655,8 +638,6 @@ def build_native_fmu(
         )
     guid = uuid.uuid5(uuid.NAMESPACE_URL, f"gear-fmu:native:fmi{fmi_version}:{digest}:{runtime_digest()}")
     token = str(guid) if fmi_version == 2 else "{" + str(guid) + "}"
-    from .build import json_tables
-
     plain, _ = json_tables(tables)  # a hunting FMU's knots are compiled into its binaries (tables.h)
     meta = dict(plain, model_name=model_identifier, guid=token, runtime="native", fmi_version=fmi_version)
     sources = source_files(tables, model_identifier, token, fmi_version)

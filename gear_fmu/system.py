@@ -19,10 +19,11 @@ import contextlib
 import os
 import sys
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from .system_spec import Component, Connection, System
 
 __all__ = [
     "Component",
@@ -34,46 +35,6 @@ __all__ = [
     "run_libcosim",
     "libcosim_available",
 ]
-
-
-@dataclass(frozen=True)
-class Component:
-    """One FMU of a system, with the start values of its parameters (and inputs) by name."""
-
-    name: str
-    fmu: Path
-    parameters: Mapping[str, float | int | bool] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Connection:
-    """source.output -> target.input (Real variables)."""
-
-    source: str
-    output: str
-    target: str
-    input: str
-
-
-@dataclass(frozen=True)
-class System:
-    """FMU components and the connections between them."""
-
-    name: str
-    components: tuple[Component, ...]
-    connections: tuple[Connection, ...]
-
-    def __post_init__(self):
-        names = [c.name for c in self.components]
-        if len(set(names)) != len(names):
-            raise ValueError(f"system {self.name!r}: component names must be unique (got {names})")
-        for c in self.connections:
-            for end in (c.source, c.target):
-                if end not in names:
-                    raise ValueError(f"system {self.name!r}: connection {c} names an unknown component {end!r}")
-
-    def component(self, name: str) -> Component:
-        return next(c for c in self.components if c.name == name)
 
 
 def _steps(stop_time: float, step: float) -> int:

@@ -63,7 +63,7 @@ SYSTEM_NAMES = tuple(DEFAULT_EXPERIMENTS)
 def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python") -> Path:
     """The FMU of a companion (``motor``, ``load`` or ``shaft``), built once per source version:
     a PythonFMU slave (``runtime="python"``) or plain C (``"native"``, gear_fmu.companion_export)."""
-    from .cache import cache_dir
+    from .paths import cache_dir
 
     if runtime == "native":
         from .companion_export import build_native_companion, source_digest
