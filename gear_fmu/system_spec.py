@@ -2,8 +2,8 @@
 
 The description alone, below every master that runs one: the co-simulation masters of
 :mod:`gear_fmu.system`, the Model Exchange host of :mod:`gear_fmu.me_host` and the SSP writer of
-:mod:`gear_fmu.ssp`. The names are importable from :mod:`gear_fmu.system` too, where the README
-documents them.
+:mod:`gear_fmu.ssp`. The names are importable from :mod:`gear_fmu.system` too, where the user
+guide documents them.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""The README's Quick start has exactly two commands, and CI runs its test command verbatim."""
+"""The README's Quick start has exactly two commands, and CI runs its test command verbatim; every
+code block of the README and of the documentation site's pages (docs/**/*.md) is run by a test."""
 
 import re
 from pathlib import Path
@@ -31,9 +32,7 @@ def test_the_python_api_block_runs(tmp_path, monkeypatch):
     Its platforms="all" line needs the cross toolchains; without them it is left out, and said so."""
     from gear_fmu.platforms import PLATFORMS, ToolchainMissingError, require_toolchains
 
-    text = (ROOT / "README.md").read_text()
-    section = text.split("## Python API", 1)[1].split("\n## ", 1)[0]
-    block = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    (block,) = [code for title, lang, code in _code_blocks() if title == "Python API" and lang == "python"]
     try:
         require_toolchains(PLATFORMS)
     except ToolchainMissingError:
@@ -41,30 +40,41 @@ def test_the_python_api_block_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("GEAR_FMU_CACHE", str(tmp_path / "cache"))
     namespace = {}
-    exec(compile(block, "README.md (Python API)", "exec"), namespace)
+    exec(compile(block, "docs/guide/python-api.md", "exec"), namespace)
     assert namespace["sweep"].up.arms.size == 300 and (tmp_path / "out" / "drivetrain.ssp").is_file()
     assert namespace["native_system"].component("motor").fmu.name.startswith("motor-native")
     assert len(namespace["results"]) == 6 and (tmp_path / "out" / "contour.png").is_file()
 
 
 def _code_blocks() -> list[tuple[str, str, str]]:
-    """(section, language, code) of every fenced block in the README."""
-    text = (ROOT / "README.md").read_text()
+    """(section, language, code) of every fenced block in the README (its "## " sections) and in the
+    site's pages (each page's "# " title: the README section it was before)."""
     out = []
+    text = (ROOT / "README.md").read_text()
     for section in text.split("\n## ")[1:]:
         title = section.split("\n", 1)[0]
         out += [(title, lang, code) for lang, code in re.findall(r"```(\w*)\n(.*?)```", section, re.S)]
+    for page in sorted((ROOT / "docs").rglob("*.md")):
+        if "img" in page.relative_to(ROOT / "docs").parts:
+            continue  # the figures' notes, not a page
+        body = page.read_text()
+        title = re.search(r"^# (.+)$", body, re.M).group(1)
+        for lang, code in re.findall(r"```([\w{}-]*)[^\n]*\n(.*?)```", body, re.S):
+            if not lang.startswith("{"):  # a MyST directive (toctree, include, eval-rst), not code
+                out.append((title, lang, code))
     return out
 
 
 def test_every_readme_code_block_is_run_by_a_test():
-    """A new block must get its test here: the three known blocks are the Quick start (test_readme,
-    .ci/run), the Python API block and the build commands of "Use the FMU in other tools"."""
+    """A new block must get its test here: the known blocks are the Quick start (test_readme,
+    .ci/run), the Python API block, the build commands and the Model Exchange example of "Use the FMU
+    in other tools", the pair file and its commands, and the site's build command (tests/test_docs.py)."""
     known = {("Quick start", "sh"), ("Python API", "python"), ("Use the FMU in other tools", "sh"),
-             ("Use the FMU in other tools", "python"), (OWN_GEARS, "sh"), (OWN_GEARS, "toml")}
+             ("Use the FMU in other tools", "python"), (OWN_GEARS, "sh"), (OWN_GEARS, "toml"),
+             ("Documentation", "text"), ("Install and the first FMU", "text")}
     blocks = {(title, lang) for title, lang, _ in _code_blocks()}
     assert blocks == known, blocks ^ known
-    assert len(_code_blocks()) == 6
+    assert len(_code_blocks()) == 8
 
 
 OWN_GEARS = "Your own gears: profile shift, the centre distance and the body"
@@ -109,7 +119,7 @@ def test_the_model_exchange_block_runs(tmp_path, monkeypatch):
     (code,) = [code for title, lang, code in _code_blocks() if title == "Use the FMU in other tools" and lang == "python"]
     monkeypatch.chdir(tmp_path)
     namespace = {}
-    exec(compile(code, "README.md (Model Exchange)", "exec"), namespace)
+    exec(compile(code, "docs/guide/other-tools.md (Model Exchange)", "exec"), namespace)
     assert len(namespace["me"]) == 5001 and np.sum(np.diff(namespace["me"]["contact_state"]) != 0) > 200
 
 
