@@ -54,8 +54,21 @@ def profile(body, relief, base_angle: float, centre: tuple[float, float]) -> np.
 
 
 def _to_polyline(points: np.ndarray, line: np.ndarray) -> float:
-    """Smallest distance [m] from the vertices ``points`` to the polyline ``line``."""
-    _, idx = cKDTree(line).query(points)
+    """Smallest distance [m] from the vertices ``points`` to the polyline ``line``.
+
+    Only the vertices that can hold the minimum are searched. A coarse pass over every 50th vertex
+    of both gives an upper bound U of it (a distance between two vertices is never below the
+    first's distance to the polyline). A vertex whose nearest vertex of ``line`` lies farther than
+    U + L (L the longest segment) is farther than U from every segment, since a segment's points lie
+    within L / 2 of one of its ends: it is left out, which is what makes the search fast (the k-d
+    tree stops early for it), and the minimum is the one over all vertices.
+    """
+    tree = cKDTree(line)
+    upper = float(np.min(cKDTree(line[::50]).query(points[::50])[0]))
+    longest = float(np.max(np.hypot(*np.diff(line, axis=0).T)))
+    near, idx = tree.query(points, distance_upper_bound=upper + longest)
+    keep = np.isfinite(near)
+    points, idx = points[keep], idx[keep]
     best = np.full(len(points), np.inf)
     for a_idx in (idx - 1, idx):
         a_idx = np.clip(a_idx, 0, len(line) - 2)
