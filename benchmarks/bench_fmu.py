@@ -36,10 +36,10 @@ from pathlib import Path
 
 from pythonfmu.builder import FmuBuilder
 
-from gear_fmu.build import _tables_digest, build_fmu, fmu_tables
-from gear_fmu.host import OUTPUTS, MeshFMU
-from gear_fmu.native_export import _zip, compile_binary, find_compiler, model_description, source_files
-from gear_fmu.sweep import SweepSettings, run_sweep
+from gear_fmu.export.build import _tables_digest, build_fmu, fmu_tables
+from gear_fmu.systems.host import OUTPUTS, MeshFMU
+from gear_fmu.export.native_export import _zip, compile_binary, find_compiler, model_description, source_files
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 from model import load_pair, mesh_stiffness
 
 HERE = Path(__file__).parent

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from bench_fmu import c_host, host_bench, interleaved, operating_point
 
-from gear_fmu.build import build_fmu
+from gear_fmu.export.build import build_fmu
 from model import load_pair
 
 DEVIATIONS = {"pinion.crack_tooth": 25, "pinion.crack_depth": 2e-3, "pinion.flank_deviations": [0.0] * 10 + [5e-6] + [0.0] * 39}

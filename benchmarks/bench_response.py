@@ -18,9 +18,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from gear_fmu.cache import cached_fmu
-from gear_fmu.response import frequency_response
-from gear_fmu.sweep import SweepSettings, run_sweep
+from gear_fmu.export.cache import cached_fmu
+from gear_fmu.analysis.response import frequency_response
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 from model import load_pair
 
 TORQUE = 170.0

@@ -184,7 +184,7 @@ def main():
 def relief_contact() -> None:
     """The exact contact of modified flanks (model.flank_contact) against the conjugate-point rule,
     whose gap is a closed form: the cheapest a relieved gap can be. Issue: a table within 1.5x."""
-    from gear_fmu.build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES
+    from gear_fmu.export.build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES
     from model import ModelOptions
     from model.flank_contact import modified_gap
 

@@ -26,11 +26,11 @@ import numpy as np
 from numba import njit
 from scipy.integrate import solve_ivp
 
-from gear_fmu.build import build_fmu
+from gear_fmu.export.build import build_fmu
 from gear_fmu.fmu_info import tables_from_fmu
-from gear_fmu.harmonics import harmonic_amplitudes
+from gear_fmu.analysis.harmonics import harmonic_amplitudes
 from gear_fmu.runtime import kernel
-from gear_fmu.sweep import SweepSettings, run_sweep
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 from model import load_pair
 
 
@@ -219,8 +219,8 @@ def study_speedup(torques=(60.0, 90.0, 120.0, 150.0, 180.0, 200.0)) -> None:
     """run_study on a 2-worker process pool against the same sweeps run one after another here (best of 3 each)."""
     import os
 
-    from gear_fmu.cache import cached_fmu
-    from gear_fmu.study import StudyCase, run_study, warm_kernel
+    from gear_fmu.export.cache import cached_fmu
+    from gear_fmu.analysis.study import StudyCase, run_study, warm_kernel
 
     settings = SweepSettings()  # both directions, 600 steps each
     cases = [StudyCase("B-1.37", t) for t in torques]

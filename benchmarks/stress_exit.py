@@ -20,7 +20,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from test_exit import abnormal_exits  # noqa: E402
 
-from gear_fmu.build import build_fmu  # noqa: E402
+from gear_fmu.export.build import build_fmu  # noqa: E402
 from model import load_pair  # noqa: E402
 
 

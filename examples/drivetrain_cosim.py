@@ -28,7 +28,7 @@ work. It closes with ``--mass-model pinion`` (the FMU holds the pinion, the load
 ``paper`` the gear inertia sits in m_e and in the load, the pinion's in neither rigid motion, and
 it does not.
 
-The system itself is ``gear_fmu.systems.drivetrain_system`` (``gear-fmu ssp drivetrain`` writes it
+The system itself is ``gear_fmu.systems.library.drivetrain_system`` (``gear-fmu ssp drivetrain`` writes it
 as an SSP archive).
 
 Mesh mode: a ring-down at standstill (balanced torques, the DTE released from half its static
@@ -49,9 +49,9 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing
 
-from gear_fmu.system import System, libcosim_available, run_master  # noqa: E402
-from gear_fmu.systems import LOAD, MASS_MODELS, MOTOR, ROTOR_INERTIA, drivetrain_fmus  # noqa: E402
-from gear_fmu.systems import drivetrain_system as drivetrain  # noqa: E402
+from gear_fmu.systems.system import System, libcosim_available, run_master  # noqa: E402
+from gear_fmu.systems.library import LOAD, MASS_MODELS, MOTOR, ROTOR_INERTIA, drivetrain_fmus  # noqa: E402
+from gear_fmu.systems.library import drivetrain_system as drivetrain  # noqa: E402
 
 STOP_TIME = 0.35
 STEP = 1e-5
@@ -77,7 +77,7 @@ RECORD = {
 
 
 def simulate(system: System, master: str, stop_time: float = STOP_TIME, step: float = STEP, record=RECORD):
-    """The series of one master (``gear_fmu.system.run_master``)."""
+    """The series of one master (``gear_fmu.systems.system.run_master``)."""
     return run_master(master, system, stop_time, step, record)
 
 

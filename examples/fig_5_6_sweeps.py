@@ -8,9 +8,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from _common import output_path
-from gear_fmu.cache import cached_fmu
+from gear_fmu.export.cache import cached_fmu
 from gear_fmu.plots import mark_resonances
-from gear_fmu.sweep import SweepSettings, run_sweep
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 from model import load_pair
 from model.plots import save
 

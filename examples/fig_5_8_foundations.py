@@ -10,9 +10,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from _common import output_path
-from gear_fmu.build import fmu_tables
+from gear_fmu.export.build import fmu_tables
 from gear_fmu.plots import mark_resonances
-from gear_fmu.sweep import SweepSettings, run_sweep
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 from model import load_pair
 from model.plots import save
 

@@ -17,10 +17,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from _common import output_path
-from gear_fmu.build import default_torque_range
-from gear_fmu.cache import cached_fmu
+from gear_fmu.export.build import default_torque_range
+from gear_fmu.export.cache import cached_fmu
 from gear_fmu.plots import mark_resonances
-from gear_fmu.sweep import SweepSettings, run_sweep
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 from model import ModelOptions, build_model, load_pair, mesh_stiffness
 from model.plots import pair_colour, pair_label, save
 

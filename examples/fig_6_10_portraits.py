@@ -9,8 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from _common import output_path
-from gear_fmu.build import fmu_tables
-from gear_fmu.sweep import SweepSettings, steady_orbit
+from gear_fmu.export.build import fmu_tables
+from gear_fmu.analysis.sweep import SweepSettings, steady_orbit
 from model import load_pair, mesh_stiffness
 from model.plots import save
 

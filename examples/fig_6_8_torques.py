@@ -9,8 +9,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from _common import output_path
-from gear_fmu.study import StudyCase, run_study
-from gear_fmu.sweep import SweepSettings
+from gear_fmu.analysis.study import StudyCase, run_study
+from gear_fmu.analysis.sweep import SweepSettings
 from model.plots import save
 
 

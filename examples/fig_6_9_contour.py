@@ -6,8 +6,8 @@ import numpy as np
 
 from _common import output_path
 from gear_fmu.plots import plot_contour
-from gear_fmu.study import StudyCase, run_study, study_rows
-from gear_fmu.sweep import SweepSettings, write_csv
+from gear_fmu.analysis.study import StudyCase, run_study, study_rows
+from gear_fmu.analysis.sweep import SweepSettings, write_csv
 
 
 def main(argv=None):

@@ -59,7 +59,7 @@ def crack_depths() -> list[float]:
 
 def build(depth: float, folder: Path) -> Path:
     """The FMU of B-1.37 with a crack of depth q [m] on pinion tooth 25 (none for q = 0)."""
-    from gear_fmu.build import build_fmu
+    from gear_fmu.export.build import build_fmu
     from model import load_pair
 
     overrides = {}
@@ -73,7 +73,7 @@ def sweep(fmu: Path, frequencies, teeth: int = 50) -> np.ndarray:
     """The DTE [m] over one revolution at each mesh frequency [Hz], (points, SAMPLES_PER_REVOLUTION):
     one revolution to settle (one doStep; the FMU sub-steps it), then SAMPLES_PER_REVOLUTION steps,
     sampled after each, so row i holds q at the gear angles 2 pi (j + 1) / SAMPLES_PER_REVOLUTION."""
-    from gear_fmu.host import MeshFMU
+    from gear_fmu.systems.host import MeshFMU
 
     rows = np.empty((len(frequencies), SAMPLES_PER_REVOLUTION))
     speed = 2 * math.pi * frequencies[0] / teeth

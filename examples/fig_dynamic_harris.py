@@ -20,8 +20,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from _common import output_path
-from gear_fmu.build import fmu_tables
-from gear_fmu.sweep import SweepSettings, run_sweep
+from gear_fmu.export.build import fmu_tables
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 from model import build_model, load_pair, mesh_stiffness
 from model.plots import save
 

@@ -12,9 +12,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from _common import output_path
-from gear_fmu.build import default_torque_range
-from gear_fmu.cache import cached_fmu
-from gear_fmu.sweep import SweepSettings, resonance_range, run_sweep
+from gear_fmu.export.build import default_torque_range
+from gear_fmu.export.cache import cached_fmu
+from gear_fmu.analysis.sweep import SweepSettings, resonance_range, run_sweep
 from model import build_model, load_pair, mesh_geometry, mesh_stiffness
 from model.capacity import pitch_contact_stress
 from model.plots import save

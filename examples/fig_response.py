@@ -16,8 +16,8 @@ import numpy as np
 
 from _common import output_path
 from gear_fmu.plots import draw_response
-from gear_fmu.study import StudyCase, fold_rows, run_study
-from gear_fmu.sweep import SweepSettings
+from gear_fmu.analysis.study import StudyCase, fold_rows, run_study
+from gear_fmu.analysis.sweep import SweepSettings
 from model.plots import save
 
 TORQUES = np.array([120.0, 145.0, 170.0, 195.0, 220.0, 240.0])

@@ -39,7 +39,7 @@ ORDERS = (1, 2, 3)
 def run_up(fmu: Path, fmin: float, fmax: float, rate: float, step: float = STEP) -> dict:
     """Ramp the gear speed [rad/s]; returns time, mesh frequency, mesh phase and DTE samples."""
     from gear_fmu.fmu_info import tables_from_fmu
-    from gear_fmu.host import MeshFMU
+    from gear_fmu.systems.host import MeshFMU
 
     teeth = tables_from_fmu(fmu)["teeth_gear"]
     duration = (fmax - fmin) / rate
@@ -84,14 +84,14 @@ def waterfall(run: dict, window: int = 2048, hop: int = 1024):
 
 
 def stepped(fmu: Path, fmin: float, fmax: float):
-    from gear_fmu.sweep import SweepSettings, run_sweep
+    from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 
     return run_sweep(fmu, TORQUE, SweepSettings(fmin=fmin, fmax=fmax, steps=121, direction="up"), via="fmu")
 
 
 def jump(freq, amp) -> float:
     """The first mesh frequency [Hz] where the order-1 amplitude jumps (harmonics.jump_frequencies), or nan."""
-    from gear_fmu.harmonics import jump_frequencies
+    from gear_fmu.analysis.harmonics import jump_frequencies
 
     found = jump_frequencies(np.asarray(freq), np.asarray(amp))
     return float(found[0]) if found else float("nan")
@@ -109,7 +109,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if not (0 < args.fmin < args.fmax and args.rate > 0):
         ap.error("need 0 < --fmin < --fmax and --rate > 0")
-    from gear_fmu.cache import cached_fmu
+    from gear_fmu.export.cache import cached_fmu
     from model import load_pair
 
     fmu = cached_fmu(load_pair("B-1.37"), runtime=args.runtime)

@@ -7,7 +7,7 @@ eigenvalues of the linearised lumped model.
 
 motor -> stage 1 (built-in pair reducer-25-50, 2:1) -> intermediate shaft (gear 1 body and a
 torsional spring, gear_fmu/companions/shaft.py) -> stage 2 (built-in pair hcr-40-60, 1.5:1) -> load:
-``gear_fmu.systems.two_stage_system`` (``gear-fmu ssp two-stage`` writes it as an SSP archive). Both meshes run the pinion mass model: each mesh FMU holds its pinion (stage 1 with the
+``gear_fmu.systems.library.two_stage_system`` (``gear-fmu ssp two-stage`` writes it as an SSP archive). Both meshes run the pinion mass model: each mesh FMU holds its pinion (stage 1 with the
 motor rotor), the shaft FMU holds gear 1, the load FMU gear 2 and the machine.
 
 Operating point: 3 T_stall (1 - 3 w_L / w_0) = c w_L + T_c gives w_L = 100 rad/s, so
@@ -36,9 +36,9 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from gear_fmu.system import libcosim_available, run_master  # noqa: E402
-from gear_fmu.systems import LOAD, MOTOR, ROTOR_INERTIA, SHAFT, two_stage_fmus  # noqa: E402
-from gear_fmu.systems import two_stage_system as gearbox  # noqa: E402
+from gear_fmu.systems.system import libcosim_available, run_master  # noqa: E402
+from gear_fmu.systems.library import LOAD, MOTOR, ROTOR_INERTIA, SHAFT, two_stage_fmus  # noqa: E402
+from gear_fmu.systems.library import two_stage_system as gearbox  # noqa: E402
 
 OPERATING = {"stop_time": 0.15, "step": 5e-6, "window": 0.05}  # 1e-5 s: the stage-2 coupling diverges
 RING = {"stop_time": 0.04, "step": 2e-6}
@@ -59,7 +59,7 @@ RECORD = {"mesh1": ["dte", "pinion_speed"], "mesh2": ["dte", "pinion_speed"], "s
 
 
 def simulate(system, master, stop_time, step, record=RECORD):
-    """The series of one master (``gear_fmu.system.run_master``)."""
+    """The series of one master (``gear_fmu.systems.system.run_master``)."""
     return run_master(master, system, stop_time, step, record)
 
 

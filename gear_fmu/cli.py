@@ -81,7 +81,7 @@ def _torque_range_option(p: argparse.ArgumentParser) -> None:
 
 
 def _runtime_options(p: argparse.ArgumentParser) -> None:
-    from .build import RUNTIMES
+    from gear_fmu.export.build import RUNTIMES
 
     p.add_argument(
         "--runtime",
@@ -98,7 +98,7 @@ PAIR_SET_HELP = "override a field of the pair, e.g. bore_radius=0.03 (both bodie
 
 
 def _add_build_arguments(p: argparse.ArgumentParser) -> None:
-    from .build import DEFAULT_RANGE_TORQUES, DEFAULT_TORQUES
+    from gear_fmu.export.build import DEFAULT_RANGE_TORQUES, DEFAULT_TORQUES
 
     p.add_argument("pair", help="built-in pair name (see 'gear-fmu pairs') or path to a TOML file")
     p.add_argument("-o", "--output", metavar="FILE.fmu", help="where to write the FMU (default GearMesh_<pair>.fmu)")
@@ -368,17 +368,16 @@ def _table_range(torque_range, covering: float | None) -> tuple[float, float]:
 
 
 def cmd_build(args) -> int:
+    from gear_fmu.export.build import build_fmu
     from model import load_pair
     from model.pairfile import parse_overrides
-
-    from .build import build_fmu
 
     output = _output_file(args.output, "-o")
     pair = load_pair(_pair_source(args.pair, "build"), parse_overrides(args.set))
     if args.no_kernel_library and args.runtime != "python":
         raise UsageError("--no-kernel-library applies to the python runtime only")
     if args.platforms is not None:
-        from .platforms import parse_platforms, require_toolchains
+        from gear_fmu.export.platforms import parse_platforms, require_toolchains
 
         if args.source_only:
             raise UsageError("--source-only writes no binaries: leave out --platforms")
@@ -387,7 +386,7 @@ def cmd_build(args) -> int:
                 "--platforms chooses the platforms of the kernel library: it cannot go with --no-kernel-library"
             )
         require_toolchains(parse_platforms(args.platforms, args.fmi))  # before the tables are computed
-    from .build import DEFAULT_TORQUES, default_table
+    from gear_fmu.export.build import DEFAULT_TORQUES, default_table
 
     table = default_table(pair) if args.torque_range is None else None
     torques = args.torques if args.torques is not None else table.torques if table else DEFAULT_TORQUES
@@ -426,11 +425,10 @@ def cmd_build(args) -> int:
 
 def _sweep_source(args):
     """(fmu path, sweep torque, FMU parameters) for a built .fmu or a pair, checked before the sweep."""
+    from gear_fmu.export.cache import cached_fmu
+    from gear_fmu.fmu_info import tables_from_fmu
     from model import load_pair
     from model.pairfile import parse_overrides
-
-    from .cache import cached_fmu
-    from .fmu_info import tables_from_fmu
 
     overrides = parse_overrides(args.set)
     if str(args.source).lower().endswith(".fmu"):
@@ -455,7 +453,7 @@ def _sweep_source(args):
         raise UsageError("--via direct runs the Python slave in this process; sweep the native FMU with --via fmu")
     pair = load_pair(args.source, overrides)
     torque, torque_range = args.torque, None
-    from .build import DEFAULT_TORQUES, default_table
+    from gear_fmu.export.build import DEFAULT_TORQUES, default_table
 
     torques = DEFAULT_TORQUES
     if torque is None:
@@ -510,7 +508,7 @@ def _check_runnable(fmu: Path, tables: dict) -> None:
 def _sweep_range(args, tables: dict, torque: float):
     """(fmin, fmax) [Hz]: as given, else around the FMU's f_n at the sweep torque (sweep.resonance_range);
     a given range that leaves out f_n/4 .. 1.2 f_n warns once."""
-    from .sweep import misses_resonance, resonance_range, table_natural_frequency
+    from gear_fmu.analysis.sweep import misses_resonance, resonance_range, table_natural_frequency
 
     fn = table_natural_frequency(tables, torque, not args.no_etc)
     low, high = resonance_range(fn)
@@ -540,8 +538,8 @@ def _check_frequencies(args) -> None:
 
 
 def cmd_sweep(args) -> int:
-    from .fmu_info import tables_from_fmu
-    from .sweep import SweepSettings, run_sweep, write_csv
+    from gear_fmu.analysis.sweep import SweepSettings, run_sweep, write_csv
+    from gear_fmu.fmu_info import tables_from_fmu
 
     # the other settings are checked before the FMU is built; the range may follow from its f_n
     _check_frequencies(args)
@@ -572,7 +570,7 @@ def cmd_sweep(args) -> int:
     if csv_path:
         write_csv(result.rows(), csv_path)
     if plot_path:
-        from .plots import plot_sweep
+        from gear_fmu.plots import plot_sweep
 
         plot_sweep(result, plot_path)
     if args.json:
@@ -597,8 +595,8 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_response(args) -> int:
-    from .fmu_info import tables_from_fmu
-    from .response import ResponseSettings, frequency_response
+    from gear_fmu.analysis.response import ResponseSettings, frequency_response
+    from gear_fmu.fmu_info import tables_from_fmu
 
     _check_frequencies(args)
     if args.fmin is not None and args.fmax is not None and not args.fmin < args.fmax:
@@ -616,7 +614,7 @@ def cmd_response(args) -> int:
     result = frequency_response(fmu, torque, settings, via=args.via, etc=not args.no_etc, parameters=parameters)
     doubled = []
     if args.doubled:
-        from .response import doubled_branch
+        from gear_fmu.analysis.response import doubled_branch
 
         for point in result.special_points:
             if point.kind == "period-doubling":
@@ -625,10 +623,10 @@ def cmd_response(args) -> int:
                 )
     sweep = None
     if plot_path:
-        from .plots import plot_response
+        from gear_fmu.plots import plot_response
 
         if not args.no_sweep:
-            from .sweep import SweepSettings, run_sweep
+            from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 
             sweep = run_sweep(
                 fmu,
@@ -680,7 +678,7 @@ def _fmt(value) -> str:
 
 
 def cmd_info(args) -> int:
-    from .fmu_info import describe_fmu
+    from gear_fmu.fmu_info import describe_fmu
 
     info = describe_fmu(args.fmu)
     if args.json:
@@ -711,7 +709,7 @@ def cmd_info(args) -> int:
 
 
 def cmd_cache(args) -> int:
-    from .cache import cache_dir, cache_entries, clear_cache
+    from gear_fmu.export.cache import cache_dir, cache_entries, clear_cache
 
     if args.action == "list":
         entries = cache_entries()
@@ -724,8 +722,8 @@ def cmd_cache(args) -> int:
 
 
 def cmd_ssp(args) -> int:
-    from .ssp import write_ssp
-    from .systems import DEFAULT_EXPERIMENTS, system_by_name
+    from gear_fmu.systems.library import DEFAULT_EXPERIMENTS, system_by_name
+    from gear_fmu.systems.ssp import write_ssp
 
     output = _output_file(args.output, "-o")
     if output is None or output.suffix != ".ssp":
@@ -752,10 +750,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser(prog: str = "gear-fmu") -> argparse.ArgumentParser:
-    from . import __version__
-    from .cache import cache_dir
-    from .response import ResponseSettings
-    from .sweep import SweepSettings
+    from gear_fmu import __version__
+    from gear_fmu.analysis.response import ResponseSettings
+    from gear_fmu.analysis.sweep import SweepSettings
+    from gear_fmu.export.cache import cache_dir
 
     parser = _Parser(
         prog=prog,
@@ -930,11 +928,10 @@ def _errors():
     """The exceptions that are a user's input problem: reported in one line, exit status 2."""
     from fmpy.fmi1 import FMICallException
 
+    from gear_fmu.export.cache import CacheError
+    from gear_fmu.export.native_export import NativeBuildError
+    from gear_fmu.systems.host import FMUInitializationError
     from model import ContactRatioError, PairError
-
-    from .cache import CacheError
-    from .host import FMUInitializationError
-    from .native_export import NativeBuildError
 
     return (
         PairError,

@@ -12,9 +12,8 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from gear_fmu.analysis.sweep import Branch, SweepResult
 from model.plots import save
-
-from .sweep import Branch, SweepResult
 
 __all__ = ["plot_sweep", "plot_contour", "mark_resonances"]
 
@@ -189,9 +188,9 @@ def plot_response(
     """A_rms of the periodic orbits against mesh frequency: stable branches solid, unstable dashed,
     the special points marked (folds X, period doublings diamonds, tori squares, grazing triangles),
     a stepped sweep's up and down points over them when given, and period-doubled branches
-    (``doubled``, from :func:`gear_fmu.response.doubled_branch`) dotted, their f_m/2 order included.
+    (``doubled``, from :func:`gear_fmu.analysis.response.doubled_branch`) dotted, their f_m/2 order included.
 
-    ``response`` is a :class:`gear_fmu.response.ResponseResult`."""
+    ``response`` is a :class:`gear_fmu.analysis.response.ResponseResult`."""
     fig = Figure(figsize=(8.5, 5.0), layout="tight")
     draw_response(fig.subplots(), response, sweep, title, doubled)
     return save(fig, path)

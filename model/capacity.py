@@ -37,7 +37,7 @@ __all__ = [
 # [Pa]: above this nominal contact stress a load is reported (module docstring).
 CONTACT_STRESS_LIMIT = 3.0e9
 # [Pa]: the contact endurance limit sigma_H,lim of case-hardened steel (ISO 6336-5, MQ), the load
-# capacity a default stiffness table reaches (gear_fmu.build.default_torque_range).
+# capacity a default stiffness table reaches (gear_fmu.export.build.default_torque_range).
 ENDURANCE_CONTACT_STRESS = 1.5e9
 # [Pa]: E' = E / (1 - nu^2) of the softest steel (E = 200 GPa, nu = 0.3): the modulus from which
 # on ENDURANCE_CONTACT_STRESS holds unscaled (table_contact_stress).

@@ -22,7 +22,7 @@ def tables_b137():
     """The FMU tables of B-1.37 with a model name and GUID, for slaves run directly on them."""
     import uuid
 
-    from gear_fmu.build import fmu_tables
+    from gear_fmu.export.build import fmu_tables
 
     tables = fmu_tables(load_pair("B-1.37"))
     tables["model_name"] = "GearMeshSlave"
@@ -33,7 +33,7 @@ def tables_b137():
 @pytest.fixture(scope="session")
 def fmus(tmp_path_factory):
     """FMUs of B-1.37 and B-1.77, built once per test session."""
-    from gear_fmu.build import build_fmu
+    from gear_fmu.export.build import build_fmu
 
     folder = tmp_path_factory.mktemp("fmus")
     return {name: build_fmu(load_pair(name), folder / f"{name}.fmu") for name in ("B-1.37", "B-1.77")}

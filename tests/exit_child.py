@@ -14,7 +14,7 @@ It prints "ok" and returns 0; any abort at exit shows as a non-zero exit status 
 import math
 import sys
 
-from gear_fmu.host import FMUInitializationError, MeshFMU
+from gear_fmu.systems.host import FMUInitializationError, MeshFMU
 
 SPEED = {"gear_speed": 2 * math.pi * 2650 / 50}
 

@@ -17,8 +17,8 @@ from pathlib import Path
 import fmpy
 import numpy as np
 
-from gear_fmu.native_export import find_compiler
-from gear_fmu.variables import variables
+from gear_fmu.export.native_export import find_compiler
+from gear_fmu.export.variables import variables
 
 SOURCE = Path(__file__).parent / "c_host" / "strict_host.c"
 HEADERS = Path(fmpy.__file__).parent / "c-code"

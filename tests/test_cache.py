@@ -2,8 +2,8 @@
 
 import pytest
 
-from gear_fmu import cache
-from gear_fmu.cache import cached_fmu
+from gear_fmu.export import cache
+from gear_fmu.export.cache import cached_fmu
 from gear_fmu.fmu_info import tables_from_fmu
 from model import load_pair
 

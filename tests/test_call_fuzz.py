@@ -18,8 +18,8 @@ import pytest
 from fmpy import read_model_description
 from test_state_fuzz import FUZZED, _sanitizer_flags
 
-from gear_fmu.build import build_fmu
-from gear_fmu.native_export import find_compiler
+from gear_fmu.export.build import build_fmu
+from gear_fmu.export.native_export import find_compiler
 from model import load_pair
 
 pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gear_fmu.cli import main
-from gear_fmu.sweep import resonance_range
+from gear_fmu.analysis.sweep import resonance_range
 
 
 HCR = "hcr-40-60"
@@ -263,7 +263,7 @@ def test_cache_location_is_in_the_help(cache, capsys):
 def test_start_values_accept_numpy_scalars_but_not_bool_for_numbers():
     import numpy as np
 
-    from gear_fmu.host import ParameterError, coerce_start_values
+    from gear_fmu.systems.host import ParameterError, coerce_start_values
 
     declared = {"harmonics": ("Integer", "parameter"), "damping_ratio": ("Float64", "parameter"),
                 "etc_enabled": ("Boolean", "parameter")}
@@ -280,7 +280,7 @@ def test_the_default_table_reaches_the_load_capacity_and_stays_below_four_loaded
     """The top is the torque of a 1.5 GPa nominal contact stress for steel (scaled with E' for a
     softer material), cut (never rounded up) to three digits; the bottom 1 % of it; a torque asked
     for widens it, and one at or above the ECR = 3 torque (the model's limit) is refused."""
-    from gear_fmu.build import DEFAULT_RANGE_TORQUES, default_table, default_torque_range, round_down
+    from gear_fmu.export.build import DEFAULT_RANGE_TORQUES, default_table, default_torque_range, round_down
     from model import ContactRatioError, build_model, contact_ratio_torque, load_pair
     from model.capacity import pitch_contact_stress
 

@@ -24,11 +24,11 @@ from scipy.integrate import solve_ivp
 
 from gear_fmu.cli import main
 from gear_fmu.fmu_info import input_derivative_order
-from gear_fmu.companion_export import COMPANIONS, build_native_companion
-from gear_fmu.host import MeshFMU
-from gear_fmu.native_export import find_compiler
-from gear_fmu.system import libcosim_available, run_fmpy, run_libcosim
-from gear_fmu.systems import companion_fmu, drivetrain_fmus, drivetrain_system
+from gear_fmu.export.companion_export import COMPANIONS, build_native_companion
+from gear_fmu.systems.host import MeshFMU
+from gear_fmu.export.native_export import find_compiler
+from gear_fmu.systems.system import libcosim_available, run_fmpy, run_libcosim
+from gear_fmu.systems.library import companion_fmu, drivetrain_fmus, drivetrain_system
 
 pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
 

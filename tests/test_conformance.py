@@ -23,8 +23,8 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from gear_fmu.build import build_fmu
-from gear_fmu.native_export import find_compiler
+from gear_fmu.export.build import build_fmu
+from gear_fmu.export.native_export import find_compiler
 from model import load_pair
 
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
@@ -255,7 +255,7 @@ def test_the_model_descriptions_nominals_are_the_instances(fmus, key):
 
 
 def test_a_log_message_names_the_function_not_its_call_site_label(fmus):
-    from gear_fmu.host import MeshFMU
+    from gear_fmu.systems.host import MeshFMU
 
     with MeshFMU(fmus["b2"]) as fmu:
         from ctypes import POINTER, c_double, c_int, c_size_t, c_void_p

@@ -7,7 +7,7 @@ import uuid
 import numpy as np
 import pytest
 
-from gear_fmu.build import fmu_tables
+from gear_fmu.export.build import fmu_tables
 from gear_fmu.runtime import kernel
 from gear_fmu.runtime.slave import GearMeshSlave
 from model import load_pair

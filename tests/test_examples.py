@@ -99,7 +99,7 @@ def test_fig_response_finds_the_sweeps_jumps_at_its_folds_over_torque(tmp_path):
     """At every torque the stepped sweep's jumps (up and down) lie just past a fold of the
     continuation in the sweep's direction: the first frequency that shows the new amplitude is at
     most one and a half sweep steps (7.5 Hz) beyond the fold."""
-    from gear_fmu.study import warm_kernel
+    from gear_fmu.analysis.study import warm_kernel
 
     warm_kernel()  # compiled once in this session's kernel cache, which the example then loads
     out = run_example("fig_response", tmp_path, share_kernel=True)

@@ -25,9 +25,9 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-from gear_fmu.build import build_fmu
-from gear_fmu.host import MeshFMU
-from gear_fmu.native_export import find_compiler
+from gear_fmu.export.build import build_fmu
+from gear_fmu.systems.host import MeshFMU
+from gear_fmu.export.native_export import find_compiler
 from model import load_pair
 
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")

@@ -12,8 +12,8 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from gear_fmu.build import build_fmu
-from gear_fmu.host import FMUInitializationError, MeshFMU
+from gear_fmu.export.build import build_fmu
+from gear_fmu.systems.host import FMUInitializationError, MeshFMU
 from model import load_pair
 
 
@@ -224,12 +224,12 @@ def test_build_after_an_fmu_was_loaded_in_this_process(fmus, tmp_path):
     has no binaries; the exporter must notice and still produce a complete FMU (fresh process)."""
     script = f"""
 import zipfile
-from gear_fmu.host import MeshFMU
+from gear_fmu.systems.host import MeshFMU
 with MeshFMU({str(fmus["B-1.37"].path)!r}) as fmu:
     fmu.step(1e-4)
 import pythonfmu
 assert "resources" in pythonfmu.__file__, pythonfmu.__file__  # the shadowing really happened
-from gear_fmu.build import build_fmu
+from gear_fmu.export.build import build_fmu
 from model import load_pair
 spec = build_fmu(load_pair("A"), {str(tmp_path / "a.fmu")!r}, torque_range=(5.0, 40.0), torques=4)
 assert f"binaries/linux64/{{spec.model_name}}.so" in zipfile.ZipFile(spec.path).namelist()
@@ -242,7 +242,7 @@ print("ok", flush=True)
 
 
 def test_exporter_template_markers_are_substituted_exactly_once():
-    from gear_fmu.build import substitute
+    from gear_fmu.export.build import substitute
 
     assert substitute("a MARK b", "MARK", "x") == "a x b"
     for template in ("no marker here", "MARK twice MARK"):

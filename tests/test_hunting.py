@@ -27,7 +27,7 @@ import pytest
 from beam_reference import cartesian_compliance
 from flank_bruteforce import brute_force_gap
 
-from gear_fmu.build import fmu_tables
+from gear_fmu.export.build import fmu_tables
 from model import ModelOptions, PairError, build_model, load_pair, mesh_stiffness
 from model.hunting import hunting_cycles, hunting_period, profile_gap, runout_gap
 from model.separation import _flank_base_angles, contact_radii

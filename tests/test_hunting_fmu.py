@@ -25,9 +25,9 @@ import zipfile
 import numpy as np
 import pytest
 
-from gear_fmu.build import build_fmu
-from gear_fmu.host import FMUInitializationError, MeshFMU
-from gear_fmu.native_export import CFLAGS, SOURCES, find_compiler
+from gear_fmu.export.build import build_fmu
+from gear_fmu.systems.host import FMUInitializationError, MeshFMU
+from gear_fmu.export.native_export import CFLAGS, SOURCES, find_compiler
 from model import load_pair
 from model.hunting import band_limited_knots, hunting_period, mesh_synchronous_content
 from model.loadshare import build_model
@@ -253,7 +253,7 @@ def test_hunting_sources_compile_cleanly_as_strict_c99(hunting_fmus, tmp_path, v
 def test_the_hunting_tables_are_deterministic_and_a_few_mb():
     """The same pair gives the same knots and the same digest; B-1.37's period of 50 cycles holds
     1600 knots of 5 values per torque and ETC setting (20 torques by default: 2.56 MB)."""
-    from gear_fmu.build import _tables_digest, fmu_tables, json_tables
+    from gear_fmu.export.build import _tables_digest, fmu_tables, json_tables
 
     pair = load_pair("B-1.37", FAULTS)
     a, b = fmu_tables(pair, TORQUE_RANGE, 2), fmu_tables(pair, TORQUE_RANGE, 2)
@@ -274,7 +274,7 @@ def test_the_direct_sweep_and_info_know_a_hunting_fmu(hunting_fmus, capsys):
 
     from gear_fmu.cli import main
     from gear_fmu.fmu_info import tables_from_fmu
-    from gear_fmu.sweep import SweepSettings, run_sweep
+    from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 
     settings = SweepSettings(steps=6, fmin=2000.0, fmax=3000.0)
     path = hunting_fmus["python"].path

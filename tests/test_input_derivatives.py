@@ -1,7 +1,7 @@
 """Co-simulation with input derivatives of orders 1 and 2 (native FMI 2.0: fmi2SetRealInputDerivatives).
 
 The reference is independent of the co-simulation kernel: the FMU's Model Exchange right-hand side
-integrated by scipy's DOP853 at rtol 1e-10 (``gear_fmu.me_host``), with the torque and the gear
+integrated by scipy's DOP853 at rtol 1e-10 (``gear_fmu.systems.me_host``), with the torque and the gear
 speed exact linear functions of time at every evaluation. The co-simulation steps of 1e-4 s with
 the derivatives (RK4 sub-steps of the same right-hand side at the ramped inputs) must land on it;
 the zero-order hold, at the same steps, must not, so the comparison can fail.
@@ -15,9 +15,9 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from gear_fmu.build import build_fmu
-from gear_fmu.me_host import simulate_me
-from gear_fmu.native_export import find_compiler
+from gear_fmu.export.build import build_fmu
+from gear_fmu.systems.me_host import simulate_me
+from gear_fmu.export.native_export import find_compiler
 from model import load_pair
 
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")

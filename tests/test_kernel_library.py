@@ -12,9 +12,9 @@ import zipfile
 import numpy as np
 import pytest
 
-from gear_fmu.build import build_fmu
+from gear_fmu.export.build import build_fmu
 from gear_fmu.fmu_info import tables_from_fmu
-from gear_fmu.native_export import find_compiler
+from gear_fmu.export.native_export import find_compiler
 from gear_fmu.runtime import kernel, slave
 from model import load_pair
 
@@ -184,7 +184,7 @@ def test_a_library_that_does_not_load_falls_back_to_kernel_py(tmp_path):
 def test_a_library_built_for_other_tables_is_refused_with_its_reason(tmp_path):
     """A kernel library whose tables do not match the FMU's (a corrupt FMU) refuses to initialise,
     naming the problem; the host process lives on."""
-    from gear_fmu.host import FMUInitializationError, MeshFMU
+    from gear_fmu.systems.host import FMUInitializationError, MeshFMU
 
     pair = load_pair("B-1.37")
     own = build_fmu(pair, tmp_path / "own.fmu").path

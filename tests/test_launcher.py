@@ -16,9 +16,9 @@ from pathlib import Path
 import fmpy
 import pytest
 
-from gear_fmu.build import build_fmu
-from gear_fmu.launcher import INNER_LIBRARY
-from gear_fmu.native_export import find_compiler
+from gear_fmu.export.build import build_fmu
+from gear_fmu.export.launcher import INNER_LIBRARY
+from gear_fmu.export.native_export import find_compiler
 from model import load_pair
 
 COMPILER = find_compiler()

@@ -7,7 +7,7 @@ which depends on ``model.pairfile``. The floors, from the bottom:
 
 * ``model``, the physics, imports nothing of ``gear_fmu``;
 * ``gear_fmu.runtime``, what runs inside a Python FMU, imports nothing of ``gear_fmu`` but itself
-  and ``gear_fmu.variables`` (whose tables the build writes into the slave as literals);
+  and ``gear_fmu.export.variables`` (whose tables the build writes into the slave as literals);
 * the rest of ``gear_fmu`` may import both, and must hold no cycle.
 """
 
@@ -108,9 +108,9 @@ def test_the_cycle_finder_finds_a_cycle_and_only_that():
 
 def test_the_graph_sees_relative_deferred_and_package_imports():
     graph = import_graph()
-    assert "gear_fmu.build" in graph["gear_fmu.cache"]  # from .build import ... at the top
-    assert "gear_fmu.me_host" in graph["gear_fmu.system"]  # from .me_host import ... inside a function
-    assert "model" in graph["gear_fmu.build"]  # from model import ...: the package's face
+    assert "gear_fmu.export.build" in graph["gear_fmu.export.cache"]  # from .build import ... at the top
+    assert "gear_fmu.systems.me_host" in graph["gear_fmu.systems.system"]  # from .me_host import ... inside a function
+    assert "model" in graph["gear_fmu.export.build"]  # from model import ...: the package's face
     assert "model.pairfile" in graph["model"]
 
 
@@ -123,5 +123,5 @@ def test_no_import_runs_up_a_floor():
     up = sorted((a, b) for a, targets in graph.items() for b in targets
                 if (a.startswith("model") and b.startswith("gear_fmu"))
                 or (a.startswith("gear_fmu.runtime") and b.startswith("gear_fmu")
-                    and not b.startswith("gear_fmu.runtime") and b != "gear_fmu.variables"))
+                    and not b.startswith("gear_fmu.runtime") and b != "gear_fmu.export.variables"))
     assert up == []

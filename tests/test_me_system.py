@@ -3,7 +3,7 @@
 * Each native companion's Model Exchange right-hand side, integrated by scipy, against its own
   co-simulation step, which is the exact solution for a held input (the load) or fine RK4 (the
   shaft), including the load step as a time event.
-* The drivetrain (motor, mesh, load) integrated as one ODE by ``gear_fmu.me_host.simulate_me_system``:
+* The drivetrain (motor, mesh, load) integrated as one ODE by ``gear_fmu.systems.me_host.simulate_me_system``:
   no interface error at all, and the co-simulation master converges to it as its step shrinks.
 """
 
@@ -17,11 +17,11 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from gear_fmu.companion_export import STATES, build_native_companion
-from gear_fmu.host import MeshFMU
-from gear_fmu.me_host import simulate_me, simulate_me_system
-from gear_fmu.native_export import find_compiler
-from gear_fmu.system import run_fmpy
+from gear_fmu.export.companion_export import STATES, build_native_companion
+from gear_fmu.systems.host import MeshFMU
+from gear_fmu.systems.me_host import simulate_me, simulate_me_system
+from gear_fmu.export.native_export import find_compiler
+from gear_fmu.systems.system import run_fmpy
 
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

@@ -28,10 +28,10 @@ from fmpy.fmi2 import FMU2Model
 from fmpy.fmi3 import FMU3Model
 from fmpy.validation import validate_fmu
 
-from gear_fmu.build import build_fmu
+from gear_fmu.export.build import build_fmu
 from gear_fmu.fmu_info import describe_fmu
-from gear_fmu.native_export import find_compiler
-from gear_fmu.variables import DERIVATIVES, STATES
+from gear_fmu.export.native_export import find_compiler
+from gear_fmu.export.variables import DERIVATIVES, STATES
 from model import load_pair
 
 needs_compiler = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
@@ -327,7 +327,7 @@ def test_fmu_states_of_model_exchange_round_trip_and_stay_with_their_interface(m
         inst.set_states(moved)
         inst.fmu.setFMUstate(inst.fmu.deSerializeFMUstate(blob))
         assert np.array_equal(inst.states(), x) and np.array_equal(inst.derivatives(), expected)
-        from gear_fmu.host import MeshFMU
+        from gear_fmu.systems.host import MeshFMU
 
         with MeshFMU(me_fmus[2].path) as cs:
             with pytest.raises(Exception, match="state"):

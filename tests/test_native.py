@@ -24,9 +24,9 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from gear_fmu.build import build_fmu
-from gear_fmu.host import FMUInitializationError, MeshFMU
-from gear_fmu.native_export import CFLAGS, SOURCES, find_compiler
+from gear_fmu.export.build import build_fmu
+from gear_fmu.systems.host import FMUInitializationError, MeshFMU
+from gear_fmu.export.native_export import CFLAGS, SOURCES, find_compiler
 from model import load_pair
 
 pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
@@ -255,7 +255,7 @@ def test_native_declares_the_python_runtimes_variables(native, fmus):
     """Names, value references, causality, variability, types, units and parameter/input starts are
     the PythonFMU slave's, so a host or an SSP file can swap the runtimes; the native FMU adds only
     Model Exchange's locals, after them."""
-    from gear_fmu.variables import model_exchange_variables
+    from gear_fmu.export.variables import model_exchange_variables
 
     python = _variables_fmi2(_xml(fmus["B-1.37"].path))
     c = _variables_fmi2(_xml(native[("B-1.37", 2)].path))
@@ -519,7 +519,7 @@ def test_fmi3_status_semantics(native):
 
 
 def test_native_sweep_equals_python_sweep(native, fmus):
-    from gear_fmu.sweep import SweepSettings, run_sweep
+    from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 
     settings = SweepSettings(fmin=2400, fmax=2800, steps=9, direction="both", transient_cycles=20, recorded_cycles=4)
     python = run_sweep(fmus["B-1.37"].path, 170.0, settings)
@@ -548,8 +548,8 @@ def test_cli_sweep_with_native_runtime(tmp_path, monkeypatch, capsys):
 
 
 def test_run_study_on_native_fmus(tmp_path, monkeypatch):
-    from gear_fmu.study import StudyCase, run_study
-    from gear_fmu.sweep import SweepSettings
+    from gear_fmu.analysis.study import StudyCase, run_study
+    from gear_fmu.analysis.sweep import SweepSettings
 
     monkeypatch.setenv("GEAR_FMU_CACHE", str(tmp_path / "cache"))
     settings = SweepSettings(fmin=1000, fmax=1400, steps=3, direction="up", transient_cycles=10, recorded_cycles=2)

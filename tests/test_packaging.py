@@ -40,8 +40,8 @@ def test_built_fmus_run_in_a_fresh_venv_with_only_fmpy(tmp_path, fmus):
     import subprocess
     import venv
 
-    from gear_fmu.build import build_fmu
-    from gear_fmu.native_export import find_compiler
+    from gear_fmu.export.build import build_fmu
+    from gear_fmu.export.native_export import find_compiler
     from model import load_pair
 
     paths = [fmus["B-1.37"].path]

@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gear_fmu.build import build_fmu
+from gear_fmu.export.build import build_fmu
 from gear_fmu.cli import main
-from gear_fmu.native_export import SOURCES, compile_binaries
-from gear_fmu.platforms import PLATFORMS, ToolchainMissingError, parse_platforms, require_toolchains
+from gear_fmu.export.native_export import SOURCES, compile_binaries
+from gear_fmu.export.platforms import PLATFORMS, ToolchainMissingError, parse_platforms, require_toolchains
 from model import load_pair
 
 from binary_formats import fat_slices, kind, macho
@@ -278,7 +278,7 @@ def test_the_python_runtime_kernel_library_for_several_platforms(tmp_path):
     assert {p: kind(d) for p, d in kernels.items()} == {
         "x86_64-linux": ("elf", "x86_64"), "x86_64-windows": ("pe", "x86_64"), "aarch64-darwin": ("macho", "arm64")}
     assert {"gk_bound_advance", "gk_layout", "gk_cos_sin"} <= macho(kernels["aarch64-darwin"]).exports
-    from gear_fmu.host import MeshFMU
+    from gear_fmu.systems.host import MeshFMU
 
     with MeshFMU(spec.path, parameters={"gear_speed": 100.0}) as fmu:  # and runs here on its Linux library
         fmu.step(1e-3)

@@ -18,7 +18,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from gear_fmu import plots as sweep_plots
-from gear_fmu.sweep import Branch, SweepResult, SweepSettings
+from gear_fmu.analysis.sweep import Branch, SweepResult, SweepSettings
 from model import load_pair, mesh_stiffness, ModelOptions
 from model import plots as model_plots
 

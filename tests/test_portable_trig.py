@@ -15,8 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from gear_fmu.build import fmu_tables
-from gear_fmu.native_export import compile_kernel_library, find_compiler
+from gear_fmu.export.build import fmu_tables
+from gear_fmu.export.native_export import compile_kernel_library, find_compiler
 from gear_fmu.runtime import kernel
 from model import load_pair
 

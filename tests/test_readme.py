@@ -30,7 +30,7 @@ def test_quick_start_has_two_commands_and_ci_runs_the_test_one():
 def test_the_python_api_block_runs(tmp_path, monkeypatch):
     """The README's Python API block, as written, in a scratch folder (its out/ paths land there).
     Its platforms="all" line needs the cross toolchains; without them it is left out, and said so."""
-    from gear_fmu.platforms import PLATFORMS, ToolchainMissingError, require_toolchains
+    from gear_fmu.export.platforms import PLATFORMS, ToolchainMissingError, require_toolchains
 
     (block,) = [code for title, lang, code in _code_blocks() if title == "Python API" and lang == "python"]
     try:
@@ -130,7 +130,7 @@ def test_the_build_commands_block_runs(tmp_path, monkeypatch, capsys):
     import shlex
 
     from gear_fmu.cli import main
-    from gear_fmu.platforms import PLATFORMS, ToolchainMissingError, require_toolchains
+    from gear_fmu.export.platforms import PLATFORMS, ToolchainMissingError, require_toolchains
 
     (code,) = [code for title, lang, code in _code_blocks() if title == "Use the FMU in other tools" and lang == "sh"]
     lines = [line.split("#", 1)[0].strip() for line in code.splitlines() if line.strip()]

@@ -1,4 +1,4 @@
-"""Periodic orbits by shooting and their continuation (gear_fmu.response).
+"""Periodic orbits by shooting and their continuation (gear_fmu.analysis.response).
 
 The references are independent of the continuation: the closed-form frequency response and Floquet
 multipliers of a linear mesh, and the stepped sweep (a different algorithm: long transients on the
@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from gear_fmu.cli import main
-from gear_fmu.response import ResponseSettings, SpecialPoint, frequency_response, orbits_at
-from gear_fmu.sweep import SweepSettings, run_sweep
+from gear_fmu.analysis.response import ResponseSettings, SpecialPoint, frequency_response, orbits_at
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 
 K_LINEAR = 3.0e8  # N/m
 EPSILON = 1.0e-6  # m, the first harmonic of the unloaded transmission error
@@ -147,7 +147,7 @@ def test_the_fmu_path_gives_the_direct_paths_orbits(fmus, response_b137, runtime
     """Shooting through the FMU under fmpy (reset and initialised from each start state) gives the
     orbits of the in-process path: below, on and above the separation, to 1e-9 of A_rms (the same
     kernel; the native runtime gives the Python one's bits)."""
-    from gear_fmu.cache import cached_fmu
+    from gear_fmu.export.cache import cached_fmu
     from model import load_pair
 
     path = fmus["B-1.37"].path if runtime == "python" else cached_fmu(load_pair("B-1.37"), runtime="native")
@@ -223,7 +223,7 @@ def test_period_doublings_are_the_mathieu_tongue_and_the_switch_follows_the_doub
     until they grow past the bound and the switch says why it stopped."""
     from scipy.optimize import brentq
 
-    from gear_fmu.response import doubled_branch
+    from gear_fmu.analysis.response import doubled_branch
 
     mass = mathieu_tables["equivalent_mass"]
     wn = math.sqrt(K_LINEAR / mass)

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from gear_fmu.cli import main
-from gear_fmu.ssp import fmpy_parameter_set, run_fmpy_ssp, write_ssp
-from gear_fmu.system import run_fmpy, run_libcosim
-from gear_fmu.systems import drivetrain_fmus, drivetrain_system, two_stage_fmus, two_stage_system
+from gear_fmu.systems.ssp import fmpy_parameter_set, run_fmpy_ssp, write_ssp
+from gear_fmu.systems.system import run_fmpy, run_libcosim
+from gear_fmu.systems.library import drivetrain_fmus, drivetrain_system, two_stage_fmus, two_stage_system
 
 pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
 
@@ -88,12 +88,12 @@ def test_companion_fmus_exit_cleanly(cache):
     import subprocess
     import sys
 
-    from gear_fmu.systems import companion_fmu
+    from gear_fmu.systems.library import companion_fmu
 
     paths = [str(companion_fmu(n)) for n in ("motor", "load", "shaft")]
     child = (
         "import sys\n"
-        "from gear_fmu.host import MeshFMU\n"
+        "from gear_fmu.systems.host import MeshFMU\n"
         "for i, p in enumerate(sys.argv[1:]):\n"
         "    f = MeshFMU(p, f'c{i}')\n"
         "    f.step(1e-4)\n"

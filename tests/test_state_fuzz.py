@@ -20,8 +20,8 @@ import zipfile
 import numpy as np
 import pytest
 
-from gear_fmu.build import build_fmu
-from gear_fmu.native_export import find_compiler
+from gear_fmu.export.build import build_fmu
+from gear_fmu.export.native_export import find_compiler
 from gear_fmu.runtime.slave import GearMeshSlave
 from model import load_pair
 

@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 from gear_fmu.fmu_info import tables_from_fmu
-from gear_fmu.system import run_fmpy
-from gear_fmu.systems import ROTOR_INERTIA, drivetrain_fmus, drivetrain_system
+from gear_fmu.systems.system import run_fmpy
+from gear_fmu.systems.library import ROTOR_INERTIA, drivetrain_fmus, drivetrain_system
 
 from hosts import host_for, parameter_arguments, value_references
 
@@ -143,7 +143,7 @@ def default_meshes(tmp_path_factory):
     """B-1.37 built as `gear-fmu build B-1.37` builds it (the default table, to 1.5 GPa), both runtimes."""
     import fmpy
 
-    from gear_fmu.build import build_fmu, default_table
+    from gear_fmu.export.build import build_fmu, default_table
     from model import load_pair
 
     pair = load_pair("B-1.37")
@@ -176,7 +176,7 @@ def hunting_meshes(tmp_path_factory):
     both runtimes, unpacked."""
     import fmpy
 
-    from gear_fmu.build import build_fmu
+    from gear_fmu.export.build import build_fmu
     from model import load_pair
 
     pair = load_pair("B-1.37", {"pinion.crack_tooth": 25, "pinion.crack_depth": 2e-3,

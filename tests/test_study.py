@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from gear_fmu.plots import plot_contour
-from gear_fmu.study import StudyCase, run_study, study_rows
+from gear_fmu.analysis.study import StudyCase, run_study, study_rows
 from gear_fmu.fmu_info import tables_from_fmu
-from gear_fmu.sweep import SweepSettings, run_sweep, write_csv
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep, write_csv
 
 pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
 
@@ -29,7 +29,7 @@ def test_process_pool_study_matches_serial_sweeps(cache, tmp_path):
     with ProcessPoolExecutor(max_workers=2) as pool:
         results = run_study(CASES, SETTINGS, executor=pool)
     assert [(r.torque, r.etc) for r in results] == [(c.torque, c.etc) for c in CASES]
-    from gear_fmu.cache import cached_fmu
+    from gear_fmu.export.cache import cached_fmu
     from model import load_pair
 
     tables = tables_from_fmu(cached_fmu(load_pair("B-1.37"), (10.0, 200.0)))

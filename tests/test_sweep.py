@@ -7,8 +7,8 @@ import pytest
 
 from gear_fmu.cli import main
 from gear_fmu.fmu_info import tables_from_fmu
-from gear_fmu.harmonics import harmonic_amplitudes
-from gear_fmu.sweep import SweepSettings, run_sweep
+from gear_fmu.analysis.harmonics import harmonic_amplitudes
+from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 
 COARSE = dict(fmin=500.0, fmax=3500.0, steps=121)
 
@@ -138,7 +138,7 @@ def test_sweep_cli_errors(capsys):
 
 
 def test_jump_detection_is_grid_independent_and_ignores_a_linear_resonance():
-    from gear_fmu.harmonics import jump_frequencies
+    from gear_fmu.analysis.harmonics import jump_frequencies
 
     f = np.linspace(2000.0, 3000.0, 201)  # 5 Hz steps
     stepped = np.where(f < 2600.0, 10.0, 18.0)

@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from gear_fmu.build import fmu_tables
+from gear_fmu.export.build import fmu_tables
 from model import PairError, load_pair
 from model.hunting import hunting_period
 from model.tolerances import body_flank_deviations, flank_deviations_from_pitch, pitch_deviations, single_pitch_tolerance

@@ -17,9 +17,9 @@ import uuid
 import numpy as np
 import pytest
 
-from gear_fmu.build import build_fmu, fmu_tables
-from gear_fmu.host import MeshFMU
-from gear_fmu.native_export import find_compiler
+from gear_fmu.export.build import build_fmu, fmu_tables
+from gear_fmu.systems.host import MeshFMU
+from gear_fmu.export.native_export import find_compiler
 from gear_fmu.runtime.slave import GearMeshSlave
 from model import build_model, load_pair, mesh_stiffness
 

@@ -8,7 +8,7 @@
  * shaft.c) gives the equations. The Python twins are the modules of gear_fmu/companions, operation for
  * operation (tests/test_companions.py compares them bit for bit).
  *
- * config.h, generated per companion by gear_fmu.companion_export, names the model and its token
+ * config.h, generated per companion by gear_fmu.export.companion_export, names the model and its token
  * and lists the variables: CP_VARIABLES, VR_<NAME>, and the initialisers CP_NAMES, CP_CAUSALITIES,
  * CP_STARTS.
  */

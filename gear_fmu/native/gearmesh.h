@@ -13,7 +13,7 @@
  *
  * This file knows nothing of FMI: fmi2Functions.c and fmi3Functions.c are thin wrappers over it.
  * It knows nothing of a particular gear pair either: config.h (sizes, value references, token) and
- * tables.h (the Fourier tables as constant arrays) are generated per pair by gear_fmu.native_export.
+ * tables.h (the Fourier tables as constant arrays) are generated per pair by gear_fmu.export.native_export.
  *
  * Portable C99: no global mutable state, so any number of instances of any number of pairs can run
  * in one process, each instance stepped from its own thread.

@@ -6,7 +6,7 @@
  * convention (state, coefficients, harmonics, parameters as flat double arrays; the layouts of
  * gearmesh.h), so the PythonFMU slave can call it through ctypes instead of compiling kernel.py with
  * numba in every process: start-up drops from a numba import and compile (or cache load) to a dlopen.
- * gear_fmu.build compiles it with the pair's config.h and tables.h into the FMU's resources; the slave
+ * gear_fmu.export.build compiles it with the pair's config.h and tables.h into the FMU's resources; the slave
  * falls back to kernel.py (numba or interpreted) when the library does not load on the host.
  */
 #define GM_KERNEL_LIBRARY 1 /* the kernel of gearmesh.c only: no instance, no FMI, no Model Exchange */

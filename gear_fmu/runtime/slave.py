@@ -1,6 +1,6 @@
 """PythonFMU co-simulation slave of a spur-gear mesh with backlash (Zheng et al. 2022, Eqs. 3.4-3.7).
 
-This file is a template: ``gear_fmu.build`` copies it into each FMU under a module and class name
+This file is a template: ``gear_fmu.export.build`` copies it into each FMU under a module and class name
 derived from the pair, next to a copy of the kernel and the pair's coefficient tables. Only numpy
 (and, if present, numba) is needed at run time.
 
@@ -55,20 +55,19 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
+# The unit definitions (base-unit exponents): the build writes gear_fmu.export.variables.UNITS in here as a
+# literal, so the FMU needs no gear_fmu package and both runtimes declare the same units.
+from gear_fmu.export.variables import UNITS  # @units-import
 from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import
 
-# The unit definitions (base-unit exponents): the build writes gear_fmu.variables.UNITS in here as a
-# literal, so the FMU needs no gear_fmu package and both runtimes declare the same units.
-from gear_fmu.variables import UNITS  # @units-import
-
-# The declared ranges {name: (min, max)} of gear_fmu.variables.variables(tables), which the build writes
+# The declared ranges {name: (min, max)} of gear_fmu.export.variables.variables(tables), which the build writes
 # in here as a literal, so that both runtimes' model descriptions state the same min and max.
 RANGES: dict = {}  # @ranges
 # The descriptions {name: text} of the same variables (the build writes them in here too): a
 # hunting-period FMU describes harmonics and initial_mesh_phase for its own tables.
 DESCRIPTIONS: dict = {}  # @descriptions
 
-# The knowns each output depends on, gear_fmu.variables.DEPENDENCIES (the build writes it in here):
+# The knowns each output depends on, gear_fmu.export.variables.DEPENDENCIES (the build writes it in here):
 # the native FMU's ModelStructure, of which this co-simulation FMU declares the inputs.
 DEPENDENCIES: dict = {}  # @dependencies
 
@@ -1458,7 +1457,7 @@ class GearMeshSlave(Fmi2Slave):
         """Put the mesh at q = ``dte`` [m], dq/dt = ``dte_rate`` [m/s] and the mesh phase x [rad] (not an
         FMI call): what initialisation does with static_start off, so the same start state as an
         FMU initialised with initial_dte, initial_dte_rate and initial_mesh_phase, the contact state
-        from u = q - epsilon(x). The shooting of :mod:`gear_fmu.response` starts its periods here."""
+        from u = q - epsilon(x). The shooting of :mod:`gear_fmu.analysis.response` starts its periods here."""
         s = self._state
         s[kernel.PHASE] = mesh_phase % self._params[kernel.PERIOD]
         _, e, _ = kernel.mesh_at(self._coef, int(self.harmonics), self._params, self._knots, s[kernel.PHASE])

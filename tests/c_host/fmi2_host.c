@@ -14,7 +14,7 @@
  *   fmi2_host bench LIB GUID STEPS [H]                          seconds per doStep alone, per set+doStep+get,
  *                                                               and for start-up (dlopen to the first step's end)
  *
- * The value references are the FMU's (gear_fmu/variables.py); test_native.py checks them against
+ * The value references are the FMU's (gear_fmu/export/variables.py); test_native.py checks them against
  * modelDescription.xml.
  */
 #define _POSIX_C_SOURCE 200809L

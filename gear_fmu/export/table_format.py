@@ -1,7 +1,7 @@
 """The tables' storage format: the JSON part of FMU tables, and the knots kept apart from it.
 
-Below both exporters: :mod:`gear_fmu.build` writes the Python runtime's ``tables.json`` (and a
-hunting FMU's knots as a binary resource), and :mod:`gear_fmu.native_export` compiles the JSON part
+Below both exporters: :mod:`gear_fmu.export.build` writes the Python runtime's ``tables.json`` (and a
+hunting FMU's knots as a binary resource), and :mod:`gear_fmu.export.native_export` compiles the JSON part
 into the native tables.
 """
 

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from .build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, build_fmu, fmu_tables
-from .launcher import launcher_digest
-from .paths import cache_dir
+from gear_fmu.export.build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, build_fmu, fmu_tables
+from gear_fmu.export.launcher import launcher_digest
+from gear_fmu.export.paths import cache_dir
 
 __all__ = ["CacheError", "cache_dir", "cached_fmu", "cache_entries", "clear_cache", "CacheEntry"]
 
@@ -31,7 +31,7 @@ def runtime_sources_digest(runtime: str) -> str:
     """SHA-256 of the source files that make a runtime (slave, kernel and exit guard, or the C sources),
     with the variable table both are generated from."""
     if runtime == "native":
-        from .native_export import runtime_digest
+        from gear_fmu.export.native_export import runtime_digest
 
         return runtime_digest()
     files = resources.files("gear_fmu.runtime")
@@ -43,14 +43,14 @@ def runtime_sources_digest(runtime: str) -> str:
     for name in ("gearmesh.c", "gearmesh.h", "kernel_abi.c"):
         h.update(name.encode() + b"\0" + native.joinpath(name).read_bytes())
     # the variable table's units are written into the slave at build time
-    h.update(b"variables.py\0" + resources.files("gear_fmu").joinpath("variables.py").read_bytes())
+    h.update(b"variables.py\0" + resources.files("gear_fmu.export").joinpath("variables.py").read_bytes())
     h.update(b"launcher\0" + launcher_digest().encode())  # binaries/linux64, which loads this Python
     return h.hexdigest()
 
 
 def cache_key(tables: dict, runtime: str, fmi_version: int) -> str:
     """The digest a cached FMU is filed under (16 hex digits)."""
-    from . import __version__
+    from gear_fmu import __version__
 
     key = json.dumps(
         {

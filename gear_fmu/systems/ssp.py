@@ -1,11 +1,11 @@
-"""SSP 1.0 archives of a :class:`gear_fmu.system.System`: the system structure, the FMUs, the parameters.
+"""SSP 1.0 archives of a :class:`gear_fmu.systems.system.System`: the system structure, the FMUs, the parameters.
 
 An archive holds ``SystemStructure.ssd`` (the components with their connectors, the connections
 and the default experiment), ``resources/<component>.fmu`` and ``resources/<component>.ssv`` (the
 start values of each component, bound to it by an ``ssd:ParameterBinding``). Both masters load it:
 
 * libcosim: ``CosimExecution.from_ssp_file(path, step_size)`` reads the structure and the
-  parameter bindings itself (:func:`gear_fmu.system.run_libcosim` with ``ssp=path``);
+  parameter bindings itself (:func:`gear_fmu.systems.system.run_libcosim` with ``ssp=path``);
 * fmpy: ``fmpy.ssp.simulation.simulate_ssp`` reads the structure but not the bindings (fmpy 0.3
   leaves them out), so :func:`fmpy_parameter_set` reads the archive's ``.ssv`` files into the
   parameter set it takes. fmpy's SSP master starts every connection at 0 for the first step (our
@@ -21,7 +21,7 @@ import zipfile
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, tostring
 
-from .system import System
+from gear_fmu.systems.system import System
 
 __all__ = ["write_ssp", "fmpy_parameter_set", "run_fmpy_ssp"]
 

@@ -1,7 +1,7 @@
 """Where gear-fmu keeps what it builds: the cache folder.
 
-The lowest floor: the FMU cache (:mod:`gear_fmu.cache`), the cross-compilers' downloads
-(:mod:`gear_fmu.platforms`) and the systems' FMUs (:mod:`gear_fmu.systems`) all live under it.
+The lowest floor: the FMU cache (:mod:`gear_fmu.export.cache`), the cross-compilers' downloads
+(:mod:`gear_fmu.export.platforms`) and the systems' FMUs (:mod:`gear_fmu.systems.library`) all live under it.
 """
 
 from __future__ import annotations

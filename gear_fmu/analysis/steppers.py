@@ -12,9 +12,9 @@ from typing import Protocol
 
 from pythonfmu.enums import Fmi2Status
 
-from .fmu_info import tables_from_fmu
-from .host import FMUInitializationError, coerce_start_values
-from .variables import variables
+from gear_fmu.export.variables import variables
+from gear_fmu.fmu_info import tables_from_fmu
+from gear_fmu.systems.host import FMUInitializationError, coerce_start_values
 
 __all__ = ["Stepper", "FmuStepper", "DirectStepper"]
 
@@ -37,7 +37,7 @@ class FmuStepper:
     """A gear-mesh FMU under fmpy (the validation path)."""
 
     def __init__(self, path, parameters: dict | None = None, instance_name: str = "sweep"):
-        from .host import MeshFMU
+        from gear_fmu.systems.host import MeshFMU
 
         self.fmu = MeshFMU(path, instance_name, parameters=parameters or {})
         tables = tables_from_fmu(path)
@@ -71,11 +71,11 @@ class DirectStepper:
     """The FMU's slave class in this process, fed the same tables (the fast path)."""
 
     def __init__(self, tables: dict, parameters: dict | None = None):
-        from .runtime.slave import GearMeshSlave
+        from gear_fmu.runtime.slave import GearMeshSlave
 
         declared = {v.name: (v.type, v.causality) for v in variables(tables)}
         values = coerce_start_values(declared, dict(parameters or {}))  # the same check as the fmpy path
-        from .build import json_tables, write_tables
+        from gear_fmu.export.build import json_tables, write_tables
 
         if "hunting" in tables and json_tables(tables)[1] is None:
             raise ValueError(

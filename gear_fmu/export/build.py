@@ -8,7 +8,7 @@ Two runtimes share the tables, the variables and the integrator algorithm:
 
 * ``python`` (the default and the reference): a PythonFMU 0.7 slave, FMI 2.0, which runs in the
   host's Python with numpy (and numba when present);
-* ``native``: plain C99 compiled at build time (``gear_fmu.native_export``), FMI 2.0 or 3.0, with
+* ``native``: plain C99 compiled at build time (``gear_fmu.export.native_export``), FMI 2.0 or 3.0, with
   its sources inside the FMU; it needs nothing at run time.
 
 For the Python runtime:
@@ -38,12 +38,11 @@ from pathlib import Path
 
 import numpy as np
 
+from gear_fmu.export.launcher import add_launcher
+from gear_fmu.export.table_format import json_tables
+from gear_fmu.export.variables import DEPENDENCIES, UNITS, variables
 from model import GearPair, ModelOptions, build_model, stiffness_table
 from model.geometry import body_inertia, half_backlash
-
-from .launcher import add_launcher
-from .table_format import json_tables
-from .variables import DEPENDENCIES, UNITS, variables
 
 __all__ = [
     "FmuSpec",
@@ -342,7 +341,7 @@ def _build_in_subprocess(
         job = Path(tmp) / "job.pkl"
         job.write_bytes(pickle.dumps((pair, str(output), tuple(torque_range), torques, compiled_kernel, platforms)))
         code = (
-            "import pickle, sys; from gear_fmu.build import build_fmu; "
+            "import pickle, sys; from gear_fmu.export.build import build_fmu; "
             "p, o, r, t, k, f = pickle.loads(open(sys.argv[1], 'rb').read()); "
             "s = build_fmu(p, o, r, t, compiled_kernel=k, platforms=f); "
             "open(sys.argv[1], 'wb').write(pickle.dumps(s))"
@@ -357,8 +356,13 @@ def _compile_kernel_libraries(
     """The C kernel libraries for the Python runtime (see ``build_fmu``), compiled into
     ``folder/<platform>/<name><ext>``; returns platform -> that path relative to ``folder`` (empty
     when not wanted, or when no compiler is found for a build that did not ask for one)."""
-    from .native_export import CompilerNotFoundError, NativeBuildError, compile_kernel_library, find_compiler
-    from .platforms import TARGETS, parse_platforms
+    from gear_fmu.export.native_export import (
+        CompilerNotFoundError,
+        NativeBuildError,
+        compile_kernel_library,
+        find_compiler,
+    )
+    from gear_fmu.export.platforms import TARGETS, parse_platforms
 
     if wanted is False:
         if platforms is not None:
@@ -401,7 +405,7 @@ def entry_module(model_name: str, implementation: str) -> str:
     a list, which holds the reference the library releases (8 bytes per instantiation).
     """
     return (
-        f'"""PythonFMU entry module of {model_name} (written by gear-fmu build; see gear_fmu.build.entry_module)."""\n'
+        f'"""PythonFMU entry module of {model_name} (written by gear-fmu build; see gear_fmu.export.build.entry_module)."""\n'
         'globals().setdefault("_HELD_BY_PYTHONFMU", []).append(globals())\n'
         f"from {implementation} import {model_name}  # noqa: E402\n"
     )
@@ -466,7 +470,7 @@ def build_fmu(
         False: never (the slave then uses kernel.py, numba-compiled with an on-disk cache).
     platforms : str or sequence of str, optional
         FMI 3.0 platform tuples to compile for, comma-separated, or ``"all"``
-        (``gear_fmu.platforms.PLATFORMS``): the native binaries, or the Python runtime's kernel
+        (``gear_fmu.export.platforms.PLATFORMS``): the native binaries, or the Python runtime's kernel
         library. Default: this machine's platform alone. FMI 2.0 names no aarch64-linux folder, so
         there ``all`` means linux64, win64 and a universal darwin64. A missing cross toolchain is
         an error naming the package to install.
@@ -481,7 +485,7 @@ def build_fmu(
             "use --runtime native for --fmi 3 or --source-only"
         )
     if runtime == "native":
-        from .native_export import build_native_fmu
+        from gear_fmu.export.native_export import build_native_fmu
 
         tables = tables if tables is not None else fmu_tables(pair, torque_range, torques)
         model_name = f"GearMesh_{_slug(pair.name)}"
@@ -489,7 +493,7 @@ def build_fmu(
         path, token = build_native_fmu(
             tables, model_name, _tables_digest(tables), output, fmi_version, source_only, platforms
         )
-        from .platforms import parse_platforms
+        from gear_fmu.export.platforms import parse_platforms
 
         return FmuSpec(
             path=path,
@@ -535,7 +539,9 @@ def build_fmu(
             f"from {EXIT_GUARD} import hold_library_until_exit",
         )
         source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
-        source = substitute(source, "from gear_fmu.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}")
+        source = substitute(
+            source, "from gear_fmu.export.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}"
+        )
         source = substitute(source, "DEPENDENCIES: dict = {}  # @dependencies", f"DEPENDENCIES = {DEPENDENCIES!r}")
         ranges = {v.name: (v.min, v.max) for v in variables(tables) if v.min is not None or v.max is not None}
         source = substitute(source, "RANGES: dict = {}  # @ranges", f"RANGES = {ranges!r}")

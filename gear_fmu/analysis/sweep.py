@@ -36,9 +36,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .fmu_info import tables_from_fmu
-from .harmonics import harmonic_amplitudes, jump_frequencies
-from .steppers import DirectStepper, FmuStepper, Stepper
+from gear_fmu.analysis.harmonics import harmonic_amplitudes, jump_frequencies
+from gear_fmu.analysis.steppers import DirectStepper, FmuStepper, Stepper
+from gear_fmu.fmu_info import tables_from_fmu
 
 __all__ = [
     "SweepSettings",

@@ -2,9 +2,9 @@
 
 Their companion FMUs (motor, load, shaft) are PythonFMU slaves whose sources ship in
 ``gear_fmu/companions``, or with ``runtime="native"`` their C twins (``gear_fmu/native/motor.c``
-etc., :mod:`gear_fmu.companion_export`), so that a native system holds no PythonFMU at all; both are
+etc., :mod:`gear_fmu.export.companion_export`), so that a native system holds no PythonFMU at all; both are
 built once into the cache folder, keyed by their source. The mesh FMUs come from the FMU cache
-(:func:`gear_fmu.cache.cached_fmu`).
+(:func:`gear_fmu.export.cache.cached_fmu`).
 
 * ``drivetrain``: motor -> mesh (built-in pair reducer-25-50, 2:1) -> load. Motor
   T_m = T_stall (1 - w_p / w_0), T_stall = 200 N.m, w_0 = 400 rad/s, with a rotor of 0.001 kg.m2
@@ -25,8 +25,8 @@ import tempfile
 from importlib import resources
 from pathlib import Path
 
-from .system import Component, Connection, System
-from .variables import MASS_MODELS
+from gear_fmu.export.variables import MASS_MODELS
+from gear_fmu.systems.system import Component, Connection, System
 
 __all__ = [
     "MOTOR",
@@ -62,11 +62,11 @@ SYSTEM_NAMES = tuple(DEFAULT_EXPERIMENTS)
 
 def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python") -> Path:
     """The FMU of a companion (``motor``, ``load`` or ``shaft``), built once per source version:
-    a PythonFMU slave (``runtime="python"``) or plain C (``"native"``, gear_fmu.companion_export)."""
-    from .paths import cache_dir
+    a PythonFMU slave (``runtime="python"``) or plain C (``"native"``, gear_fmu.export.companion_export)."""
+    from gear_fmu.export.paths import cache_dir
 
     if runtime == "native":
-        from .companion_export import build_native_companion, source_digest
+        from gear_fmu.export.companion_export import build_native_companion, source_digest
 
         folder = Path(folder) if folder is not None else cache_dir() / "companions"
         target = folder / f"{name}-native-{source_digest(name)[:12]}.fmu"
@@ -80,8 +80,8 @@ def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python"
         raise ValueError(f"runtime must be python or native (got {runtime!r})")
     from pythonfmu.builder import FmuBuilder
 
-    from .build import EXIT_GUARD
-    from .launcher import add_launcher, launcher_digest
+    from gear_fmu.export.build import EXIT_GUARD
+    from gear_fmu.export.launcher import add_launcher, launcher_digest
 
     text = resources.files("gear_fmu").joinpath("companions", f"{name}.py").read_bytes()
     guard = resources.files("gear_fmu").joinpath("runtime", "exit_guard.py").read_bytes()
@@ -107,9 +107,8 @@ def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python"
 
 
 def _mesh(pair_name: str, torque_range, runtime: str) -> Path:
+    from gear_fmu.export.cache import cached_fmu
     from model import load_pair
-
-    from .cache import cached_fmu
 
     return cached_fmu(load_pair(pair_name), torque_range=torque_range, runtime=runtime)
 
@@ -165,7 +164,7 @@ def two_stage_fmus(runtime: str = "python", folder: Path | None = None) -> dict[
 
 def two_stage_system(paths: dict[str, Path], mesh1=None, mesh2=None, shaft=None, load=None, motor=None) -> System:
     """motor -> stage 1 -> shaft -> stage 2 -> load; the shaft holds the stage-1 gear body."""
-    from .fmu_info import tables_from_fmu
+    from gear_fmu.fmu_info import tables_from_fmu
 
     gear1 = tables_from_fmu(paths["mesh1"])["gear_inertia"]
     return System(

@@ -1,6 +1,6 @@
 """The whole frequency response of the mesh: periodic orbits by shooting, continued in frequency.
 
-A stepped sweep (:mod:`gear_fmu.sweep`) follows whichever stable branch its direction leads it
+A stepped sweep (:mod:`gear_fmu.analysis.sweep`) follows whichever stable branch its direction leads it
 along and jumps where that branch ends. Here the periodic orbits themselves are the unknowns, so
 the unstable branch between the jumps and the folds where they happen come out too (the picture of
 Kahraman and Singh, J. Sound Vib. 142 (1990) 49-75, drawn there by harmonic balance).
@@ -42,7 +42,7 @@ the curve by regula falsi (Illinois) in the arclength and inserted among the orb
 doubled branch leaves along the eigenvector of the multiplier -1 and is continued on P^2.
 
 The harmonics A_1..A_3 and A_rms come from ``samples_per_cycle`` samples of q over the orbit's
-period by the same exact DFT as the sweep (:func:`gear_fmu.harmonics.harmonic_amplitudes`), so a
+period by the same exact DFT as the sweep (:func:`gear_fmu.analysis.harmonics.harmonic_amplitudes`), so a
 stable orbit and a settled sweep point at the same frequency give the same numbers.
 """
 
@@ -55,9 +55,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .fmu_info import tables_from_fmu
-from .harmonics import harmonic_amplitudes
-from .sweep import table_natural_frequency
+from gear_fmu.analysis.harmonics import harmonic_amplitudes
+from gear_fmu.analysis.sweep import table_natural_frequency
+from gear_fmu.fmu_info import tables_from_fmu
 
 __all__ = [
     "ResponseSettings",
@@ -251,7 +251,7 @@ class DirectPeriodMap:
     via = "direct"
 
     def __init__(self, tables: dict, parameters: dict):
-        from .steppers import DirectStepper
+        from gear_fmu.analysis.steppers import DirectStepper
 
         self._stepper = DirectStepper(tables, parameters)
         self._slave = self._stepper.slave
@@ -297,7 +297,7 @@ class FmuPeriodMap:
     via = "fmu"
 
     def __init__(self, path, parameters: dict):
-        from .host import MeshFMU
+        from gear_fmu.systems.host import MeshFMU
 
         self._fmu = MeshFMU(path, "response", parameters=parameters)
         self._parameters = dict(parameters)
@@ -404,7 +404,7 @@ _CORRECTOR_ITERATIONS = 12  # corrector iterations before the step is halved
 def _evaluation_errors() -> tuple[type[BaseException], ...]:
     from fmpy.fmi1 import FMICallException
 
-    from .host import FMUInitializationError
+    from gear_fmu.systems.host import FMUInitializationError
 
     return (RuntimeError, FMICallException, FMUInitializationError)
 

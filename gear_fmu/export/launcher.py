@@ -101,9 +101,9 @@ def add_launcher(fmu: Path) -> LauncherResult:
     """
     from fmpy import read_model_description
 
-    from .compiler import NativeBuildError, find_compiler
-    from .native_export import standard_header
-    from .platforms import compile_shared_library, host_platform
+    from gear_fmu.export.compiler import NativeBuildError, find_compiler
+    from gear_fmu.export.native_export import standard_header
+    from gear_fmu.export.platforms import compile_shared_library, host_platform
 
     bare = "PythonFMU's library alone: it loads only in a Python host or with libpython preloaded (LD_PRELOAD)"
     if host_platform() != "x86_64-linux":

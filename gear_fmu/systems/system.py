@@ -2,9 +2,9 @@
 
 A :class:`System` names its FMUs with their start values and wires outputs to inputs. The same
 system runs under fmpy (:func:`run_fmpy`, a fixed-step Jacobi master written here on
-:class:`gear_fmu.host.MeshFMU`) or libcosim (:func:`run_libcosim`, the Open Simulation Platform's
+:class:`gear_fmu.systems.host.MeshFMU`) or libcosim (:func:`run_libcosim`, the Open Simulation Platform's
 fixed-step master), and is written as an SSP 1.0 archive by :func:`write_ssp`
-(:mod:`gear_fmu.ssp`). Both masters use one scheme: every FMU steps from the communication point
+(:mod:`gear_fmu.systems.ssp`). Both masters use one scheme: every FMU steps from the communication point
 with the inputs its sources had there (Jacobi), and the recorded values are those at each
 communication point, starting at t = 0 after initialisation.
 
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .system_spec import Component, Connection, System
+from gear_fmu.systems.system_spec import Component, Connection, System
 
 __all__ = [
     "Component",
@@ -75,8 +75,8 @@ def run_fmpy(
       ``max_iterations`` passes raises RuntimeError naming the time, the connection and the
       residual.
     """
-    from .fmu_info import input_derivative_order
-    from .host import MeshFMU
+    from gear_fmu.fmu_info import input_derivative_order
+    from gear_fmu.systems.host import MeshFMU
 
     steps = _steps(stop_time, step)
     if iterate and not (np.isfinite(tolerance) and tolerance > 0):
@@ -213,10 +213,10 @@ def run_master(
     """The series of ``system`` under one of ``MASTERS``: libcosim or fmpy (inputs held over each
     step), fmpy-ramp (``run_fmpy`` with input derivatives), fmpy-iterate (``run_fmpy`` iterating each
     step to consistent ramps) or me (every FMU in Model Exchange,
-    integrated as one ODE by :func:`gear_fmu.me_host.simulate_me_system`; ``step`` is then the
+    integrated as one ODE by :func:`gear_fmu.systems.me_host.simulate_me_system`; ``step`` is then the
     output interval only, and the FMUs must be native)."""
     if master == "me":
-        from .me_host import simulate_me_system
+        from gear_fmu.systems.me_host import simulate_me_system
 
         series = simulate_me_system(system, stop_time, step, record)
         series.pop("events")

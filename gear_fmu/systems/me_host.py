@@ -154,7 +154,7 @@ def simulate_me(
     ``output_interval``, "events": the number of state, time and step events as a 1-element array}.
     This is :func:`simulate_me_system` on a system of one FMU.
     """
-    from .system_spec import Component, System
+    from gear_fmu.systems.system_spec import Component, System
 
     system = System("one", (Component("fmu", Path(fmu), dict(parameters or {})),), ())
     series = simulate_me_system(
@@ -248,7 +248,7 @@ def simulate_me_system(
     method: str = "DOP853",
     inputs: Mapping[tuple[str, str], Callable[[float], float]] | None = None,
 ) -> dict[str, np.ndarray]:
-    """Integrate a :class:`gear_fmu.system.System` of Model Exchange FMUs as one ODE, from 0 to
+    """Integrate a :class:`gear_fmu.systems.system.System` of Model Exchange FMUs as one ODE, from 0 to
     ``stop_time`` [s]: no communication step, so no hold and no coupling error.
 
     Every evaluation sets each FMU's time and states, then passes the connections' values

@@ -34,7 +34,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .compiler import CompilerNotFoundError, NativeBuildError
+from gear_fmu.export.compiler import CompilerNotFoundError, NativeBuildError
 
 __all__ = [
     "PLATFORMS",
@@ -152,7 +152,7 @@ def _compiler(platform: str) -> list[str]:
     """The compiler command for ``platform``; raises ToolchainMissingError naming the package."""
     host = host_platform()
     if platform == host and not platform.endswith("darwin"):
-        from .compiler import find_compiler
+        from gear_fmu.export.compiler import find_compiler
 
         found = find_compiler()
         if found:
@@ -230,7 +230,7 @@ def compile_shared_library(
 
 def _zig_cache() -> Path:
     """zig's compiler cache: under the gear-fmu cache when writable, else the temporary folder."""
-    from .paths import cache_dir
+    from gear_fmu.export.paths import cache_dir
 
     try:
         folder = cache_dir() / "zig"

@@ -1,8 +1,8 @@
 """What a system of FMUs is: its components (an FMU with start values) and the connections.
 
 The description alone, below every master that runs one: the co-simulation masters of
-:mod:`gear_fmu.system`, the Model Exchange host of :mod:`gear_fmu.me_host` and the SSP writer of
-:mod:`gear_fmu.ssp`. The names are importable from :mod:`gear_fmu.system` too, where the user
+:mod:`gear_fmu.systems.system`, the Model Exchange host of :mod:`gear_fmu.systems.me_host` and the SSP writer of
+:mod:`gear_fmu.systems.ssp`. The names are importable from :mod:`gear_fmu.systems.system` too, where the user
 guide documents them.
 """
 

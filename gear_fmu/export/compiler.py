@@ -1,7 +1,7 @@
 """The C compiler that builds native binaries, and the errors of a build that cannot be made.
 
-The lowest floor of the exporters: :mod:`gear_fmu.platforms`, :mod:`gear_fmu.native_export` and
-:mod:`gear_fmu.launcher` all need to find a compiler and to say why a binary could not be built.
+The lowest floor of the exporters: :mod:`gear_fmu.export.platforms`, :mod:`gear_fmu.export.native_export` and
+:mod:`gear_fmu.export.launcher` all need to find a compiler and to say why a binary could not be built.
 """
 
 from __future__ import annotations

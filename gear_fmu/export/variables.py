@@ -162,7 +162,7 @@ class Variable:
 
 
 def variables(tables: dict) -> tuple[Variable, ...]:
-    """The variables of the FMU built from ``tables`` (``gear_fmu.build.fmu_tables``), in XML order.
+    """The variables of the FMU built from ``tables`` (``gear_fmu.export.build.fmu_tables``), in XML order.
 
     Start values of inputs, parameters and constants come from the tables (the pair's damping
     ratio, half backlash, nominal torque, equivalent mass and torque grid); outputs have none,

@@ -3,9 +3,9 @@
 Any ``concurrent.futures.Executor`` runs them: a local process pool by default, or a Dask
 ``distributed`` client's executor (``client.get_executor()``) unchanged when one machine is not
 enough. FMUs are built (and cached) in the calling process first, so workers only sweep.
-Results come back as :class:`~gear_fmu.sweep.SweepResult` objects, one tidy table (CSV) and a
+Results come back as :class:`~gear_fmu.analysis.sweep.SweepResult` objects, one tidy table (CSV) and a
 contour plot of A_rms over torque x mesh frequency (Fig. 6.9, ``gear_fmu.plots.plot_contour``);
-with ``kind="response"`` as :class:`~gear_fmu.response.ResponseResult` objects, whose folds
+with ``kind="response"`` as :class:`~gear_fmu.analysis.response.ResponseResult` objects, whose folds
 (:func:`fold_rows`) trace the jump frequencies against the studied parameter.
 """
 
@@ -16,9 +16,9 @@ import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 
-from .fmu_info import tables_from_fmu
-from .response import ResponseResult, ResponseSettings, frequency_response
-from .sweep import SweepResult, SweepSettings, run_sweep
+from gear_fmu.analysis.response import ResponseResult, ResponseSettings, frequency_response
+from gear_fmu.analysis.sweep import SweepResult, SweepSettings, run_sweep
+from gear_fmu.fmu_info import tables_from_fmu
 
 __all__ = ["StudyCase", "StudyResults", "run_study", "study_rows", "fold_rows", "warm_kernel"]
 
@@ -72,7 +72,7 @@ def warm_kernel() -> None:
     study load the machine code instead of each compiling it (about 1-2 s per worker)."""
     import numpy as np
 
-    from .runtime import slave
+    from gear_fmu.runtime import slave
 
     kernel = slave.use_kernel(None)
     state, params = kernel.new_state(), kernel.new_params()
@@ -98,7 +98,7 @@ def run_study(
     kind: str = "sweep",
 ) -> StudyResults:
     """Run independent sweeps (``kind="sweep"``) or continuations of periodic orbits
-    (``kind="response"``, :func:`gear_fmu.response.frequency_response`) in parallel; results in the
+    (``kind="response"``, :func:`gear_fmu.analysis.response.frequency_response`) in parallel; results in the
     order of ``cases``.
 
     Returns a :class:`StudyResults` (a list of SweepResult) that also reports the wall time, the
@@ -118,14 +118,13 @@ def run_study(
     torque_range : (min, max), optional
         Stiffness-table range of the FMUs [N m]; by default it covers the studied torques.
     runtime : {"python", "native"}
-        The FMU runtime to build (see ``gear_fmu.build.build_fmu``).
+        The FMU runtime to build (see ``gear_fmu.export.build.build_fmu``).
     fmi_version : {2, 3}
         FMI version of the FMUs (3 needs the native runtime).
     """
+    from gear_fmu.export.build import DEFAULT_TORQUE_RANGE
+    from gear_fmu.export.cache import cached_fmu
     from model import load_pair
-
-    from .build import DEFAULT_TORQUE_RANGE
-    from .cache import cached_fmu
 
     if kind not in KINDS:
         raise ValueError(f"kind must be 'sweep' or 'response' (got {kind!r})")
