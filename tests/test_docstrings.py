@@ -15,6 +15,8 @@ def _modules():
         for info in pkgutil.walk_packages(package.__path__, package.__name__ + "."):
             if info.name.startswith("gear_fmu.companions."):
                 continue  # FMU payloads: they import the exit guard under its in-FMU name
+            if info.name.endswith(".__main__"):
+                continue  # python -m's entry: importing it runs the command
             yield importlib.import_module(info.name)
 
 

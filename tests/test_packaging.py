@@ -24,7 +24,7 @@ def test_installed_distribution_has_runtime_files_and_pairs():
     if direct and json.loads(direct).get("dir_info", {}).get("editable"):
         pytest.skip("editable install: files come from the source tree")
     files = {str(f) for f in dist.files or []}
-    for needed in ("gear_fmu/runtime/slave.py", "gear_fmu/runtime/kernel.py", "gear_fmu/cli.py",
+    for needed in ("gear_fmu/runtime/slave.py", "gear_fmu/runtime/kernel.py", "gear_fmu/cli/app.py",
                    "model/pairs/B-1.37.toml", "model/pairs/A.toml", "model/foundation.py",
                    "gear_fmu/native/gearmesh.c", "gear_fmu/native/gearmesh.h", "gear_fmu/native/fmi2Functions.c",
                    "gear_fmu/native/fmi3Functions.c", "gear_fmu/native/gm_state.c", "gear_fmu/native/gm_model.h",
