@@ -59,11 +59,15 @@ def describe_fmu(path) -> dict:
 
     Returns a JSON-serialisable dict with keys ``path``, ``pair``, ``model_name``, ``runtime``,
     ``fmi_version``, ``generation_tool``, ``binaries`` (the ``binaries/`` folders: the platforms the
-    FMU runs on), ``interfaces`` (ModelExchange and/or CoSimulation), ``input_derivatives`` (whether
-    co-simulation takes first-order input derivatives), ``torque_range`` [N m], ``torque_points``, ``teeth`` (pinion, gear),
-    ``equivalent_mass`` [kg], ``hunting_cycles`` (the mesh cycles a hunting-period FMU's tables
-    span, 1 for one cycle), and ``parameters``, ``inputs``, ``outputs`` (each a list of {name,
-    type, unit, start, min, max, description}).
+    FMU runs on), ``kernel_platforms`` (a Python FMU's compiled kernel libraries, by FMI 3.0
+    platform tuple; elsewhere its slave runs kernel.py, with numba or interpreted), ``interfaces``
+    (ModelExchange and/or CoSimulation), ``input_derivatives`` (whether co-simulation takes input
+    derivatives) and ``input_derivative_order`` (their highest order), ``torque_range`` [N m],
+    ``torque_points``, ``teeth`` (pinion, gear), ``equivalent_mass`` [kg], ``hunting_cycles`` (the
+    mesh cycles a hunting-period FMU's tables span, 1 for one cycle), and ``parameters``,
+    ``inputs``, ``outputs`` and ``constants`` (the pair's fixed values a connected model needs:
+    inertias, mass, the table's range; each a list of {name, type, unit, start, min, max,
+    description}).
     """
     import zipfile
 
@@ -72,11 +76,15 @@ def describe_fmu(path) -> dict:
     tables = tables_from_fmu(path)
     with zipfile.ZipFile(path) as z:
         binaries = sorted({n.split("/")[1] for n in z.namelist() if n.startswith("binaries/") and n.count("/") >= 2})
+        kernels = sorted(
+            {n.split("/")[2] for n in z.namelist() if n.startswith("resources/kernels/") and n.count("/") >= 3}
+        )
     md = read_model_description(str(path))
-    groups: dict[str, list[dict]] = {"parameter": [], "input": [], "output": []}
+    groups: dict[str, list[dict]] = {"parameter": [], "input": [], "output": [], "constant": []}
     for v in md.modelVariables:
-        if v.causality in groups:
-            groups[v.causality].append(
+        group = "constant" if v.variability == "constant" and v.causality in ("local", "output") else v.causality
+        if group in groups:
+            groups[group].append(
                 {
                     "name": v.name,
                     "type": v.type,
@@ -95,6 +103,7 @@ def describe_fmu(path) -> dict:
         "fmi_version": md.fmiVersion,
         "generation_tool": md.generationTool,
         "binaries": binaries,
+        "kernel_platforms": kernels,
         "interfaces": [
             name
             for name, offered in (("ModelExchange", md.modelExchange), ("CoSimulation", md.coSimulation))
@@ -110,6 +119,7 @@ def describe_fmu(path) -> dict:
         "parameters": groups["parameter"],
         "inputs": groups["input"],
         "outputs": groups["output"],
+        "constants": groups["constant"],
     }
 
 

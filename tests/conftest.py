@@ -1,3 +1,6 @@
+import os
+from pathlib import Path
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -5,6 +8,19 @@ matplotlib.use("Agg")
 import pytest
 
 from model import ModelOptions, build_model, load_pair
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _own_fmu_cache(tmp_path_factory):
+    """The tests build FMUs into a cache of their own, never into the user's (GEAR_FMU_CACHE or
+    ~/.cache/gear-fmu). Only the compiled numba kernels, a pure compile cache, stay where the user
+    keeps them, so a second run does not compile them again."""
+    user = Path(os.environ.get("GEAR_FMU_CACHE") or Path.home() / ".cache" / "gear-fmu")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("GEAR_FMU_KERNEL_CACHE", os.environ.get("GEAR_FMU_KERNEL_CACHE") or str(user / "kernels"))
+    mp.setenv("GEAR_FMU_CACHE", str(tmp_path_factory.mktemp("fmu-cache")))
+    yield user
+    mp.undo()
 
 
 @pytest.fixture(scope="session")

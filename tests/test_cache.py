@@ -41,3 +41,11 @@ def test_reused_while_unchanged_rebuilt_when_the_physics_or_the_runtime_changes(
     other = cached_fmu(load_pair("B-1.37", {"bore_radius": 0.03}), RANGE, TORQUES)
     assert other not in (first, second, third)
     assert len(list(tmp_path.glob("*.fmu"))) == 4 and not list(tmp_path.glob("*.tmp"))
+
+
+def test_the_tests_build_into_a_cache_of_their_own(_own_fmu_cache):
+    """The suite never writes FMUs into the user's cache (tests/conftest.py)."""
+    from gear_fmu.export.paths import cache_dir
+
+    here = cache_dir().resolve()
+    assert here != _own_fmu_cache.resolve() and _own_fmu_cache.resolve() not in here.parents

@@ -196,6 +196,42 @@ def test_info_of_an_fmu(fmus, capsys):
     assert "pair B-1.37, python runtime, FMI 2.0" in capsys.readouterr().out
 
 
+def test_info_names_the_derivative_order_the_constants_and_the_kernels_platforms(fmus, tmp_path, capsys):
+    """What an integrator needs from ``info``: the input derivatives' real order (2, as the XML says),
+    the pair's inertias and mass with their values, columns that hold long names, and for a Python
+    FMU where its compiled kernel runs."""
+    import zipfile
+
+    from gear_fmu.export.build import build_fmu
+    from gear_fmu.fmu_info import tables_from_fmu
+    from model import load_pair
+
+    native = build_fmu(load_pair("B-1.37"), tmp_path / "native.fmu", runtime="native").path
+    assert main(["info", str(native)]) == 0
+    text = capsys.readouterr().out
+    assert "interfaces: ModelExchange and CoSimulation, with input derivatives up to order 2" in text
+    assert main(["info", str(native), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    tables = tables_from_fmu(native)
+    constants = {v["name"]: float(v["start"]) for v in info["constants"]}
+    assert constants["pinion_inertia"] == tables["pinion_inertia"] and constants["gear_inertia"] == tables["gear_inertia"]
+    assert constants["equivalent_mass"] == tables["equivalent_mass"]
+    rows = [line for line in text.splitlines() if line.startswith("    ")]
+    assert any(line.split()[0] == "unloaded_transmission_error" for line in rows)
+    # every row's type column starts at the same place, the longest name included
+    starts = {line.index(line.split()[1], 4 + len(line.split()[0])) for line in rows}
+    assert len(starts) == 1
+    python_fmu = fmus["B-1.37"].path
+    with zipfile.ZipFile(python_fmu) as z:
+        kernels = sorted({n.split("/")[2] for n in z.namelist() if n.startswith("resources/kernels/") and n.count("/") >= 3})
+    assert main(["info", str(python_fmu)]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("  binaries:"))
+    if kernels:
+        assert f"its kernel compiled for {', '.join(kernels)}, elsewhere kernel.py" in line
+    else:
+        assert "its kernel is kernel.py" in line
+
+
 def test_a_sweep_torque_outside_the_fmus_table_is_refused_with_the_rebuild_command(fmus, capsys):
     assert main(["sweep", str(fmus["B-1.37"].path), "--torque", "250"]) == 2
     _one_error_line(capsys, "outside the stiffness table", "gear-fmu build B-1.37 --torque-range 10 250")

@@ -248,3 +248,26 @@ def test_exporter_template_markers_are_substituted_exactly_once():
     for template in ("no marker here", "MARK twice MARK"):
         with pytest.raises(RuntimeError, match="expected exactly one 'MARK'"):
             substitute(template, "MARK", "x")
+
+
+def test_build_fmu_takes_a_pair_name_or_a_pair_file(tmp_path):
+    """build_fmu("pair.toml") once failed with AttributeError; a name or a file is read as load_pair
+    reads it, and the FMU is the one built from the loaded pair (the same tables)."""
+    from pathlib import Path
+
+    from gear_fmu.export.build import build_fmu
+    from gear_fmu.fmu_info import tables_from_fmu
+    from model import load_pair
+
+    file = Path(__file__).resolve().parents[1] / "model" / "pairs" / "fzg-c.toml"
+    kwargs = dict(torque_range=(50.0, 150.0), torques=3, compiled_kernel=False)
+    by_name = build_fmu("fzg-c", tmp_path / "name.fmu", **kwargs).path
+    by_file = build_fmu(file, tmp_path / "file.fmu", **kwargs).path
+    by_text = build_fmu(str(file), tmp_path / "text.fmu", **kwargs).path
+    loaded = build_fmu(load_pair("fzg-c"), tmp_path / "loaded.fmu", **kwargs).path
+    reference = tables_from_fmu(loaded)
+    for path in (by_name, by_file, by_text):
+        tables = tables_from_fmu(path)
+        assert tables["etc"] == reference["etc"] and tables["torque"] == reference["torque"]
+    with pytest.raises(TypeError, match="pair must be a GearPair, a built-in pair's name or a pair file"):
+        build_fmu(42, tmp_path / "bad.fmu")

@@ -120,8 +120,17 @@ def cmd_info(args) -> int:
     print(
         f"{args.fmu}: pair {info['pair']}, {info['runtime']} runtime, FMI {info['fmi_version']}, model {info['model_name']}"
     )
-    print(f"  binaries: {', '.join(info['binaries']) or 'none (sources only)'}")
-    smooth = ", with first-order input derivatives" if info["input_derivatives"] else ""
+    binaries = ", ".join(info["binaries"]) or "none (sources only)"
+    if info["runtime"] == "python" and info["binaries"]:
+        kernels = ", ".join(info["kernel_platforms"])
+        binaries += (
+            f" (PythonFMU; its kernel compiled for {kernels}, elsewhere kernel.py with numba or interpreted)"
+            if kernels
+            else " (PythonFMU; its kernel is kernel.py, with numba or interpreted)"
+        )
+    print(f"  binaries: {binaries}")
+    order = info["input_derivative_order"]
+    smooth = f", with input derivatives up to order {order}" if info["input_derivatives"] and order else ""
     print(f"  interfaces: {' and '.join(info['interfaces'])}{smooth}")
     print(
         f"  stiffness table |T| {lo:g}..{hi:g} N.m ({info['torque_points']} points); teeth {info['teeth'][0]}/"
@@ -129,15 +138,37 @@ def cmd_info(args) -> int:
     )
     if info["hunting_cycles"] > 1:
         print(f"  hunting period: {info['hunting_cycles']} mesh cycles (per-tooth deviations, run-out, spall or crack)")
-    for group in ("parameters", "inputs", "outputs"):
-        print(f"  {group}:")
-        for v in info[group]:
-            rng = f"[{_fmt(v['min'])}, {_fmt(v['max'])}]" if v["min"] is not None or v["max"] is not None else ""
-            print(
-                f"    {v['name']:20s} {v['type']:8s} {v['unit'] or '-':6s} start {_fmt(v['start']):10s} {rng:22s} "
-                f"{v['description'] or ''}"
-            )
+    _print_variables(info)
     return 0
+
+
+def _print_variables(info: dict) -> None:
+    """The variables by group, in columns as wide as their longest entry."""
+    rows = {
+        group: [
+            (
+                v["name"],
+                v["type"],
+                v["unit"] or "-",
+                _fmt(v["start"]),
+                f"[{_fmt(v['min'])}, {_fmt(v['max'])}]" if v["min"] is not None or v["max"] is not None else "",
+                v["description"] or "",
+            )
+            for v in info[group]
+        ]
+        for group in ("parameters", "inputs", "outputs", "constants")
+    }
+    every = [row for group in rows.values() for row in group]
+    widths = [max((len(row[i]) for row in every), default=0) for i in range(5)]
+    for group, entries in rows.items():
+        if not entries:
+            continue
+        print(f"  {group}:")
+        for name, kind, unit, start, bounds, text in entries:
+            print(
+                f"    {name:{widths[0]}s}  {kind:{widths[1]}s}  {unit:{widths[2]}s}  start {start:{widths[3]}s}  "
+                f"{bounds:{widths[4]}s}  {text}".rstrip()
+            )
 
 
 def cmd_cache(args) -> int:

@@ -25,6 +25,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import os
 import re
 import shutil
 import sys
@@ -432,7 +433,7 @@ def _tables_digest(tables: dict) -> str:
 
 
 def build_fmu(
-    pair: GearPair,
+    pair: GearPair | str | Path,
     output: str | Path | None = None,
     torque_range=DEFAULT_TORQUE_RANGE,
     torques: int = DEFAULT_TORQUES,
@@ -447,7 +448,9 @@ def build_fmu(
 
     Parameters
     ----------
-    pair : GearPair
+    pair : GearPair, str or path
+        The pair, or what :func:`model.load_pair` reads: a built-in pair's name (``"B-1.37"``) or a
+        pair file (``"my_pair.toml"``).
     output : path, optional
         The ``.fmu`` to write (default ``GearMesh_<pair>.fmu`` in the working directory).
     torque_range : (float, float)
@@ -475,6 +478,12 @@ def build_fmu(
         there ``all`` means linux64, win64 and a universal darwin64. A missing cross toolchain is
         an error naming the package to install.
     """
+    if isinstance(pair, (str, os.PathLike)):
+        from model import load_pair
+
+        pair = load_pair(pair)
+    elif not isinstance(pair, GearPair):
+        raise TypeError(f"pair must be a GearPair, a built-in pair's name or a pair file (got {type(pair).__name__})")
     if runtime not in RUNTIMES:
         raise ValueError(f"--runtime must be one of {', '.join(RUNTIMES)} (got {runtime!r})")
     if fmi_version not in (2, 3):
