@@ -77,6 +77,38 @@ def fourier_content(stiffness: np.ndarray, harmonics: int):
     return float(np.mean(stiffness)), 2 * np.abs(c), -np.angle(c)
 
 
+def truncated_series(samples: np.ndarray, harmonics: int) -> np.ndarray:
+    """f_N(x_s) = f_0 + sum_{n <= N} f_n cos(n x_s - psi_n) [units of ``samples``]: the Fourier series
+    of one cycle's P uniform samples (:func:`fourier_content`'s DFT, x_s = 2 pi s / P, s = 1..P)
+    cut after ``harmonics`` terms, at the same points."""
+    samples = np.asarray(samples, dtype=float)
+    mean, amplitude, phase = fourier_content(samples, harmonics)
+    x = 2 * math.pi * np.arange(1, len(samples) + 1) / len(samples)
+    n = np.arange(1, harmonics + 1)
+    return mean + (amplitude[:, None] * np.cos(np.outer(n, x) - phase[:, None])).sum(axis=0)
+
+
+def truncated_transmission_error(result: MeshStiffness, harmonics: int) -> np.ndarray:
+    """The loaded STE [m] at the result's positions as a model of N = ``harmonics`` harmonics
+    carries it: Delta_N = epsilon_N + W / K_N.
+
+    The FMU holds K_m and epsilon as Fourier series of N terms (its parameter ``harmonics``, 4 by
+    default, of the table's 8) and its quasi-static DTE, ``static_transmission_error``, is
+    epsilon + s b + W / K_m (Eq. 3.7 at rest): without the backlash offset s b, this. The loaded
+    STE Delta = epsilon + W / K_m (:func:`unloaded_transmission_error`) has corners where the
+    number of loaded pairs changes, which a few harmonics round off with over- and undershoots, so
+    the peak-to-peak of Delta_N differs from Delta's (13 % more on a relieved pair at N = 4). W
+    [N] is the result's own: (Delta - epsilon) K_m, the same at every position.
+    """
+    stiffness = np.asarray(result.mesh_stiffness, dtype=float).ravel()
+    approach = np.asarray(result.approach, dtype=float).ravel()
+    epsilon = np.asarray(result.unloaded_transmission_error, dtype=float).ravel()
+    if epsilon.size == 0:
+        epsilon = np.zeros_like(approach)
+    load = float(np.mean((approach - epsilon) * stiffness))
+    return truncated_series(epsilon, harmonics) + load / truncated_series(stiffness, harmonics)
+
+
 def natural_frequency(mean_stiffness: float, mass: float) -> float:
     """f_n = sqrt(K0 / m_e) / (2 pi) [Hz]."""
     return math.sqrt(max(mean_stiffness, 0.0) / mass) / (2 * math.pi)
@@ -132,6 +164,13 @@ class MeshStiffness:
         return float(np.max(self.approach) - np.min(self.approach))
 
     @property
+    def ste_peak_to_peak_truncated(self) -> float:
+        """Peak-to-peak [m] of the loaded STE as a model of this result's harmonics carries it
+        (:func:`truncated_transmission_error`): what an FMU with ``harmonics`` = N shows."""
+        ste = truncated_transmission_error(self, len(self.harmonic_amplitude))
+        return float(np.max(ste) - np.min(ste))
+
+    @property
     def max_pairs_in_contact(self) -> int:
         return int(np.max(self.pairs_in_contact)) if len(self.pairs_in_contact) else 0
 
@@ -162,6 +201,7 @@ class MeshStiffness:
             "static_transmission_error": self.approach.tolist(),
             "unloaded_transmission_error": self.unloaded_transmission_error.tolist(),
             "ste_peak_to_peak": self.ste_peak_to_peak,
+            "ste_peak_to_peak_truncated": self.ste_peak_to_peak_truncated,
             "elapsed_seconds": self.elapsed_seconds,
         }
 

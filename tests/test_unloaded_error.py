@@ -154,3 +154,33 @@ def test_linear_mesh_driven_by_a_harmonic_epsilon_matches_its_transfer_function(
         assert mean == pytest.approx(150.0 / rbp / k, rel=1e-6)
         assert math.hypot(a, b) == pytest.approx(amplitude * abs(transfer), rel=2e-4)
         assert math.atan2(-b, a) == pytest.approx(np.angle(transfer), abs=2e-4)  # q = |Q| cos(Omega t + arg)
+
+
+def test_the_fmus_quasi_static_ste_has_the_peak_to_peak_of_the_truncated_series(tmp_path):
+    """What `gear-fmu stiffness` now prints beside the STE's peak-to-peak: the FMU at its default 4
+    harmonics, its mesh phase turned slowly through one cycle, gives the truncated series'
+    peak-to-peak (model.mesh.truncated_transmission_error), not the full waveform's. Checked on a
+    relieved pair, where the two differ by several per cent, through the FMU's own tables and kernel."""
+    import math
+
+    from gear_fmu.export.build import build_fmu
+    from gear_fmu.systems.host import MeshFMU
+    from model import build_model, load_pair, mesh_stiffness
+
+    overrides = {"tip_relief": 20e-6, "tip_relief_start_diameter": 0.153}
+    pair = load_pair("B-1.75", overrides)
+    result = mesh_stiffness(build_model(pair), torque=170.0, points=100, harmonics=4)
+    full, truncated = result.ste_peak_to_peak, result.ste_peak_to_peak_truncated
+    assert abs(truncated - full) > 0.05 * full  # the two differ: the check can tell them apart
+    fmu = build_fmu(pair, tmp_path / "relieved.fmu", torque_range=(150.0, 190.0), torques=3).path
+    teeth = pair.gear.teeth
+    speed = 2 * math.pi / 0.04 / teeth  # one mesh cycle in 0.04 s: quasi-static
+    with MeshFMU(fmu, parameters={"pinion_torque": 170.0, "gear_speed": speed, "half_backlash": 0.0}) as mesh:
+        ste = []
+        for _ in range(400):
+            mesh.step(1e-4)
+            ste.append(mesh.get("static_transmission_error"))
+    assert max(ste) - min(ste) == pytest.approx(truncated, rel=0.01)
+    # and the truncation's limit is the waveform: at N = 49 of P = 100 positions within 2 %
+    dense = mesh_stiffness(build_model(pair), torque=170.0, points=100, harmonics=49)
+    assert dense.ste_peak_to_peak_truncated == pytest.approx(full, rel=0.02)

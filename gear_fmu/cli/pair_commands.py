@@ -152,6 +152,10 @@ def cmd_stiffness(args) -> int:
         f"loaded pairs              {result.max_pairs_in_contact} at most (tooth offsets {list(result.tooth_offset)})"
     )
     print(f"loaded STE peak-to-peak   {result.ste_peak_to_peak * 1e6:.4f} um")
+    print(
+        f"{f'  with {len(result.harmonic_amplitude)} harmonics':26s}{result.ste_peak_to_peak_truncated * 1e6:.4f} um "
+        "(what an FMU with harmonics = N shows: its series round the waveform's corners)"
+    )
     print(f"mean mesh stiffness K0    {result.mean_stiffness:.5e} N/m")
     for n, (a, ph) in enumerate(zip(result.harmonic_amplitude, result.harmonic_phase), start=1):
         print(f"  K{n} / psi{n}               {a:.4e} N/m  {ph:+.4f} rad")
