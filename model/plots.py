@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from .mesh import MeshStiffness
+from .mesh import MeshStiffness, truncated_transmission_error
 
 __all__ = ["plot_stiffness", "plot_hunting", "plot_geometry", "save", "pair_colour", "pair_label"]
 
@@ -47,12 +47,14 @@ def pair_label(offset: int) -> str:
 
 
 def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: str | Path) -> Path:
-    """Mesh-stiffness waveform with and without ETC (top) and the load-sharing ratios (bottom).
+    """Mesh-stiffness waveform with and without ETC (top), the load-sharing ratios (middle) and the
+    loaded static transmission error (bottom), with the STE of ``with_etc``'s harmonics beside it
+    (:func:`model.mesh.truncated_transmission_error`: what an FMU of that many shows).
 
     Each pair keeps its colour (:func:`pair_colour`) and is named by the paper's number and by its
     ``tooth_offset``; the legends sit beside the axes, off the curves."""
-    fig = Figure(figsize=(10.5, 6.5), layout="tight")
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    fig = Figure(figsize=(10.5, 9.0), layout="tight")
+    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True)
     deg = 180.0 / math.pi
     for res, style, label in ((without_etc, "--", "ETC off (theoretical intervals)"), (with_etc, "-", "ETC on")):
         ax1.plot(
@@ -69,8 +71,24 @@ def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: st
                 color=pair_colour(offset),
                 label=f"ρ of {pair_label(offset)}, {label}",
             )
+        ax3.plot(
+            res.mesh_position * deg,
+            res.static_transmission_error * 1e6,
+            style,
+            color="C0",
+            label=f"loaded STE, {label}, {res.ste_peak_to_peak * 1e6:.3f} µm p-p",
+        )
+    harmonics = len(with_etc.harmonic_amplitude)
+    truncated = truncated_transmission_error(with_etc, harmonics)
+    ax3.plot(
+        with_etc.mesh_position * deg,
+        truncated * 1e6,
+        ":",
+        color="C3",
+        label=f"its {harmonics} harmonics (an FMU's), {(truncated.max() - truncated.min()) * 1e6:.3f} µm p-p",
+    )
     for b in with_etc.beta[1:3]:
-        for ax in (ax1, ax2):
+        for ax in (ax1, ax2, ax3):
             ax.axvline(b * deg, color="0.6", lw=0.8)
     ax1.set_ylabel("mesh stiffness K_m [1e8 N/m]")
     ax1.set_title(
@@ -79,9 +97,11 @@ def plot_stiffness(with_etc: MeshStiffness, without_etc: MeshStiffness, path: st
     )
     ax1.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax2.set_ylabel("load share ρ = R_bp F / T")
-    ax2.set_xlabel("mesh position α (action angle of pinion tooth 1) [deg]; grey: β2, β3")
     ax2.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax2.set_ylim(-0.05, 1.05)
+    ax3.set_ylabel("loaded STE Δ [µm]")
+    ax3.set_xlabel("mesh position α (action angle of pinion tooth 1) [deg]; grey: β2, β3")
+    ax3.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return save(fig, path)
 
 

@@ -67,10 +67,12 @@ def test_the_stiffness_legends_name_the_offsets_and_sit_beside_the_curves(monkey
     model_plots.plot_stiffness(on, off, "x.png")
     (fig,) = made
     fig.canvas.draw()
-    ax1, ax2 = fig.axes
+    ax1, ax2, ax3 = fig.axes
     labels = [t.get_text() for t in ax2.get_legend().get_texts()]
     assert "ρ of pair 1 (offset 0), ETC on" in labels and "ρ of pair 2 (offset 1), ETC on" in labels
-    for ax in (ax1, ax2):
+    ste = [t.get_text() for t in ax3.get_legend().get_texts()]  # the STE an NVH engineer looks for
+    assert any(t.startswith("loaded STE, ETC on") for t in ste) and any("4 harmonics (an FMU's)" in t for t in ste)
+    for ax in (ax1, ax2, ax3):
         assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1
 
 
