@@ -252,3 +252,24 @@ def test_period_doublings_are_the_mathieu_tongue_and_the_switch_follows_the_doub
         assert mu[0] == pytest.approx(math.exp(-2 * zeta * wn * period), abs=1e-4)
     with pytest.raises(ValueError, match="starts at a period-doubling point"):
         doubled_branch(mathieu_tables, 150.0, result, SpecialPoint("fold", 0.0, 0.0, 0), parameters=LINEAR)
+
+
+def test_a_coarse_sweep_reports_only_the_jumps_that_the_folds_explain(fmus, response_b137):
+    """20 steps, 158 Hz apart: on one branch alone, the superharmonic peak near f_n/3 (sampled once)
+    and a steep flank look like jumps. Confirmed by the other direction's hysteresis, each branch
+    keeps one jump, and the step it lies on holds a fold of the continuation (2603 Hz for the jump up,
+    2166 Hz for the fall), the independent solution."""
+    sweep = run_sweep(fmus["B-1.37"].path, 170.0, SweepSettings(steps=20), via="direct")
+    folds = response_b137.folds()
+    for direction in ("up", "down"):
+        branch = getattr(sweep, direction)
+        (jump,) = sweep.jumps(direction)
+        assert len(branch.jumps) > 1  # alone, the branch shows more (the confirmation matters)
+        i = int(np.nonzero(branch.mesh_frequency == jump)[0][0])
+        lo, hi = sorted(branch.mesh_frequency[i - 1 : i + 1])
+        assert any(lo <= fold <= hi for fold in folds), (direction, lo, hi, folds)
+    assert sweep.to_dict()["jump_up"] == sweep.jumps("up")
+    # the default grid (600 steps) keeps the sweep's two jumps
+    fine = run_sweep(fmus["B-1.37"].path, 170.0, SweepSettings(), via="direct")
+    assert [round(f) for f in fine.jumps("up")] == [round(f) for f in fine.up.jumps]
+    assert [round(f) for f in fine.jumps("down")] == [round(f) for f in fine.down.jumps]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["harmonic_amplitudes", "jump_frequencies", "JUMP_FACTOR", "JUMP_WINDOW"]
+__all__ = ["harmonic_amplitudes", "jump_frequencies", "confirmed_jumps", "JUMP_FACTOR", "JUMP_WINDOW"]
 
 # An amplitude that changes by more than this factor within JUMP_WINDOW of the frequency is a jump.
 JUMP_FACTOR = 1.5
@@ -50,3 +50,41 @@ def jump_frequencies(
             jumps.append(float(f[i]))
         previous_hit = hit
     return jumps
+
+
+def confirmed_jumps(
+    frequency: np.ndarray,
+    amplitude: np.ndarray,
+    other_frequency: np.ndarray,
+    other_amplitude: np.ndarray,
+    factor: float = JUMP_FACTOR,
+    window: float = JUMP_WINDOW,
+) -> list[float]:
+    """The jumps of one sweep direction (:func:`jump_frequencies`) that the other direction confirms.
+
+    A jump of a nonlinear resonance is a change between two steady states that coexist over a band
+    (the hysteresis of Section 5.2): next to the jump, at the last frequency before it or at those
+    that show the new amplitude, the sweep in the other direction sits on the other state, and the
+    two amplitudes differ by more than ``factor``. A narrow peak that both directions pass (a
+    superharmonic resonance sampled once), or a steep flank that a coarse grid cuts into large
+    steps, has the same amplitude both ways: it is not a jump, and is left out. The other
+    direction's amplitudes are interpolated linearly in frequency; without them (one direction
+    swept) every jump is kept.
+    """
+    jumps = jump_frequencies(frequency, amplitude, factor, window)
+    other_f = np.asarray(other_frequency, dtype=float)
+    if other_f.size < 2:
+        return jumps
+    order = np.argsort(other_f)
+    other_f = other_f[order]
+    other_a = np.maximum(np.asarray(other_amplitude, dtype=float)[order], np.finfo(float).tiny)
+    f = np.asarray(frequency, dtype=float)
+    a = np.maximum(np.asarray(amplitude, dtype=float), np.finfo(float).tiny)
+    kept = []
+    for jump in jumps:
+        i = int(np.nonzero(f == jump)[0][0])
+        near = np.union1d(np.nonzero(np.abs(f[:i] - f[i]) <= window * abs(f[i]))[0], [i - 1, i])
+        ratio = a[near] / np.interp(f[near], other_f, other_a)
+        if np.any(ratio > factor) or np.any(ratio < 1.0 / factor):
+            kept.append(jump)
+    return kept

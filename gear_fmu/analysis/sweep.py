@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gear_fmu.analysis.harmonics import harmonic_amplitudes, jump_frequencies
+from gear_fmu.analysis.harmonics import confirmed_jumps, harmonic_amplitudes, jump_frequencies
 from gear_fmu.analysis.steppers import DirectStepper, FmuStepper, Stepper
 from gear_fmu.fmu_info import tables_from_fmu
 
@@ -135,7 +135,10 @@ class Branch:
 
     @property
     def jumps(self) -> list[float]:
-        """Frequencies [Hz] where A_rms jumps (``harmonics.jump_frequencies``: a factor 1.5 within 1 %)."""
+        """Frequencies [Hz] where this branch's A_rms changes by a factor 1.5 within 1 %
+        (``harmonics.jump_frequencies``), on this branch alone: on a coarse grid a narrow peak or a
+        steep flank shows as one too. :meth:`SweepResult.jumps` keeps those the other direction's
+        hysteresis confirms."""
         return jump_frequencies(self.mesh_frequency, self.arms)
 
     @classmethod
@@ -173,6 +176,18 @@ class SweepResult:
     def branches(self) -> list[Branch]:
         return [b for b in (self.up, self.down) if b is not None]
 
+    def jumps(self, direction: str) -> list[float]:
+        """Frequencies [Hz] where the ``direction`` ("up" or "down") branch jumps between coexisting
+        steady states: its jumps that the other branch confirms (``harmonics.confirmed_jumps``);
+        with one direction swept, all of its jumps. The JSON's ``jump_up`` and ``jump_down``."""
+        branch = getattr(self, direction)
+        if branch is None:
+            return []
+        other = self.down if direction == "up" else self.up
+        if other is None:
+            return branch.jumps
+        return confirmed_jumps(branch.mesh_frequency, branch.arms, other.mesh_frequency, other.arms)
+
     def to_dict(self) -> dict:
         out = {
             "pair": self.pair,
@@ -189,7 +204,7 @@ class SweepResult:
         for direction in ("up", "down"):
             branch = getattr(self, direction) or Branch.empty(direction)
             out[direction] = branch.to_dict()
-            out[f"jump_{direction}"] = branch.jumps
+            out[f"jump_{direction}"] = self.jumps(direction)
         return out
 
     def rows(self) -> list[dict]:

@@ -262,7 +262,8 @@ def cmd_sweep(args) -> int:
     )
     for b in result.branches():
         i = int(b.arms.argmax())
-        jumps = f"jumps at {', '.join(f'{f:.0f}' for f in b.jumps)} Hz" if b.jumps else "no jump"
+        found = result.jumps(b.direction)
+        jumps = f"jumps at {', '.join(f'{f:.0f}' for f in found)} Hz" if found else "no jump"
         print(
             f"  {b.direction:4s}: peak A_rms {b.arms[i] * 1e6:.2f} um at {b.mesh_frequency[i]:.0f} Hz; {jumps}; "
             f"teeth apart at {int(b.separation.sum())} steps, back-flank contact at {int(b.back_contact.sum())}"
