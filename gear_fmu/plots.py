@@ -20,7 +20,8 @@ __all__ = ["plot_sweep", "plot_contour", "mark_resonances"]
 
 def mark_resonances(ax, fn: float, fmin: float, fmax: float) -> None:
     """Vertical lines at f_n and its fractions f_n/2, f_n/3, f_n/4 inside [fmin, fmax], named on a
-    second frequency axis along the top, where no curve can cover the names."""
+    second frequency axis along the top, where no curve can cover the names. A name that would
+    touch its neighbour's (f_n/3 and f_n/4 close together on a wide range) is raised above it."""
     ticks, names = [], []
     for k, label in ((1, "f_n"), (2, "f_n/2"), (3, "f_n/3"), (4, "f_n/4")):
         f = fn / k
@@ -31,6 +32,28 @@ def mark_resonances(ax, fn: float, fmin: float, fmax: float) -> None:
     top = ax.secondary_xaxis("top")
     top.set_xticks(ticks, names, fontsize=7, color="0.3")
     top.tick_params(length=3, pad=1)
+    if len(ticks) < 2:
+        return
+    ax.figure.draw_without_rendering()  # the names' extents at the figure's layout
+    boxes = [t.get_window_extent() for t in top.get_xticklabels()]
+    gap = 0.02 * ax.figure.dpi  # at least 0.02 in between two names on one level
+    right = [-np.inf, -np.inf]  # the right end of the last name on the lower and the upper level
+    level = [0] * len(ticks)
+    for i in sorted(range(len(ticks)), key=lambda j: boxes[j].x0):
+        level[i] = 0 if boxes[i].x0 >= right[0] + gap else 1
+        right[level[i]] = boxes[i].x1
+    if any(level):  # the raised names on a second axis whose labels sit two lines higher
+        top.set_xticks(
+            [t for t, up in zip(ticks, level) if not up],
+            [n for n, up in zip(names, level) if not up],
+            fontsize=7,
+            color="0.3",
+        )
+        upper = ax.secondary_xaxis("top")
+        upper.set_xticks(
+            [t for t, up in zip(ticks, level) if up], [n for n, up in zip(names, level) if up], fontsize=7, color="0.3"
+        )
+        upper.tick_params(length=3, pad=1 + 2.4 * 7)
 
 
 # The contact-state strip below a sweep: one row per branch, one colour per state and branch.
@@ -42,15 +65,17 @@ _STATE_COLOURS = {
 }
 
 
-def _strip(ax, branch: Branch, flags: np.ndarray, row: int, color: str, label: str) -> None:
-    """Mark the frequencies where ``flags`` holds on row ``row`` of the contact-state strip."""
+def _strip(ax, branch: Branch, flags: np.ndarray, row: int, color: str, label: str, lower: bool) -> None:
+    """Mark the frequencies where ``flags`` holds on row ``row`` of the contact-state strip, in its
+    upper half (teeth apart) or its ``lower`` half (back-flank contact), so that the two states of
+    one branch never cover each other."""
     if not flags.any():
         return
     order = np.argsort(branch.mesh_frequency)
     ax.fill_between(
         branch.mesh_frequency[order],
-        row - 0.4,
-        row + 0.4,
+        row - 0.4 if lower else row + 0.02,
+        row - 0.02 if lower else row + 0.4,
         where=flags[order],
         step="mid",
         color=color,
@@ -101,7 +126,13 @@ def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title
     rows = [(d, getattr(first, d)) for d in ("up", "down") if getattr(first, d) is not None]
     for row, (direction, branch) in enumerate(reversed(rows)):
         _strip(
-            ax_state, branch, branch.separation, row, _STATE_COLOURS[direction, "apart"], f"teeth apart ({direction})"
+            ax_state,
+            branch,
+            branch.separation,
+            row,
+            _STATE_COLOURS[direction, "apart"],
+            f"teeth apart ({direction})",
+            lower=False,
         )
         _strip(
             ax_state,
@@ -110,6 +141,7 @@ def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title
             row,
             _STATE_COLOURS[direction, "back"],
             f"back-flank contact ({direction})",
+            lower=True,
         )
     ax_state.set_yticks(range(len(rows)), [f"{d} branch" for d, _ in reversed(rows)], fontsize=8)
     ax_state.set_ylim(-0.6, len(rows) - 0.4)
@@ -127,7 +159,6 @@ def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title
             color="0.35",
         )
     ax_state.grid(alpha=0.3, axis="x")
-    mark_resonances(ax, first.natural_frequency, first.settings.fmin, first.settings.fmax)
     ax_state.set_xlabel("mesh frequency f_m [Hz]")
     ax.set_ylabel("A_rms of the DTE [µm]")
     ax.set_title(
@@ -137,6 +168,7 @@ def plot_sweep(results: SweepResult | list[SweepResult], path: str | Path, title
     )
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3)
+    mark_resonances(ax, first.natural_frequency, first.settings.fmin, first.settings.fmax)  # last: at the layout
     return save(fig, path)
 
 
@@ -251,7 +283,6 @@ def draw_response(ax, response, sweep: SweepResult | None = None, title: str | N
                 label=f"{kind} ({', '.join(f'{p.mesh_frequency:.0f}' for p in points)} Hz)",
                 zorder=5,
             )
-    mark_resonances(ax, response.natural_frequency, response.settings.fmin, response.settings.fmax)
     ax.set_xlabel("mesh frequency f_m [Hz]")
     ax.set_ylabel("A_rms [µm]")
     ax.set_title(
@@ -261,3 +292,4 @@ def draw_response(ax, response, sweep: SweepResult | None = None, title: str | N
     )
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    mark_resonances(ax, response.natural_frequency, response.settings.fmin, response.settings.fmax)  # last

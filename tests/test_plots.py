@@ -86,3 +86,33 @@ def test_no_plot_says_um_for_micrometres():
             if plotting.search(line) and re.search(r"\[um\]|\d um\b|\} um\b", line):
                 offenders.append(f"{path}:{number}: {line.strip()}")
     assert offenders == []
+
+
+def test_the_resonance_names_never_touch_and_the_strip_keeps_each_state_apart(monkeypatch):
+    """Pair A's f_n/4 and f_n/3 (3234 and 4313 Hz on a 2-16 kHz sweep) were printed into each other
+    ("3234 Hz4313 Hz"): the one that would touch its neighbour is raised above it. In the strip,
+    a branch's back-flank contact (lower half of its row) no longer covers its separation (upper)."""
+    made = _figure(monkeypatch)
+    f = np.linspace(2000.0, 16000.0, 41)
+    up = _branch("up", f, (f > 12000) & (f < 14000), np.zeros(41, bool))
+    down = _branch("down", f[::-1], ((f > 11000) & (f < 14000))[::-1], ((f > 11000) & (f < 11800))[::-1])
+    res = SweepResult(pair="A", torque=79.9, etc=True, natural_frequency=12938.0,
+                      settings=SweepSettings(fmin=2000.0, fmax=16000.0, steps=41), via="fmu")
+    res.up, res.down = up, down
+    sweep_plots.plot_sweep(res, "x.png")
+    (fig,) = made
+    fig.canvas.draw()
+    ax, strip = fig.axes
+    labels = [t for top in ax.child_axes for t in top.get_xticklabels()]
+    assert sorted(t.get_text() for t in labels) == ["f_n\n12938 Hz", "f_n/2\n6469 Hz", "f_n/3\n4313 Hz", "f_n/4\n3234 Hz"]
+    boxes = [t.get_window_extent() for t in labels]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            assert not a.overlaps(b), (a, b)
+    assert len(ax.child_axes) == 2  # one name raised onto a second axis, the others where they were
+    spans = {}
+    for collection in strip.collections:
+        ys = np.concatenate([p.vertices[:, 1] for p in collection.get_paths()])
+        spans[collection.get_label()] = (ys.min(), ys.max())
+    apart, back = spans["teeth apart (down)"], spans["back-flank contact (down)"]
+    assert back[1] <= apart[0]  # the lower half and the upper half of one row: no overlap
