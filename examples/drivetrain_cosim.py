@@ -1,7 +1,7 @@
 """A motor - gear mesh - load drivetrain co-simulated from FMUs, under libcosimpy or fmpy, with an
 energy audit over a transient and the system's mesh mode.
 
-    python examples/drivetrain_cosim.py [--master libcosim|fmpy|fmpy-ramp|fmpy-iterate|me|both] [--mass-model paper|pinion]
+    python examples/drivetrain_cosim.py [--master libcosim|fmpy|fmpy-ramp|fmpy-iterate|me|both] [--mass-model paper|pinion] [--pair PAIR]
                                         [--runtime python|native] [--step 1e-5] [--json] [--plot FILE.png]
 
 Three FMUs make up the machine:
@@ -58,14 +58,29 @@ STEP = 1e-5
 STEADY = {"before": (0.13, 0.15), "after": (0.32, 0.35)}
 
 
-def closed_form_gear_speed(load_torque: float) -> float:
-    """w_g [rad/s] of 2 T_stall (1 - 2 w_g / w_0) = c w_g + T_c."""
-    return (2 * MOTOR["stall_torque"] - load_torque) / (LOAD["viscous"] + 4 * MOTOR["stall_torque"] / MOTOR["no_load_speed"])
+def closed_form_gear_speed(load_torque: float, ratio: float = 2.0) -> float:
+    """The steady gear speed w_g [rad/s] through a mesh of ratio r = z_g / z_p = R_bg / R_bp.
+
+    At steady speed the pinion turns at w_p = r w_g, the motor gives T_m = T_stall (1 - w_p / w_0)
+    and the gear passes r T_m to the load, which takes c w_g + T_c:
+    r T_stall (1 - r w_g / w_0) = c w_g + T_c, so w_g = (r T_stall - T_c) / (c + r^2 T_stall / w_0).
+    """
+    stall, no_load = MOTOR["stall_torque"], MOTOR["no_load_speed"]
+    return (ratio * stall - load_torque) / (LOAD["viscous"] + ratio**2 * stall / no_load)
 
 
-def build_fmus(folder: Path | None = None, runtime: str = "python") -> dict[str, Path]:
-    """The three FMUs (companions built into ``folder``, by default the cache)."""
-    return drivetrain_fmus(runtime, folder)
+def mesh_ratio(paths: dict[str, Path]) -> float:
+    """r = z_g / z_p of the mesh FMU (its tables)."""
+    from gear_fmu.fmu_info import tables_from_fmu
+
+    tables = tables_from_fmu(paths["mesh"])
+    return tables["teeth_gear"] / tables["teeth_pinion"]
+
+
+def build_fmus(folder: Path | None = None, runtime: str = "python", pair=None) -> dict[str, Path]:
+    """The three FMUs (companions built into ``folder``, by default the cache); ``pair`` (a built-in
+    name or a pair file) is the mesh, reducer-25-50 by default."""
+    return drivetrain_fmus(runtime, folder, pair=pair)
 
 
 RECORD = {
@@ -150,14 +165,15 @@ def run(paths: dict[str, Path], master: str, mass_model: str, step: float = STEP
     """The transient (series) and its summary: steady states, energy audit, mesh mode."""
     series = simulate(drivetrain(paths, mass_model, mesh=mesh), master, stop_time, step)
     mode = mesh_mode(paths, master, mass_model, step)
+    ratio = mesh_ratio(paths)
     summary = {
         "master": master,
         "mass_model": mass_model,
         "step": step,
-        "expected_speed_ratio": 2.0,
+        "expected_speed_ratio": ratio,
         **{f"{phase}_step": steady(series, window) for phase, window in STEADY.items() if stop_time >= window[1]},
-        "closed_form_gear_speed": {"before": closed_form_gear_speed(LOAD["load_torque"]),
-                                   "after": closed_form_gear_speed(LOAD["load_step_torque"])},
+        "closed_form_gear_speed": {"before": closed_form_gear_speed(LOAD["load_torque"], ratio),
+                                   "after": closed_form_gear_speed(LOAD["load_step_torque"], ratio)},
         "energy": energy_audit(series),
         "mesh_mode_frequency": mode["simulated"],
         "lumped_mode_frequency": mode["lumped"],
@@ -194,7 +210,7 @@ def plot(series_by_master: dict[str, dict], path: Path) -> Path:
     for ax in axes:
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
-    axes[0].set_title("Motor - 2:1 gear mesh (z 25/50) - load: start-up and a load step at 150 ms")
+    axes[0].set_title("Motor - gear mesh - load: start-up and a load step at 150 ms")
     return save(fig, path)
 
 
@@ -209,6 +225,9 @@ def main(argv=None) -> int:
     ap.add_argument("--mass-model", choices=list(MASS_MODELS), default="pinion",
                     help="the mesh FMU's mass model (default pinion: the FMU holds the pinion, the load the gear)")
     ap.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of the mesh FMU")
+    ap.add_argument("--pair", default=None,
+                    help="the mesh: a built-in pair or a TOML file (default reducer-25-50); its table covers 1.25 "
+                         "times the motor's stall torque")
     ap.add_argument("--step", type=float, default=STEP, help=f"communication step [s] (default {STEP:g})")
     ap.add_argument("--stop-time", type=float, default=STOP_TIME,
                     help=f"end of the transient [s] (default {STOP_TIME:g}; the steady states need all of it)")
@@ -223,7 +242,7 @@ def main(argv=None) -> int:
     if args.master in ("me", "fmpy-ramp", "fmpy-iterate") and args.runtime != "native":
         ap.error(f"--master {args.master} needs --runtime native (the PythonFMU runtime offers co-simulation only, "
                  "without input derivatives)")
-    paths = build_fmus(Path(args.out) if args.out else None, args.runtime)
+    paths = build_fmus(Path(args.out) if args.out else None, args.runtime, args.pair)
     masters = ["libcosim", "fmpy"] if args.master == "both" else [args.master]
     if "libcosim" in masters and not libcosim_available():
         print("drivetrain: libcosimpy is not installed (pip install '.[cosim]'); running the fmpy master instead",

@@ -183,3 +183,24 @@ def test_bad_step_is_a_one_line_usage_error(drivetrain, capsys):
     with pytest.raises(SystemExit) as done:
         drivetrain.main(["--step", "0"])
     assert done.value.code == 2 and "--step must be in (0, 1e-3] s" in capsys.readouterr().err
+
+
+def test_a_users_pair_runs_to_the_closed_form_of_its_own_ratio(drivetrain, tmp_path_factory):
+    """--pair fzg-c (z 16/24, r = 1.5): the drivetrain around a pair that is not the 2:1 reducer.
+    Its steady state is the closed form of its own ratio, w_g = (r T_stall - T_c) / (c + r^2 T_stall
+    / w_0) with w_p = r w_g: after the load step 92.3 rad/s, not the reducer's 100, under fmpy from a
+    start at rest (its lower r^2 T_stall / w_0 settles it more slowly: 0.11 % off 0.17 s after the step)."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("GEAR_FMU_CACHE", str(tmp_path_factory.mktemp("own-cache")))
+    try:
+        paths = drivetrain.build_fmus(tmp_path_factory.mktemp("own"), "python", "fzg-c")
+    finally:
+        mp.undo()
+    assert drivetrain.mesh_ratio(paths) == 1.5
+    series = drivetrain.simulate(drivetrain.drivetrain(paths, "pinion"), "fmpy")
+    s = drivetrain.steady(series, drivetrain.STEADY["after"])  # 0.17 s after the load step: settled
+    load = drivetrain.LOAD["load_step_torque"]
+    expected = drivetrain.closed_form_gear_speed(load, 1.5)
+    assert abs(expected / drivetrain.closed_form_gear_speed(load) - 1) > 0.05  # against 0.2 %: not the reducer's
+    assert s["speed_ratio"] == pytest.approx(1.5, rel=1e-4)
+    assert s["gear_speed"] == pytest.approx(expected, rel=2e-3)

@@ -81,6 +81,30 @@ def test_cli_writes_an_archive(cache, tmp_path, capsys):
     assert "must end in .ssp" in capsys.readouterr().err
 
 
+def test_the_systems_take_a_users_pair(cache, tmp_path, capsys):
+    """`gear-fmu ssp ... --pair/--pair2`: the archive's mesh is the given pair, its table covering
+    what the system puts on it (1.25 times the motor's stall torque, times stage 1's ratio for stage
+    2), and the drivetrain built around it runs under fmpy with the mesh loaded."""
+    from gear_fmu.fmu_info import tables_from_fmu
+    from gear_fmu.systems.library import MOTOR, drivetrain_fmus, drivetrain_system
+    from gear_fmu.systems.system import run_fmpy
+
+    out = tmp_path / "own.ssp"
+    assert main(["ssp", "two-stage", "--pair", "B-1.37", "--pair2", "fzg-c", "-o", str(out)]) == 0
+    assert "around B-1.37 and fzg-c" in capsys.readouterr().out
+    with zipfile.ZipFile(out) as z:
+        for name, pair, cover in (("mesh1", "B-1.37", 1.25 * MOTOR["stall_torque"]),
+                                  ("mesh2", "fzg-c", 1.25 * MOTOR["stall_torque"] * 50 / 50)):
+            (tmp_path / f"{name}.fmu").write_bytes(z.read(f"resources/{name}.fmu"))
+            tables = tables_from_fmu(tmp_path / f"{name}.fmu")
+            assert tables["pair"] == pair and tables["torque"][-1] >= cover
+    assert main(["ssp", "drivetrain", "--pair2", "fzg-c", "-o", str(out)]) == 2
+    assert "--pair2 is the two-stage reducer's second stage" in capsys.readouterr().err
+    system = drivetrain_system(drivetrain_fmus(pair="fzg-c"))
+    series = run_fmpy(system, 0.02, 1e-5, {"mesh": ["mesh_force"]})
+    assert np.all(np.isfinite(series["mesh.mesh_force"])) and series["mesh.mesh_force"][-1] > 100.0
+
+
 def test_companion_fmus_exit_cleanly(cache):
     """The companions are PythonFMU 0.7 FMUs too: without the exit guard copied into them, about
     one host exit in eight aborted (heap corruption in PythonFMU's library destructor). 20 hosts

@@ -29,6 +29,12 @@ def add_tool_commands(sub) -> None:
     p.add_argument("system", choices=["drivetrain", "two-stage"])
     p.add_argument("-o", "--output", required=True, metavar="FILE.ssp", help="the archive to write")
     p.add_argument("--runtime", choices=["python", "native"], default="python", help="runtime of the mesh FMUs")
+    p.add_argument(
+        "--pair",
+        help="the drivetrain's mesh, or the reducer's first stage: a built-in pair or a TOML file "
+        "(default reducer-25-50); its table covers 1.25 times the motor's stall torque",
+    )
+    p.add_argument("--pair2", help="two-stage only: the second stage (default hcr-40-60)")
     p.set_defaults(func=cmd_ssp)
 
     p = sub.add_parser("cache", help=f"list or clear the FMU cache (now {cache_dir()}; set GEAR_FMU_CACHE to move it)")
@@ -192,9 +198,14 @@ def cmd_ssp(args) -> int:
     if output is None or output.suffix != ".ssp":
         raise UsageError(f"-o {output} must end in .ssp")
     stop, step = DEFAULT_EXPERIMENTS[args.system]
-    path = write_ssp(system_by_name(args.system, args.runtime), output, stop, step)
+    if args.pair2 and args.system != "two-stage":
+        raise UsageError("--pair2 is the two-stage reducer's second stage; the drivetrain takes --pair")
+    pair, pair2 = (_pair_source(p, "ssp") if p else None for p in (args.pair, args.pair2))
+    system = system_by_name(args.system, args.runtime, pair, pair2)
+    path = write_ssp(system, output, stop, step)
+    around = f", around {' and '.join(p for p in (pair, pair2) if p)}" if pair or pair2 else ""
     print(
-        f"wrote {path} (system {args.system}, mesh runtime {args.runtime}; run it with a {step:g} s step, "
+        f"wrote {path} (system {args.system}{around}, mesh runtime {args.runtime}; run it with a {step:g} s step, "
         f"default experiment 0-{stop:g} s)"
     )
     return 0

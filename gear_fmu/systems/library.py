@@ -113,10 +113,32 @@ def _mesh(pair_name: str, torque_range, runtime: str) -> Path:
     return cached_fmu(load_pair(pair_name), torque_range=torque_range, runtime=runtime)
 
 
-def drivetrain_fmus(runtime: str = "python", folder: Path | None = None) -> dict[str, Path]:
-    """motor, load and mesh FMUs of the drivetrain (the mesh table reaches above the stall torque)."""
+def _own_mesh(pair, covering: float, runtime: str) -> Path:
+    """The mesh FMU of a user's pair (a GearPair, a built-in name or a pair file), its table the
+    pair's default one widened to ``covering`` [N m], the largest torque the system puts on it."""
+    from gear_fmu.export.build import default_table
+    from gear_fmu.export.cache import cached_fmu
+    from model import GearPair, load_pair
+
+    pair = pair if isinstance(pair, GearPair) else load_pair(pair)
+    table = default_table(pair, covering=covering)
+    return cached_fmu(pair, torque_range=table.torque_range, torques=table.torques, runtime=runtime)
+
+
+# The torque a mesh of the systems must carry beyond the motor's stall torque (start-up overshoot).
+_COVER = 1.25
+
+
+def drivetrain_fmus(runtime: str = "python", folder: Path | None = None, pair=None) -> dict[str, Path]:
+    """motor, load and mesh FMUs of the drivetrain (the mesh table reaches above the stall torque).
+    ``pair`` (a GearPair, a built-in name or a pair file) replaces the reducer-25-50 mesh."""
+    mesh = (
+        _mesh("reducer-25-50", (10.0, 250.0), runtime)
+        if pair is None
+        else _own_mesh(pair, _COVER * MOTOR["stall_torque"], runtime)
+    )
     return {
-        "mesh": _mesh("reducer-25-50", (10.0, 250.0), runtime),
+        "mesh": mesh,
         "motor": companion_fmu("motor", folder, runtime),
         "load": companion_fmu("load", folder, runtime),
     }
@@ -151,11 +173,21 @@ def drivetrain_system(paths: dict[str, Path], mass_model: str = "pinion", mesh=N
     )
 
 
-def two_stage_fmus(runtime: str = "python", folder: Path | None = None) -> dict[str, Path]:
-    """motor, shaft, load and both mesh FMUs of the two-stage reducer."""
+def two_stage_fmus(runtime: str = "python", folder: Path | None = None, pair=None, pair2=None) -> dict[str, Path]:
+    """motor, shaft, load and both mesh FMUs of the two-stage reducer; ``pair`` and ``pair2`` (a
+    GearPair, a built-in name or a pair file) replace stage 1 (reducer-25-50) and stage 2 (hcr-40-60).
+    Stage 2's table covers the stall torque times stage 1's ratio."""
+    from model import GearPair, load_pair
+
+    first = None if pair is None else (pair if isinstance(pair, GearPair) else load_pair(pair))
+    ratio = 2.0 if first is None else first.gear.teeth / first.pinion.teeth
     return {
-        "mesh1": _mesh("reducer-25-50", (10.0, 250.0), runtime),
-        "mesh2": _mesh("hcr-40-60", (10.0, 450.0), runtime),
+        "mesh1": _mesh("reducer-25-50", (10.0, 250.0), runtime)
+        if first is None
+        else _own_mesh(first, _COVER * MOTOR["stall_torque"], runtime),
+        "mesh2": _mesh("hcr-40-60", (10.0, 450.0), runtime)
+        if pair2 is None
+        else _own_mesh(pair2, _COVER * MOTOR["stall_torque"] * ratio, runtime),
         "motor": companion_fmu("motor", folder, runtime),
         "shaft": companion_fmu("shaft", folder, runtime),
         "load": companion_fmu("load", folder, runtime),
@@ -205,10 +237,13 @@ def two_stage_system(paths: dict[str, Path], mesh1=None, mesh2=None, shaft=None,
     )
 
 
-def system_by_name(name: str, runtime: str = "python") -> System:
-    """``drivetrain`` or ``two-stage``, with its FMUs built."""
+def system_by_name(name: str, runtime: str = "python", pair=None, pair2=None) -> System:
+    """``drivetrain`` or ``two-stage``, with its FMUs built; ``pair`` replaces the drivetrain's mesh
+    or the reducer's first stage, ``pair2`` its second stage (a GearPair, a built-in name or a file)."""
     if name == "drivetrain":
-        return drivetrain_system(drivetrain_fmus(runtime))
+        if pair2 is not None:
+            raise ValueError("the drivetrain has one mesh: give its pair with --pair (--pair2 is the two-stage's)")
+        return drivetrain_system(drivetrain_fmus(runtime, pair=pair))
     if name == "two-stage":
-        return two_stage_system(two_stage_fmus(runtime))
+        return two_stage_system(two_stage_fmus(runtime, pair=pair, pair2=pair2))
     raise ValueError(f"unknown system {name!r}; choose one of {', '.join(SYSTEM_NAMES)}")
