@@ -41,9 +41,16 @@ def test_the_site_builds_with_the_readmes_command_and_no_warning(tmp_path):
 
 
 def test_every_page_is_in_the_table_of_contents():
+    """The index's toctrees list every page of docs/ (the figures' notes under img/ aside), and the
+    build test checks the same pages."""
+    index = (ROOT / "docs" / "index.md").read_text()
+    listed = set()
+    for block in re.findall(r"```\{toctree\}\n(.*?)```", index, re.S):
+        listed |= {line.strip() for line in block.splitlines() if line.strip() and not line.startswith(":")}
     pages = {str(p.relative_to(ROOT / "docs").with_suffix("")) for p in (ROOT / "docs").rglob("*.md")}
-    pages = {p for p in pages if not p.startswith("img/")}  # the figures' notes, not pages
-    assert pages == set(PAGES)
+    pages = {p for p in pages if not p.startswith("img/")} - {"index"}  # the figures' notes, not pages
+    assert listed == pages
+    assert pages | {"index"} == set(PAGES)
 
 
 def test_the_gallery_shows_every_example():

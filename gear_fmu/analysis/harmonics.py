@@ -34,20 +34,25 @@ def jump_frequencies(
     frequency (in sweep order) that shows the new amplitude. A linear resonance with the paper's
     damping changes by far less within 1 % of its frequency.
     """
+    return [float(np.asarray(frequency, dtype=float)[i]) for i, _ in _jumps(frequency, amplitude, factor, window)]
+
+
+def _jumps(frequency, amplitude, factor: float, window: float) -> list[tuple[int, np.ndarray]]:
+    """(i, near) of each jump of :func:`jump_frequencies`: its index in sweep order, and the indices
+    of the earlier samples it is compared with (those within ``window``, and at least the step
+    before)."""
     if factor <= 1.0:
         raise ValueError(f"factor must be > 1 (got {factor})")
     f = np.asarray(frequency, dtype=float)
     a = np.maximum(np.asarray(amplitude, dtype=float), np.finfo(float).tiny)
-    jumps: list[float] = []
+    jumps: list[tuple[int, np.ndarray]] = []
     previous_hit = False
     for i in range(1, len(f)):
-        back = np.nonzero(np.abs(f[:i] - f[i]) <= window * abs(f[i]))[0]
-        back = back if len(back) else np.array([i - 1])
-        back = np.union1d(back, [i - 1])
+        back = np.union1d(np.nonzero(np.abs(f[:i] - f[i]) <= window * abs(f[i]))[0], [i - 1])
         ratio = a[i] / a[back]
         hit = bool(np.any(ratio > factor) or np.any(ratio < 1.0 / factor))
         if hit and not previous_hit:
-            jumps.append(float(f[i]))
+            jumps.append((i, back))
         previous_hit = hit
     return jumps
 
@@ -71,20 +76,19 @@ def confirmed_jumps(
     direction's amplitudes are interpolated linearly in frequency; without them (one direction
     swept) every jump is kept.
     """
-    jumps = jump_frequencies(frequency, amplitude, factor, window)
+    jumps = _jumps(frequency, amplitude, factor, window)
+    f = np.asarray(frequency, dtype=float)
     other_f = np.asarray(other_frequency, dtype=float)
     if other_f.size < 2:
-        return jumps
+        return [float(f[i]) for i, _ in jumps]
     order = np.argsort(other_f)
     other_f = other_f[order]
     other_a = np.maximum(np.asarray(other_amplitude, dtype=float)[order], np.finfo(float).tiny)
-    f = np.asarray(frequency, dtype=float)
     a = np.maximum(np.asarray(amplitude, dtype=float), np.finfo(float).tiny)
     kept = []
-    for jump in jumps:
-        i = int(np.nonzero(f == jump)[0][0])
-        near = np.union1d(np.nonzero(np.abs(f[:i] - f[i]) <= window * abs(f[i]))[0], [i - 1, i])
+    for i, back in jumps:
+        near = np.union1d(back, [i])  # the samples the jump is judged on, and its own
         ratio = a[near] / np.interp(f[near], other_f, other_a)
         if np.any(ratio > factor) or np.any(ratio < 1.0 / factor):
-            kept.append(jump)
+            kept.append(float(f[i]))
     return kept

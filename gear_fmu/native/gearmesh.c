@@ -1059,11 +1059,30 @@ static gm_status take_inputs(gm_model *m, const char *refusal) {
     return status;
 }
 
+/* Hold the set gear speed in the state, the one the kernel integrates with. With the pinion mass
+   model w_p is the state, so a new gear speed changes q' = R_bp w_p - R_bg w_g at once
+   (slave.py's _hold_gear_speed). */
+static void hold_gear_speed(gm_data *d) {
+    double speed = d->gear_speed;
+    if (d->mass_model == 1 && speed != d->state[GM_GEAR_SPEED]) {
+        d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (speed - d->state[GM_GEAR_SPEED]);
+    }
+    d->state[GM_GEAR_SPEED] = speed;
+}
+
+/* take_inputs, then hold_gear_speed: the inputs as a step starts from them (Model Exchange's points,
+   co-simulation's outputs read after a new input). */
+static gm_status sync_inputs(gm_model *m, const char *refusal) {
+    gm_status status = take_inputs(m, refusal);
+    if (status <= GM_WARNING) hold_gear_speed(&m->d);
+    return status;
+}
+
 gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
     gm_data *d = &m->d;
     gm_status status;
     double *p = d->params;
-    double speed = d->gear_speed, rate, fm_step, fn_step;
+    double rate, fm_step, fn_step;
     int ramp;
     *last_time = d->state[GM_TIME];
     if (d->model_exchange) {
@@ -1116,11 +1135,7 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
         /* The kernel writes the state back only when the step ended finite. */
         double saved_time = d->state[GM_TIME], saved_rate = d->state[GM_DTE_RATE], saved_speed = d->state[GM_GEAR_SPEED];
         d->state[GM_TIME] = current_time;
-        if (d->mass_model == 1 && speed != d->state[GM_GEAR_SPEED]) {
-            /* w_p is the state: a new gear speed changes q' = R_bp w_p - R_bg w_g at once. */
-            d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (speed - d->state[GM_GEAR_SPEED]);
-        }
-        d->state[GM_GEAR_SPEED] = speed;
+        hold_gear_speed(d);
         if (advance(d->state, d->coef, d->active_harmonics, p, knots_of(d), step_size) < 0) {
             d->state[GM_TIME] = saved_time;
             d->state[GM_DTE_RATE] = saved_rate;
@@ -1145,12 +1160,8 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
    bit for bit whether or not the outputs were read in between (slave.py's _feed_through). */
 static gm_status cs_feed_through(gm_model *m) {
     gm_data *d = &m->d;
-    gm_status status = take_inputs(m, "; the outputs are those of the last step");
+    gm_status status = sync_inputs(m, "; the outputs are those of the last step");
     if (status > GM_WARNING) return status;
-    if (d->mass_model == 1 && d->gear_speed != d->state[GM_GEAR_SPEED]) {
-        d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (d->gear_speed - d->state[GM_GEAR_SPEED]);
-    }
-    d->state[GM_GEAR_SPEED] = d->gear_speed;
     outputs(d->state, d->coef, d->active_harmonics, d->params, knots_of(d));
     d->output_torque = d->pinion_torque;
     d->output_speed = d->gear_speed;
@@ -1386,16 +1397,7 @@ static double me_wrap_phase(const gm_data *d) {
 /* Bring the coefficients and the held gear speed to the current inputs (as gm_do_step does at the
    start of a step): Error for an input that is not finite, Warning once per excursion above the
    torque table, else OK. */
-static gm_status me_sync(gm_model *m) {
-    gm_data *d = &m->d;
-    gm_status status = take_inputs(m, "");
-    if (status > GM_WARNING) return status;
-    if (d->mass_model == 1 && d->gear_speed != d->state[GM_GEAR_SPEED]) { /* w_p is the state: q' = V - R_bg w_g */
-        d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (d->gear_speed - d->state[GM_GEAR_SPEED]);
-    }
-    d->state[GM_GEAR_SPEED] = d->gear_speed;
-    return status;
-}
+static gm_status me_sync(gm_model *m) { return sync_inputs(m, ""); }
 
 /* me_sync, then me_evaluate without a seed, the outputs stored in the state as advance stores them. */
 static gm_status me_refresh(gm_model *m, double *value) {

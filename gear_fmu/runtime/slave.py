@@ -1381,7 +1381,7 @@ class GearMeshSlave(Fmi2Slave):
                 Fmi2Status.discard,
             )
         self._take_inputs("step refused, state kept")
-        speed, p = self.gear_speed, self._params
+        p = self._params
         if step_size > MAX_SUBSTEPS_PER_CALL * p[kernel.MAX_STEP]:  # no division: the limit may be 0
             raise StepRefused(
                 f"communication step {step_size:g} s needs more than {MAX_SUBSTEPS_PER_CALL} sub-steps "
@@ -1391,11 +1391,17 @@ class GearMeshSlave(Fmi2Slave):
         state = self._state
         saved = state[kernel.TIME], state[kernel.DTE_RATE], state[kernel.GEAR_SPEED]
         state[kernel.TIME] = current_time
+        self._hold_gear_speed()
+        return saved
+
+    def _hold_gear_speed(self) -> None:
+        """Hold the set gear speed in the state, the one the kernel integrates with. With the pinion
+        mass model w_p is the state, so a new gear speed changes q' = R_bp w_p - R_bg w_g at once
+        (gearmesh.c's hold_gear_speed)."""
+        state, speed = self._state, self.gear_speed
         if self._pinion_model and speed != state[kernel.GEAR_SPEED]:
-            # w_p is the state: a new gear speed changes q' = R_bp w_p - R_bg w_g at once.
             state[kernel.DTE_RATE] = state[kernel.DTE_RATE] - self._base_g * (speed - state[kernel.GEAR_SPEED])
         state[kernel.GEAR_SPEED] = speed
-        return saved
 
     @never_raises(_nothing)
     def _feed_through(self) -> None:
@@ -1414,12 +1420,9 @@ class GearMeshSlave(Fmi2Slave):
         except StepRefused as refused:
             self.log(str(refused), refused.status)
             return
-        state, speed = self._state, self.gear_speed
-        if self._pinion_model and speed != state[kernel.GEAR_SPEED]:
-            state[kernel.DTE_RATE] = state[kernel.DTE_RATE] - self._base_g * (speed - state[kernel.GEAR_SPEED])
-        state[kernel.GEAR_SPEED] = speed
+        self._hold_gear_speed()
         self._update_outputs()
-        self._output_inputs = (self.pinion_torque, speed)
+        self._output_inputs = (self.pinion_torque, self.gear_speed)
         self._fast = (math.nan, math.nan, math.nan)  # the next step takes the checked path, which records them
 
     def run_point(self, current_time, period, transient_cycles, samples_per_cycle, q_out, contact_out):
