@@ -36,10 +36,11 @@ from pathlib import Path
 
 from pythonfmu.builder import FmuBuilder
 
-from gear_fmu.export.build import _tables_digest, build_fmu, fmu_tables
-from gear_fmu.systems.host import OUTPUTS, MeshFMU
-from gear_fmu.export.native_export import _zip, compile_binary, find_compiler, model_description, source_files
 from gear_fmu.analysis.sweep import SweepSettings, run_sweep
+from gear_fmu.export.build import _tables_digest, build_fmu, fmu_tables
+from gear_fmu.export.native_export import WRAPPERS, _zip, find_compiler, model_description, source_files
+from gear_fmu.export.platforms import compile_shared_library, host_platform
+from gear_fmu.systems.host import OUTPUTS, MeshFMU
 from model import load_pair, mesh_stiffness
 
 HERE = Path(__file__).parent
@@ -85,15 +86,15 @@ def build_plain(script: Path, folder: Path, tables: dict) -> Path:
 
 
 def build_empty_native(tables: dict, folder: Path, compiler: str) -> Path:
-    """The native FMU with slaves/empty_native.c in place of gearmesh.c, built by the same exporter steps."""
+    """The native FMU with slaves/empty_native.c in place of the model's files (gearmesh.c and the units
+    it shares the model with), built by the same exporter steps and compiler flags."""
     import fmpy
 
     name, token = "GearMesh_Empty", "00000000-0000-5000-8000-000000000000"
     sources = source_files(tables, name, token, 2)
-    sources["gearmesh.c"] = (HERE / "slaves" / "empty_native.c").read_bytes()
-    sources["gm_state.c"] = b"/* empty_native.c has its own logging and FMU states */\n"
+    sources["empty_native.c"] = (HERE / "slaves" / "empty_native.c").read_bytes()  # its own logging and states
     binary = folder / "empty.so"
-    compile_binary(sources, 2, binary, compiler)
+    compile_shared_library(sources, ("empty_native.c", WRAPPERS[2]), host_platform(), binary, binary.name, compiler)
     members = {"modelDescription.xml": model_description(tables, name, token, 2),
                f"binaries/{fmpy.platform}/{name}.so": binary.read_bytes()}
     path = folder / "empty_native.fmu"

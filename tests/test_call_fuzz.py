@@ -19,7 +19,7 @@ from fmpy import read_model_description
 from test_state_fuzz import FUZZED, _sanitizer_flags
 
 from gear_fmu.export.build import build_fmu
-from gear_fmu.export.native_export import find_compiler
+from gear_fmu.export.native_export import SOURCES, find_compiler
 from model import load_pair
 
 pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
@@ -40,9 +40,8 @@ def compile_fuzzer(folder: Path, overrides: dict, torques: int, sanitize: bool =
     variables = max(v.valueReference for v in read_model_description(str(spec.path)).modelVariables)
     flags = _sanitizer_flags(cc, folder) if sanitize else []
     exe = folder / "call_fuzz"
-    wrapper = f"fmi{fmi_version}Functions.c"
     done = subprocess.run([cc, "-std=c99", "-O1", "-g", "-ffp-contract=off", *flags, f"-I{folder}", "-o", str(exe),
-                           str(FUZZ[fmi_version]), *(str(folder / u) for u in ("gearmesh.c", "gm_state.c", wrapper)),
+                           str(FUZZ[fmi_version]), *(str(folder / u) for u in SOURCES[fmi_version]),
                            "-lm"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return exe, variables, bool(flags)

@@ -24,7 +24,7 @@ import pytest
 from fmpy import read_model_description
 
 from gear_fmu.export.build import build_fmu
-from gear_fmu.export.native_export import find_compiler
+from gear_fmu.export.native_export import SOURCES, find_compiler
 from model import load_pair
 
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
@@ -171,7 +171,7 @@ def test_two_source_fmus_link_into_one_program_and_load_together(fmus, tmp_path)
     objects = []
     for prefix, key in (("B_", "b2"), ("A_", "a2")):
         src = _sources(fmus[key], tmp_path / key)
-        for unit in ("gearmesh.c", "gm_state.c", "fmi2Functions.c"):
+        for unit in SOURCES[2]:
             obj = tmp_path / f"{key}-{unit}.o"
             done = subprocess.run([cc, "-std=c99", "-O1", "-c", f"-DFMI2_FUNCTION_PREFIX={prefix}", f"-I{src}",
                                    str(src / unit), "-o", str(obj)], capture_output=True, text=True)
@@ -192,7 +192,7 @@ def test_two_source_fmus_link_into_one_program_and_load_together(fmus, tmp_path)
         src = tmp_path / key
         lib = tmp_path / f"{key}.so"
         done = subprocess.run([cc, "-std=c99", "-O1", "-shared", "-fPIC", f"-I{src}",
-                               *[str(src / u) for u in ("gearmesh.c", "gm_state.c", "fmi2Functions.c")],
+                               *[str(src / u) for u in SOURCES[2]],
                                "-o", str(lib), "-lm"], capture_output=True, text=True)
         assert done.returncode == 0, done.stderr
         symbols = subprocess.run(["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True).stdout

@@ -10,6 +10,8 @@ from importlib import metadata
 
 import pytest
 
+from gear_fmu.export.native_export import KERNEL_SOURCE, MODEL_SOURCES, WRAPPERS
+
 pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
 
 
@@ -24,10 +26,9 @@ def test_installed_distribution_has_runtime_files_and_pairs():
     if direct and json.loads(direct).get("dir_info", {}).get("editable"):
         pytest.skip("editable install: files come from the source tree")
     files = {str(f) for f in dist.files or []}
+    native = [f"gear_fmu/native/{name}" for name in (*MODEL_SOURCES, KERNEL_SOURCE, *WRAPPERS.values())]
     for needed in ("gear_fmu/runtime/slave.py", "gear_fmu/runtime/kernel.py", "gear_fmu/cli/app.py",
-                   "model/pairs/B-1.37.toml", "model/pairs/A.toml", "model/foundation.py",
-                   "gear_fmu/native/gearmesh.c", "gear_fmu/native/gearmesh.h", "gear_fmu/native/fmi2Functions.c",
-                   "gear_fmu/native/fmi3Functions.c", "gear_fmu/native/gm_state.c", "gear_fmu/native/gm_model.h",
+                   "model/pairs/B-1.37.toml", "model/pairs/A.toml", "model/foundation.py", *native,
                    "gear_fmu/native/companion.c", "gear_fmu/native/companion.h", "gear_fmu/native/load.c"):
         assert needed in files, f"{needed} is not installed"
     assert any(e.name == "gear-fmu" for e in dist.entry_points if e.group == "console_scripts")

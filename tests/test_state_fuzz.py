@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from gear_fmu.export.build import build_fmu
-from gear_fmu.export.native_export import find_compiler
+from gear_fmu.export.native_export import SOURCES, find_compiler
 from gear_fmu.runtime.slave import GearMeshSlave
 from model import load_pair
 
@@ -64,8 +64,7 @@ def fuzzer(tmp_path_factory, request):
     flags = _sanitizer_flags(cc, folder)
     exe = folder / "state_fuzz"
     done = subprocess.run([cc, "-std=c99", "-O1", "-g", "-ffp-contract=off", *flags, f"-I{folder}", f"-I{HEADERS}",
-                           "-o", str(exe), str(FUZZ), str(folder / "gearmesh.c"), str(folder / "gm_state.c"),
-                           str(folder / "fmi2Functions.c"),
+                           "-o", str(exe), str(FUZZ), *(str(folder / u) for u in SOURCES[2]),
                            "-lm"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return exe, bool(flags)

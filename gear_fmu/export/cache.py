@@ -40,7 +40,9 @@ def runtime_sources_digest(runtime: str) -> str:
         h.update(name.encode() + b"\0" + files.joinpath(name).read_bytes())
     # the compiled kernel library (when a compiler is found) is built from the native sources
     native = resources.files("gear_fmu.native")
-    for name in ("gearmesh.c", "gearmesh.h", "kernel_abi.c"):
+    from gear_fmu.export.native_export import KERNEL_UNITS, MODEL_HEADERS
+
+    for name in (*KERNEL_UNITS, *MODEL_HEADERS):
         h.update(name.encode() + b"\0" + native.joinpath(name).read_bytes())
     # the variable table's units are written into the slave at build time
     h.update(b"variables.py\0" + resources.files("gear_fmu.export").joinpath("variables.py").read_bytes())

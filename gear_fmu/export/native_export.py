@@ -1,8 +1,9 @@
 """The native exporter: a pair's tables -> C sources -> an FMI 2.0 or 3.0 co-simulation FMU.
 
-The FMU's run time is plain C99 (``gear_fmu/native/``): one model file, ``gearmesh.c``, with the
-physics and the integrator of ``runtime/kernel.py``, and one thin wrapper per FMI version. The
-exporter generates two headers per build:
+The FMU's run time is plain C99 (``gear_fmu/native/``): one model, split by job into the units of
+``MODEL_UNITS`` (``gearmesh.c`` the instance, ``gm_kernel.h`` the integrator of ``runtime/kernel.py``,
+and Model Exchange, input derivatives, variables, the state check and the tables; ``gm_internal.h``
+lists them), and one thin wrapper per FMI version. The exporter generates two headers per build:
 
 * ``config.h``: model identifier, instantiation token, sizes, pair constants and the value
   references (from ``gear_fmu.export.variables``);
@@ -60,14 +61,35 @@ __all__ = [
 ]
 
 GENERATION_TOOL = "gear-fmu native exporter"
-MODEL_SOURCES = ("gearmesh.c", "gm_state.c", "gearmesh.h", "gm_model.h", "gm_names.h")
+# The model's translation units (gearmesh.c the instance; gm_internal.h names each one's job) and its
+# headers; the kernel library is kernel_abi.c over the kernel headers and the tables.
+MODEL_UNITS = (
+    "gearmesh.c",
+    "gm_exchange.c",
+    "gm_ramp.c",
+    "gm_variables.c",
+    "gm_validate.c",
+    "gm_tables.c",
+    "gm_state.c",
+)
+MODEL_HEADERS = (
+    "gearmesh.h",
+    "gm_model.h",
+    "gm_names.h",
+    "gm_internal.h",
+    "gm_kernel.h",
+    "gm_kernel_terms.h",
+    "gm_tables.h",
+)
+MODEL_SOURCES = (*MODEL_UNITS, *MODEL_HEADERS)
 KERNEL_SOURCE = "kernel_abi.c"  # the kernel alone, as a library for the PythonFMU slave
+KERNEL_UNITS = (KERNEL_SOURCE, "gm_tables.c")
 WRAPPERS = {2: "fmi2Functions.c", 3: "fmi3Functions.c"}
 STANDARD_HEADERS = {
     2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
     3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"),
 }
-SOURCES = {v: (*MODEL_SOURCES[:2], WRAPPERS[v]) for v in (2, 3)}  # the translation units
+SOURCES = {v: (*MODEL_UNITS, WRAPPERS[v]) for v in (2, 3)}  # the translation units
 CFLAGS = (
     "-std=c99",
     "-O2",
@@ -573,8 +595,8 @@ def compile_binary(sources: dict[str, bytes], fmi_version: int, output: Path, co
 
 
 def kernel_sources(tables: dict) -> dict[str, bytes]:
-    """The sources of the integrator kernel library (``kernel_abi.c`` over ``gearmesh.c``) with a
-    pair's tables."""
+    """The sources of the integrator kernel library (``kernel_abi.c`` over ``gm_kernel.h``, and
+    ``gm_tables.c``) with a pair's tables."""
     native = resources.files("gear_fmu.native")
     sources = {name: native.joinpath(name).read_bytes() for name in (*MODEL_SOURCES, KERNEL_SOURCE)}
     sources["config.h"] = config_header(tables, "gear_fmu_kernel", "kernel", 2).encode()
@@ -585,13 +607,13 @@ def kernel_sources(tables: dict) -> dict[str, bytes]:
 def compile_kernel_library(
     tables: dict, output: Path, compiler: str | None = None, platform: str | None = None
 ) -> None:
-    """Compile the integrator kernel (``kernel_abi.c`` over ``gearmesh.c``) with a pair's tables into
-    the shared library ``output`` for ``platform`` (default this machine's), which the PythonFMU
+    """Compile the integrator kernel (``kernel_abi.c`` over ``gm_kernel.h``, and ``gm_tables.c``) with a
+    pair's tables into the shared library ``output`` for ``platform`` (default this machine's), which the PythonFMU
     slave calls through ctypes."""
     from gear_fmu.export.platforms import compile_shared_library, host_platform
 
     compile_shared_library(
-        kernel_sources(tables), (KERNEL_SOURCE,), platform or host_platform(), output, output.name, compiler
+        kernel_sources(tables), KERNEL_UNITS, platform or host_platform(), output, output.name, compiler
     )
 
 

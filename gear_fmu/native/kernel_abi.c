@@ -1,7 +1,8 @@
 /*
- * kernel_abi.c - the integrator kernel of gearmesh.c as a plain shared library for the PythonFMU slave.
+ * kernel_abi.c - the native FMU's integrator kernel (gm_kernel.h) as a plain shared library for the
+ * PythonFMU slave, linked with gm_tables.c.
  *
- * gearmesh.c holds gear_fmu/runtime/kernel.py written in C, operation for operation (tests/test_native.py
+ * gm_kernel.h holds gear_fmu/runtime/kernel.py written in C, operation for operation (tests/test_native.py
  * checks the two bit for bit). This file exports that kernel with the Python kernel's calling
  * convention (state, coefficients, harmonics, parameters as flat double arrays; the layouts of
  * gearmesh.h), so the PythonFMU slave can call it through ctypes instead of compiling kernel.py with
@@ -9,8 +10,7 @@
  * gear_fmu.export.build compiles it with the pair's config.h and tables.h into the FMU's resources; the slave
  * falls back to kernel.py (numba or interpreted) when the library does not load on the host.
  */
-#define GM_KERNEL_LIBRARY 1 /* the kernel of gearmesh.c only: no instance, no FMI, no Model Exchange */
-#include "gearmesh.c"
+#include "gm_kernel.h" /* the kernel only: no instance, no FMI, no Model Exchange */
 
 #if defined(_WIN32)
 #define GK_EXPORT __declspec(dllexport)
@@ -67,7 +67,7 @@ GK_EXPORT void gk_unloaded_error(const double *coef, int harmonics, double x, do
 
 /* kernel.py's interpolate on the compiled tables: etc != 0 selects the table with extended contact. */
 GK_EXPORT int gk_interpolate(int etc, double value, double *out) {
-    return interpolate(etc ? GM_TABLE_ETC : GM_TABLE_NO_ETC, value, out);
+    return interpolate(gm_coefficient_table(etc), value, out);
 }
 
 /* kernel.py's sweep_point: transient_cycles steps of one period, then samples steps of
