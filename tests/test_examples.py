@@ -20,7 +20,7 @@ def run_example(name, tmp_path, share_kernel=False):
     png = tmp_path / f"{name}.png"
     env = dict(os.environ, GEAR_FMU_CACHE=str(tmp_path / "cache"), MPLBACKEND="Agg")
     if share_kernel:
-        from gear_fmu.runtime.slave import _kernel_cache_roots
+        from gear_fmu.runtime.kernel_loader import _kernel_cache_roots
 
         env["GEAR_FMU_KERNEL_CACHE"] = next(iter(_kernel_cache_roots()))
     done = subprocess.run([sys.executable, str(EXAMPLES / f"{name}.py"), "-o", str(png)], capture_output=True,

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from gear_fmu.runtime import kernel as package_kernel
-from gear_fmu.runtime import slave
+from gear_fmu.runtime import kernel_loader
 
 pytestmark = [pytest.mark.slow, pytest.mark.skipif(not package_kernel.COMPILED, reason="numba is not installed")]
 
@@ -50,10 +50,10 @@ def test_without_a_writable_folder_the_kernel_loads_in_place_quietly(tmp_path, m
     source.write_text(open(package_kernel.__file__, encoding="utf-8").read() + "\n# a copy for this test\n")
     blocked = tmp_path / "not_a_folder"
     blocked.write_text("a file where a folder would go")
-    monkeypatch.setattr(slave, "_kernel_cache_roots", lambda: iter([str(blocked / "kernels")]))
+    monkeypatch.setattr(kernel_loader, "_kernel_cache_roots", lambda: iter([str(blocked / "kernels")]))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        module = slave.load_kernel(str(source))
+        module = kernel_loader.load_kernel(str(source))
         state, p = module.new_state(), module.new_params()
         p[:8] = [1.0, 0.1, 100.0, 1000.0, 0.0, 1.0, 1e-5, 0.0]
         state[1], state[4] = 1.0, 1.0

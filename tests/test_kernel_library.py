@@ -15,7 +15,7 @@ import pytest
 from gear_fmu.export.build import build_fmu
 from gear_fmu.fmu_info import tables_from_fmu
 from gear_fmu.export.native_export import find_compiler
-from gear_fmu.runtime import kernel, slave
+from gear_fmu.runtime import kernel, kernel_loader
 from model import load_pair
 
 pytestmark = [pytest.mark.slow, pytest.mark.skipif(find_compiler() is None, reason="no C compiler: no kernel library is built")]
@@ -29,7 +29,7 @@ def library(tmp_path_factory):
         names = [n for n in z.namelist() if n.endswith("_kernel.so")]
         assert len(names) == 1, "the Python FMU carries its compiled kernel"
         z.extractall(folder / "x")
-    compiled = slave.CompiledKernel(ctypes.CDLL(str(folder / "x" / names[0])), kernel.interpreted())
+    compiled = kernel_loader.CompiledKernel(ctypes.CDLL(str(folder / "x" / names[0])), kernel.interpreted())
     return compiled, tables_from_fmu(spec.path)
 
 

@@ -41,7 +41,7 @@ import numpy as np
 
 from gear_fmu.export.launcher import add_launcher
 from gear_fmu.export.table_format import json_tables
-from gear_fmu.export.variables import DEPENDENCIES, UNITS, variables
+from gear_fmu.export.variables import DEPENDENCIES, UNITS, slave_rows
 from model import GearPair, ModelOptions, build_model, stiffness_table
 from model.geometry import body_inertia, half_backlash
 
@@ -432,6 +432,69 @@ def _tables_digest(tables: dict) -> str:
     return digest.hexdigest()
 
 
+# The PythonFMU slave's modules (gear_fmu/runtime), copied into each FMU as f"{module_name}_{stem}.py"
+# (the kernel as f"{module_name}_kernel.py"): an FMU's Python code never imports gear_fmu, and two FMUs
+# of different builds in one process never share a module.
+RUNTIME_MODULES = ("slave", "slave_variables", "slave_state", "slave_stepping", "kernel_loader", "fmi_support")
+_RUNTIME_IMPORT = re.compile(r"^(\s*)from gear_fmu\.runtime\.(\w+) import (.*)  # @runtime-import$", re.M)
+_PACKAGE_IMPORT = re.compile(r"^\s*(from|import) (gear_fmu|model)\b", re.M)
+
+
+def runtime_sources(tables: dict, module_name: str, model_name: str, libraries: dict[str, str]) -> dict[str, str]:
+    """The Python files of one PythonFMU FMU, {file name: source}: the runtime's modules under the
+    FMU's names, with the build's literals written in (the kernel file and libraries, the tables'
+    file, the variable table, units and dependencies, the class name), the kernel and the exit guard.
+
+    Each marked line of a template (``# @...``) must be there exactly once (``substitute``), and
+    no line may import gear_fmu or model afterwards: the FMU runs without them."""
+    files = resources.files("gear_fmu.runtime")
+    read = {stem: files.joinpath(f"{stem}.py").read_text(encoding="utf-8") for stem in RUNTIME_MODULES}
+    own = {stem: _RUNTIME_IMPORT.sub(rf"\1from {module_name}_\2 import \3", text) for stem, text in read.items()}
+    slave = own["slave"]
+    slave = substitute(slave, 'KERNEL_FILE = "kernel.py"  # @kernel-file', f'KERNEL_FILE = "{module_name}_kernel.py"')
+    if libraries:
+        slave = substitute(
+            slave, "KERNEL_LIBRARIES: dict = {}  # @kernel-libraries", f"KERNEL_LIBRARIES = {libraries!r}"
+        )
+    slave = substitute(
+        slave,
+        "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
+        f"from {EXIT_GUARD} import hold_library_until_exit",
+    )
+    slave = substitute(
+        slave, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{module_name}_tables.json"'
+    )
+    slave = substitute(
+        slave,
+        "class GearMeshSlave(VariablesMixin, FmuStateMixin, SteppingMixin, Fmi2Slave):",
+        f"class {model_name}(VariablesMixin, FmuStateMixin, SteppingMixin, Fmi2Slave):",
+    )
+    own["slave"] = slave
+    names = own["slave_variables"]
+    rows = slave_rows(tables)
+    names = substitute(names, "from gear_fmu.export.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}")
+    names = substitute(
+        names,
+        "from gear_fmu.export.variables import DEPENDENCIES  # @dependencies-import",
+        f"DEPENDENCIES = {DEPENDENCIES!r}",
+    )
+    names = substitute(
+        names,
+        "from gear_fmu.export.variables import slave_rows  # @rows-import",
+        f"def slave_rows(tables):\n    return {rows!r}",
+    )
+    own["slave_variables"] = names
+    out = {f"{module_name}_{stem}.py": text for stem, text in own.items()}
+    for name, text in out.items():
+        found = _PACKAGE_IMPORT.search(text)
+        if found:
+            line = text[found.start() : text.index("\n", found.start())].strip()
+            raise RuntimeError(f"exporter template: {name} still imports the package ({line!r})")
+    out[f"{module_name}_kernel.py"] = files.joinpath("kernel.py").read_text(encoding="utf-8")
+    out[f"{EXIT_GUARD}.py"] = files.joinpath("exit_guard.py").read_text(encoding="utf-8")
+    return out
+
+
 def build_fmu(
     pair: GearPair | str | Path,
     output: str | Path | None = None,
@@ -528,53 +591,26 @@ def build_fmu(
     tables["guid"] = str(uuid.uuid5(uuid.NAMESPACE_URL, f"gear-fmu:{digest}"))
     output = Path(output) if output else Path(f"{model_name}.fmu")
     output.parent.mkdir(parents=True, exist_ok=True)
-    runtime_files = resources.files("gear_fmu.runtime")
     with tempfile.TemporaryDirectory(prefix="gear_fmu_build_") as folder:
         tmp = Path(folder)
         kernel_module = f"{module_name}_kernel"
-        tables_file = f"{module_name}_tables.json"
-        source = runtime_files.joinpath("slave.py").read_text(encoding="utf-8")
-        source = substitute(source, 'KERNEL_FILE = "kernel.py"  # @kernel-file', f'KERNEL_FILE = "{kernel_module}.py"')
-        extra = []
         libraries = _compile_kernel_libraries(tables, tmp / "kernels", kernel_module, compiled_kernel, platforms)
-        if libraries:
-            source = substitute(
-                source, "KERNEL_LIBRARIES: dict = {}  # @kernel-libraries", f"KERNEL_LIBRARIES = {libraries!r}"
-            )
-            extra.extend(sorted((tmp / "kernels").iterdir()))  # one folder per platform, under resources/
-        source = substitute(
-            source,
-            "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
-            f"from {EXIT_GUARD} import hold_library_until_exit",
-        )
-        source = substitute(source, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{tables_file}"')
-        source = substitute(
-            source, "from gear_fmu.export.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}"
-        )
-        source = substitute(source, "DEPENDENCIES: dict = {}  # @dependencies", f"DEPENDENCIES = {DEPENDENCIES!r}")
-        ranges = {v.name: (v.min, v.max) for v in variables(tables) if v.min is not None or v.max is not None}
-        source = substitute(source, "RANGES: dict = {}  # @ranges", f"RANGES = {ranges!r}")
-        descriptions = {v.name: v.description for v in variables(tables)}
-        source = substitute(source, "DESCRIPTIONS: dict = {}  # @descriptions", f"DESCRIPTIONS = {descriptions!r}")
-        source = substitute(source, "class GearMeshSlave(Fmi2Slave):", f"class {model_name}(Fmi2Slave):")
+        sources = runtime_sources(tables, module_name, model_name, libraries)
+        for name, text in sources.items():
+            (tmp / name).write_text(text, encoding="utf-8")
         implementation = tmp / f"{module_name}_slave.py"
-        implementation.write_text(source, encoding="utf-8")
         script = tmp / f"{module_name}.py"
         script.write_text(entry_module(model_name, implementation.stem), encoding="utf-8")
-        (tmp / f"{kernel_module}.py").write_text(
-            runtime_files.joinpath("kernel.py").read_text(encoding="utf-8"), encoding="utf-8"
-        )
-        tables_files = write_tables(tables, tmp / tables_file, f"{module_name}_hunting.npy")
-        guard = tmp / f"{EXIT_GUARD}.py"
-        guard.write_text(runtime_files.joinpath("exit_guard.py").read_text(encoding="utf-8"), encoding="utf-8")
+        tables_files = write_tables(tables, tmp / f"{module_name}_tables.json", f"{module_name}_hunting.npy")
+        extra = sorted((tmp / "kernels").iterdir()) if libraries else []  # one folder per platform, under resources/
         built = FmuBuilder.build_FMU(
             script,
             dest=tmp / "out",
-            project_files=[implementation, tmp / f"{kernel_module}.py", *tables_files, guard, *extra],
+            project_files=[*(tmp / name for name in sources), *tables_files, *extra],
             canGetAndSetFMUstate=True,
             canSerializeFMUstate=True,
         )
-        for name in (module_name, implementation.stem, kernel_module):
+        for name in (module_name, *(Path(name).stem for name in sources)):
             sys.modules.pop(name, None)
         with zipfile.ZipFile(built) as z:
             if f"binaries/linux64/{model_name}.so" not in z.namelist():

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from gear_fmu.export.build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, build_fmu, fmu_tables
+from gear_fmu.export.build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, RUNTIME_MODULES, build_fmu, fmu_tables
 from gear_fmu.export.launcher import launcher_digest
 from gear_fmu.export.paths import cache_dir
 
@@ -36,7 +36,7 @@ def runtime_sources_digest(runtime: str) -> str:
         return runtime_digest()
     files = resources.files("gear_fmu.runtime")
     h = hashlib.sha256()
-    for name in ("slave.py", "kernel.py", "exit_guard.py"):
+    for name in (*(f"{stem}.py" for stem in RUNTIME_MODULES), "kernel.py", "exit_guard.py"):
         h.update(name.encode() + b"\0" + files.joinpath(name).read_bytes())
     # the compiled kernel library (when a compiler is found) is built from the native sources
     native = resources.files("gear_fmu.native")

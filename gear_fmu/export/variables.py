@@ -30,6 +30,7 @@ __all__ = [
     "TIME_VALUE_REFERENCE",
     "MASS_MODELS",
     "DEPENDENCIES",
+    "slave_rows",
 ]
 
 # What each output and state derivative depends on, among the knowns (the inputs and, in Model
@@ -629,3 +630,12 @@ def model_exchange_variables(tables: dict) -> tuple[Variable, ...]:
 def native_variables(tables: dict) -> tuple[Variable, ...]:
     """Every variable of a native FMU: ``variables`` and ``model_exchange_variables``."""
     return variables(tables) + model_exchange_variables(tables)
+
+
+def slave_rows(tables: dict) -> tuple[tuple, ...]:
+    """``variables(tables)`` as plain tuples ``(name, type, causality, variability, unit, description,
+    min, max)``, in XML order: what the PythonFMU slave registers (``runtime/slave_variables.py``).
+    The build writes them into each FMU as a literal, so the FMU needs no gear_fmu package."""
+    return tuple(
+        (v.name, v.type, v.causality, v.variability, v.unit, v.description, v.min, v.max) for v in variables(tables)
+    )
