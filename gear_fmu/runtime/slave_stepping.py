@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
+from typing import Any
 
 from pythonfmu.enums import Fmi2Status
 
@@ -33,6 +35,28 @@ MAX_SUBSTEPS_PER_CALL = 2_000_000
 class SteppingMixin:
     """The stepping of ``GearMeshSlave`` (gear_fmu.runtime.slave), which provides the instance's
     attributes, ``_kernel``, ``_error``, ``_load_coefficients`` and ``_update_outputs``."""
+
+    # What GearMeshSlave provides (declared for the type checker).
+    _kernel: Any
+    _state: Any
+    _params: Any
+    _coef: Any
+    _knots: Any
+    _base_g: float
+    _teeth_g: int
+    _pinion_model: bool
+    _clamp: int
+    _warned_reverse: bool
+    _last_torque: float
+    _last_speed: float
+    pinion_torque: float
+    gear_speed: float
+    half_backlash: float
+    harmonics: int
+    steps_per_cycle: int
+    _load_coefficients: Callable[[float], int]
+    _update_outputs: Callable[[], None]
+    log: Callable[..., None]
 
     def _note_clamp(self, torque):
         """Log that |T| lies above the table (once per excursion): a real limit of the build, as a
