@@ -242,7 +242,7 @@ print("ok", flush=True)
 
 
 def test_exporter_template_markers_are_substituted_exactly_once():
-    from gear_fmu.export.build import substitute
+    from gear_fmu.export.python_export import substitute
 
     assert substitute("a MARK b", "MARK", "x") == "a x b"
     for template in ("no marker here", "MARK twice MARK"):

@@ -75,7 +75,8 @@ class DirectStepper:
 
         declared = {v.name: (v.type, v.causality) for v in variables(tables)}
         values = coerce_start_values(declared, dict(parameters or {}))  # the same check as the fmpy path
-        from gear_fmu.export.build import json_tables, write_tables
+        from gear_fmu.export.python_export import write_tables
+        from gear_fmu.export.table_format import json_tables
 
         if "hunting" in tables and json_tables(tables)[1] is None:
             raise ValueError(

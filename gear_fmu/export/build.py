@@ -11,7 +11,7 @@ Two runtimes share the tables, the variables and the integrator algorithm:
 * ``native``: plain C99 compiled at build time (``gear_fmu.export.native_export``), FMI 2.0 or 3.0, with
   its sources inside the FMU; it needs nothing at run time.
 
-For the Python runtime:
+For the Python runtime (``gear_fmu.export.python_export``):
 The mesh-stiffness Fourier content is computed at build time over a torque grid, with and without
 extended tooth contact, and embedded as ``resources/<module>_tables.json``. The FMU carries only its
 run-time code: the slave, the kernel and pythonfmu's own loader. Module and model names derive from
@@ -27,21 +27,16 @@ import json
 import math
 import os
 import re
-import shutil
 import sys
 import tempfile
 import uuid
-import warnings
-import zipfile
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-from gear_fmu.export.launcher import add_launcher
+from gear_fmu.export.python_export import build_python_fmu, installed_builder
 from gear_fmu.export.table_format import json_tables
-from gear_fmu.export.variables import DEPENDENCIES, UNITS, slave_rows
 from model import GearPair, ModelOptions, build_model, stiffness_table
 from model.geometry import body_inertia, half_backlash
 
@@ -50,7 +45,6 @@ __all__ = [
     "fmu_tables",
     "build_fmu",
     "default_torque_range",
-    "substitute",
     "DEFAULT_TORQUE_RANGE",
     "DEFAULT_TORQUES",
     "DEFAULT_RANGE_TORQUES",
@@ -63,8 +57,6 @@ DEFAULT_TORQUE_RANGE = (10.0, 200.0)
 DEFAULT_TORQUES = 20  # points of a table whose range is given
 DEFAULT_RANGE_TORQUES = 100  # points of the default table, which spans two decades (default_table)
 TABLE_HARMONICS = 8
-# The exit guard's module name inside an FMU: the same code in every FMU, so one shared name is right.
-EXIT_GUARD = "pythonfmu_exit_guard"
 FORMAT = 3  # 2: the body inertias J_p, J_g (the pinion mass model); 3: the unloaded transmission error
 # Knots per mesh cycle of a hunting-period FMU's tables (model.hunting.band_limited_knots): with 32, the
 # Hermite interpolants reproduce the band-limited series (mesh order 8) to 4e-4 of K0 in K_m and 6 nm in
@@ -235,21 +227,6 @@ def _bridged(epsilon: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
     return flat.reshape(np.shape(epsilon))
 
 
-def write_tables(tables: dict, json_path: Path, knots_name: str) -> list[Path]:
-    """Write FMU tables as the Python runtime reads them: the JSON part to ``json_path`` and a hunting
-    FMU's knots beside it as ``knots_name`` (.npy, little-endian float64, the JSON naming it);
-    returns the files written."""
-    plain, knots = json_tables(tables)
-    written = [json_path]
-    if knots is not None:
-        path = json_path.parent / knots_name
-        np.save(path, np.ascontiguousarray(knots, dtype="<f8"), allow_pickle=False)
-        plain = dict(plain, hunting=dict(plain["hunting"], file=knots_name))
-        written.append(path)
-    json_path.write_text(json.dumps(plain, sort_keys=True, indent=1), encoding="utf-8")
-    return written
-
-
 def round_down(value: float, digits: int = 3) -> float:
     """``value`` > 0 cut (never rounded up) to ``digits`` significant digits: 50.247 -> 50.2, 100.6 -> 100."""
     scale = 10.0 ** (math.floor(math.log10(value)) - digits + 1)
@@ -318,20 +295,6 @@ def default_torque_range(pair: GearPair, covering: float | None = None) -> tuple
     return default_table(pair, covering).torque_range
 
 
-def _installed_builder():
-    """PythonFMU's builder, if the imported ``pythonfmu`` is the installed one with its binaries.
-
-    Once an FMU made by PythonFMU has been loaded into this process, ``import pythonfmu`` can resolve
-    to the copy inside that FMU's resources, which has no binaries: building with it would give an
-    FMU without its shared library. Returns None in that case.
-    """
-    import pythonfmu
-    from pythonfmu.builder import FmuBuilder
-
-    binaries = Path(pythonfmu.__file__).parent / "resources" / "binaries"
-    return FmuBuilder if any(binaries.rglob("*.so")) or any(binaries.rglob("*.dll")) else None
-
-
 def _build_in_subprocess(
     pair: GearPair, output: Path, torque_range, torques: int, compiled_kernel=None, platforms=None
 ) -> FmuSpec:
@@ -351,148 +314,12 @@ def _build_in_subprocess(
         return pickle.loads(job.read_bytes())
 
 
-def _compile_kernel_libraries(
-    tables: dict, folder: Path, name: str, wanted: bool | None, platforms=None
-) -> dict[str, str]:
-    """The C kernel libraries for the Python runtime (see ``build_fmu``), compiled into
-    ``folder/<platform>/<name><ext>``; returns platform -> that path relative to ``folder`` (empty
-    when not wanted, or when no compiler is found for a build that did not ask for one)."""
-    from gear_fmu.export.native_export import (
-        CompilerNotFoundError,
-        NativeBuildError,
-        compile_kernel_library,
-        find_compiler,
-    )
-    from gear_fmu.export.platforms import TARGETS, parse_platforms
-
-    if wanted is False:
-        if platforms is not None:
-            raise ValueError(
-                "--platforms chooses the platforms of the compiled kernel library: "
-                "it cannot go with --no-kernel-library"
-            )
-        return {}
-    if platforms is None and find_compiler() is None:
-        if wanted:
-            raise CompilerNotFoundError("compiled_kernel=True needs a C compiler (looked for $CC, cc, gcc, clang)")
-        return {}
-    out = {}
-    for platform in parse_platforms(platforms, 2):
-        relative = f"{platform}/{name}{TARGETS[platform].extension}"
-        try:
-            compile_kernel_library(tables, folder / relative, platform=platform)
-        except NativeBuildError as exc:
-            if wanted or platforms is not None:
-                raise
-            warnings.warn(
-                f"the kernel library could not be compiled, the FMU uses the numba kernel instead: {exc}",
-                RuntimeWarning,
-                stacklevel=3,
-            )
-            return {}
-        out[platform] = relative
-    return out
-
-
-def entry_module(model_name: str, implementation: str) -> str:
-    """The module PythonFMU's library loads (``slavemodule.txt``): it imports the slave class from
-    ``implementation`` and nothing else.
-
-    PythonFMU 0.7.0 imports this module and then, at every fmi2Instantiate, compiles and runs its
-    whole source again in the module's namespace (to find the Fmi2Slave subclass), and releases the
-    module's dict once more than it took it. With the slave's 1,500 lines in this file, each
-    instance left a copy of every class and function behind: 175 kB per instantiate/free cycle,
-    measured. Here a second run only binds the class already imported, and appends the namespace to
-    a list, which holds the reference the library releases (8 bytes per instantiation).
-    """
-    return (
-        f'"""PythonFMU entry module of {model_name} (written by gear-fmu build; see gear_fmu.export.build.entry_module)."""\n'
-        'globals().setdefault("_HELD_BY_PYTHONFMU", []).append(globals())\n'
-        f"from {implementation} import {model_name}  # noqa: E402\n"
-    )
-
-
-def substitute(template: str, old: str, new: str) -> str:
-    """Replace ``old`` by ``new`` in a runtime template, which must hold ``old`` exactly once.
-
-    A template edit that drops or duplicates a marker would otherwise build an FMU that imports the
-    wrong kernel or tables; this stops the build instead.
-    """
-    count = template.count(old)
-    if count != 1:
-        raise RuntimeError(f"exporter template: expected exactly one {old!r} in the runtime's slave.py, found {count}")
-    return template.replace(old, new)
-
-
 def _tables_digest(tables: dict) -> str:
     plain, knots = json_tables(tables)
     digest = hashlib.sha256(json.dumps(plain, sort_keys=True).encode())
     if knots is not None:
         digest.update(np.ascontiguousarray(knots, dtype="<f8").tobytes())
     return digest.hexdigest()
-
-
-# The PythonFMU slave's modules (gear_fmu/runtime), copied into each FMU as f"{module_name}_{stem}.py"
-# (the kernel as f"{module_name}_kernel.py"): an FMU's Python code never imports gear_fmu, and two FMUs
-# of different builds in one process never share a module.
-RUNTIME_MODULES = ("slave", "slave_variables", "slave_state", "slave_stepping", "kernel_loader", "fmi_support")
-_RUNTIME_IMPORT = re.compile(r"^(\s*)from gear_fmu\.runtime\.(\w+) import (.*)  # @runtime-import$", re.M)
-_PACKAGE_IMPORT = re.compile(r"^\s*(from|import) (gear_fmu|model)\b", re.M)
-
-
-def runtime_sources(tables: dict, module_name: str, model_name: str, libraries: dict[str, str]) -> dict[str, str]:
-    """The Python files of one PythonFMU FMU, {file name: source}: the runtime's modules under the
-    FMU's names, with the build's literals written in (the kernel file and libraries, the tables'
-    file, the variable table, units and dependencies, the class name), the kernel and the exit guard.
-
-    Each marked line of a template (``# @...``) must be there exactly once (``substitute``), and
-    no line may import gear_fmu or model afterwards: the FMU runs without them."""
-    files = resources.files("gear_fmu.runtime")
-    read = {stem: files.joinpath(f"{stem}.py").read_text(encoding="utf-8") for stem in RUNTIME_MODULES}
-    own = {stem: _RUNTIME_IMPORT.sub(rf"\1from {module_name}_\2 import \3", text) for stem, text in read.items()}
-    slave = own["slave"]
-    slave = substitute(slave, 'KERNEL_FILE = "kernel.py"  # @kernel-file', f'KERNEL_FILE = "{module_name}_kernel.py"')
-    if libraries:
-        slave = substitute(
-            slave, "KERNEL_LIBRARIES: dict = {}  # @kernel-libraries", f"KERNEL_LIBRARIES = {libraries!r}"
-        )
-    slave = substitute(
-        slave,
-        "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
-        f"from {EXIT_GUARD} import hold_library_until_exit",
-    )
-    slave = substitute(
-        slave, 'TABLES_FILE = "tables.json"  # @tables-file', f'TABLES_FILE = "{module_name}_tables.json"'
-    )
-    slave = substitute(
-        slave,
-        "class GearMeshSlave(VariablesMixin, FmuStateMixin, SteppingMixin, Fmi2Slave):",
-        f"class {model_name}(VariablesMixin, FmuStateMixin, SteppingMixin, Fmi2Slave):",
-    )
-    own["slave"] = slave
-    names = own["slave_variables"]
-    rows = slave_rows(tables)
-    names = substitute(names, "from gear_fmu.export.variables import UNITS  # @units-import", f"UNITS = {UNITS!r}")
-    names = substitute(
-        names,
-        "from gear_fmu.export.variables import DEPENDENCIES  # @dependencies-import",
-        f"DEPENDENCIES = {DEPENDENCIES!r}",
-    )
-    names = substitute(
-        names,
-        "from gear_fmu.export.variables import slave_rows  # @rows-import",
-        f"def slave_rows(tables):\n    return {rows!r}",
-    )
-    own["slave_variables"] = names
-    out = {f"{module_name}_{stem}.py": text for stem, text in own.items()}
-    for name, text in out.items():
-        found = _PACKAGE_IMPORT.search(text)
-        if found:
-            line = text[found.start() : text.index("\n", found.start())].strip()
-            raise RuntimeError(f"exporter template: {name} still imports the package ({line!r})")
-    out[f"{module_name}_kernel.py"] = files.joinpath("kernel.py").read_text(encoding="utf-8")
-    out[f"{EXIT_GUARD}.py"] = files.joinpath("exit_guard.py").read_text(encoding="utf-8")
-    return out
 
 
 def build_fmu(
@@ -577,8 +404,7 @@ def build_fmu(
             platforms=() if source_only else parse_platforms(platforms, fmi_version),
         )
 
-    FmuBuilder = _installed_builder()
-    if FmuBuilder is None:
+    if installed_builder() is None:
         out = Path(output) if output else Path(f"GearMesh_{_slug(pair.name)}.fmu")
         return _build_in_subprocess(pair, out.resolve(), torque_range, torques, compiled_kernel, platforms)
 
@@ -590,33 +416,7 @@ def build_fmu(
     tables["model_name"] = model_name
     tables["guid"] = str(uuid.uuid5(uuid.NAMESPACE_URL, f"gear-fmu:{digest}"))
     output = Path(output) if output else Path(f"{model_name}.fmu")
-    output.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="gear_fmu_build_") as folder:
-        tmp = Path(folder)
-        kernel_module = f"{module_name}_kernel"
-        libraries = _compile_kernel_libraries(tables, tmp / "kernels", kernel_module, compiled_kernel, platforms)
-        sources = runtime_sources(tables, module_name, model_name, libraries)
-        for name, text in sources.items():
-            (tmp / name).write_text(text, encoding="utf-8")
-        implementation = tmp / f"{module_name}_slave.py"
-        script = tmp / f"{module_name}.py"
-        script.write_text(entry_module(model_name, implementation.stem), encoding="utf-8")
-        tables_files = write_tables(tables, tmp / f"{module_name}_tables.json", f"{module_name}_hunting.npy")
-        extra = sorted((tmp / "kernels").iterdir()) if libraries else []  # one folder per platform, under resources/
-        built = FmuBuilder.build_FMU(
-            script,
-            dest=tmp / "out",
-            project_files=[*(tmp / name for name in sources), *tables_files, *extra],
-            canGetAndSetFMUstate=True,
-            canSerializeFMUstate=True,
-        )
-        for name in (module_name, *(Path(name).stem for name in sources)):
-            sys.modules.pop(name, None)
-        with zipfile.ZipFile(built) as z:
-            if f"binaries/linux64/{model_name}.so" not in z.namelist():
-                raise RuntimeError(f"the FMU built for {pair.name!r} lacks binaries/linux64/{model_name}.so")
-        launcher = add_launcher(Path(built))
-        shutil.copyfile(built, output)
+    libraries, launcher = build_python_fmu(tables, model_name, module_name, output, compiled_kernel, platforms)
     return FmuSpec(
         path=output,
         model_name=model_name,
@@ -624,5 +424,5 @@ def build_fmu(
         tables=tables,
         kernel_library=bool(libraries),
         platforms=tuple(libraries),
-        launcher=launcher.note,
+        launcher=launcher,
     )

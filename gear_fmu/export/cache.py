@@ -16,9 +16,10 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from gear_fmu.export.build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, RUNTIME_MODULES, build_fmu, fmu_tables
+from gear_fmu.export.build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, build_fmu, fmu_tables
 from gear_fmu.export.launcher import launcher_digest
 from gear_fmu.export.paths import cache_dir
+from gear_fmu.export.python_export import RUNTIME_MODULES
 
 __all__ = ["CacheError", "cache_dir", "cached_fmu", "cache_entries", "clear_cache", "CacheEntry"]
 

@@ -3,7 +3,7 @@
 This file is a template: ``gear_fmu.export.build`` copies it into each FMU under a module and class name
 derived from the pair, next to a copy of the kernel and the pair's coefficient tables. Only numpy
 (and, if present, numba) is needed at run time. The slave's jobs have files of their own, copied
-with it under the FMU's names (``RUNTIME_MODULES``): this one holds the instance, its parameters and
+with it under the FMU's names (``gear_fmu.export.python_export.RUNTIME_MODULES``): this one holds the instance, its parameters and
 the stepping; ``slave_variables`` the variables, ``slave_state`` the FMU states, ``kernel_loader``
 the kernel's loading and ``fmi_support`` what every entry point relies on.
 

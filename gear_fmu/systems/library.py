@@ -80,8 +80,8 @@ def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python"
         raise ValueError(f"runtime must be python or native (got {runtime!r})")
     from pythonfmu.builder import FmuBuilder
 
-    from gear_fmu.export.build import EXIT_GUARD
     from gear_fmu.export.launcher import add_launcher, launcher_digest
+    from gear_fmu.export.python_export import EXIT_GUARD
 
     text = resources.files("gear_fmu").joinpath("companions", f"{name}.py").read_bytes()
     guard = resources.files("gear_fmu").joinpath("runtime", "exit_guard.py").read_bytes()
