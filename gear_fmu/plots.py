@@ -222,7 +222,7 @@ def plot_response(
     a stepped sweep's up and down points over them when given, and period-doubled branches
     (``doubled``, from :func:`gear_fmu.analysis.response.doubled_branch`) dotted, their f_m/2 order included.
 
-    ``response`` is a :class:`gear_fmu.analysis.response.ResponseResult`."""
+    ``response`` is a :class:`gear_fmu.analysis.response_types.ResponseResult`."""
     fig = Figure(figsize=(8.5, 5.0), layout="tight")
     draw_response(fig.subplots(), response, sweep, title, doubled)
     return save(fig, path)

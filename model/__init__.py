@@ -12,6 +12,7 @@ Quick use::
 SI units throughout (N, m, N.m, rad, Hz).
 """
 
+from .contact_ratio import contact_ratio_torque, triple_contact_torque
 from .geometry import MeshGeometry, mesh_geometry
 from .loadshare import (
     MAX_LOADED_PAIRS,
@@ -19,8 +20,6 @@ from .loadshare import (
     ModelOptions,
     PairModel,
     build_model,
-    contact_ratio_torque,
-    triple_contact_torque,
 )
 from .mesh import MeshStiffness, StiffnessTable, mesh_stiffness, stiffness_table
 from .pair import GearBody, GearPair, PairError

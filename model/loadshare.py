@@ -59,6 +59,7 @@ from .foundation import RingCompliance, check_sainsot_range, cornell_plane, ring
 from .geometry import MeshGeometry, mesh_geometry, moment_arm, rolls_at
 from .modification import Relief, pair_reliefs, relief_at, roll_length
 from .pair import GearPair
+from .roots import bisect_predicate, illinois
 from .separation import approach_contact, contact_radii, recess_contact
 from .stiffness import _hertz_scale, constant_hertz_stiffness, tooth_compliance
 
@@ -69,8 +70,6 @@ __all__ = [
     "ContactRatioError",
     "LoadSharing",
     "MAX_LOADED_PAIRS",
-    "contact_ratio_torque",
-    "triple_contact_torque",
 ]
 
 MAX_LOADED_PAIRS = 3
@@ -654,9 +653,9 @@ class PairModel:
                 continue
             row, end, lo_b, hi_b, f_lo, f_hi = (np.array(v) for v in zip(*chosen))
             if zero:
-                roots = _bisect_predicate(lambda a: self._contact_residual(a, 0.0) >= 0.0, lo_b, hi_b)
+                roots = bisect_predicate(lambda a: self._contact_residual(a, 0.0) >= 0.0, lo_b, hi_b)
             else:
-                roots = _illinois(
+                roots = illinois(
                     lambda a, index, row=row: self._contact_residual(a, loads[row[index]]), lo_b, hi_b, f_lo, f_hi
                 )[0]
             a_in[row[end == 0]] = roots[end == 0]
@@ -708,113 +707,6 @@ class PairModel:
             f"{MAX_LOADED_PAIRS}, so {MAX_LOADED_PAIRS + 1} tooth pairs would share the load (the model "
             f"supports up to {MAX_LOADED_PAIRS}); lower the torque or run with ETC off"
         )
-
-
-def contact_ratio_torque(model: PairModel, ratio: float, upper: float = 1e5, rtol: float = 1e-6) -> float:
-    """Lowest pinion torque [N m] at which the extended contact ratio reaches ``ratio``.
-
-    The ECR grows monotonically with the load (Section 6.1, Fig. 6.3), so the torque is bracketed
-    and the bracket closed to a relative width ``rtol`` by :func:`_illinois` on ECR(T) - ratio
-    (about half the evaluations of bisection); a torque at which the model refuses the contact
-    (:class:`ContactRatioError`) counts as above, with no value to interpolate (inf: the steps
-    are bisections while an end is such a torque). Without ETC the ECR does not depend on the
-    load: the result is 0 if the involute ratio already reaches ``ratio`` and inf otherwise.
-    Returns ``inf`` when the torque lies above ``upper``; else the end of the final bracket at
-    which ``ratio`` is reached.
-    """
-    rbp = model.mesh.pinion.base_radius
-
-    def excess(torque: float) -> float:
-        try:
-            a_in, a_out = model.contact_interval(torque / rbp)
-        except ContactRatioError:
-            return math.inf
-        return (a_out - a_in) / model.pitch - ratio
-
-    f_lo = excess(0.0)
-    if f_lo >= 0.0:
-        return 0.0
-    if not model.options.etc:
-        return math.inf
-    f_hi = excess(upper)
-    if f_hi < 0.0:
-        return math.inf
-    b, a, f_b = _illinois(
-        lambda t, index: np.array([excess(float(t[0]))]),
-        [0.0],
-        [upper],
-        [f_lo],
-        [f_hi],
-        xtol=0.0,
-        ftol=0.0,
-        rtol=rtol,
-        iterations=200,
-    )
-    return float(b[0] if f_b[0] >= 0.0 else a[0])
-
-
-def triple_contact_torque(model: PairModel, upper: float = 1e5, rtol: float = 1e-6) -> float:
-    """Lowest pinion torque T3 [N m] at which a third tooth pair comes into contact (ECR = 2)."""
-    return contact_ratio_torque(model, 2.0, upper, rtol)
-
-
-def _illinois(fn, a, b, f_a, f_b, xtol: float = 1e-14, ftol: float = 1e-10, iterations: int = 80, rtol: float = 0.0):
-    """Roots of a vectorised function with one sign change in each bracket [a_i, b_i] (Illinois).
-
-    Regula falsi that scales the residual of an end kept twice (Anderson and Bjorck's
-    m = 1 - f_c / f_b, Illinois' 1/2 where m <= 0): superlinear, and the bracket always holds the
-    root. A bracket is done when it is narrower than ``xtol + rtol max(|a|, |b|)`` or its residual
-    is below ``ftol`` times the larger finite end residual of its starting bracket (with the
-    residual's slope, ``ftol`` = 1e-10 places the root to about 1e-10 of the bracket width);
-    ``fn(x, index)`` is evaluated only for the brackets not done (``index`` says which). Where the
-    residual is at its round-off floor (or inf: no value there) the regula falsi steps stall; a
-    bracket that has not halved in three steps takes a bisection step.
-
-    Returns the final brackets as (b, a, f_b): b the last iterate, a the other end.
-    """
-    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
-    f_a, f_b = np.array(f_a, dtype=float), np.array(f_b, dtype=float)
-    finite = lambda f: np.abs(np.where(np.isfinite(f), f, 0.0))  # noqa: E731
-    f_scale = ftol * np.maximum(finite(f_a), finite(f_b))
-
-    def closed(lo, hi):
-        return np.abs(hi - lo) <= xtol + rtol * np.maximum(np.abs(lo), np.abs(hi))
-
-    reference = np.abs(b - a)  # the width the next halving is measured against
-    stalled = np.zeros(len(a), dtype=int)
-    done = closed(a, b) | (np.abs(f_b) <= f_scale)
-    for _ in range(iterations):
-        todo = np.nonzero(~done)[0]
-        if not len(todo):
-            break
-        at, bt, fat, fbt = a[todo], b[todo], f_a[todo], f_b[todo]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c = bt - fbt * (bt - at) / (fbt - fat)
-        inside = np.isfinite(c) & (c > np.minimum(at, bt)) & (c < np.maximum(at, bt))
-        c = np.where(inside & (stalled[todo] < 3), c, 0.5 * (at + bt))
-        f_c = fn(c, todo)
-        cross = np.sign(f_c) != np.sign(fbt)  # the root lies between b and c
-        with np.errstate(invalid="ignore", divide="ignore"):
-            m = 1.0 - f_c / fbt
-        m = np.where(np.isfinite(m) & (m > 0.0), m, 0.5)
-        a[todo], f_a[todo] = np.where(cross, bt, at), np.where(cross, fbt, m * fat)
-        b[todo], f_b[todo] = c, f_c
-        width = np.abs(b[todo] - a[todo])
-        halved = width <= 0.5 * reference[todo]
-        reference[todo] = np.where(halved, width, reference[todo])
-        stalled[todo] = np.where(halved | (stalled[todo] >= 3), 0, stalled[todo] + 1)
-        done[todo] = closed(a[todo], b[todo]) | (np.abs(f_c) <= f_scale[todo])
-    return b, a, f_b
-
-
-def _bisect_predicate(pred, outside, inside, iterations: int = 64):
-    """Boundaries between ``outside`` (pred False) and ``inside`` (pred True) points, by bisection."""
-    outside, inside = np.array(outside, dtype=float), np.array(inside, dtype=float)
-    for _ in range(iterations):
-        mid = 0.5 * (outside + inside)
-        ok = pred(mid)
-        inside, outside = np.where(ok, mid, inside), np.where(ok, outside, mid)
-    return inside
 
 
 def build_model(pair: GearPair, options: ModelOptions | None = None) -> PairModel:

@@ -5,7 +5,7 @@ Any ``concurrent.futures.Executor`` runs them: a local process pool by default, 
 enough. FMUs are built (and cached) in the calling process first, so workers only sweep.
 Results come back as :class:`~gear_fmu.analysis.sweep.SweepResult` objects, one tidy table (CSV) and a
 contour plot of A_rms over torque x mesh frequency (Fig. 6.9, ``gear_fmu.plots.plot_contour``);
-with ``kind="response"`` as :class:`~gear_fmu.analysis.response.ResponseResult` objects, whose folds
+with ``kind="response"`` as :class:`~gear_fmu.analysis.response_types.ResponseResult` objects, whose folds
 (:func:`fold_rows`) trace the jump frequencies against the studied parameter.
 """
 
