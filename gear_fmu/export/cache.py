@@ -41,7 +41,7 @@ def runtime_sources_digest(runtime: str) -> str:
         h.update(name.encode() + b"\0" + files.joinpath(name).read_bytes())
     # the compiled kernel library (when a compiler is found) is built from the native sources
     native = resources.files("gear_fmu.native")
-    from gear_fmu.export.native_export import KERNEL_UNITS, MODEL_HEADERS
+    from gear_fmu.export.native_sources import KERNEL_UNITS, MODEL_HEADERS
 
     for name in (*KERNEL_UNITS, *MODEL_HEADERS):
         h.update(name.encode() + b"\0" + native.joinpath(name).read_bytes())

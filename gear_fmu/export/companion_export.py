@@ -17,16 +17,14 @@ from importlib import resources
 from pathlib import Path
 from xml.etree.ElementTree import SubElement, indent, tostring
 
-from gear_fmu.export.native_export import (
+from gear_fmu.export.native_description import (
     _log_categories,
     _number,
     _root,
     _unit_definitions,
     _vendor_annotations,
-    _zip,
-    compile_binaries,
-    standard_header,
 )
+from gear_fmu.export.native_export import _zip, compile_binaries, standard_header
 
 __all__ = ["CompanionVariable", "COMPANIONS", "STATES", "companion_variables", "build_native_companion"]
 
