@@ -260,30 +260,48 @@ def simulate_me_system(
     of time [s], keyed (component, input), set at every evaluation. Returns {"time",
     "component.variable": array at every ``output_interval``, "events"}, as ``run_fmpy`` does.
     """
-    from scipy.integrate import solve_ivp
-
     if not (np.isfinite(stop_time) and stop_time > 0 and np.isfinite(output_interval) and output_interval > 0):
         raise ValueError(f"stop_time and output_interval must be finite and > 0 s (got {stop_time}, {output_interval})")
     driven = dict(inputs or {})
     instances: dict[str, _Instance] = {}
     try:
         for comp in system.components:
-            inst = _Instance(Path(comp.fmu), comp.parameters)
-            instances[comp.name] = inst
-            if inst.version == 2:
-                inst.fmu.setupExperiment(startTime=0.0)
-                inst.fmu.enterInitializationMode()
-            else:
-                inst.fmu.enterInitializationMode(startTime=0.0)
-            inst.set(inst.parameters)
-            inst.set({var: f(0.0) for (name, var), f in driven.items() if name == comp.name})
-            for k in system.connections:
-                if k.target == comp.name and k.source in instances and k.source != comp.name:
-                    inst.set({k.input: instances[k.source].reals([k.output])[0]})
-            inst.fmu.exitInitializationMode()
-            inst.update()
-            inst.fmu.enterContinuousTimeMode()
-        order = list(instances.values())
+            instances[comp.name] = _initialized(comp, system.connections, instances, driven)
+        ode = _SystemOde(system.connections, instances, driven)
+        return ode.run(stop_time, output_interval, record, rtol, method)
+    finally:
+        for inst in instances.values():
+            inst.close()
+
+
+def _initialized(comp, connections, earlier: dict[str, _Instance], driven) -> _Instance:
+    """One component's instance, initialised as ``run_fmpy`` does: its parameters, its driven inputs
+    at t = 0, and each input connected to an earlier component at that source's value; left in
+    continuous-time mode."""
+    inst = _Instance(Path(comp.fmu), comp.parameters)
+    if inst.version == 2:
+        inst.fmu.setupExperiment(startTime=0.0)
+        inst.fmu.enterInitializationMode()
+    else:
+        inst.fmu.enterInitializationMode(startTime=0.0)
+    inst.set(inst.parameters)
+    inst.set({var: f(0.0) for (name, var), f in driven.items() if name == comp.name})
+    for k in connections:
+        if k.target == comp.name and k.source in earlier and k.source != comp.name:
+            inst.set({k.input: earlier[k.source].reals([k.output])[0]})
+    inst.fmu.exitInitializationMode()
+    inst.update()
+    inst.fmu.enterContinuousTimeMode()
+    return inst
+
+
+class _SystemOde:
+    """The initialised instances of a system as one ODE: the stacked states y, their right-hand side,
+    the event indicators, the event iteration and the samples of the recorded variables."""
+
+    def __init__(self, connections, instances: dict[str, _Instance], driven) -> None:
+        self.instances = instances
+        self.order = list(instances.values())
         links = [
             (
                 instances[k.source],
@@ -291,71 +309,75 @@ def simulate_me_system(
                 instances[k.target],
                 instances[k.target].vr(k.input),
             )
-            for k in system.connections
+            for k in connections
         ]
-        bounds = np.cumsum([0] + [inst.nx for inst in order])
+        self.wiring = _Wiring(links)
+        self.bounds = np.cumsum([0] + [inst.nx for inst in self.order])
+        self.offsets = np.cumsum([0] + [inst.nz for inst in self.order])
+        self.signals = [(instances[name], var, f) for (name, var), f in driven.items()]
 
-        wiring = _Wiring(links)
+    def place(self, t: float, y: np.ndarray) -> None:
+        """Every FMU at time t and its part of y, the driven inputs set, the connections settled."""
+        for j, inst in enumerate(self.order):
+            inst.fmu.setTime(t)
+            inst.set_states(y[self.bounds[j] : self.bounds[j + 1]])
+        for inst, var, f in self.signals:
+            inst.set({var: float(f(t))})
+        self.wiring.settle(len(self.order) + 1)
 
-        def propagate() -> None:
-            wiring.settle(len(order) + 1)
+    def rhs(self, t, y):
+        self.place(t, y)
+        return np.concatenate([inst.derivatives() for inst in self.order])
 
-        signals = [(instances[name], var, f) for (name, var), f in driven.items()]
+    def indicator(self, i: int, t: float, y: np.ndarray) -> float:
+        self.place(t, y)
+        j = int(np.searchsorted(self.offsets, i, side="right")) - 1
+        return float(self.order[j].indicators()[i - self.offsets[j]])
 
-        def place(t: float, y: np.ndarray) -> None:
-            for j, inst in enumerate(order):
-                inst.fmu.setTime(t)
-                inst.set_states(y[bounds[j] : bounds[j + 1]])
-            for inst, var, f in signals:
-                inst.set({var: float(f(t))})
-            propagate()
+    def states(self) -> np.ndarray:
+        return np.concatenate([inst.states() for inst in self.order])
 
-        def rhs(t, y):
-            place(t, y)
-            return np.concatenate([inst.derivatives() for inst in order])
+    def event(self, t: float, y: np.ndarray) -> np.ndarray:
+        """The event iteration at (t, y): the states after it (re-initialised ones read again)."""
+        self.place(t, y)
+        changed = False
+        for inst in self.order:
+            inst.fmu.enterEventMode()
+        for inst in self.order:
+            changed |= inst.update()
+        self.wiring.settle(len(self.order) + 1)
+        for inst in self.order:
+            inst.fmu.enterContinuousTimeMode()
+        return self.states() if changed else y
 
-        offsets = np.cumsum([0] + [inst.nz for inst in order])
+    def sample(self, keys, row: np.ndarray, t: float, y: np.ndarray) -> None:
+        """The recorded variables ``keys`` [(component, variable)] at (t, y) into ``row``."""
+        self.place(t, y)
+        for col, (name, var) in enumerate(keys):
+            inst = self.instances[name]
+            kind = inst.variables[var].type
+            if kind in ("Integer", "Int32"):
+                row[col] = (inst.fmu.getInteger if inst.version == 2 else inst.fmu.getInt32)([inst.vr(var)])[0]
+            else:
+                row[col] = inst.reals([var])[0]
 
-        def indicator(i: int, t: float, y: np.ndarray) -> float:
-            place(t, y)
-            j = int(np.searchsorted(offsets, i, side="right")) - 1
-            return float(order[j].indicators()[i - offsets[j]])
+    def run(self, stop_time: float, output_interval: float, record, rtol: float, method: str) -> dict[str, np.ndarray]:
+        """Integrate from 0 to ``stop_time`` in segments (to the next time event, or ``SEGMENT``
+        output points), each state event located, passed by ``EVENT_NUDGE`` and iterated."""
+        from scipy.integrate import solve_ivp
 
-        event_functions = [_Root(indicator, i) for i in range(int(offsets[-1]))]
-        y = np.concatenate([inst.states() for inst in order])
+        rhs, order = self.rhs, self.order
+        event_functions = [_Root(self.indicator, i) for i in range(int(self.offsets[-1]))]
+        y = self.states()
         atol = rtol * np.concatenate([inst.nominals() for inst in order])
         keys = [(name, var) for name, names in record.items() for var in names]
         n_out = int(round(stop_time / output_interval))
         times = np.arange(n_out + 1) * output_interval
         rows = np.empty((n_out + 1, len(keys)))
         events = 0
-
-        def event(t: float, y: np.ndarray) -> np.ndarray:
-            place(t, y)
-            changed = False
-            for inst in order:
-                inst.fmu.enterEventMode()
-            for inst in order:
-                changed |= inst.update()
-            propagate()
-            for inst in order:
-                inst.fmu.enterContinuousTimeMode()
-            return np.concatenate([inst.states() for inst in order]) if changed else y
-
-        def sample(k: int, t: float, y: np.ndarray) -> None:
-            place(t, y)
-            for col, (name, var) in enumerate(keys):
-                inst = instances[name]
-                kind = inst.variables[var].type
-                if kind in ("Integer", "Int32"):
-                    rows[k, col] = (inst.fmu.getInteger if inst.version == 2 else inst.fmu.getInt32)([inst.vr(var)])[0]
-                else:
-                    rows[k, col] = inst.reals([var])[0]
-
         t, k = 0.0, 1
-        sample(0, t, y)
+        self.sample(keys, rows[0], t, y)
         while k <= n_out:
-            # one segment: to the next time event, or at most SEGMENT output points on
             t_event = min([inst.next_event for inst in order] + [np.inf])
             t_end = min(times[min(k + SEGMENT - 1, n_out)], t_event if t_event > t else np.inf)
             due = times[k:][times[k:] <= t_end]
@@ -367,25 +389,22 @@ def simulate_me_system(
                 raise RuntimeError(f"the integration failed at t = {t:.9g} s: {sol.message}")
             reached = np.asarray(sol.t, dtype=float).ravel()  # [] when a root came before every output time
             for i in range(min(reached.size, due.size)):
-                sample(k, float(reached[i]), sol.y[:, i])
+                self.sample(keys, rows[k], float(reached[i]), sol.y[:, i])
                 k += 1
             t, y = _last_root(sol) if sol.status == 1 else (float(t_end), sol.y[:, -1])
             if sol.status == 1:  # a state event: just past the root, then the event iteration
                 nudge = EVENT_NUDGE * max(1.0, abs(t))
                 past = solve_ivp(rhs, (t, t + nudge), y, method="RK45", rtol=rtol, atol=atol)
                 t, y = float(past.t[-1]), past.y[:, -1]
-                y = event(t, y)
+                y = self.event(t, y)
                 events += 1
             elif t_end == t_event:  # a time event
-                y = event(t, y)
+                y = self.event(t, y)
                 events += 1
-            place(t, y)
+            self.place(t, y)
             if any(inst.fmu.completedIntegratorStep()[0] for inst in order):
-                y = event(t, y)
+                y = self.event(t, y)
                 events += 1
         out = {"time": times, "events": np.array([events])}
         out.update({f"{name}.{var}": rows[:, j] for j, (name, var) in enumerate(keys)})
         return out
-    finally:
-        for inst in instances.values():
-            inst.close()
