@@ -52,7 +52,15 @@ from typing import Any
 
 import numpy as np
 
-from .geometry import BodyGeometry, MeshGeometry
+from .geometry import BodyGeometry
+from .ring_transfer import _transfer_outer, ring_transfer
+from .sainsot import (
+    SAINSOT_BOUNDS,
+    SainsotRangeWarning,
+    check_sainsot_range,
+    sainsot_compliance,
+    sainsot_range_problem,
+)
 
 __all__ = [
     "kolosov_constant",
@@ -60,18 +68,13 @@ __all__ = [
     "ring_transfer",
     "RingCompliance",
     "ring_compliance",
+    # Sainsot's polynomial, in model.sainsot
     "sainsot_compliance",
     "SAINSOT_BOUNDS",
     "sainsot_range_problem",
     "check_sainsot_range",
     "SainsotRangeWarning",
 ]
-
-SAINSOT_BOUNDS = {"h": (1.4, 7.0), "theta_f": (0.01, 0.12)}
-
-
-class SainsotRangeWarning(UserWarning):
-    """Sainsot's polynomial is used outside the range it was fitted on."""
 
 
 def kolosov_constant(poisson_ratio: float, plane: str) -> float:
@@ -86,143 +89,6 @@ def kolosov_constant(poisson_ratio: float, plane: str) -> float:
 def cornell_plane(face_width: float, module: float) -> str:
     """Cornell's rule (1981): plane strain when 2 L / (pi m) > 5, plane stress otherwise."""
     return "strain" if 2.0 * face_width / (math.pi * module) > 5.0 else "stress"
-
-
-def _hooke_tractions(n, q, c, d, kappa):
-    """Boundary tractions (sigma_rr, sigma_rtheta) of the displacement 2 mu (u_r, u_theta) = (c, d) r^q.
-
-    Hooke's law in terms of kappa: sigma = mu [(3 - kappa)/(kappa - 1) tr(eps) I + 2 eps], the same
-    expression in plane strain and plane stress. Returned per unit r^(q - 1).
-    """
-    lam = (3.0 - kappa) / (kappa - 1.0)
-    srr = 0.5 * (lam * (q * c + c + n * d) + 2 * q * c)
-    srt = 0.5 * (q * d - d - n * c)
-    return srr, srt
-
-
-def _transfer_coupled(n: np.ndarray, kappa: float, h: float):
-    """2 x 2 ring transfer for orders n >= 2 by the full 4 x 4 solve (arrays of shape (len(n), 2, 2))."""
-    n = n.astype(float)[:, None]
-    rho = 1.0 / h
-    # Michell terms r^n, r^(n+2), r^-n, r^(-n+2) (times cos n theta) of the stress function; their
-    # displacements are 2 mu (u_r, u_theta) = (c, d) r^q (cos, sin)(n theta) with q = p - 1.
-    q = np.concatenate([n - 1, n + 1, -n - 1, -n + 1], axis=-1)
-    nn = np.broadcast_to(n, q.shape)
-    c = np.concatenate([-n, kappa - n - 1, n, kappa + n - 1], axis=-1)
-    d = np.concatenate([n, kappa + n + 1, n, -(kappa - n + 1)], axis=-1)
-    # The decaying terms are scaled to 1 at the bore, the growing ones to 1 at R_f, so that no
-    # power of h overflows (values at the other boundary underflow harmlessly to 0).
-    val_in = np.where(q < 0, 1.0, rho ** np.abs(q))
-    val_out = np.where(q < 0, rho ** np.abs(q), 1.0)
-    srr, srt = _hooke_tractions(nn, q, c, d, kappa)
-    m = np.stack([c * val_in, d * val_in, srr * val_out, srt * val_out], axis=1)
-    rhs = np.zeros((len(n), 4, 2))
-    rhs[:, 2, 0] = 1.0
-    rhs[:, 3, 1] = 1.0
-    coef = np.linalg.solve(m, rhs)
-    ur = np.einsum("ni,nij->nj", c * val_out, coef)
-    ut = np.einsum("ni,nij->nj", d * val_out, coef)
-    return np.stack([ur, ut], axis=1)
-
-
-def _transfer_outer(n: np.ndarray, kappa: float):
-    """2 x 2 transfer when the bore is invisible (h^(-2n) below round-off): growing terms only.
-
-    Closed-form solution of the 2 x 2 traction system of the terms r^n and r^(n+2) at r = R_f.
-    """
-    n = n.astype(float)
-    q1, c1, d1 = n - 1, -n, n
-    q2, c2, d2 = n + 1, kappa - n - 1, kappa + n + 1
-    s11, s21 = _hooke_tractions(n, q1, c1, d1, kappa)
-    s12, s22 = _hooke_tractions(n, q2, c2, d2, kappa)
-    det = s11 * s22 - s12 * s21
-    # coefficients for unit P: ( s22, -s21) / det; for unit Q: (-s12, s11) / det
-    out = np.empty((len(n), 2, 2))
-    out[:, 0, 0] = (c1 * s22 - c2 * s21) / det
-    out[:, 0, 1] = (-c1 * s12 + c2 * s11) / det
-    out[:, 1, 0] = (d1 * s22 - d2 * s21) / det
-    out[:, 1, 1] = (-d1 * s12 + d2 * s11) / det
-    return out
-
-
-def _transfer_high(n: np.ndarray, kappa: float, h: float):
-    """2 x 2 ring transfer for orders n >= 2 (arrays of shape (len(n), 2, 2))."""
-    # Past this order h^(-2n) < 1e-18: the bore no longer changes the boundary response.
-    decoupled = n.astype(float) * 2.0 * math.log(h) > 18.0 * math.log(10.0)
-    out = np.empty((len(n), 2, 2))
-    if (~decoupled).any():
-        out[~decoupled] = _transfer_coupled(n[~decoupled], kappa, h)
-    if decoupled.any():
-        out[decoupled] = _transfer_outer(n[decoupled], kappa)
-    return out
-
-
-def _transfer_one(kappa: float, h: float) -> np.ndarray:
-    """2 x 2 ring transfer for n = 1, the order that carries the net force.
-
-    Terms (Barber, Table 9.1): r^3 cos, r^-1 cos (scaled by rho^2), the single-valued pair
-    (kappa + 1) r theta sin(theta) - (kappa - 1) r ln(r) cos(theta), whose displacement is
-    2 mu (u_r, u_theta) = (2 kappa ln r - 1, -1 - 2 kappa ln r)(cos, sin), and a rigid translation.
-    """
-    rho = 1.0 / h
-
-    def disp(r):
-        ln = math.log(r)
-        return (
-            np.array([(kappa - 2) * r**2, (rho / r) ** 2, 2 * kappa * ln - 1.0, 1.0]),
-            np.array([(kappa + 2) * r**2, (rho / r) ** 2, -1.0 - 2 * kappa * ln, -1.0]),
-        )
-
-    # Tractions at r = 1 from Hooke's law (see _hooke_tractions), term by term.
-    srr = np.array([2.0, -2.0 * rho**2, kappa + 3.0, 0.0])
-    srt = np.array([2.0, -2.0 * rho**2, -(kappa - 1.0), 0.0])
-    u_in, v_in = disp(rho)
-    m = np.array([u_in, v_in, srr, srt])
-    coef = np.linalg.solve(m, np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))
-    u_out, v_out = disp(1.0)
-    return np.array([u_out @ coef, v_out @ coef])
-
-
-def _transfer_zero(kappa: float, h: float) -> tuple[float, float]:
-    """Axisymmetric response: uniform pressure -> 2 mu u_r / R, uniform shear -> 2 mu u_theta / R."""
-    rho = 1.0 / h
-    # 2 mu u_r = a r + b / r, sigma_rr = 2 a / (kappa - 1) - b / r^2; u_r(rho) = 0, sigma_rr(1) = 1.
-    a, b = np.linalg.solve(np.array([[rho, 1.0 / rho], [2.0 / (kappa - 1.0), -1.0]]), [0.0, 1.0])
-    # 2 mu u_theta = c r + d / r, sigma_rtheta = -d / r^2; u_theta(rho) = 0, sigma_rtheta(1) = 1.
-    torsion = h**2 - 1.0
-    return float(a + b), torsion
-
-
-def ring_transfer(orders, kappa: float, h: float) -> np.ndarray:
-    """Dimensionless boundary response of the ring fixed at the bore, per Fourier order.
-
-    Parameters
-    ----------
-    orders : array_like of int
-        Fourier orders n >= 0.
-    kappa : float
-        Kolosov's constant.
-    h : float
-        R_f / R_int > 1.
-
-    Returns
-    -------
-    ndarray, shape (len(orders), 2, 2)
-        T such that (2 mu u_r / R_f, 2 mu u_theta / R_f) = T @ (P, Q) for boundary tractions
-        sigma_rr = P cos(n theta), sigma_rtheta = Q sin(n theta). For n = 0 the entries are the
-        uniform-pressure and uniform-shear responses on the diagonal.
-    """
-    orders = np.asarray(orders, dtype=int)
-    out = np.zeros((len(orders), 2, 2))
-    high = orders >= 2
-    if high.any():
-        out[high] = _transfer_high(orders[high], kappa, h)
-    if (orders == 1).any():
-        out[orders == 1] = _transfer_one(kappa, h)
-    if (orders == 0).any():
-        radial, torsion = _transfer_zero(kappa, h)
-        out[orders == 0] = np.array([[radial, 0.0], [0.0, torsion]])
-    return out
 
 
 def _traction_coefficients(a: float):
@@ -517,6 +383,42 @@ def _decoupled_order(h: float) -> int:
     return int(math.floor(18.0 * math.log(10.0) / (2.0 * math.log(h)))) + 1
 
 
+def _tail_series(kappa, h, theta_f, shifts, coupling_range, tolerance, max_terms):
+    """ring_compliance's "tail" sum: the first N orders term by term and the rest in closed form
+    (:func:`_series_tail`), N doubled from its start until the last tail correction is below
+    ``tolerance``; (total, N, change), or None when that needs more than ``max_terms`` orders."""
+    slowest = min(
+        w for s in shifts for w in (_wrapped(s), _wrapped(s + 2 * theta_f), _wrapped(s - 2 * theta_f)) if w > 1e-12
+    )
+    start = max(1024, 2 * _decoupled_order(h), math.ceil(8.0 / slowest))
+    exact: Any = 0.0  # becomes the summed terms' array
+    summed = 0
+    while start <= max_terms:
+        exact = exact + _exact_terms(np.arange(summed, start), kappa, h, theta_f, shifts)
+        summed = start
+        tail, last = _series_tail(start, kappa, theta_f, shifts)
+        change = last / np.max(np.abs(exact[coupling_range]))
+        if change < tolerance:
+            return exact + tail, start, change
+        start *= 2
+    return None
+
+
+def _brute_series(kappa, h, theta_f, shifts, coupling_range, tolerance, max_terms):
+    """ring_compliance's "brute" sum: orders added in doubling blocks until the largest change over a
+    block is below ``tolerance`` (at least 256 orders) or ``max_terms`` are summed; (total, N, change)."""
+    total = _exact_terms(np.arange(0, 64), kappa, h, theta_f, shifts)
+    start, change = 64, math.inf
+    block = start
+    while not ((change < tolerance and start >= 256) or start >= max_terms):
+        part = _exact_terms(np.arange(start, start + block), kappa, h, theta_f, shifts)
+        total = total + part
+        change = float(np.max(np.abs(part)) / np.max(np.abs(total[coupling_range])))
+        start += block
+        block = start  # doubling
+    return total, start, change
+
+
 def ring_compliance(
     body: BodyGeometry,
     youngs_modulus: float,
@@ -573,40 +475,12 @@ def ring_compliance(
         raise ValueError(f"method must be 'tail' or 'brute' (got {method!r})")
     shifts = [s * pitch for s in range(-coupling_range, coupling_range + 1)]
     theta_f = body.fillet_half_angle
-    total: np.ndarray | None = None
-    change = math.inf
-    start = 0
+    series = None
     if method == "tail":
-        slowest = min(
-            w for s in shifts for w in (_wrapped(s), _wrapped(s + 2 * theta_f), _wrapped(s - 2 * theta_f)) if w > 1e-12
-        )
-        start = max(1024, 2 * _decoupled_order(h), math.ceil(8.0 / slowest))
-        exact: Any = 0.0  # becomes the summed terms' array
-        summed = 0
-        while start <= max_terms:
-            exact = exact + _exact_terms(np.arange(summed, start), kappa, h, theta_f, shifts)
-            summed = start
-            tail, last = _series_tail(start, kappa, theta_f, shifts)
-            change = last / np.max(np.abs(exact[coupling_range]))
-            total = exact + tail
-            if change < tolerance:
-                break
-            start *= 2
-        else:  # the tail cannot reach the tolerance within max_terms orders: sum them all
-            method, total, start = "brute", None, 0
-    if method == "brute":
-        block = 64
-        while True:
-            part = _exact_terms(np.arange(start, start + block), kappa, h, theta_f, shifts)
-            if total is None:
-                total = part
-            else:
-                total = total + part
-                change = float(np.max(np.abs(part)) / np.max(np.abs(total[coupling_range])))
-            start += block
-            if (change < tolerance and start >= 256) or start >= max_terms:
-                break
-            block = start  # doubling
+        series = _tail_series(kappa, h, theta_f, shifts, coupling_range, tolerance, max_terms)
+    if series is None:  # "brute", or the tail cannot reach the tolerance within max_terms orders
+        series = _brute_series(kappa, h, theta_f, shifts, coupling_range, tolerance, max_terms)
+    total, start, change = series
     if change >= tolerance:
         warnings.warn(
             f"fillet-foundation series not converged: change {change:.2e} after {start} terms",
@@ -614,7 +488,6 @@ def ring_compliance(
             stacklevel=1,
         )
     shear = youngs_modulus / (2.0 * (1.0 + poisson_ratio))
-    assert total is not None  # both methods end with the summed series
     return RingCompliance(
         shifted=total,
         shear_modulus=shear,
@@ -624,56 +497,3 @@ def ring_compliance(
         terms=start,
         change=change,
     )
-
-
-_SAINSOT = {
-    "L": (-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045),
-    "M": (60.111e-5, 28.100e-3, -83.431e-4, -9.9256e-3, 0.1624, 0.9086),
-    "P": (-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236),
-    "Q": (-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904),
-}
-
-
-def sainsot_range_problem(body: BodyGeometry, label: str = "body") -> str | None:
-    """Why Sainsot's polynomial is outside its fitted range for this body, or None if it is inside."""
-    h, tf = body.root_to_bore_ratio, body.fillet_half_angle
-    (h_lo, h_hi), (t_lo, t_hi) = SAINSOT_BOUNDS["h"], SAINSOT_BOUNDS["theta_f"]
-    if h_lo <= h <= h_hi and t_lo <= tf <= t_hi:
-        return None
-    return (
-        f"Sainsot's polynomial is fitted for h in [{h_lo}, {h_hi}] and theta_f in [{t_lo}, {t_hi}] rad; "
-        f"the {label} has h = {h:.3f}, theta_f = {tf:.4f}"
-    )
-
-
-def sainsot_compliance(body: BodyGeometry, alpha_f, arm, youngs_modulus: float, face_width: float, warn: bool = True):
-    """Local fillet-foundation compliance delta_f / F [m/N] of Sainsot, Velex and Duverger (2004).
-
-    delta_f = F cos^2(a_F) / (E L) [L* (u_F/S_f)^2 + M* (u_F/S_f) + P* (1 + Q* tan^2 a_F)], with
-    X* = A/theta_f^2 + B h^2 + C h/theta_f + D/theta_f + E h + F (coefficients in MODEL.md
-    section 3). Fitted in plane strain for h in [1.4, 7] and theta_f in [0.01, 0.12]; outside
-    those bounds a :class:`SainsotRangeWarning` is issued.
-    """
-    h, tf = body.root_to_bore_ratio, body.fillet_half_angle
-    problem = sainsot_range_problem(body)
-    if warn and problem:
-        warnings.warn(problem, SainsotRangeWarning, stacklevel=2)
-    coef = {k: a / tf**2 + b * h**2 + c * h / tf + d / tf + e * h + f for k, (a, b, c, d, e, f) in _SAINSOT.items()}
-    alpha_f = np.asarray(alpha_f, dtype=float)
-    ratio = np.asarray(arm, dtype=float) / body.junction_arc
-    bracket = coef["L"] * ratio**2 + coef["M"] * ratio + coef["P"] * (1.0 + coef["Q"] * np.tan(alpha_f) ** 2)
-    return np.cos(alpha_f) ** 2 / (youngs_modulus * face_width) * bracket
-
-
-def check_sainsot_range(mesh: MeshGeometry, plane: str) -> None:
-    """Warn (SainsotRangeWarning) when Sainsot's polynomial is used outside what it was fitted for."""
-    if plane != "strain":
-        warnings.warn(
-            "Sainsot's polynomial was fitted in plane strain; this pair is evaluated in plane stress",
-            SainsotRangeWarning,
-            stacklevel=3,
-        )
-    for label, body in (("pinion", mesh.pinion), ("gear", mesh.gear)):
-        problem = sainsot_range_problem(body, label)
-        if problem:
-            warnings.warn(problem, SainsotRangeWarning, stacklevel=3)

@@ -8,13 +8,13 @@ import pytest
 from model import load_pair, mesh_geometry
 from model.foundation import (
     SainsotRangeWarning,
-    _hooke_tractions,
     kolosov_constant,
     ring_compliance,
     ring_transfer,
     sainsot_compliance,
 )
 from model.geometry import moment_arm
+from model.ring_transfer import _hooke_tractions
 
 
 def _fd_stresses(n, disp, kappa, x, h=1e-5):
