@@ -384,26 +384,8 @@ def build_fmu(
             "use --runtime native for --fmi 3 or --source-only"
         )
     if runtime == "native":
-        from gear_fmu.export.native_export import build_native_fmu
-
         tables = tables if tables is not None else fmu_tables(pair, torque_range, torques)
-        model_name = f"GearMesh_{_slug(pair.name)}"
-        output = Path(output) if output else Path(f"{model_name}.fmu")
-        path, token = build_native_fmu(
-            tables, model_name, _tables_digest(tables), output, fmi_version, source_only, platforms
-        )
-        from gear_fmu.export.platforms import parse_platforms
-
-        return FmuSpec(
-            path=path,
-            model_name=model_name,
-            module_name=model_name,
-            tables=dict(tables, model_name=model_name, guid=token),
-            runtime="native",
-            fmi_version=fmi_version,
-            platforms=() if source_only else parse_platforms(platforms, fmi_version),
-        )
-
+        return _native_spec(tables, pair.name, output, fmi_version, source_only, platforms)
     if installed_builder() is None:
         out = Path(output) if output else Path(f"GearMesh_{_slug(pair.name)}.fmu")
         return _build_in_subprocess(pair, out.resolve(), torque_range, torques, compiled_kernel, platforms)
@@ -425,4 +407,25 @@ def build_fmu(
         kernel_library=bool(libraries),
         platforms=tuple(libraries),
         launcher=launcher,
+    )
+
+
+def _native_spec(tables: dict, pair_name: str, output, fmi_version: int, source_only: bool, platforms) -> FmuSpec:
+    """Build the native FMU of ``tables`` (``gear_fmu.export.native_export``) and describe it."""
+    from gear_fmu.export.native_export import build_native_fmu
+    from gear_fmu.export.platforms import parse_platforms
+
+    model_name = f"GearMesh_{_slug(pair_name)}"
+    output = Path(output) if output else Path(f"{model_name}.fmu")
+    path, token = build_native_fmu(
+        tables, model_name, _tables_digest(tables), output, fmi_version, source_only, platforms
+    )
+    return FmuSpec(
+        path=path,
+        model_name=model_name,
+        module_name=model_name,
+        tables=dict(tables, model_name=model_name, guid=token),
+        runtime="native",
+        fmi_version=fmi_version,
+        platforms=() if source_only else parse_platforms(platforms, fmi_version),
     )

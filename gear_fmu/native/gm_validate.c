@@ -18,22 +18,18 @@ static int all_finite(const double *values, int n) {
     return 1;
 }
 
-/* Write the first problem with a deserialised instance into message; returns 0 when it is one this
-   FMU could have saved (the model's hook for gm_state.c). Every field is checked: the parameters and
-   inputs as at initialisation (parameter_problem), the flags, the integrator state and parameters for
-   finiteness and range, and, once the instance steps, the coefficients, mass, damping, load and
-   sub-step limit against what the tables give at the saved torque, bit for bit (derived values that
-   a state cannot change). */
-int gm_data_problem(const gm_data *d, char *message, size_t size) {
-    static const char *state_names[GM_STATE_SIZE] = {
-        "time", "dte", "dte_rate", "mesh phase", "contact state", "mesh_stiffness", "mesh_force",
-        "mesh_dissipated_energy", "input_work", "output_work", "mesh_potential_energy", "held gear_speed",
-        "unloaded_transmission_error", "static_transmission_error"};
-    static const char *param_names[GM_PARAM_SIZE] = {
-        "integrated mass", "mesh_damping", "mesh load", "phase rate", "half backlash (kernel)",
-        "damping-when-apart flag (kernel)", "sub-step limit", "line speed", "knot count", "knot rate", "phase period",
-        "knot row", "knot weight", "knot epsilon flag"};
-    const double *p = d->params;
+/* The names of the state and parameter entries (gearmesh.h), for the messages. */
+static const char *const state_names[GM_STATE_SIZE] = {
+    "time", "dte", "dte_rate", "mesh phase", "contact state", "mesh_stiffness", "mesh_force",
+    "mesh_dissipated_energy", "input_work", "output_work", "mesh_potential_energy", "held gear_speed",
+    "unloaded_transmission_error", "static_transmission_error"};
+static const char *const param_names[GM_PARAM_SIZE] = {
+    "integrated mass", "mesh_damping", "mesh load", "phase rate", "half backlash (kernel)",
+    "damping-when-apart flag (kernel)", "sub-step limit", "line speed", "knot count", "knot rate", "phase period",
+    "knot row", "knot weight", "knot epsilon flag"};
+
+/* The phase, the parameters and inputs, the flags and the scalar fields. */
+static int fields_problem(const gm_data *d, char *message, size_t size) {
     int j;
     if (!(d->phase >= GM_INSTANTIATED && d->phase <= GM_TERMINATED)) {
         snprintf(message, size, "instance phase must be 0..3 (got %d)", (int)d->phase);
@@ -96,6 +92,13 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         snprintf(message, size, "sub-step limit from f_n must be finite and > 0 s (got %g)", d->fn_step);
         return 1;
     }
+    return 0;
+}
+
+/* The integrator state and parameters and the coefficients: finite and in range. */
+static int arrays_problem(const gm_data *d, char *message, size_t size) {
+    const double *p = d->params;
+    int j;
     for (j = 0; j < GM_STATE_SIZE; ++j) {
         if (!isfinite(d->state[j])) {
             snprintf(message, size, "%s must be finite (got %g)", state_names[j], d->state[j]);
@@ -136,6 +139,14 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         snprintf(message, size, "sub-step limit must be >= 0 s (got %g)", p[GM_MAX_STEP]);
         return 1;
     }
+    return 0;
+}
+
+/* Once stepping: the coefficients, parameters, clamp flag and sub-step limit that the saved torque gives,
+   bit for bit. */
+static int derived_problem(const gm_data *d, char *message, size_t size) {
+    const double *p = d->params;
+    int j;
     if (d->phase >= GM_STEPPING) {
         gm_data check = *d;
         int flag;
@@ -167,6 +178,12 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
             return 1;
         }
     }
+    return 0;
+}
+
+/* Once stepping in co-simulation: a contact state that fits u = q - epsilon. */
+static int contact_problem(const gm_data *d, char *message, size_t size) {
+    const double *p = d->params;
     if (d->phase >= GM_STEPPING && !d->model_exchange) {
         /* (in Model Exchange the contact state holds between events, whatever u does)
            u = q - epsilon decides the contact state (after the knot parameters are known to be the
@@ -184,4 +201,15 @@ int gm_data_problem(const gm_data *d, char *message, size_t size) {
         }
     }
     return 0;
+}
+
+/* Write the first problem with a deserialised instance into message; returns 0 when it is one this
+   FMU could have saved (the model's hook for gm_state.c). Every field is checked: the parameters and
+   inputs as at initialisation (parameter_problem), the flags, the integrator state and parameters for
+   finiteness and range, and, once the instance steps, the coefficients, mass, damping, load and
+   sub-step limit against what the tables give at the saved torque, bit for bit (derived values that
+   a state cannot change). */
+int gm_data_problem(const gm_data *d, char *message, size_t size) {
+    return fields_problem(d, message, size) || arrays_problem(d, message, size) || derived_problem(d, message, size) ||
+           contact_problem(d, message, size);
 }
