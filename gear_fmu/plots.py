@@ -211,14 +211,20 @@ def plot_contour(results: list[SweepResult], path: str | Path, direction: str = 
     return save(fig, path)
 
 
-_SPECIAL_MARKERS = {"fold": ("X", "k"), "period-doubling": ("D", "C3"), "torus": ("s", "C4"), "grazing": ("v", "C5")}
+_SPECIAL_MARKERS = {
+    "fold": ("X", "k"),
+    "period-doubling": ("D", "C3"),
+    "torus": ("s", "C4"),
+    "grazing": ("v", "C5"),
+    "back-contact": ("^", "C6"),
+}
 
 
 def plot_response(
     response, path: str | Path, sweep: SweepResult | None = None, title: str | None = None, doubled=()
 ) -> Path:
     """A_rms of the periodic orbits against mesh frequency: stable branches solid, unstable dashed,
-    the special points marked (folds X, period doublings diamonds, tori squares, grazing triangles),
+    the special points marked (folds X, period doublings diamonds, tori squares, grazing triangles down, back-flank contact triangles up),
     a stepped sweep's up and down points over them when given, and period-doubled branches
     (``doubled``, from :func:`gear_fmu.analysis.response.doubled_branch`) dotted, their f_m/2 order included.
 

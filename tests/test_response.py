@@ -16,6 +16,7 @@ import pytest
 
 from gear_fmu.cli import main
 from gear_fmu.analysis.response import ResponseSettings, SpecialPoint, frequency_response, orbits_at
+from gear_fmu.analysis.response_types import least_on_orbit
 from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 
 K_LINEAR = 3.0e8  # N/m
@@ -57,8 +58,9 @@ def test_a_linear_mesh_gives_its_frequency_response_and_floquet_multipliers(line
     result = frequency_response(linear_tables, 150.0, settings,
                                 parameters={"half_backlash": 0.0, "damping_ratio": ZETA})
     # with b = 0 the back flank takes over where u < 0, with the same stiffness: the drive flank's
-    # contact is lost (grazing points) but the mesh stays linear: no fold, doubling or torus
-    assert {p.kind for p in result.special_points} <= {"grazing"}
+    # contact is lost (grazing points, and with b = 0 the back flank's contact begins there too) but
+    # the mesh stays linear: no fold, doubling or torus
+    assert {p.kind for p in result.special_points} <= {"grazing", "back-contact"}
     assert len(result.branches()) == 1 and result.branches()[0]["stable"]
     f = np.array([o.mesh_frequency for o in result.orbits])
     assert f[0] == pytest.approx(settings.fmin) and f[-1] == pytest.approx(settings.fmax)
@@ -273,3 +275,63 @@ def test_a_coarse_sweep_reports_only_the_jumps_that_the_folds_explain(fmus, resp
     fine = run_sweep(fmus["B-1.37"].path, 170.0, SweepSettings(), via="direct")
     assert [round(f) for f in fine.jumps("up")] == [round(f) for f in fine.up.jumps]
     assert [round(f) for f in fine.jumps("down")] == [round(f) for f in fine.down.jumps]
+
+
+@pytest.mark.parametrize("samples", [8, 16, 64])
+def test_the_least_value_of_a_sampled_harmonic_is_refined_to_its_minimum(samples):
+    """A cos(x - phi) + c sampled at N points per period, for phases across one sample spacing: the
+    least sample misses the minimum c - A by up to A (1 - cos(pi / N)); the parabola through it and
+    its neighbours by (3/8) A (pi / N)^4 at most to leading order (the Taylor expansion in
+    least_on_orbit's docstring), reached when the minimum lies halfway between two samples."""
+    amplitude, offset = 2.0e-6, 0.5e-6
+    x = 2 * math.pi * np.arange(samples) / samples
+    worst_raw = worst_refined = 0.0
+    for phi in np.linspace(0.0, 2 * math.pi / samples, 17):
+        values = amplitude * np.cos(x - phi) + offset
+        exact = offset - amplitude
+        worst_raw = max(worst_raw, values.min() - exact)
+        worst_refined = max(worst_refined, abs(least_on_orbit(values) - exact))
+    h = math.pi / samples
+    assert worst_raw == pytest.approx(amplitude * (1 - math.cos(h)), rel=1e-2)
+    assert 0.3 * amplitude * h**4 <= worst_refined <= 0.4 * amplitude * h**4
+    assert least_on_orbit(np.full(8, 2.0)) == 2.0  # no curvature: the least sample as it is
+
+
+def test_the_first_contact_loss_is_located_between_the_samples(fmus):
+    """B-1.37 at 170 N.m: the grazing point with the default contact record (128 samples per cycle,
+    refined) lies within 0.02 Hz of the one on a record of 1024 samples per cycle, the converged
+    value (2594.73 Hz). The least of 16 samples, as the harmonics use, put it at 2598.4 Hz, and its
+    separation flags 3.7 Hz late."""
+    path = fmus["B-1.37"].path
+
+    def grazing(contact_samples):
+        settings = ResponseSettings(fmin=2450.0, fmax=2620.0, contact_samples_per_cycle=contact_samples)
+        result = frequency_response(path, 170.0, settings)
+        points = [p for p in result.special_points if p.kind == "grazing"]
+        assert len(points) == 1
+        orbits = result.orbits
+        i = points[0].index
+        # the separation flags change where the margin does: apart past the point, in contact before it
+        assert not orbits[i - 1].separation and orbits[i + 1].separation
+        return points[0].mesh_frequency
+
+    reference = grazing(1024)
+    assert reference == pytest.approx(2594.73, abs=0.05)
+    assert grazing(128) == pytest.approx(reference, abs=0.02)
+    assert ResponseSettings().contact_samples_per_cycle == 128
+
+
+def test_the_back_flank_contact_begins_and_ends_at_special_points(response_b137):
+    """B-1.37 at 170 N.m: on the resonant branch the back flank comes into contact and leaves it again;
+    each change is a special point whose orbit has a back margin max(-u - b) near zero (within 1 % of
+    its change across the point), the orbits before and after it on opposite sides, and their
+    back_contact flags with them."""
+    points = [p for p in response_b137.special_points if p.kind == "back-contact"]
+    assert len(points) >= 2
+    for p in points:
+        before, at, after = response_b137.orbits[p.index - 1], response_b137.orbits[p.index], response_b137.orbits[p.index + 1]
+        scale = abs(before.back_margin) + abs(after.back_margin)
+        assert abs(at.back_margin) < 1e-2 * scale
+        assert (before.back_margin > 0) != (after.back_margin > 0)
+        assert before.back_contact == (before.back_margin > 0) and after.back_contact == (after.back_margin > 0)
+

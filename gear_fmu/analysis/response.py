@@ -35,8 +35,11 @@ the curve by regula falsi (Illinois) in the arclength and inserted among the orb
 * fold (saddle-node): df_m/ds (one real multiplier crosses +1 there);
 * period doubling: det(M + I) (a real multiplier crosses -1);
 * torus (Neimark-Sacker): |mu| - 1 of a complex pair;
-* grazing: the least margin of contact over the orbit's samples, min (u - b) on the drive flank
-  (the first contact loss on the branch).
+* grazing: the least margin of contact over the orbit, min (u - b) on the drive flank (the first
+  contact loss on the branch), from the orbit's samples refined by a parabola through the least
+  one (:func:`gear_fmu.analysis.response_types.least_on_orbit`);
+* back contact: the largest overlap of the back flank, max (-u - b) = -min (u - b) - 2 b (where the
+  back flank starts or stops touching along the branch).
 
 **Period-doubled orbits** (:func:`doubled_branch`): at a period doubling P^2 has a pitchfork; the
 doubled branch leaves along the eigenvector of the multiplier -1 and is continued on P^2.
@@ -57,7 +60,7 @@ import numpy as np
 
 from gear_fmu.analysis.harmonics import harmonic_amplitudes
 from gear_fmu.analysis.period_map import DirectPeriodMap, FmuPeriodMap, check_parameters, period_map
-from gear_fmu.analysis.response_types import Orbit, ResponseResult, ResponseSettings, SpecialPoint
+from gear_fmu.analysis.response_types import Orbit, ResponseResult, ResponseSettings, SpecialPoint, least_on_orbit
 from gear_fmu.analysis.sweep import table_natural_frequency
 from gear_fmu.fmu_info import tables_from_fmu
 
@@ -179,6 +182,10 @@ def _orbit(pmap, y: np.ndarray, jac: np.ndarray, scales: _Scales, settings: Resp
     q, v, f = scales.values(y)
     mu = _eigenvalues(_monodromy(jac))
     samples, margin, contact = pmap.samples(q, v, f, cycles, settings.samples_per_cycle)
+    if settings.contact_samples_per_cycle > settings.samples_per_cycle:  # a finer record for the contact
+        _, margin, contact = pmap.samples(q, v, f, cycles, settings.contact_samples_per_cycle)
+    least = least_on_orbit(margin)  # min(u - b) between the samples too
+    back = -least - 2.0 * pmap.half_backlash  # max(-u - b): where u is least
     amplitudes = harmonic_amplitudes(samples, settings.samples_per_cycle)  # mesh orders 1..3 over whole cycles
     mean = float(samples.mean())
     subharmonic = 0.0
@@ -193,11 +200,12 @@ def _orbit(pmap, y: np.ndarray, jac: np.ndarray, scales: _Scales, settings: Resp
         amplitudes=tuple(float(a) for a in amplitudes),  # type: ignore[arg-type]
         mean_dte=mean,
         rms=float(np.sqrt(np.mean((samples - mean) ** 2))),
-        separation=bool(np.any(contact == 0)),
-        back_contact=bool(np.any(contact == -1)),
-        contact_margin=float(margin.min()),
+        separation=bool(np.any(contact == 0)) or least < 0.0,
+        back_contact=bool(np.any(contact == -1)) or back > 0.0,
+        contact_margin=least,
         cycles=cycles,
         subharmonic=subharmonic,
+        back_margin=back,
     )
 
 
@@ -323,11 +331,16 @@ def _grazing_indicator(point: _Point) -> float:
     return point.orbit.contact_margin
 
 
+def _back_contact_indicator(point: _Point) -> float:
+    return point.orbit.back_margin
+
+
 INDICATORS = {
     "fold": _fold_indicator,
     "period-doubling": _doubling_indicator,
     "torus": _torus_indicator,
     "grazing": _grazing_indicator,
+    "back-contact": _back_contact_indicator,
 }
 _LOCATE_ITERATIONS = 8  # regula falsi steps on a special point
 

@@ -10,7 +10,29 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-__all__ = ["ResponseSettings", "Orbit", "SpecialPoint", "ResponseResult"]
+import numpy as np
+
+__all__ = ["ResponseSettings", "Orbit", "SpecialPoint", "ResponseResult", "least_on_orbit"]
+
+
+def least_on_orbit(values: np.ndarray) -> float:
+    """The least value of a smooth periodic record over its period [the record's unit]: its least
+    sample refined by the parabola through it and its two neighbours (the record wraps round).
+
+    With N equal samples per cycle the least sample misses the minimum of a harmonic A cos x by up to
+    A (1 - cos(pi / N)) (2 % of A at N = 16). The parabola's vertex, b - (a - c)^2 / (8 (a - 2 b + c))
+    for the samples a, b, c, misses it by A (delta^2 s^2 - delta^4) / 8 to leading order, with s =
+    2 pi / N the spacing and delta the minimum's offset from the middle sample; at most
+    (3/8) A (pi / N)^4, at delta = s / 2 (5.6e-4 of A at N = 16, 1.4e-7 at N = 128). Where the three
+    samples do not curve upwards (a kink, a flat record) the least sample is returned as it is.
+    """
+    values = np.asarray(values, dtype=float)
+    i = int(np.argmin(values))
+    a, b, c = float(values[i - 1]), float(values[i]), float(values[(i + 1) % len(values)])
+    curvature = a - 2.0 * b + c
+    if not curvature > 0.0:
+        return b
+    return min(b, b - (a - c) ** 2 / (8.0 * curvature))
 
 
 @dataclass(frozen=True)
@@ -26,7 +48,13 @@ class ResponseSettings:
         Mesh cycles per period of the orbits (1; 2 for period-doubled orbits). A hunting-period
         FMU multiplies it by its L cycles.
     samples_per_cycle : int
-        Samples of q per mesh cycle for the harmonics and the contact flags (>= 8).
+        Samples of q per mesh cycle for the harmonics (8 to 1024).
+    contact_samples_per_cycle : int
+        Samples per mesh cycle of the record the contact margins and flags come from (8 to 4096;
+        a second record of the orbit where it exceeds ``samples_per_cycle``). On B-1.37 at
+        170 N.m the first contact loss is at 2594.73 Hz (1024 samples); the least sample of 16 put it
+        at 2598.4 Hz and the parabola through it at 2596.2 Hz, the parabola on 128 (the default) at
+        2594.7 Hz (``tests/test_response.py``).
     step, min_step, max_step : float
         Arclength steps in the scaled unknowns (the initial step, and its bounds).
     tolerance : float
@@ -39,6 +67,7 @@ class ResponseSettings:
     fmax: float = 3500.0
     cycles: int = 1
     samples_per_cycle: int = 16
+    contact_samples_per_cycle: int = 128
     step: float = 0.01
     min_step: float = 1e-5
     max_step: float = 0.05
@@ -52,6 +81,8 @@ class ResponseSettings:
             raise ValueError(f"cycles must be an integer in [1, 64] (got {self.cycles!r})")
         if not 8 <= self.samples_per_cycle <= 1024:
             raise ValueError(f"samples_per_cycle must be in [8, 1024] (got {self.samples_per_cycle})")
+        if not 8 <= self.contact_samples_per_cycle <= 4096:
+            raise ValueError(f"contact_samples_per_cycle must be in [8, 4096] (got {self.contact_samples_per_cycle})")
         if not (0.0 < self.min_step <= self.step <= self.max_step <= 1.0):
             raise ValueError(
                 f"need 0 < min_step <= step <= max_step <= 1 (got {self.min_step}, {self.step}, {self.max_step})"
@@ -73,11 +104,12 @@ class Orbit:
     amplitudes: tuple[float, float, float]  # A_1, A_2, A_3 [m]
     mean_dte: float  # [m]
     rms: float  # [m], the plain rms of q - mean
-    separation: bool  # teeth apart at some sample
-    back_contact: bool  # back flank in contact at some sample
-    contact_margin: float  # min over the samples of u - b [m] (< 0: the drive flank let go)
+    separation: bool  # teeth apart somewhere on the orbit: at a sample, or contact_margin < 0
+    back_contact: bool  # back flank in contact somewhere: at a sample, or back_margin > 0
+    contact_margin: float  # min over the orbit of u - b [m] (< 0: the drive flank let go), see least_on_orbit
     cycles: int = 1  # mesh cycles per period of the orbit
     subharmonic: float = 0.0  # amplitude of q at f_m / 2 [m] (period-doubled orbits; 0 for cycles = 1)
+    back_margin: float = -math.inf  # max over the orbit of -u - b [m] (> 0: the back flank touches)
 
     @property
     def arms(self) -> float:
@@ -106,6 +138,7 @@ class Orbit:
             "separation": self.separation,
             "back_contact": self.back_contact,
             "contact_margin": self.contact_margin,
+            "back_margin": self.back_margin,
             "cycles": self.cycles,
             "subharmonic": self.subharmonic,
             "dte": self.dte,
@@ -115,9 +148,10 @@ class Orbit:
 
 @dataclass(frozen=True)
 class SpecialPoint:
-    """A fold, period doubling, torus or grazing point between orbits ``index`` and ``index + 1``."""
+    """A special point of a branch: the orbit located there is ``orbits[index]`` of the result,
+    between the two orbits whose indicator had opposite signs."""
 
-    kind: str  # "fold", "period-doubling", "torus" or "grazing"
+    kind: str  # "fold", "period-doubling", "torus", "grazing" or "back-contact"
     mesh_frequency: float  # [Hz]
     arms: float  # [m], interpolated
     index: int

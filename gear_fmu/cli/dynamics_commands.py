@@ -84,6 +84,12 @@ def add_commands(sub) -> None:
         help=f"samples per cycle for the harmonics (default {r.samples_per_cycle}, as the sweep)",
     )
     p.add_argument(
+        "--contact-samples-per-cycle",
+        type=int,
+        default=r.contact_samples_per_cycle,
+        help=f"samples per cycle of the record the contact margins come from (default {r.contact_samples_per_cycle})",
+    )
+    p.add_argument(
         "--max-step",
         type=float,
         default=r.max_step,
@@ -285,6 +291,7 @@ def cmd_response(args) -> int:
     settings = ResponseSettings(
         cycles=args.cycles,
         samples_per_cycle=args.samples_per_cycle,
+        contact_samples_per_cycle=args.contact_samples_per_cycle,
         max_step=args.max_step,
         step=min(ResponseSettings.step, args.max_step),
     )
