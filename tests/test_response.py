@@ -335,3 +335,40 @@ def test_the_back_flank_contact_begins_and_ends_at_special_points(response_b137)
         assert (before.back_margin > 0) != (after.back_margin > 0)
         assert before.back_contact == (before.back_margin > 0) and after.back_contact == (after.back_margin > 0)
 
+
+
+def test_the_grazing_point_is_where_an_independent_integration_first_loses_contact(fmus):
+    """B-1.37 at 170 N.m: the orbits 0.1 Hz below and above the located grazing point, integrated
+    over one period by scipy's DOP853 (tests/reference.py: the equation in q, the contact edges as
+    events, nothing of the kernel) from their start states, return to those states, and keep the
+    drive flank in contact below (min(u - b) > 0 on 2048 samples) and lose it above. So the first
+    contact loss lies within 0.1 Hz of the grazing point (the least of 16 samples put it 3.7 Hz late)."""
+    from reference import epsilon, reference_dte
+    from test_dynamics import coefficients
+
+    from gear_fmu.fmu_info import tables_from_fmu
+
+    path = fmus["B-1.37"].path
+    torque = 170.0
+    result = frequency_response(path, torque, ResponseSettings(fmin=2450.0, fmax=2620.0))
+    (grazing,) = [p for p in result.special_points if p.kind == "grazing"]
+    at = result.orbits[grazing.index]
+    f_below, f_above = grazing.mesh_frequency - 0.1, grazing.mesh_frequency + 0.1
+    below, above = orbits_at(path, torque, [f_below, f_above], [at, at])
+    tables = tables_from_fmu(path)
+    harmonics = 4  # the FMU's default
+    coef = coefficients(tables, torque, harmonics, ute=True)
+    mass, b = tables["equivalent_mass"], tables["half_backlash"]
+    damping = 2 * tables["damping_ratio"] * math.sqrt(mass * coef[0])
+    load = torque / tables["base_radius_pinion"]
+    margins = []
+    for orbit, f in ((below, f_below), (above, f_above)):
+        rate = 2 * math.pi * f
+        times = np.linspace(0.0, 1.0 / f, 2049)
+        q, v = reference_dte(coef, harmonics, mass, damping, load, rate, b, orbit.dte, orbit.dte_rate, 0.0, times)
+        static = load / coef[0]
+        assert abs(q[-1] - q[0]) < 1e-4 * static and abs(v[-1] - v[0]) < 1e-4 * static * rate  # periodic
+        u = q - np.array([epsilon(coef, harmonics, rate * t) for t in times])
+        margins.append(float(np.min(u - b)))
+    print(f"min(u - b) at -0.1 Hz: {margins[0]:.3e} m, at +0.1 Hz: {margins[1]:.3e} m")
+    assert margins[0] > 0.0 > margins[1], margins
