@@ -54,7 +54,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .flank_contact import modified_contact, modified_gap
 from .foundation import RingCompliance, check_sainsot_range, cornell_plane, ring_compliance, sainsot_compliance
 from .geometry import MeshGeometry, mesh_geometry, moment_arm, rolls_at
 from .modification import Relief, pair_reliefs, relief_at, roll_length
@@ -325,7 +324,10 @@ class PairModel:
         gap = np.where((a < w_lo) | (a > w_hi), np.inf, gap)
         if self.modified and self.options.relief_contact == "exact":
             # where the modified profiles really touch: their smallest distance, which is the rigid
-            # separation above when the reliefs vanish
+            # separation above when the reliefs vanish (imported here: flank_contact's numba loops,
+            # and numba itself, 0.4 s, are needed only by a modified pair)
+            from .flank_contact import modified_gap
+
             gap = np.array(np.broadcast_to(gap, np.broadcast_shapes(gap.shape, a.shape)))
             near = np.isfinite(gap)
             gap[near] = modified_gap(mg, self.relief_pinion, self.relief_gear, np.broadcast_to(a, gap.shape)[near])
@@ -354,6 +356,8 @@ class PairModel:
         r_p, r_g = contact_radii(mg, a)
         s_p, s_g = roll_length(mg.pinion.base_radius, r_p), roll_length(mg.gear.base_radius, r_g)
         if self.modified and self.options.relief_contact == "exact":
+            from .flank_contact import modified_contact  # as in gap: only a modified pair needs it
+
             w_lo, w_hi = self.search_window()
             near = (a >= w_lo) & (a <= w_hi)
             _, s_p[near], s_g[near] = modified_contact(mg, self.relief_pinion, self.relief_gear, a[near])

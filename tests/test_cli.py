@@ -285,9 +285,10 @@ def test_cache_list_and_clear(cache, capsys):
     compiled = cache / "kernels" / "0123456789abcdef" / "__pycache__"
     compiled.mkdir(parents=True)
     (compiled / "gear_fmu_kernel.advance.nbi").write_bytes(b"index")
+    libraries = list((cache / "kernel-libraries").rglob("gear_fmu_kernel*"))  # the FMU's build compiled one
     assert main(["cache", "clear"]) == 0
-    assert "removed 2 file(s)" in capsys.readouterr().out and not list(cache.glob("*.fmu"))
-    assert not (cache / "kernels").exists()
+    assert f"removed {2 + len(libraries)} file(s)" in capsys.readouterr().out and not list(cache.glob("*.fmu"))
+    assert not (cache / "kernels").exists() and not (cache / "kernel-libraries").exists()
 
 
 def test_cache_location_is_in_the_help(cache, capsys):

@@ -196,3 +196,35 @@ def test_a_library_built_for_other_tables_is_refused_with_its_reason(tmp_path):
         MeshFMU(mixed, "mixed")
     with MeshFMU(own, "own") as fmu:  # the process and a sound FMU still work
         fmu.raw.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-4)
+
+
+def test_the_in_process_paths_run_the_compiled_library_and_give_the_numba_bits(tmp_path, monkeypatch, tables_b137):
+    """A direct sweep point (DirectStepper, the in-process slave) runs the C library compiled for its
+    tables, once, into the cache (the Python FMU of the same tables carries a copy of it, so a build
+    compiles it once for both); without a compiler it runs kernel.py. Both give the same bits."""
+    import uuid
+
+    from gear_fmu.analysis import steppers
+    from gear_fmu.export import compiler
+
+    monkeypatch.setenv("GEAR_FMU_CACHE", str(tmp_path / "cache"))
+
+    def record(tables):
+        stepper = steppers.DirectStepper(tables, {"pinion_torque": 170.0, "gear_speed": 2 * math.pi * 2600 / 50})
+        try:
+            q, contact = np.zeros(256), np.zeros(256, dtype=np.int64)
+            stepper.run_point(1 / 2600, 40, 16, q, contact)
+            return type(stepper.slave._kernel).__name__, q, contact
+        finally:
+            stepper.close()
+
+    kind, q, contact = record(tables_b137)
+    libraries = list((tmp_path / "cache" / "kernel-libraries").rglob("gear_fmu_kernel*"))
+    assert kind == "CompiledKernel" and len(libraries) == 1
+    build_fmu(load_pair("B-1.37"), tmp_path / "b137.fmu")  # its kernel library is a copy of that one
+    assert list((tmp_path / "cache" / "kernel-libraries").rglob("gear_fmu_kernel*")) == libraries
+    monkeypatch.setattr(compiler, "find_compiler", lambda: None)
+    fallback = dict(tables_b137, guid=str(uuid.uuid4()))
+    kind_numba, q_numba, contact_numba = record(fallback)
+    assert kind_numba != "CompiledKernel"
+    assert np.array_equal(q, q_numba) and np.array_equal(contact, contact_numba)

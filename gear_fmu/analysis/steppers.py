@@ -6,6 +6,8 @@ sample the DTE, its rate and the contact state.
 
 from __future__ import annotations
 
+import json
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Protocol
@@ -85,6 +87,7 @@ class DirectStepper:
             )
         self._dir = tempfile.TemporaryDirectory(prefix="gear_fmu_direct_")
         write_tables(tables, Path(self._dir.name) / "tables.json", "hunting.npy")
+        _offer_compiled_kernel(tables, Path(self._dir.name))
         slave = GearMeshSlave(instance_name="direct", resources=self._dir.name)
         slave.setup_experiment(0.0)
         slave.enter_initialization_mode()
@@ -118,3 +121,23 @@ class DirectStepper:
 
     def close(self) -> None:
         self._dir.cleanup()
+
+
+def _offer_compiled_kernel(tables: dict, folder: Path) -> None:
+    """Put the C kernel library of ``tables`` (``gear_fmu.export.kernel_library``) beside them in
+    ``folder``, the resources of an in-process slave, as a Python FMU carries its own: the slave
+    then runs it instead of compiling kernel.py with numba. Nothing is put there without one."""
+    from importlib import resources
+
+    from gear_fmu.export.kernel_library import in_process_kernel_library
+    from gear_fmu.runtime.kernel_loader import platform_tuple
+    from gear_fmu.runtime.slave import KERNEL_FILE, LIBRARIES_FILE
+
+    library = in_process_kernel_library(tables)
+    if library is None:
+        return
+    platform = platform_tuple()
+    (folder / platform).mkdir()
+    shutil.copyfile(library, folder / platform / library.name)
+    (folder / KERNEL_FILE).write_bytes(resources.files("gear_fmu.runtime").joinpath("kernel.py").read_bytes())
+    (folder / LIBRARIES_FILE).write_text(json.dumps({platform: f"{platform}/{library.name}"}), encoding="utf-8")

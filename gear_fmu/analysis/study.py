@@ -68,8 +68,9 @@ class StudyResults(list):
 
 
 def warm_kernel() -> None:
-    """Compile the in-process kernel once (numba writes it to its on-disk cache), so the workers of a
-    study load the machine code instead of each compiling it (about 1-2 s per worker)."""
+    """Compile the in-process numba kernel once (numba writes it to its on-disk cache), so the workers
+    of a study load the machine code instead of each compiling it (about 1-2 s per worker). A study
+    needs it only where no C compiler builds the kernel library (gear_fmu.export.kernel_library)."""
     import numpy as np
 
     from gear_fmu.runtime import slave
@@ -151,7 +152,11 @@ def run_study(
             )
             sources[key] = str(fmu) if via == "fmu" else tables_from_fmu(fmu)
     if via == "direct":
-        warm_kernel()
+        from gear_fmu.export.kernel_library import in_process_kernel_library
+
+        # each source's C kernel library compiled once here for the workers, else numba's kernel
+        if not all([in_process_kernel_library(tables) is not None for tables in sources.values()]):
+            warm_kernel()
     own = executor is None
     workers = min(len(cases), os.cpu_count() or 1) if own else None
     pool: Executor = ProcessPoolExecutor(max_workers=workers) if executor is None else executor

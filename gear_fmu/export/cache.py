@@ -121,15 +121,15 @@ def cache_entries() -> list[CacheEntry]:
 
 
 def clear_cache() -> int:
-    """Remove every cached FMU (and leftovers of interrupted builds) and the numba kernels compiled
-    under ``kernels/``; returns how many files went."""
+    """Remove every cached FMU (and leftovers of interrupted builds), the numba kernels compiled under
+    ``kernels/`` and the C kernel libraries under ``kernel-libraries/``; returns how many files went."""
     folder = cache_dir()
     if not folder.is_dir():
         return 0
-    kernels = folder / "kernels"
+    trees = [folder / name for name in ("kernels", "kernel-libraries") if (folder / name).is_dir()]
     files = list(folder.glob("*.fmu")) + list(folder.glob("*.tmp"))
-    if kernels.is_dir():
-        files += sorted((p for p in kernels.rglob("*") if p.is_file()), reverse=True)
+    for tree in trees:
+        files += sorted((p for p in tree.rglob("*") if p.is_file()), reverse=True)
     removed = 0
     for p in files:
         try:
@@ -137,8 +137,8 @@ def clear_cache() -> int:
         except OSError as exc:
             raise CacheError(f"cannot remove {p} from the FMU cache ({exc.strerror or exc})") from None
         removed += 1
-    if kernels.is_dir():
-        for d in sorted((d for d in kernels.rglob("*") if d.is_dir()), reverse=True):
+    for tree in trees:
+        for d in sorted((d for d in tree.rglob("*") if d.is_dir()), reverse=True):
             d.rmdir()
-        kernels.rmdir()
+        tree.rmdir()
     return removed

@@ -20,7 +20,15 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["INNER_LIBRARY", "LauncherResult", "add_launcher", "launcher_digest", "libpython_path"]
+__all__ = [
+    "INNER_LIBRARY",
+    "LauncherResult",
+    "CompiledLauncher",
+    "add_launcher",
+    "compile_launcher",
+    "launcher_digest",
+    "libpython_path",
+]
 
 INNER_LIBRARY = "pythonfmu-export.so"  # PythonFMU's own library, next to the launcher in binaries/linux64
 HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
@@ -91,39 +99,38 @@ def config_header(guid: str, libpython: Path) -> str:
     )
 
 
-def add_launcher(fmu: Path) -> LauncherResult:
-    """Put the launcher in front of PythonFMU's Linux library in the FMU at ``fmu`` (rewritten in place).
+@dataclass(frozen=True)
+class CompiledLauncher:
+    """The launcher compiled for one FMU (``compile_launcher``): its binary, or None with the reason
+    in ``note`` where it could not be made."""
 
-    The launcher is compiled here, for x86_64 Linux, with this interpreter's libpython and
-    environment built in. Where that cannot be done (another machine, no C compiler, a Python
-    without a shared libpython) the FMU keeps PythonFMU's library alone, and the note says what a
-    non-Python host then lacks.
-    """
-    from fmpy import read_model_description
+    binary: bytes | None
+    note: str
 
+
+_BARE = "PythonFMU's library alone: it loads only in a Python host or with libpython preloaded (LD_PRELOAD)"
+
+
+def compile_launcher(guid: str, model_identifier: str) -> CompiledLauncher:
+    """The launcher of the FMU ``model_identifier`` with GUID ``guid``, compiled here, for x86_64
+    Linux, with this interpreter's libpython and environment built in. Where that cannot be done
+    (another machine, no C compiler, a Python without a shared libpython) there is no binary, and
+    the note says what a non-Python host then lacks."""
     from gear_fmu.export.compiler import NativeBuildError, find_compiler
     from gear_fmu.export.native_export import standard_header
     from gear_fmu.export.platforms import compile_shared_library, host_platform
 
-    bare = "PythonFMU's library alone: it loads only in a Python host or with libpython preloaded (LD_PRELOAD)"
     if host_platform() != "x86_64-linux":
-        return LauncherResult(False, f"linux64: {bare} (the launcher is compiled on x86_64 Linux only)")
+        return CompiledLauncher(None, f"linux64: {_BARE} (the launcher is compiled on x86_64 Linux only)")
     libpython = libpython_path()
     if libpython is None:
-        return LauncherResult(False, f"linux64: {bare} (this Python has no shared libpython to load)")
+        return CompiledLauncher(None, f"linux64: {_BARE} (this Python has no shared libpython to load)")
     if find_compiler() is None:
-        return LauncherResult(False, f"linux64: {bare} (no C compiler found for the launcher)")
-    description = read_model_description(str(fmu))
-    model_identifier = description.coSimulation.modelIdentifier
-    library = f"binaries/linux64/{model_identifier}.so"
-    with zipfile.ZipFile(fmu) as z:
-        members = {info.filename: (info, z.read(info)) for info in z.infolist()}
-    if library not in members:
-        raise RuntimeError(f"the FMU lacks {library}")
+        return CompiledLauncher(None, f"linux64: {_BARE} (no C compiler found for the launcher)")
     native = resources.files("gear_fmu.native")
     sources = {name: standard_header(name) for name in HEADERS}
     sources["launcher.c"] = native.joinpath("launcher.c").read_bytes()
-    sources["launcher_config.h"] = config_header(description.guid, libpython).encode()
+    sources["launcher_config.h"] = config_header(guid, libpython).encode()
     with tempfile.TemporaryDirectory(prefix="gear_fmu_launcher_") as tmp:
         binary = Path(tmp) / "launcher.so"
         try:
@@ -136,19 +143,38 @@ def add_launcher(fmu: Path) -> LauncherResult:
                 libraries=("-ldl", "-pthread"),
             )
         except NativeBuildError as exc:
-            return LauncherResult(False, f"linux64: {bare} (the launcher did not compile: {exc})")
-        launcher = binary.read_bytes()
+            return CompiledLauncher(None, f"linux64: {_BARE} (the launcher did not compile: {exc})")
+        return CompiledLauncher(
+            binary.read_bytes(),
+            f"linux64: gear-fmu's launcher, which loads {libpython} itself when the host has no Python",
+        )
+
+
+def add_launcher(fmu: Path, compiled: CompiledLauncher | None = None) -> LauncherResult:
+    """Put the launcher in front of PythonFMU's Linux library in the FMU at ``fmu`` (rewritten in place):
+    ``compiled``, or the one ``compile_launcher`` makes for the FMU's GUID and model identifier.
+    Where there is none the FMU keeps PythonFMU's library alone, and the note says so."""
+    from fmpy import read_model_description
+
+    description = read_model_description(str(fmu))
+    model_identifier = description.coSimulation.modelIdentifier
+    compiled = compiled or compile_launcher(description.guid, model_identifier)
+    if compiled.binary is None:
+        return LauncherResult(False, compiled.note)
+    library = f"binaries/linux64/{model_identifier}.so"
+    with zipfile.ZipFile(fmu) as z:
+        members = {info.filename: (info, z.read(info)) for info in z.infolist()}
+    if library not in members:
+        raise RuntimeError(f"the FMU lacks {library}")
     info, inner = members.pop(library)
     rewritten = fmu.with_name(fmu.name + ".part")
     with zipfile.ZipFile(rewritten, "w", zipfile.ZIP_DEFLATED) as z:
         for item, data in members.values():
             z.writestr(item, data)
         z.writestr(_like(info, f"binaries/linux64/{INNER_LIBRARY}"), inner)
-        z.writestr(_like(info, library), launcher)
+        z.writestr(_like(info, library), compiled.binary)
     rewritten.replace(fmu)
-    return LauncherResult(
-        True, f"linux64: gear-fmu's launcher, which loads {libpython} itself when the host has no Python"
-    )
+    return LauncherResult(True, compiled.note)
 
 
 def _like(info: zipfile.ZipInfo, name: str) -> zipfile.ZipInfo:

@@ -16,12 +16,13 @@ import sys
 import tempfile
 import warnings
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-from gear_fmu.export.launcher import add_launcher
+from gear_fmu.export.launcher import add_launcher, compile_launcher
 from gear_fmu.export.table_format import json_tables
 from gear_fmu.export.variables import DEPENDENCIES, UNITS, slave_rows
 
@@ -115,7 +116,11 @@ def build_python_fmu(
     with tempfile.TemporaryDirectory(prefix="gear_fmu_build_") as folder:
         tmp = Path(folder)
         kernel_module = f"{module_name}_kernel"
-        libraries = compile_kernel_libraries(tables, tmp / "kernels", kernel_module, compiled_kernel, platforms)
+        # the two C builds at once (each a compiler process): the kernel libraries and the launcher
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            launcher_build = pool.submit(compile_launcher, tables["guid"], model_name)
+            libraries = compile_kernel_libraries(tables, tmp / "kernels", kernel_module, compiled_kernel, platforms)
+            compiled_launcher = launcher_build.result()
         sources = runtime_sources(tables, module_name, model_name, libraries)
         for name, text in sources.items():
             (tmp / name).write_text(text, encoding="utf-8")
@@ -136,7 +141,7 @@ def build_python_fmu(
         with zipfile.ZipFile(built) as z:
             if f"binaries/linux64/{model_name}.so" not in z.namelist():
                 raise RuntimeError(f"the FMU built as {model_name} lacks binaries/linux64/{model_name}.so")
-        launcher = add_launcher(Path(built))
+        launcher = add_launcher(Path(built), compiled_launcher)
         shutil.copyfile(built, output)
     return libraries, launcher.note
 
@@ -161,13 +166,14 @@ def compile_kernel_libraries(
     """The C kernel libraries for the Python runtime (see ``build_fmu``), compiled into
     ``folder/<platform>/<name><ext>``; returns platform -> that path relative to ``folder`` (empty
     when not wanted, or when no compiler is found for a build that did not ask for one)."""
+    from gear_fmu.export.kernel_library import in_process_kernel_library
     from gear_fmu.export.native_export import (
         CompilerNotFoundError,
         NativeBuildError,
         compile_kernel_library,
         find_compiler,
     )
-    from gear_fmu.export.platforms import TARGETS, parse_platforms
+    from gear_fmu.export.platforms import TARGETS, host_platform, parse_platforms
 
     if wanted is False:
         if platforms is not None:
@@ -183,8 +189,14 @@ def compile_kernel_libraries(
     out = {}
     for platform in parse_platforms(platforms, 2):
         relative = f"{platform}/{name}{TARGETS[platform].extension}"
+        # this machine's: the one the in-process paths run on these tables, compiled once for both
+        cached = in_process_kernel_library(tables) if platform == host_platform() else None
         try:
-            compile_kernel_library(tables, folder / relative, platform=platform)
+            if cached is not None:
+                (folder / relative).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(cached, folder / relative)
+            else:
+                compile_kernel_library(tables, folder / relative, platform=platform)
         except NativeBuildError as exc:
             if wanted or platforms is not None:
                 raise

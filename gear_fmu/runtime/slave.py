@@ -74,6 +74,9 @@ _HERE = os.path.dirname(os.path.abspath(__file__))
 KERNEL_FILE = "kernel.py"  # @kernel-file
 # platform tuple -> the compiled kernel library for it, relative to the resources (set by the exporter)
 KERNEL_LIBRARIES: dict = {}  # @kernel-libraries
+# The same map as a file in the resources, for a slave run in process on tables with a kernel
+# library beside them (gear_fmu.analysis.steppers.DirectStepper); an FMU has the literal instead.
+LIBRARIES_FILE = "kernel_libraries.json"
 # The kernel in use, loaded by each instance from its own resources (``use_kernel``). Not at import:
 # PythonFMU 0.7 may run this module again for a later instance with a stale __file__ (the folder
 # of an FMU unpacked and deleted before), and a file read failing during the import kills the host.
@@ -86,7 +89,12 @@ def use_kernel(resources):
     library built for this platform when the FMU has one, else kernel.py."""
     global kernel
     folder = resources if resources and os.path.isfile(os.path.join(resources, KERNEL_FILE)) else _HERE
-    kernel = select_kernel(folder, KERNEL_FILE, KERNEL_LIBRARIES)
+    libraries = KERNEL_LIBRARIES
+    listed = os.path.join(folder, LIBRARIES_FILE)
+    if not libraries and os.path.isfile(listed):
+        with open(listed, encoding="utf-8") as fh:
+            libraries = json.load(fh)
+    kernel = select_kernel(folder, KERNEL_FILE, libraries)
     return kernel
 
 
