@@ -155,7 +155,8 @@ def run_study(
         from gear_fmu.export.kernel_library import in_process_kernel_library
 
         # each source's C kernel library compiled once here for the workers, else numba's kernel
-        if not all([in_process_kernel_library(tables) is not None for tables in sources.values()]):
+        tables = [source for source in sources.values() if isinstance(source, dict)]
+        if not all([in_process_kernel_library(one) is not None for one in tables]):
             warm_kernel()
     own = executor is None
     workers = min(len(cases), os.cpu_count() or 1) if own else None
