@@ -4,6 +4,8 @@
 grazing points, with the default stepped sweep's up and down points over them.
 (b) The fold frequencies from 120 to 240 N.m (a response study, ``run_study(kind="response")``),
 with the stepped sweeps' jump frequencies at the same torques (a sweep study) on them.
+
+``--pair`` draws another pair, at the same fractions of its nominal torque.
 """
 
 import sys
@@ -14,8 +16,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from _common import output_path
+from _common import pair_and_output
 from gear_fmu.plots import draw_response
+from gear_fmu.analysis.response import ResponseSettings
 from gear_fmu.analysis.study import StudyCase, fold_rows, run_study
 from gear_fmu.analysis.sweep import SweepSettings
 from model.plots import save
@@ -24,14 +27,17 @@ TORQUES = np.array([120.0, 145.0, 170.0, 195.0, 220.0, 240.0])
 
 
 def main(argv=None):
-    path = output_path(__doc__, "fig_response.png", argv)
-    cases = [StudyCase("B-1.37", float(t)) for t in TORQUES]
-    responses = run_study(cases, kind="response")
-    sweeps = run_study(cases, SweepSettings())
+    pair, path, _ = pair_and_output(__doc__, "fig_response.png", argv)
+    torques = np.array([pair.torque(t) for t in TORQUES])
+    cases = [StudyCase(pair.name, float(t)) for t in torques]
+    defaults = SweepSettings()
+    range_ = {"fmin": pair.frequency(defaults.fmin), "fmax": pair.frequency(defaults.fmax)}
+    responses = run_study(cases, ResponseSettings(**range_), kind="response")
+    sweeps = run_study(cases, SweepSettings(**range_))
     fig, (ax, ax_folds) = plt.subplots(1, 2, figsize=(14, 5.2), gridspec_kw={"width_ratios": [3, 2]})
-    nominal = int(np.argmin(np.abs(TORQUES - 170.0)))
+    nominal = int(np.argmin(np.abs(torques - pair.nominal_torque)))
     draw_response(ax, responses[nominal], sweeps[nominal],
-                  title=f"(a) B-1.37 at {responses[nominal].torque:g} N.m: periodic orbits and the stepped sweep")
+                  title=f"(a) {pair.label} at {responses[nominal].torque:g} N.m: periodic orbits and the stepped sweep")
     folds = [row for row in fold_rows(responses) if row["kind"] == "fold"]
     ax_folds.plot([r["mesh_frequency"] for r in folds], [r["torque"] for r in folds], "X", color="k", ms=7,
                   label="folds (continuation)")

@@ -1,7 +1,7 @@
 """Run-up of B-1.37 at 170 N.m through the FMU: a slow ramp of the gear speed through the resonances,
 as an NVH engineer would measure it.
 
-    python examples/run_up.py [--rate 1000] [--fmin 500] [--fmax 3500] [--json] [-o FILE.png]
+    python examples/run_up.py [--pair PAIR] [--rate 1000] [--fmin 500] [--fmax 3500] [--json] [-o FILE.png]
 
 The gear speed rises linearly so that the mesh frequency f_m = z_g w_g / 2 pi ramps from ``--fmin``
 to ``--fmax`` at ``--rate`` Hz/s; the mesh phase follows the speed (x' = z_g w_g), so nothing
@@ -16,11 +16,13 @@ jumps. Two views of the DTE:
   the stepped sweep jumps (B-1.37 jumps up at about 2.6 kHz as the teeth start to separate), the
   ramp jumps later, the more so the faster the ramp: the response needs a few 1 / (zeta w_n) to
   settle on the new branch while the ramp moves on.
+
+``--pair`` ramps another pair (a built-in name or a pair file) at its nominal torque, over the same
+fractions of its natural frequency unless ``--fmin`` and ``--fmax`` are given.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -30,14 +32,17 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
+sys.path.insert(0, str(HERE))
+
+from _common import pair_and_output  # noqa: E402
 
 TORQUE = 170.0
 STEP = 1e-5
 ORDERS = (1, 2, 3)
 
 
-def run_up(fmu: Path, fmin: float, fmax: float, rate: float, step: float = STEP) -> dict:
-    """Ramp the gear speed [rad/s]; returns time, mesh frequency, mesh phase and DTE samples."""
+def run_up(fmu: Path, fmin: float, fmax: float, rate: float, step: float = STEP, torque: float = TORQUE) -> dict:
+    """Ramp the gear speed [rad/s] at ``torque`` [N m]; returns time, mesh frequency, mesh phase and DTE samples."""
     from gear_fmu.fmu_info import tables_from_fmu
     from gear_fmu.systems.host import MeshFMU
 
@@ -50,7 +55,7 @@ def run_up(fmu: Path, fmin: float, fmax: float, rate: float, step: float = STEP)
     # the FMU holds each speed over its step: the phase is the sum of the held rates
     phase = np.concatenate([[0.0], np.cumsum(teeth * speed[:-1] * step)])
     q = np.empty(n + 1)
-    with MeshFMU(fmu, parameters={"pinion_torque": TORQUE, "gear_speed": float(speed[0])}) as mesh:
+    with MeshFMU(fmu, parameters={"pinion_torque": torque, "gear_speed": float(speed[0])}) as mesh:
         vr_speed, vr_dte = mesh.vr("gear_speed"), mesh.vr("dte")
         q[0] = mesh.get_reals_vr([vr_dte])[0]
         for i in range(n):
@@ -83,10 +88,10 @@ def waterfall(run: dict, window: int = 2048, hop: int = 1024):
     return np.array([fm[s + window // 2] for s in starts]), np.fft.rfftfreq(window, step), spectra
 
 
-def stepped(fmu: Path, fmin: float, fmax: float):
+def stepped(fmu: Path, fmin: float, fmax: float, torque: float = TORQUE):
     from gear_fmu.analysis.sweep import SweepSettings, run_sweep
 
-    return run_sweep(fmu, TORQUE, SweepSettings(fmin=fmin, fmax=fmax, steps=121, direction="up"), via="fmu")
+    return run_sweep(fmu, torque, SweepSettings(fmin=fmin, fmax=fmax, steps=121, direction="up"), via="fmu")
 
 
 def jump(freq, amp) -> float:
@@ -98,24 +103,27 @@ def jump(freq, amp) -> float:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rate", type=float, default=1000.0, help="mesh-frequency ramp rate [Hz/s] (default 1000)")
-    ap.add_argument("--fmin", type=float, default=500.0)
-    ap.add_argument("--fmax", type=float, default=3500.0)
-    ap.add_argument("--runtime", choices=["python", "native"], default="native",
-                    help="mesh FMU runtime (default native: the ramp takes 300 000 steps)")
-    ap.add_argument("--json", action="store_true")
-    ap.add_argument("-o", "--output", default=str(Path("out") / "run_up.png"), help="PNG to write")
-    args = ap.parse_args(argv)
-    if not (0 < args.fmin < args.fmax and args.rate > 0):
-        ap.error("need 0 < --fmin < --fmax and --rate > 0")
+    def options(ap):
+        ap.add_argument("--rate", type=float, default=1000.0, help="mesh-frequency ramp rate [Hz/s] (default 1000)")
+        ap.add_argument("--fmin", type=float, default=None, help="start [Hz] (default 500 for B-1.37, scaled by f_n)")
+        ap.add_argument("--fmax", type=float, default=None, help="end [Hz] (default 3500 for B-1.37, scaled by f_n)")
+        ap.add_argument("--runtime", choices=["python", "native"], default="native",
+                        help="mesh FMU runtime (default native: the ramp takes 300 000 steps)")
+        ap.add_argument("--json", action="store_true")
+
+    pair, output, args = pair_and_output(__doc__.splitlines()[0], "run_up.png", argv, options)
+    fmin = pair.frequency(500.0) if args.fmin is None else args.fmin
+    fmax = pair.frequency(3500.0) if args.fmax is None else args.fmax
+    if not (0 < fmin < fmax and args.rate > 0):
+        sys.exit(f"run_up.py: error: need 0 < --fmin < --fmax and --rate > 0 (got {fmin:g}, {fmax:g} Hz, {args.rate:g} Hz/s)")
     from gear_fmu.export.cache import cached_fmu
     from model import load_pair
 
-    fmu = cached_fmu(load_pair("B-1.37"), runtime=args.runtime)
-    run = run_up(fmu, args.fmin, args.fmax, args.rate)
+    torque = pair.torque(TORQUE)
+    fmu = cached_fmu(load_pair(pair.name), runtime=args.runtime)
+    run = run_up(fmu, fmin, fmax, args.rate, torque=torque)
     centres, amps = order_amplitudes(run)
-    sweep = stepped(fmu, args.fmin, args.fmax)
+    sweep = stepped(fmu, fmin, fmax, torque)
     fn = sweep.natural_frequency
     summary = {
         "rate": args.rate, "natural_frequency": fn,
@@ -124,16 +132,16 @@ def main(argv=None) -> int:
         "ramp_jump_frequency": jump(centres, amps[:, 0]),
         "sweep_jump_frequency": jump(sweep.up.mesh_frequency, sweep.up.amplitudes[:, 0]),
     }
-    _plot(run, centres, amps, sweep, fn, Path(args.output))
+    _plot(run, centres, amps, sweep, fn, output, f"{pair.label} at {torque:g} N.m", pair.frequency(8000.0))
     if args.json:
         print(json.dumps(summary))
     else:
         print(f"run-up at {args.rate:g} Hz/s: order 1 jumps at {summary['ramp_jump_frequency']:.0f} Hz "
-              f"(stepped sweep {summary['sweep_jump_frequency']:.0f} Hz; f_n = {fn:.0f} Hz); {args.output}")
+              f"(stepped sweep {summary['sweep_jump_frequency']:.0f} Hz; f_n = {fn:.0f} Hz); {output}")
     return 0
 
 
-def _plot(run, centres, amps, sweep, fn, path: Path):
+def _plot(run, centres, amps, sweep, fn, path: Path, label: str, top: float):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -146,7 +154,6 @@ def _plot(run, centres, amps, sweep, fn, path: Path):
     image = ax_w.pcolormesh(fm_w, freq, 20 * np.log10(spectra.T * 1e6 + 1e-9), shading="auto", cmap="viridis",
                             vmin=-60, vmax=20)
     fig.colorbar(image, ax=ax_w, label="DTE amplitude [dB re 1 µm]")
-    top = 8000.0
     label_box = dict(boxstyle="round,pad=0.2", ec="none", alpha=0.85)
     for k in ORDERS:
         ax_w.plot(fm_w, k * fm_w, "w--", lw=0.8)
@@ -166,7 +173,7 @@ def _plot(run, centres, amps, sweep, fn, path: Path):
         ax_o.axvline(fn / k, color="0.6", lw=0.8, ls=":")
     ax_o.set_xlabel("mesh frequency f_m [Hz]")
     ax_o.set_ylabel("order amplitude [µm]")
-    ax_o.set_title(f"Order tracking, B-1.37 at {TORQUE:g} N.m (f_n = {fn:.0f} Hz)")
+    ax_o.set_title(f"Order tracking, {label} (f_n = {fn:.0f} Hz)")
     ax_o.legend(fontsize=7)
     ax_o.grid(alpha=0.3)
     save(fig, path)

@@ -12,7 +12,7 @@ pytestmark = pytest.mark.slow  # pytest -m 'not slow' leaves it out (README)
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def run_example(name, tmp_path, share_kernel=False):
+def run_example(name, tmp_path, share_kernel=False, args=()):
     """Run an example with a fresh FMU cache; ``share_kernel``: with this session's compiled numba
     kernel (its cache folder), so the example does not compile it again (about 20 s here)."""
     import os
@@ -23,7 +23,7 @@ def run_example(name, tmp_path, share_kernel=False):
         from gear_fmu.runtime.kernel_loader import _kernel_cache_roots
 
         env["GEAR_FMU_KERNEL_CACHE"] = next(iter(_kernel_cache_roots()))
-    done = subprocess.run([sys.executable, str(EXAMPLES / f"{name}.py"), "-o", str(png)], capture_output=True,
+    done = subprocess.run([sys.executable, str(EXAMPLES / f"{name}.py"), "-o", str(png), *args], capture_output=True,
                           text=True, timeout=300, cwd=EXAMPLES, env=env)
     assert done.returncode == 0, done.stderr
     assert png.stat().st_size > 20_000
@@ -126,3 +126,53 @@ def test_fig_fzg_c_runs_through_both_runtimes_bit_for_bit(tmp_path):
     assert 15.0 < k0["LS 9"] / 0.014 / 1e9 < 25.0
     peak, fn = (float(v) for v in re.search(r"python FMU: peak A_rms [\d.]+ um at (\d+) Hz \(f_n (\d+) Hz\)", out).groups())
     assert 0.8 * fn < peak < 1.05 * fn  # the softening primary resonance, just below f_n
+
+
+USER_PAIR = """name = "user-30-45"
+module = 0.0025
+pressure_angle = 20.0
+face_width = 0.025
+youngs_modulus = 206.8e9
+poisson_ratio = 0.3
+density = 7850.0
+tip_clearance = 0.25
+rack_tip_radius = 0.38
+half_backlash = 1.0e-5
+damping_ratio = 0.04
+
+[pinion]
+teeth = 30
+addendum = 1.0
+bore_radius = 0.015
+
+[gear]
+teeth = 45
+addendum = 1.0
+bore_radius = 0.02
+"""
+
+
+def test_a_users_pair_file_runs_through_the_examples_that_take_one(tmp_path):
+    """A pair file of the user's own (30/45 teeth, module 2.5 mm: f_n about 5.7 kHz, twice B-1.37's)
+    through fig_response and run_up with --pair: the figures are drawn over its own frequencies, so
+    the folds and the run-up's jump lie near its own f_n, not near B-1.37's 2.9 kHz."""
+    import math
+
+    from gear_fmu.analysis.sweep import table_natural_frequency
+    from gear_fmu.export.build import fmu_tables
+    from model import load_pair
+
+    pair_file = tmp_path / "user.toml"
+    pair_file.write_text(USER_PAIR)
+    tables = fmu_tables(load_pair(pair_file))
+    fn = table_natural_frequency(tables, tables["nominal_torque"])
+    assert 5000 < fn < 6500
+    out = run_example("fig_response", tmp_path, args=("--pair", str(pair_file)))
+    folds = [float(f) for line in re.findall(r"folds at ([\d., ]+) Hz", out) for f in line.split(", ")]
+    assert folds and max(folds) > 0.85 * fn and all(f < 1.2 * fn for f in folds)
+    out = run_example("run_up", tmp_path, args=("--pair", str(pair_file)))
+    jump, swept = (float(v) for v in re.search(r"order 1 jumps at (\d+) Hz \(stepped sweep (\d+) Hz", out).groups())
+    assert 0.85 * fn < swept < fn and math.isclose(jump, swept, rel_tol=0.05)
+    assert "error" in subprocess.run([sys.executable, str(EXAMPLES / "run_up.py"), "--pair", str(tmp_path / "none.toml")],
+                                     capture_output=True, text=True, cwd=EXAMPLES).stderr
+
