@@ -121,7 +121,53 @@ class MeshStiffness:
     ``load_share`` has one array per tooth pair that carries load somewhere in the cycle, in the
     order of ``tooth_offset``: offset j is the pair whose pinion tooth has the action angle
     alpha - j 2 pi / z_p (0 is the paper's pair 1, 1 its pair 2; 2 is a third pair, -1 the pair
-    ahead of pair 1).
+    ahead of pair 1). ``to_dict`` is the JSON of ``gear-fmu stiffness --json``, under the same names
+    except where said.
+
+    Attributes
+    ----------
+    pair : str
+        The pair's name.
+    torque : float
+        Pinion torque T [N m].
+    etc : bool
+        With extended tooth contact.
+    foundation, plane : str
+        The fillet-foundation model ("series", "sainsot", "rigid") and the plane ("strain", "stress").
+    involute_contact_ratio, extended_contact_ratio : float
+        epsilon_alpha of the involutes, and the contact ratio with ETC at this torque.
+    contact_bounds : tuple of float
+        phi_1, phi_2 [rad]: where the pair's loaded contact starts and ends.
+    mesh_position : ndarray
+        alpha [rad] over one mesh cycle.
+    mesh_stiffness : ndarray
+        K_m0(alpha, T) [N/m].
+    load_share : tuple of ndarray
+        rho_j per tooth pair of ``tooth_offset`` (JSON ``load_share``, a list of lists).
+    approach : ndarray
+        The loaded STE Delta [m] (JSON ``static_transmission_error``).
+    mean_stiffness : float
+        K0 [N/m].
+    harmonic_amplitude, harmonic_phase : ndarray
+        K_n [N/m] and psi_n [rad] of the orders 1..N (JSON ``harmonics``: {order, amplitude, phase}).
+    equivalent_mass : float
+        m_e [kg].
+    natural_frequency : float
+        sqrt(K0 / m_e) / 2 pi [Hz].
+    elapsed_seconds : float
+        Wall time [s].
+    beta : tuple of float
+        beta_1..beta_4 [rad], the action angles of the mesh cycle's involute events
+        (:mod:`model.geometry`): tooth pair 1 at the pitch point, tooth 2 entering, tooth 1
+        leaving, and the cycle's end beta_1 + 2 pi / z_p.
+    tooth_offset : tuple of int
+        The tooth pairs that carry load somewhere in the cycle (see above).
+    pairs_in_contact : ndarray
+        Loaded tooth pairs at each position.
+    unloaded_transmission_error : ndarray
+        epsilon [m] per position (zero without modifications).
+
+    The JSON adds ``ste_peak_to_peak`` and ``ste_peak_to_peak_truncated`` (the properties) [m].
     """
 
     pair: str

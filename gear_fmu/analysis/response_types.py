@@ -95,7 +95,38 @@ class ResponseSettings:
 
 @dataclass(frozen=True)
 class Orbit:
-    """One periodic orbit: its start state at x = 0 and what it looks like (SI units)."""
+    """One periodic orbit: its start state at x = 0 and what it looks like (SI units). In the JSON of
+    ``gear-fmu response --json`` the orbits of a branch are columns under the same names (``stable``
+    and ``arms`` included; ``multipliers`` as [re, im] pairs).
+
+    Attributes
+    ----------
+    mesh_frequency : float
+        f_m [Hz].
+    dte, dte_rate : float
+        q [m] and dq/dt [m/s] at the mesh phase x = 0: the orbit's start state.
+    multipliers : tuple of complex
+        The Floquet multipliers, the eigenvalues of the monodromy matrix, the larger modulus first.
+    amplitudes : tuple of float
+        A_1, A_2, A_3 [m], mesh orders 1-3 over the orbit's period.
+    mean_dte : float
+        The mean of q [m].
+    rms : float
+        The plain rms of q - mean [m].
+    separation : bool
+        The teeth apart somewhere on the orbit: a sample apart, or ``contact_margin`` < 0.
+    back_contact : bool
+        The back flank in contact somewhere: a sample on it, or ``back_margin`` > 0.
+    contact_margin : float
+        min (u - b) over the orbit [m], u = q - epsilon (< 0: the drive flank let go), from the
+        contact record refined by :func:`least_on_orbit`.
+    cycles : int
+        Mesh cycles per period of the orbit (2 for a period-doubled one).
+    subharmonic : float
+        The amplitude of q at f_m / 2 [m] (0 unless ``cycles`` is even).
+    back_margin : float
+        max (-u - b) over the orbit [m] (> 0: the back flank touches).
+    """
 
     mesh_frequency: float  # [Hz]
     dte: float  # q at x = 0 [m]
@@ -149,7 +180,21 @@ class Orbit:
 @dataclass(frozen=True)
 class SpecialPoint:
     """A special point of a branch: the orbit located there is ``orbits[index]`` of the result,
-    between the two orbits whose indicator had opposite signs."""
+    between the two orbits whose indicator had opposite signs. The JSON has the same names.
+
+    Attributes
+    ----------
+    kind : str
+        "fold" (df_m/ds = 0), "period-doubling" (a multiplier at -1), "torus" (a complex pair on the
+        unit circle), "grazing" (min(u - b) = 0: the drive flank's first contact loss) or
+        "back-contact" (max(-u - b) = 0: the back flank starts or stops touching).
+    mesh_frequency : float
+        f_m of the located orbit [Hz].
+    arms : float
+        Its A_rms [m].
+    index : int
+        Its position in ``ResponseResult.orbits``.
+    """
 
     kind: str  # "fold", "period-doubling", "torus", "grazing" or "back-contact"
     mesh_frequency: float  # [Hz]
@@ -162,7 +207,36 @@ class SpecialPoint:
 
 @dataclass
 class ResponseResult:
-    """A continuation of one pair at one torque."""
+    """A continuation of one pair at one torque; ``to_dict`` is the JSON of ``gear-fmu response
+    --json``, under the same names except where said.
+
+    Attributes
+    ----------
+    pair : str
+        The pair's name.
+    torque : float
+        Pinion torque T [N m].
+    etc : bool
+        With extended tooth contact.
+    natural_frequency : float
+        f_n [Hz] at the torque.
+    settings : ResponseSettings
+        What the continuation was asked for.
+    via : str
+        "direct" or "fmu".
+    orbits : list of Orbit
+        Every orbit in arclength order, the special points' orbits among them; the JSON has them
+        as ``branches`` instead (:meth:`branches`: runs of one stability, each ``stable`` with the
+        orbits' columns).
+    special_points : list of SpecialPoint
+        Folds, period doublings, tori, grazing and back-contact points (``special_points``).
+    integrated_cycles : int
+        Mesh cycles the period maps integrated.
+    elapsed_seconds : float
+        Wall time [s].
+    stopped : str
+        Why the continuation ended.
+    """
 
     pair: str
     torque: float

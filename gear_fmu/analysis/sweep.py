@@ -122,7 +122,28 @@ class SweepSettings:
 
 @dataclass
 class Branch:
-    """One sweep direction; arrays indexed like ``mesh_frequency``."""
+    """One sweep direction; arrays indexed like ``mesh_frequency``. In the JSON (``gear-fmu sweep
+    --json``) a branch is ``up`` or ``down``, each attribute a list under its own name.
+
+    Attributes
+    ----------
+    direction : str
+        "up" or "down".
+    mesh_frequency : ndarray
+        The swept mesh frequencies f_m [Hz], in the order stepped.
+    arms : ndarray
+        A_rms = sqrt(A_1^2 + A_2^2 + A_3^2) [m] of the recorded DTE (Section 5.2).
+    rms : ndarray
+        The plain rms of q - mean over the record [m].
+    amplitudes : ndarray
+        (n, 3): the amplitudes A_1, A_2, A_3 [m] of mesh orders 1-3 (exact DFT over whole cycles).
+    mean_dte : ndarray
+        The mean DTE [m].
+    separation : ndarray
+        bool: the teeth apart at some recorded sample.
+    back_contact : ndarray
+        bool: the back flank in contact at some recorded sample.
+    """
 
     direction: str
     mesh_frequency: np.ndarray
@@ -161,7 +182,30 @@ class Branch:
 
 @dataclass
 class SweepResult:
-    """A sweep of one pair at one torque (SI units)."""
+    """A sweep of one pair at one torque (SI units); ``to_dict`` is the JSON of ``gear-fmu sweep --json``.
+
+    Attributes
+    ----------
+    pair : str
+        The pair's name.
+    torque : float
+        Pinion torque T [N m].
+    etc : bool
+        With extended tooth contact.
+    natural_frequency : float
+        f_n = sqrt(K0 / m_e) / 2 pi [Hz] at the torque (``natural_frequency``).
+    settings : SweepSettings
+        What was swept (``settings``; its cycle counts also as ``transient_cycles``,
+        ``recorded_cycles``, ``samples_per_cycle``).
+    via : str
+        "direct" (in process) or "fmu" (through fmpy).
+    up, down : Branch or None
+        The branches stepped up and down (``up``, ``down``; an empty list each where not swept).
+    elapsed_seconds : float
+        Wall time of the sweep [s].
+
+    The JSON adds ``jump_up`` and ``jump_down``: :meth:`jumps` of each direction [Hz].
+    """
 
     pair: str
     torque: float
