@@ -3,6 +3,7 @@ and their sidebands in the DTE and shaft-torque spectra, and the system's modes 
 eigenvalues of the linearised lumped model.
 
     python examples/two_stage_gearbox.py [--master libcosim|fmpy|fmpy-ramp|fmpy-iterate|me] [--runtime python|native]
+                                         [--pair PAIR] [--pair2 PAIR]
                                          [--step H] [--json] [--plot FILE.png]
 
 motor -> stage 1 (built-in pair reducer-25-50, 2:1) -> intermediate shaft (gear 1 body and a
@@ -44,8 +45,9 @@ OPERATING = {"stop_time": 0.15, "step": 5e-6, "window": 0.05}  # 1e-5 s: the sta
 RING = {"stop_time": 0.04, "step": 2e-6}
 
 
-def build_fmus(folder: Path | None = None, runtime: str = "python") -> dict[str, Path]:
-    return two_stage_fmus(runtime, folder)
+def build_fmus(folder: Path | None = None, runtime: str = "python", pair=None, pair2=None) -> dict[str, Path]:
+    """The five FMUs; ``pair`` and ``pair2`` (a built-in name or a pair file) replace stage 1 and 2."""
+    return two_stage_fmus(runtime, folder, pair, pair2)
 
 
 def tables(paths):
@@ -173,7 +175,7 @@ def plot(run: dict, mode: dict, path: Path) -> Path:
         for f0 in mode["lumped"]:
             ax.axvline(f0, color="0.5", lw=0.8, ls=":")
         ax.set_ylabel(labels[name])
-        ax.set_xlim(0, 6000)
+        ax.set_xlim(0, max(6000.0, 1.2 * max(mode["lumped"]), 2.2 * max(fm1, fm2)))
         ax.set_ylim(a.max() * scale * 1e-6, a.max() * scale * 3)
         ax.grid(alpha=0.3)
     axes[0].set_title(f"Two-stage reducer at w_L = {run['load_speed']:.1f} rad/s: f_m1 = {fm1:.0f} Hz, f_m2 = {fm2:.0f} Hz "
@@ -194,6 +196,8 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true", help="print modes and mesh frequencies as JSON")
     ap.add_argument("--plot", metavar="FILE.png", help="plot the spectra")
     ap.add_argument("--out", default=None, help="folder for the companion FMUs (default: the gear-fmu cache)")
+    ap.add_argument("--pair", default=None, help="stage 1's pair: a built-in name or a pair file (default reducer-25-50)")
+    ap.add_argument("--pair2", default=None, help="stage 2's pair (default hcr-40-60)")
     args = ap.parse_args(argv)
     master = args.master
     if master == "libcosim" and not libcosim_available():
@@ -206,7 +210,10 @@ def main(argv=None) -> int:
     if master in ("me", "fmpy-ramp", "fmpy-iterate") and args.runtime != "native":
         ap.error(f"--master {master} needs --runtime native (the PythonFMU runtime offers co-simulation only, "
                  "without input derivatives)")
-    paths = build_fmus(Path(args.out) if args.out else None, args.runtime)
+    try:
+        paths = build_fmus(Path(args.out) if args.out else None, args.runtime, args.pair, args.pair2)
+    except (OSError, ValueError) as exc:  # a pair file that does not load, a table the pair cannot carry
+        ap.error(str(exc))
     try:
         mode = modes(paths, master, args.step or RING["step"])
         run = operating(paths, master, args.step or OPERATING["step"])

@@ -36,8 +36,9 @@ def paths(drivetrain, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def runs(drivetrain, paths):
-    """(series, summary) of the full transient for the cases the tests compare."""
-    cases = {("libcosim", "pinion", "python"), ("fmpy", "pinion", "python"), ("libcosim", "paper", "python"),
+    """(series, summary) of the full transient for the cases the tests compare. The paper mass model
+    runs on the native FMUs (the same trajectories as the Python ones, bit for bit: see below)."""
+    cases = {("libcosim", "pinion", "python"), ("fmpy", "pinion", "python"), ("libcosim", "paper", "native"),
              ("libcosim", "pinion", "native")}
     return {case: drivetrain.run(paths[case[2]], case[0], case[1]) for case in cases}
 
@@ -77,7 +78,7 @@ def test_transient_energy_balance_closes_with_the_pinion_mass_model(runs, master
 
 def test_paper_mass_model_does_not_conserve_the_drivetrains_energy(runs):
     pinion = runs[("libcosim", "pinion", "python")][1]["energy"]["balance_error"]
-    paper = runs[("libcosim", "paper", "python")][1]["energy"]["balance_error"]
+    paper = runs[("libcosim", "paper", "native")][1]["energy"]["balance_error"]
     assert abs(paper) > 10 * abs(pinion)
 
 
@@ -98,10 +99,16 @@ def test_doubling_the_damping_changes_the_dissipation_the_audit_checks(drivetrai
     response falls as c rises), still matches c <q'^2> and the balance still closes. With epsilon
     (the default) the STE excites less than W / K_m alone, the loss drops from 1.26 to 0.85 J and is
     ring-down energy almost entirely: doubling zeta moves it by 2 % only, so it could not show here
-    that the audit sees the damping; both balances close all the same (the other tests)."""
+    that the audit sees the damping; both balances close all the same (the other tests). The two
+    runs use the native FMUs, whose trajectories are the Python ones bit for bit (see below), and
+    only the transient the audit reads."""
     paper = {"unloaded_error_enabled": False}
-    base = drivetrain.run(paths["python"], "libcosim", "pinion", mesh=paper)[1]["energy"]
-    double = drivetrain.run(paths["python"], "libcosim", "pinion", mesh={"damping_ratio": 0.08, **paper})[1]["energy"]
+
+    def energy(mesh):
+        system = drivetrain.drivetrain(paths["native"], "pinion", mesh=mesh)
+        return drivetrain.energy_audit(drivetrain.simulate(system, "libcosim"))
+
+    base, double = energy(paper), energy({"damping_ratio": 0.08, **paper})
     assert abs(double["mesh_dissipation"] / base["mesh_dissipation"] - 1) > 0.1
     for e in (base, double, runs[("libcosim", "pinion", "python")][1]["energy"]):
         assert e["sampled_dissipation"] == pytest.approx(e["mesh_dissipation"], rel=1e-2)
@@ -118,7 +125,7 @@ def test_mesh_mode_lands_on_the_two_inertia_model(runs, master):
     assert s["lumped_mode_frequency"] == pytest.approx(2681.0, rel=1e-3)
     assert s["mesh_mode_frequency"] == pytest.approx(s["lumped_mode_frequency"], rel=5e-3)
     if master == "libcosim":
-        paper = runs[("libcosim", "paper", "python")][1]
+        paper = runs[("libcosim", "paper", "native")][1]
         assert paper["mesh_mode_frequency"] / paper["lumped_mode_frequency"] > 1.2
 
 

@@ -19,7 +19,9 @@ def gearbox(tmp_path_factory):
     spec.loader.exec_module(module)
     mp = pytest.MonkeyPatch()
     mp.setenv("GEAR_FMU_CACHE", str(tmp_path_factory.mktemp("cache")))
-    paths = module.build_fmus(tmp_path_factory.mktemp("fmus"))
+    # the native FMUs: the same trajectories as the Python ones, bit for bit (tests/test_native.py,
+    # and tests/test_companions.py for this very system), in a third of the time
+    paths = module.build_fmus(tmp_path_factory.mktemp("fmus"), "native")
     mp.undo()
     return module, paths
 
