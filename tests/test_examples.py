@@ -170,7 +170,7 @@ def test_a_users_pair_file_runs_through_the_examples_that_take_one(tmp_path):
     out = run_example("fig_response", tmp_path, args=("--pair", str(pair_file)))
     folds = [float(f) for line in re.findall(r"folds at ([\d., ]+) Hz", out) for f in line.split(", ")]
     assert folds and max(folds) > 0.85 * fn and all(f < 1.2 * fn for f in folds)
-    out = run_example("run_up", tmp_path, args=("--pair", str(pair_file)))
+    out = run_example("run_up", tmp_path, args=("--pair", str(pair_file), "--rate", "3000"))
     jump, swept = (float(v) for v in re.search(r"order 1 jumps at (\d+) Hz \(stepped sweep (\d+) Hz", out).groups())
     assert 0.85 * fn < swept < fn and math.isclose(jump, swept, rel_tol=0.05)
     assert "error" in subprocess.run([sys.executable, str(EXAMPLES / "run_up.py"), "--pair", str(tmp_path / "none.toml")],
