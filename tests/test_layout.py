@@ -125,3 +125,30 @@ def test_no_import_runs_up_a_floor():
                 or (a.startswith("gear_fmu.runtime") and b.startswith("gear_fmu")
                     and not b.startswith("gear_fmu.runtime") and b != "gear_fmu.export.variables"))
     assert up == []
+
+
+def test_the_native_models_units_call_only_those_below_them():
+    """The gear-mesh model's C units (native_export.MODEL_UNITS) in their floors, gm_internal.h's
+    order: gm_tables.c, gearmesh.c, gm_exchange.c, gm_step.c, gm_variables.c, gm_validate.c (and
+    gm_state.c, which every model shares, beside them). A unit may call a gm_ function defined in a
+    unit below its own, never one above or on its floor: no cycle among them. The functions are
+    read from the sources: a definition starts a line with its return type, a call is the name and
+    a parenthesis anywhere else."""
+    import re
+
+    from gear_fmu.export.native_sources import MODEL_UNITS
+
+    floors = ["gm_tables.c", "gearmesh.c", "gm_exchange.c", "gm_step.c", "gm_variables.c", "gm_validate.c"]
+    assert set(MODEL_UNITS) == set(floors) | {"gm_state.c"}
+    native = ROOT / "gear_fmu" / "native"
+    sources = {unit: native.joinpath(unit).read_text() for unit in MODEL_UNITS}
+    definition = re.compile(r"^(?:const )?[a-z_]+ \**\(?\**(gm_\w+)\(", re.M)
+    defined = {name: unit for unit, text in sources.items() for name in definition.findall(text)}
+    assert {"gm_coefficient_table", "gm_take_inputs", "gm_me_evaluate", "gm_do_step", "gm_settable"} <= set(defined)
+    for unit in floors:
+        text = definition.sub("", sources[unit])  # the unit's own definitions are not calls
+        for name in set(re.findall(r"\b(gm_\w+)\(", text)):
+            home = defined.get(name)
+            if home is None or home == unit or home == "gm_state.c":
+                continue
+            assert floors.index(home) < floors.index(unit), f"{unit} calls {name} of {home}, a floor above"

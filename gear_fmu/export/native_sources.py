@@ -26,7 +26,7 @@ GENERATION_TOOL = "gear-fmu native exporter"
 MODEL_UNITS = (
     "gearmesh.c",
     "gm_exchange.c",
-    "gm_ramp.c",
+    "gm_step.c",
     "gm_variables.c",
     "gm_validate.c",
     "gm_tables.c",

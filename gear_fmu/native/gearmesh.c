@@ -1,6 +1,7 @@
 /*
  * gearmesh.c - the instance of the native gear-mesh FMU: its parameters and their checks, the
- * coefficients of a torque, initialisation, and the co-simulation step with its direct feedthrough.
+ * coefficients of a torque, initialisation, the inputs a step or a point takes, and co-simulation's
+ * direct feedthrough.
  *
  * The integrator is gear_fmu/runtime/kernel.py written in C, operation for operation, and the
  * instance logic is gear_fmu/runtime/slave.py's: the same coefficient interpolation, sub-step rule,
@@ -277,7 +278,7 @@ gm_status gm_torque_coefficients(gm_model *m, double torque) {
    Error for one that is not finite (refusal names the consequence), the coefficients of a new
    torque with a Warning once per excursion above the table, a notice for a reversed speed, and the
    phase rate and line speed of the gear speed. */
-static gm_status take_inputs(gm_model *m, const char *refusal) {
+gm_status gm_take_inputs(gm_model *m, const char *refusal) {
     gm_data *d = &m->d;
     double *p = d->params;
     double torque = d->pinion_torque, speed = d->gear_speed;
@@ -306,7 +307,7 @@ static gm_status take_inputs(gm_model *m, const char *refusal) {
 /* Hold the set gear speed in the state, the one the kernel integrates with. With the pinion mass
    model w_p is the state, so a new gear speed changes q' = R_bp w_p - R_bg w_g at once
    (slave.py's _hold_gear_speed). */
-static void hold_gear_speed(gm_data *d) {
+void gm_hold_gear_speed(gm_data *d) {
     double speed = d->gear_speed;
     if (d->mass_model == 1 && speed != d->state[GM_GEAR_SPEED]) {
         d->state[GM_DTE_RATE] = d->state[GM_DTE_RATE] - GM_BASE_RADIUS_GEAR * (speed - d->state[GM_GEAR_SPEED]);
@@ -317,56 +318,22 @@ static void hold_gear_speed(gm_data *d) {
 /* take_inputs, then hold_gear_speed: the inputs as a step starts from them (Model Exchange's points,
    co-simulation's outputs read after a new input). */
 gm_status gm_sync_inputs(gm_model *m, const char *refusal) {
-    gm_status status = take_inputs(m, refusal);
-    if (status <= GM_WARNING) hold_gear_speed(&m->d);
+    gm_status status = gm_take_inputs(m, refusal);
+    if (status <= GM_WARNING) gm_hold_gear_speed(&m->d);
     return status;
 }
 
-gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
-    gm_data *d = &m->d;
-    gm_status status;
-    double *p = d->params;
-    double rate, fm_step, fn_step;
-    int ramp;
-    *last_time = d->state[GM_TIME];
-    if (d->model_exchange) {
-        gm_log(m, GM_ERROR, "doStep is a co-simulation function; this instance was instantiated for Model Exchange");
+/* Outputs before the first step are calculated from the current parameters and inputs. */
+gm_status gm_refresh_calculated(gm_model *m) {
+    char problem[512];
+    if (m->d.phase >= GM_STEPPING) return GM_OK;
+    if (gm_parameter_problem(&m->d, problem, sizeof problem)) {
+        gm_log(m, GM_ERROR, "outputs cannot be calculated: invalid parameter: %s", problem);
         return GM_ERROR;
     }
-    status = gm_step_problem(m, current_time, step_size);
-    if (status != GM_OK) return status;
-    status = take_inputs(m, "; step refused, state kept");
-    if (status > GM_WARNING) return status;
-    ramp = d->torque_rate != 0.0 || d->speed_rate != 0.0 || d->torque_accel != 0.0 || d->speed_accel != 0.0;
-    rate = p[GM_PHASE_RATE];
-    fn_step = d->fn_step;
-    if (ramp) gm_ramp_limits(d, step_size, &rate, &fn_step); /* at the inputs' extremes over the step */
-    fm_step = rate != 0.0 ? GM_TWO_PI / (d->steps_per_cycle * fabs(rate)) : HUGE_VAL;
-    p[GM_MAX_STEP] = python_fmin(fm_step, fn_step);
-    if (step_size > GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]) { /* no division: the limit may be 0 */
-        gm_log(m, GM_DISCARD,
-               "communication step %g s needs more than %.0f sub-steps (sub-step %.3g s); use a step below %.3g s",
-               step_size, GM_MAX_SUBSTEPS_PER_CALL, p[GM_MAX_STEP], GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]);
-        return GM_DISCARD;
-    }
-    if (ramp) return gm_ramp_step(m, current_time, step_size, last_time, status);
-    {
-        /* The kernel writes the state back only when the step ended finite. */
-        double saved_time = d->state[GM_TIME], saved_rate = d->state[GM_DTE_RATE], saved_speed = d->state[GM_GEAR_SPEED];
-        d->state[GM_TIME] = current_time;
-        hold_gear_speed(d);
-        if (advance(d->state, d->coef, d->active_harmonics, p, gm_knots_of(d), step_size) < 0) {
-            d->state[GM_TIME] = saved_time;
-            d->state[GM_DTE_RATE] = saved_rate;
-            d->state[GM_GEAR_SPEED] = saved_speed;
-            gm_log(m, GM_DISCARD, "the integration diverged in the step at t = %g s; step refused, state kept", current_time);
-            return GM_DISCARD;
-        }
-    }
-    d->output_torque = d->pinion_torque;
-    d->output_speed = d->gear_speed;
-    *last_time = d->state[GM_TIME];
-    return status;
+    gm_initialize_state(&m->d);
+    m->d.state[GM_TIME] = m->d.start_time;
+    return GM_OK;
 }
 
 /* Co-simulation's direct feedthrough, the one Model Exchange has (and the one ModelStructure

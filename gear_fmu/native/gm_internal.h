@@ -6,9 +6,10 @@
  * functions the FMU's own name, as it does the interface's.
  *
  * The model's files (the same code as one file, split by job; gear_fmu.export.native_export's
- * MODEL_UNITS): gearmesh.c the instance and its co-simulation step, gm_exchange.c Model Exchange,
- * gm_ramp.c input derivatives, gm_variables.c the variables, gm_validate.c the check of a restored
- * state, gm_tables.c the tables; gm_state.c the life cycle and FMU states every model shares.
+ * MODEL_UNITS), each calling only those above it in this list: gm_tables.c the tables; gearmesh.c
+ * the instance and its inputs; gm_exchange.c Model Exchange; gm_step.c the co-simulation step,
+ * with and without input derivatives; gm_variables.c the variables; gm_validate.c the check of a
+ * restored state; gm_state.c the life cycle and FMU states every model shares.
  */
 #ifndef GM_INTERNAL_H
 #define GM_INTERNAL_H
@@ -49,6 +50,14 @@ enum { KN_TORQUE = GM_CONTINUOUS_STATES, KN_SPEED, KN_COUNT };
 
 GM_HIDDEN_BEGIN
 /* gearmesh.c, the instance */
+/* Outputs before the first step are calculated from the current parameters and inputs. */
+gm_status gm_refresh_calculated(gm_model *m);
+/* The inputs of the step ahead (co-simulation) or of the point the solver asks for (Model Exchange):
+   Error for one that is not finite (refusal names the consequence), else the coefficients of a new
+   torque and the phase rate of the gear speed. */
+gm_status gm_take_inputs(gm_model *m, const char *refusal);
+/* Hold the set gear speed in the state (with the pinion mass model, the jump of q' it makes). */
+void gm_hold_gear_speed(gm_data *d);
 /* w_p = (R_bg w_g + q') / R_bp [rad/s]; the pinion model uses the gear speed its state was integrated with. */
 double gm_pinion_speed(const gm_data *d);
 /* The hunting table of the instance's ETC setting, or NULL for a one-cycle FMU. */
@@ -90,19 +99,7 @@ void gm_me_evaluate(const gm_data *d, const double *seed, double *value, double 
 /* me_sync, then me_evaluate without a seed, the outputs stored in the state as advance stores them. */
 gm_status gm_me_refresh(gm_model *m, double *value);
 
-/* gm_ramp.c, input derivatives */
-/* The sub-step limits of a step with input derivatives, at the inputs' extremes over the step (its
-   ends and a parabola's vertex inside it): *rate the largest |x'| [rad/s] and *fn_step the smallest
-   natural-frequency limit [s] (gm_do_step's, which holds them otherwise). */
-void gm_ramp_limits(const gm_data *d, double step_size, double *rate, double *fn_step);
-/* A communication step with input derivatives: the Model Exchange right-hand side under RK4
-   (gm_advance_ramp) from current_time, the derivatives then cleared (FMI 2.0: they hold for one
-   step); status is the status of the inputs taken. */
-gm_status gm_ramp_step(gm_model *m, double current_time, double step_size, double *last_time, gm_status status);
-
 /* gm_variables.c, the variables */
-/* Outputs before the first step are calculated from the current parameters and inputs. */
-gm_status gm_refresh_calculated(gm_model *m);
 gm_status gm_unknown(const gm_model *m, const char *type, unsigned int vr);
 /* May a variable of this kind be set now? Logs and returns GM_ERROR when not. */
 gm_status gm_settable(const gm_model *m, const char *name, int is_parameter);

@@ -10,19 +10,6 @@
 #include <stdio.h>
 #include <string.h>
 
-/* Outputs before the first step are calculated from the current parameters and inputs. */
-gm_status gm_refresh_calculated(gm_model *m) {
-    char problem[512];
-    if (m->d.phase >= GM_STEPPING) return GM_OK;
-    if (gm_parameter_problem(&m->d, problem, sizeof problem)) {
-        gm_log(m, GM_ERROR, "outputs cannot be calculated: invalid parameter: %s", problem);
-        return GM_ERROR;
-    }
-    gm_initialize_state(&m->d);
-    m->d.state[GM_TIME] = m->d.start_time;
-    return GM_OK;
-}
-
 gm_status gm_unknown(const gm_model *m, const char *type, unsigned int vr) {
     gm_log(m, GM_ERROR, "value reference %u is not %s variable of this FMU", vr, type);
     return GM_ERROR;
@@ -262,4 +249,23 @@ gm_status gm_set_boolean(gm_model *m, unsigned int vr, int value) {
     case VR_STATIC_START: GM_SET(static_start, "static_start", 1);
     default: return gm_unknown(m, "a Boolean", vr);
     }
+}
+
+/* fmi2SetRealInputDerivatives (orders 1 and 2): they hold for the next communication step only
+   (gm_step.c integrates them). */
+gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, double value) {
+    gm_status status = gm_settable(m, vr == VR_PINION_TORQUE ? "pinion_torque's derivative" : "an input derivative", 0);
+    if (status != GM_OK) return status;
+    if (vr != VR_PINION_TORQUE && vr != VR_GEAR_SPEED) {
+        gm_log(m, GM_ERROR, "value reference %u has no input derivative: only pinion_torque and gear_speed are inputs", vr);
+        return GM_ERROR;
+    }
+    status = gm_input_derivative_allowed(m, vr == VR_PINION_TORQUE ? "pinion_torque" : "gear_speed", order, value);
+    if (status != GM_OK) return status;
+    if (vr == VR_PINION_TORQUE) {
+        *(order == 1 ? &m->d.torque_rate : &m->d.torque_accel) = value;
+    } else {
+        *(order == 1 ? &m->d.speed_rate : &m->d.speed_accel) = value;
+    }
+    return GM_OK;
 }

@@ -1,7 +1,8 @@
 /*
- * gm_ramp.c - co-simulation steps with input derivatives (fmi2SetRealInputDerivatives, orders 1 and
- * 2): the inputs' polynomials over a step, their sub-step limits, and the Model Exchange right-hand
- * side integrated under RK4 with located contact edges.
+ * gm_step.c - the co-simulation step (gm_do_step): over held inputs, the kernel's sub-stepped advance;
+ * with input derivatives (fmi2SetRealInputDerivatives, orders 1 and 2), the inputs' polynomials over
+ * the step, their sub-step limits, and the Model Exchange right-hand side integrated under RK4 with
+ * located contact edges.
  */
 #include "gm_internal.h"
 
@@ -179,7 +180,7 @@ static int advance_ramp(gm_model *m, double duration, gm_status *status) {
 /* The sub-step limits of a step with input derivatives, at the inputs' extremes over the step (its
    ends and a parabola's vertex inside it): *rate the largest |x'| [rad/s] and *fn_step the smallest
    natural-frequency limit [s] (gm_do_step's, which holds them otherwise). */
-void gm_ramp_limits(const gm_data *d, double step_size, double *rate, double *fn_step) {
+static void ramp_limits(const gm_data *d, double step_size, double *rate, double *fn_step) {
     double t_ends[3] = {step_size, 0.0, 0.0};
     int k, n_ends = 1 + vertex_in(d->speed_rate, d->speed_accel, step_size, &t_ends[1]);
     for (k = 0; k < n_ends; ++k) {
@@ -193,7 +194,7 @@ void gm_ramp_limits(const gm_data *d, double step_size, double *rate, double *fn
 /* A communication step with input derivatives: the Model Exchange right-hand side under RK4
    (gm_advance_ramp) from current_time, the derivatives then cleared (FMI 2.0: they hold for one
    step); status is the status of the inputs taken. */
-gm_status gm_ramp_step(gm_model *m, double current_time, double step_size, double *last_time, gm_status status) {
+static gm_status ramp_step(gm_model *m, double current_time, double step_size, double *last_time, gm_status status) {
     gm_data *d = &m->d;
     gm_status end = GM_OK;
     d->state[GM_TIME] = current_time;
@@ -212,19 +213,52 @@ gm_status gm_ramp_step(gm_model *m, double current_time, double step_size, doubl
     return end > status ? end : status;
 }
 
-gm_status gm_set_input_derivative(gm_model *m, unsigned int vr, int order, double value) {
-    gm_status status = gm_settable(m, vr == VR_PINION_TORQUE ? "pinion_torque's derivative" : "an input derivative", 0);
-    if (status != GM_OK) return status;
-    if (vr != VR_PINION_TORQUE && vr != VR_GEAR_SPEED) {
-        gm_log(m, GM_ERROR, "value reference %u has no input derivative: only pinion_torque and gear_speed are inputs", vr);
+/* One communication step (doStep): the kernel's advance over the held inputs, or with input
+   derivatives the Model Exchange right-hand side under RK4 (ramp_step); the state is kept when the
+   step is refused or diverges. */
+gm_status gm_do_step(gm_model *m, double current_time, double step_size, double *last_time) {
+    gm_data *d = &m->d;
+    gm_status status;
+    double *p = d->params;
+    double rate, fm_step, fn_step;
+    int ramp;
+    *last_time = d->state[GM_TIME];
+    if (d->model_exchange) {
+        gm_log(m, GM_ERROR, "doStep is a co-simulation function; this instance was instantiated for Model Exchange");
         return GM_ERROR;
     }
-    status = gm_input_derivative_allowed(m, vr == VR_PINION_TORQUE ? "pinion_torque" : "gear_speed", order, value);
+    status = gm_step_problem(m, current_time, step_size);
     if (status != GM_OK) return status;
-    if (vr == VR_PINION_TORQUE) {
-        *(order == 1 ? &m->d.torque_rate : &m->d.torque_accel) = value;
-    } else {
-        *(order == 1 ? &m->d.speed_rate : &m->d.speed_accel) = value;
+    status = gm_take_inputs(m, "; step refused, state kept");
+    if (status > GM_WARNING) return status;
+    ramp = d->torque_rate != 0.0 || d->speed_rate != 0.0 || d->torque_accel != 0.0 || d->speed_accel != 0.0;
+    rate = p[GM_PHASE_RATE];
+    fn_step = d->fn_step;
+    if (ramp) ramp_limits(d, step_size, &rate, &fn_step); /* at the inputs' extremes over the step */
+    fm_step = rate != 0.0 ? GM_TWO_PI / (d->steps_per_cycle * fabs(rate)) : HUGE_VAL;
+    p[GM_MAX_STEP] = python_fmin(fm_step, fn_step);
+    if (step_size > GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]) { /* no division: the limit may be 0 */
+        gm_log(m, GM_DISCARD,
+               "communication step %g s needs more than %.0f sub-steps (sub-step %.3g s); use a step below %.3g s",
+               step_size, GM_MAX_SUBSTEPS_PER_CALL, p[GM_MAX_STEP], GM_MAX_SUBSTEPS_PER_CALL * p[GM_MAX_STEP]);
+        return GM_DISCARD;
     }
-    return GM_OK;
+    if (ramp) return ramp_step(m, current_time, step_size, last_time, status);
+    {
+        /* The kernel writes the state back only when the step ended finite. */
+        double saved_time = d->state[GM_TIME], saved_rate = d->state[GM_DTE_RATE], saved_speed = d->state[GM_GEAR_SPEED];
+        d->state[GM_TIME] = current_time;
+        gm_hold_gear_speed(d);
+        if (advance(d->state, d->coef, d->active_harmonics, p, gm_knots_of(d), step_size) < 0) {
+            d->state[GM_TIME] = saved_time;
+            d->state[GM_DTE_RATE] = saved_rate;
+            d->state[GM_GEAR_SPEED] = saved_speed;
+            gm_log(m, GM_DISCARD, "the integration diverged in the step at t = %g s; step refused, state kept", current_time);
+            return GM_DISCARD;
+        }
+    }
+    d->output_torque = d->pinion_torque;
+    d->output_speed = d->gear_speed;
+    *last_time = d->state[GM_TIME];
+    return status;
 }
