@@ -61,3 +61,16 @@ def test_default_executor_and_errors(cache):
         plot_contour(results, "unused.png")
     with pytest.raises(ValueError, match="at least one case"):
         run_study([], SETTINGS)
+
+
+def test_a_study_takes_a_gear_pair_as_it_takes_a_name():
+    """A GearPair, and the built-in name with the same field overridden, give the same sweep bit for
+    bit; overrides on a GearPair are refused, saying what to do instead."""
+    from model import load_pair
+
+    pair = load_pair("B-1.37", {"damping_ratio": 0.05})
+    cases = [StudyCase(pair, 170.0), StudyCase("B-1.37", 170.0, overrides=(("damping_ratio", 0.05),))]
+    results = run_study(cases, SETTINGS, via="direct")
+    assert results[0].pair == "B-1.37" and np.array_equal(results[0].up.arms, results[1].up.arms)
+    with pytest.raises(ValueError, match="taken as it is"):
+        run_study([StudyCase(pair, 170.0, overrides=(("damping_ratio", 0.1),))], SETTINGS)

@@ -19,15 +19,18 @@ from dataclasses import dataclass, field
 from gear_fmu.analysis.response import ResponseResult, ResponseSettings, frequency_response
 from gear_fmu.analysis.sweep import SweepResult, SweepSettings, run_sweep
 from gear_fmu.fmu_info import tables_from_fmu
+from model import GearPair
 
 __all__ = ["StudyCase", "StudyResults", "run_study", "study_rows", "fold_rows", "warm_kernel"]
 
 
 @dataclass(frozen=True)
 class StudyCase:
-    """One sweep of a study: a pair (built-in name or TOML path), a pinion torque [N m], ETC on/off."""
+    """One sweep of a study: a pair (a built-in name, a pair file, or a :class:`model.GearPair`), a
+    pinion torque [N m], ETC on/off, and overrides of the pair's fields (for a name or a file; a
+    GearPair is taken as it is)."""
 
-    pair: str
+    pair: str | GearPair
     torque: float
     etc: bool = True
     overrides: tuple = field(default_factory=tuple)  # ((key, value), ...) pair-field overrides
@@ -88,6 +91,20 @@ def warm_kernel() -> None:
     kernel.interpolate(np.array([0.0, 1.0]), np.zeros((2, 6)), 0.5, np.zeros(6))
 
 
+def _case_pair(case: StudyCase) -> GearPair:
+    """The pair of a case: a GearPair as given, or a name or pair file loaded with its overrides."""
+    from model import load_pair
+
+    if isinstance(case.pair, GearPair):
+        if case.overrides:
+            raise ValueError(
+                f"StudyCase overrides {dict(case.overrides)} apply to a pair's name or file; "
+                f"a GearPair ({case.pair.name!r}) is taken as it is: give it with those fields set"
+            )
+        return case.pair
+    return load_pair(case.pair, dict(case.overrides))
+
+
 def run_study(
     cases: list[StudyCase],
     settings: SweepSettings | None = None,
@@ -125,7 +142,6 @@ def run_study(
     """
     from gear_fmu.export.build import DEFAULT_TORQUE_RANGE
     from gear_fmu.export.cache import cached_fmu
-    from model import load_pair
 
     if kind not in KINDS:
         raise ValueError(f"kind must be 'sweep' or 'response' (got {kind!r})")
@@ -147,9 +163,7 @@ def run_study(
     for case in cases:
         key = (case.pair, case.overrides)
         if key not in sources:
-            fmu = cached_fmu(
-                load_pair(case.pair, dict(case.overrides)), torque_range, runtime=runtime, fmi_version=fmi_version
-            )
+            fmu = cached_fmu(_case_pair(case), torque_range, runtime=runtime, fmi_version=fmi_version)
             sources[key] = str(fmu) if via == "fmu" else tables_from_fmu(fmu)
     if via == "direct":
         from gear_fmu.export.kernel_library import in_process_kernel_library
