@@ -9,17 +9,22 @@ kernel but the equation. The coefficients are the kernel's layout [K0, a_n, b_n,
 """
 
 
+import math
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
 
 def _series(coef, first, harmonics, x, derivative=0):
-    """mean + sum (c_n cos n x + s_n sin n x) from coef[first:], or its first derivative in x."""
-    n = np.arange(1, harmonics + 1)
-    c, s = coef[first + 1:first + 1 + harmonics], coef[first + 1 + harmonics:first + 1 + 2 * harmonics]
-    if derivative:
-        return float(np.sum(n * (s * np.cos(n * x) - c * np.sin(n * x))))
-    return coef[first] + float(np.sum(c * np.cos(n * x) + s * np.sin(n * x)))
+    """mean + sum (c_n cos n x + s_n sin n x) from coef[first:], or its first derivative in x: the
+    terms one by one in plain floats (the solver calls this some 10^6 times; numpy's per-call cost
+    made it the reference's largest)."""
+    total = 0.0 if derivative else float(coef[first])
+    for n in range(1, harmonics + 1):
+        c, s = float(coef[first + n]), float(coef[first + harmonics + n])
+        cn, sn = math.cos(n * x), math.sin(n * x)
+        total += n * (s * cn - c * sn) if derivative else c * cn + s * sn
+    return total
 
 
 def stiffness(coef, harmonics, x):
