@@ -48,9 +48,9 @@ _RUNTIME_IMPORT = re.compile(r"^(\s*)from gear_fmu\.runtime\.(\w+) import (.*)  
 _PACKAGE_IMPORT = re.compile(r"^\s*(from|import) (gear_fmu|model)\b", re.M)
 
 
-def runtime_sources(tables: dict, module_name: str, model_name: str, libraries: dict[str, str]) -> dict[str, str]:
+def runtime_sources(tables: dict, module_name: str, model_name: str) -> dict[str, str]:
     """The Python files of one PythonFMU FMU, {file name: source}: the runtime's modules under the
-    FMU's names, with the build's literals written in (the kernel file and libraries, the tables'
+    FMU's names, with the build's literals written in (the kernel file, the tables'
     file, the variable table, units and dependencies, the class name), the kernel and the exit guard.
 
     Each marked line of a template (``# @...``) must be there exactly once (``substitute``), and
@@ -60,10 +60,6 @@ def runtime_sources(tables: dict, module_name: str, model_name: str, libraries: 
     own = {stem: _RUNTIME_IMPORT.sub(rf"\1from {module_name}_\2 import \3", text) for stem, text in read.items()}
     slave = own["slave"]
     slave = substitute(slave, 'KERNEL_FILE = "kernel.py"  # @kernel-file', f'KERNEL_FILE = "{module_name}_kernel.py"')
-    if libraries:
-        slave = substitute(
-            slave, "KERNEL_LIBRARIES: dict = {}  # @kernel-libraries", f"KERNEL_LIBRARIES = {libraries!r}"
-        )
     slave = substitute(
         slave,
         "from gear_fmu.runtime.exit_guard import hold_library_until_exit  # @exit-guard-import",
@@ -121,7 +117,7 @@ def build_python_fmu(
             launcher_build = pool.submit(compile_launcher, tables["guid"], model_name)
             libraries = compile_kernel_libraries(tables, tmp / "kernels", kernel_module, compiled_kernel, platforms)
             compiled_launcher = launcher_build.result()
-        sources = runtime_sources(tables, module_name, model_name, libraries)
+        sources = runtime_sources(tables, module_name, model_name)
         for name, text in sources.items():
             (tmp / name).write_text(text, encoding="utf-8")
         implementation = tmp / f"{module_name}_slave.py"
@@ -129,6 +125,10 @@ def build_python_fmu(
         script.write_text(entry_module(model_name, implementation.stem), encoding="utf-8")
         tables_files = write_tables(tables, tmp / f"{module_name}_tables.json", f"{module_name}_hunting.npy")
         extra = sorted((tmp / "kernels").iterdir()) if libraries else []  # one folder per platform, under resources/
+        if libraries:  # the slave's map of them (gear_fmu/runtime/slave.py's LIBRARIES_FILE)
+            listed = tmp / "kernels" / "kernel_libraries.json"
+            listed.write_text(json.dumps(libraries, sort_keys=True), encoding="utf-8")
+            extra = [*extra, listed]
         built = builder.build_FMU(
             script,
             dest=tmp / "out",

@@ -72,15 +72,26 @@ TABLES_FILE = "tables.json"  # @tables-file
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 KERNEL_FILE = "kernel.py"  # @kernel-file
-# platform tuple -> the compiled kernel library for it, relative to the resources (set by the exporter)
-KERNEL_LIBRARIES: dict = {}  # @kernel-libraries
-# The same map as a file in the resources, for a slave run in process on tables with a kernel
-# library beside them (gear_fmu.analysis.steppers.DirectStepper); an FMU has the literal instead.
+# The compiled kernel libraries beside the kernel, {platform tuple: path relative to the resources},
+# as a file there: an FMU's (gear_fmu.export.python_export), or the one an in-process slave's tables
+# come with (gear_fmu.analysis.steppers.DirectStepper). Without it, kernel.py.
 LIBRARIES_FILE = "kernel_libraries.json"
 # The kernel in use, loaded by each instance from its own resources (``use_kernel``). Not at import:
 # PythonFMU 0.7 may run this module again for a later instance with a stale __file__ (the folder
 # of an FMU unpacked and deleted before), and a file read failing during the import kills the host.
 kernel: Any = None
+
+
+def _listed_libraries(path):
+    """The map of LIBRARIES_FILE at ``path``, or {} where there is none or it does not read as one
+    (the instance then runs kernel.py: the same results, without the compiled library)."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            listed = json.load(fh)
+    except (OSError, ValueError):
+        return {}
+    ok = isinstance(listed, dict) and all(isinstance(k, str) and isinstance(v, str) for k, v in listed.items())
+    return listed if ok else {}
 
 
 def use_kernel(resources):
@@ -89,12 +100,7 @@ def use_kernel(resources):
     library built for this platform when the FMU has one, else kernel.py."""
     global kernel
     folder = resources if resources and os.path.isfile(os.path.join(resources, KERNEL_FILE)) else _HERE
-    libraries = KERNEL_LIBRARIES
-    listed = os.path.join(folder, LIBRARIES_FILE)
-    if not libraries and os.path.isfile(listed):
-        with open(listed, encoding="utf-8") as fh:
-            libraries = json.load(fh)
-    kernel = select_kernel(folder, KERNEL_FILE, libraries)
+    kernel = select_kernel(folder, KERNEL_FILE, _listed_libraries(os.path.join(folder, LIBRARIES_FILE)))
     return kernel
 
 
