@@ -215,21 +215,28 @@ def model_description(tables: dict, model_identifier: str, token: str, fmi_versi
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8", xml_declaration=False) + b"\n"
 
 
+def _variable_attributes(var: Variable) -> dict[str, str]:
+    """The attributes every FMI version gives a variable: name, value reference, description,
+    causality, variability and, where it has one, initial."""
+    attrs = {
+        "name": var.name,
+        "valueReference": str(var.value_reference),
+        "description": var.description,
+        "causality": var.causality,
+        "variability": var.variability,
+    }
+    if var.initial:
+        attrs["initial"] = var.initial
+    return attrs
+
+
 def _fmi2_variables(root: Element, model_vars: Element, vars_: tuple[Variable, ...], nominals: dict) -> None:
     """FMI 2.0's ScalarVariables (a derivative names its state by index) and ModelStructure: the
     outputs and derivatives with their dependencies, and the initial unknowns."""
     derivative_of = {der: state for state, der in DERIVATIVES.items()}
     index = {v.name: i + 1 for i, v in enumerate(vars_)}
     for var in vars_:
-        attrs = {
-            "name": var.name,
-            "valueReference": str(var.value_reference),
-            "description": var.description,
-            "causality": var.causality,
-            "variability": var.variability,
-        }
-        if var.initial:
-            attrs["initial"] = var.initial
+        attrs = _variable_attributes(var)
         sv = SubElement(model_vars, "ScalarVariable", attrs)
         type_attrs = _type_attributes(var)
         if var.name in derivative_of:
@@ -274,15 +281,7 @@ def _fmi3_variables(root: Element, model_vars: Element, vars_: tuple[Variable, .
     )
     fmi3_type = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
     for var in vars_:
-        attrs = {
-            "name": var.name,
-            "valueReference": str(var.value_reference),
-            "description": var.description,
-            "causality": var.causality,
-            "variability": var.variability,
-        }
-        if var.initial:
-            attrs["initial"] = var.initial
+        attrs = _variable_attributes(var)
         attrs.update(_type_attributes(var))
         if var.name in derivative_of:
             attrs["derivative"] = str(by_name[derivative_of[var.name]].value_reference)
