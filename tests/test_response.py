@@ -299,9 +299,10 @@ def test_the_least_value_of_a_sampled_harmonic_is_refined_to_its_minimum(samples
 
 def test_the_first_contact_loss_is_located_between_the_samples(fmus):
     """B-1.37 at 170 N.m: the grazing point with the default contact record (128 samples per cycle,
-    refined) lies within 0.02 Hz of the one on a record of 1024 samples per cycle, the converged
-    value (2594.73 Hz). The least of 16 samples, as the harmonics use, put it at 2598.4 Hz, and its
-    separation flags 3.7 Hz late."""
+    refined) lies within 0.02 Hz of the one on a record of 1024 samples per cycle (where the
+    parabola's error is 64^2 times smaller): it converges. The least of 16 samples, as the harmonics
+    use, put it 3.7 Hz late, and the least of 128 unrefined about 0.05 Hz late. The independent
+    check of where contact is lost is the next test."""
     path = fmus["B-1.37"].path
 
     def grazing(contact_samples):
@@ -316,7 +317,6 @@ def test_the_first_contact_loss_is_located_between_the_samples(fmus):
         return points[0].mesh_frequency
 
     reference = grazing(1024)
-    assert reference == pytest.approx(2594.73, abs=0.05)
     assert grazing(128) == pytest.approx(reference, abs=0.02)
     assert ResponseSettings().contact_samples_per_cycle == 128
 
