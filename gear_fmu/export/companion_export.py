@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import uuid
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -107,9 +108,15 @@ def companion_variables(name: str) -> tuple[CompanionVariable, ...]:
 
 def _config_header(name: str, token: str) -> str:
     model, variables = COMPANIONS[name]
+    return config_header(name, model, variables, STATES[name], token)
+
+
+def config_header(
+    name: str, model: str, variables: tuple[CompanionVariable, ...], states: tuple[str, ...], token: str
+) -> str:
+    """config.h of a companion-framework FMU (companion.c): its variables, states and token."""
     causality = {P: "CP_PARAMETER", I: "CP_INPUT", O: "CP_OUTPUT", L: "CP_LOCAL"}
     index = {v.name: i for i, v in enumerate(variables)}
-    states = STATES[name]
     state_vrs = [str(index[x]) for x in states] or ["-1"]
     derivative_vrs = [str(index[f"der({x})"]) for x in states] or ["-1"]
     lines = [
@@ -144,7 +151,25 @@ def _config_header(name: str, token: str) -> str:
 def _model_description(name: str, token: str) -> bytes:
     """FMI 2.0 ``modelDescription.xml``: co-simulation and Model Exchange from one binary."""
     model, variables = COMPANIONS[name]
-    root = _root(2, model, token, f"gear-fmu {name} companion (native runtime)", indicators=0)
+    inputs = {v.name: (FEEDTHROUGH[(name, v.name)],) for v in variables if (name, v.name) in FEEDTHROUGH}
+    return model_description(
+        model, variables, STATES[name], token, f"gear-fmu {name} companion (native runtime)", _units(name), inputs
+    )
+
+
+def model_description(
+    model: str,
+    variables: tuple[CompanionVariable, ...],
+    states: tuple[str, ...],
+    token: str,
+    description: str,
+    units: tuple[str, ...],
+    feedthrough: Mapping[str, tuple[str, ...]],
+) -> bytes:
+    """FMI 2.0 ``modelDescription.xml`` of a companion-framework FMU: co-simulation and Model Exchange
+    from one binary. ``feedthrough`` names, per output, the inputs it reads directly; a state's
+    derivative is the variable ``der(<state>)``."""
+    root = _root(2, model, token, description, indicators=0)
     common = {
         "modelIdentifier": model,
         "needsExecutionTool": "false",
@@ -168,14 +193,13 @@ def _model_description(name: str, token: str) -> bytes:
     )
     for element in (me, cosim):
         files = SubElement(element, "SourceFiles")  # for tools that compile sources/ themselves
-        for unit in _units(name):
+        for unit in units:
             SubElement(files, "File", name=unit)
     _unit_definitions(root, {v.unit for v in variables})
     _log_categories(root)
     _vendor_annotations(root, 2)
     model_vars = SubElement(root, "ModelVariables")
     index = {v.name: i + 1 for i, v in enumerate(variables)}
-    states = STATES[name]
     for i, v in enumerate(variables):
         attrs = {
             "name": v.name,
@@ -187,7 +211,7 @@ def _model_description(name: str, token: str) -> bytes:
         if v.causality in (O, L):
             attrs["initial"] = "calculated"
         sv = SubElement(model_vars, "ScalarVariable", attrs)
-        real = {"unit": v.unit}
+        real = {"unit": v.unit} if v.unit else {}  # a dimensionless quantity declares none
         if v.causality in (P, I):
             real["start"] = _number(float(v.start))
         if v.name.startswith("der("):
@@ -199,8 +223,7 @@ def _model_description(name: str, token: str) -> bytes:
     outputs = SubElement(structure, "Outputs")
     for v in variables:
         if v.causality == O:  # in Model Exchange an output may read every state, and its feedthrough input
-            source = FEEDTHROUGH.get((name, v.name))
-            deps = sorted(state_indices + ([index[source]] if source else []))
+            deps = sorted(state_indices + [index[source] for source in feedthrough.get(v.name, ())])
             SubElement(outputs, "Unknown", index=str(index[v.name]), dependencies=" ".join(map(str, deps)))
     if states:
         derivatives = SubElement(structure, "Derivatives")
