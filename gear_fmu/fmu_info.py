@@ -58,7 +58,8 @@ def describe_fmu(path) -> dict:
     """What a gear-mesh FMU is: pair, runtime, FMI version, torque range, and its variables.
 
     Returns a JSON-serialisable dict with keys ``path``, ``pair``, ``model_name``, ``runtime``,
-    ``fmi_version``, ``generation_tool``, ``binaries`` (the ``binaries/`` folders: the platforms the
+    ``fmi_version``, ``generation_tool``, ``ports`` (the layout: ``torque``, or ``coupling`` with both shaft speeds in and
+    both mesh torques out), ``binaries`` (the ``binaries/`` folders: the platforms the
     FMU runs on), ``kernel_platforms`` (a Python FMU's compiled kernel libraries, by FMI 3.0
     platform tuple; elsewhere its slave runs kernel.py, with numba or interpreted), ``interfaces``
     (ModelExchange and/or CoSimulation), ``input_derivatives`` (whether co-simulation takes input
@@ -100,6 +101,7 @@ def describe_fmu(path) -> dict:
         "pair": tables["pair"],
         "model_name": md.coSimulation.modelIdentifier,
         "runtime": tables.get("runtime", "python"),
+        "ports": tables.get("ports", "torque"),
         "fmi_version": md.fmiVersion,
         "generation_tool": md.generationTool,
         "binaries": binaries,

@@ -32,7 +32,7 @@ def test_reused_while_unchanged_rebuilt_when_the_physics_or_the_runtime_changes(
     monkeypatch.setattr(cache, "fmu_tables", real)
 
     # a change in the runtime's sources: a new FMU too
-    monkeypatch.setattr(cache, "runtime_sources_digest", lambda runtime: "edited")
+    monkeypatch.setattr(cache, "runtime_sources_digest", lambda runtime, ports="torque": "edited")
     third = cached_fmu(pair, RANGE, TORQUES)
     assert third not in (first, second)
     # and another pair field (a different bore) is another FMU

@@ -57,6 +57,11 @@ def cmd_build(args) -> int:
 
     output = _output_file(args.output, "-o")
     pair = load_pair(_pair_source(args.pair, "build"), parse_overrides(args.set))
+    if args.ports == "coupling" and (args.fmi != 2 or args.source_only or args.no_kernel_library):
+        raise UsageError(
+            "--ports coupling builds FMI 2.0 FMUs with binaries and no kernel library: leave out "
+            "--fmi 3, --source-only and --no-kernel-library"
+        )
     if args.no_kernel_library and args.runtime != "python":
         raise UsageError("--no-kernel-library applies to the python runtime only")
     if args.platforms is not None:
@@ -83,13 +88,16 @@ def cmd_build(args) -> int:
         source_only=args.source_only,
         compiled_kernel=False if args.no_kernel_library else None,
         platforms=args.platforms,
+        ports=args.ports,
     )
     what = "sources only, no binary" if args.source_only else f"runtime {spec.runtime}"
     if spec.platforms:
         what += ", " + " ".join(spec.platforms)
-    if spec.runtime == "python":
+    if spec.runtime == "python" and args.ports == "torque":
         what += ", kernel compiled in" if spec.kernel_library else ", numba kernel"
     lo, hi = spec.tables["torque"][0], spec.tables["torque"][-1]
+    if args.ports == "coupling":
+        what += ", coupling layout: pinion_speed, gear_speed and load_torque in, pinion_torque and gear_torque out"
     hunting = spec.tables.get("hunting")
     if hunting:  # per-tooth deviations: the excitation repeats only over the hunting period
         what += f", hunting period of {hunting['cycles']} mesh cycles"
@@ -127,7 +135,9 @@ def cmd_info(args) -> int:
         f"{args.fmu}: pair {info['pair']}, {info['runtime']} runtime, FMI {info['fmi_version']}, model {info['model_name']}"
     )
     binaries = ", ".join(info["binaries"]) or "none (sources only)"
-    if info["runtime"] == "python" and info["binaries"]:
+    if info["runtime"] == "python" and info["binaries"] and info["ports"] == "coupling":
+        binaries += " (PythonFMU)"
+    elif info["runtime"] == "python" and info["binaries"]:
         kernels = ", ".join(info["kernel_platforms"])
         binaries += (
             f" (PythonFMU; its kernel compiled for {kernels}, elsewhere kernel.py with numba or interpreted)"
@@ -142,6 +152,8 @@ def cmd_info(args) -> int:
         f"  stiffness table |T| {lo:g}..{hi:g} N.m ({info['torque_points']} points); teeth {info['teeth'][0]}/"
         f"{info['teeth'][1]}; equivalent mass {info['equivalent_mass']:.5g} kg"
     )
+    if info["ports"] == "coupling":
+        print("  layout: coupling (both shaft speeds in, both mesh torques out; the shafts own the inertias)")
     if info["hunting_cycles"] > 1:
         print(f"  hunting period: {info['hunting_cycles']} mesh cycles (per-tooth deviations, run-out, spall or crack)")
     _print_variables(info)

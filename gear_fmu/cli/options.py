@@ -107,6 +107,14 @@ def _add_build_arguments(p: argparse.ArgumentParser) -> None:
     _runtime_options(p)
     p.add_argument("--source-only", action="store_true", help="native runtime: write the C sources without a binary")
     p.add_argument(
+        "--ports",
+        choices=["torque", "coupling"],
+        default="torque",
+        help="the FMU's layout: torque (default: pinion torque and gear speed in, mass_model chooses who holds the "
+        "inertias) or coupling (both shaft speeds and the load torque in, both mesh torques out: a mesh between two "
+        "shaft models; FMI 2.0, Model Exchange too with --runtime native)",
+    )
+    p.add_argument(
         "--platforms",
         metavar="LIST",
         default=None,

@@ -66,6 +66,7 @@ KNOTS_PER_CYCLE = 32
 # (L = 50) takes 2.56 MB at 20 torques; 17/23 teeth (L = 391) 20 MB. Beyond this an FMU gets unwieldy.
 MAX_HUNTING_TABLE_BYTES = 64_000_000
 RUNTIMES = ("python", "native")
+PORTS = ("torque", "coupling")  # build_fmu's layouts
 
 
 @dataclass(frozen=True)
@@ -333,6 +334,7 @@ def build_fmu(
     tables: dict | None = None,
     compiled_kernel: bool | None = None,
     platforms=None,
+    ports: str = "torque",
 ) -> FmuSpec:
     """Build the FMU of a pair; returns where it went and its names.
 
@@ -367,6 +369,11 @@ def build_fmu(
         library. Default: this machine's platform alone. FMI 2.0 names no aarch64-linux folder, so
         there ``all`` means linux64, win64 and a universal darwin64. A missing cross toolchain is
         an error naming the package to install.
+    ports : {"torque", "coupling"}
+        The FMU's layout. ``"torque"`` (default): pinion torque and gear speed in, the mesh with the
+        mass models of ``mass_model``. ``"coupling"``: both shaft speeds in, both mesh torques out,
+        for a mesh between two shaft models that own the inertias
+        (:mod:`gear_fmu.export.coupling_export`; FMI 2.0, co-simulation and, native, Model Exchange).
     """
     if isinstance(pair, (str, os.PathLike)):
         from model import load_pair
@@ -383,6 +390,10 @@ def build_fmu(
             "the python runtime builds FMI 2.0 FMUs with binaries only; "
             "use --runtime native for --fmi 3 or --source-only"
         )
+    if ports not in PORTS:
+        raise ValueError(f"--ports must be one of {', '.join(PORTS)} (got {ports!r})")
+    if ports == "coupling":
+        return _coupling_spec(pair, output, torque_range, torques, runtime, fmi_version, source_only, tables, platforms)
     if runtime == "native":
         tables = tables if tables is not None else fmu_tables(pair, torque_range, torques)
         return _native_spec(tables, pair.name, output, fmi_version, source_only, platforms)
@@ -407,6 +418,43 @@ def build_fmu(
         kernel_library=bool(libraries),
         platforms=tuple(libraries),
         launcher=launcher,
+    )
+
+
+def _coupling_spec(
+    pair: GearPair,
+    output,
+    torque_range,
+    torques: int,
+    runtime: str,
+    fmi_version: int,
+    source_only: bool,
+    tables,
+    platforms,
+) -> FmuSpec:
+    """Build the coupling FMU of a pair (``gear_fmu.export.coupling_export``) and describe it."""
+    from gear_fmu.export.coupling_export import build_coupling_fmu, model_name
+
+    if fmi_version != 2 or source_only:
+        raise ValueError("--ports coupling builds FMI 2.0 FMUs with binaries: leave out --fmi 3 and --source-only")
+    if pair.pinion.deviates or pair.gear.deviates:
+        raise ValueError(
+            "--ports coupling holds one mesh cycle's tables: a pair with per-tooth deviations, run-out, spalls or "
+            "cracks needs the torque layout (the default), whose tables cover the hunting period"
+        )
+    tables = dict(tables) if tables is not None else fmu_tables(pair, torque_range, torques)
+    name = model_name(pair.name)
+    path, _ = build_coupling_fmu(tables, Path(output) if output else Path(f"{name}.fmu"), runtime, platforms)
+    from gear_fmu.export.platforms import parse_platforms
+
+    return FmuSpec(
+        path=path,
+        model_name=name,
+        module_name=name,
+        tables=dict(tables, model_name=name),
+        runtime=runtime,
+        platforms=parse_platforms(platforms, 2) if runtime == "native" else (),
+        launcher="gear-fmu" if runtime == "python" else "",
     )
 
 

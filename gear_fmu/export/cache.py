@@ -28,9 +28,23 @@ class CacheError(OSError):
     """The cache folder cannot be used; the message names it and says what to do."""
 
 
-def runtime_sources_digest(runtime: str) -> str:
+def runtime_sources_digest(runtime: str, ports: str = "torque") -> str:
     """SHA-256 of the source files that make a runtime (slave, kernel and exit guard, or the C sources),
-    with the variable table both are generated from."""
+    with the variable table both are generated from; for the coupling layout, its own files."""
+    if ports == "coupling":
+        from gear_fmu.export.companion_export import COMMON_SOURCES
+
+        h = hashlib.sha256()
+        for package, name in (
+            ("gear_fmu.companions", "coupling.py"),
+            ("gear_fmu.export", "coupling_export.py"),
+            ("gear_fmu.export", "companion_export.py"),
+            ("gear_fmu.runtime", "exit_guard.py"),
+            *(("gear_fmu.native", f) for f in (*COMMON_SOURCES, "coupling.c")),
+        ):
+            h.update(name.encode() + b"\0" + resources.files(package).joinpath(name).read_bytes())
+        h.update(runtime.encode() + launcher_digest().encode())
+        return h.hexdigest()
     if runtime == "native":
         from gear_fmu.export.native_export import runtime_digest
 
@@ -51,7 +65,7 @@ def runtime_sources_digest(runtime: str) -> str:
     return h.hexdigest()
 
 
-def cache_key(tables: dict, runtime: str, fmi_version: int) -> str:
+def cache_key(tables: dict, runtime: str, fmi_version: int, ports: str = "torque") -> str:
     """The digest a cached FMU is filed under (16 hex digits)."""
     from gear_fmu import __version__
 
@@ -61,7 +75,7 @@ def cache_key(tables: dict, runtime: str, fmi_version: int) -> str:
             "runtime": runtime,
             "fmi": fmi_version,
             "version": __version__,
-            "code": runtime_sources_digest(runtime),
+            "code": runtime_sources_digest(runtime, ports),
         },
         sort_keys=True,
     )
@@ -74,8 +88,10 @@ def cached_fmu(
     torques: int = DEFAULT_TORQUES,
     runtime: str = "python",
     fmi_version: int = 2,
+    ports: str = "torque",
 ) -> Path:
-    """The FMU of a pair, built once and then reused (see the module docstring for the key).
+    """The FMU of a pair, built once and then reused (see the module docstring for the key);
+    ``ports`` the layout as ``build_fmu`` takes it.
 
     Raises
     ------
@@ -84,8 +100,9 @@ def cached_fmu(
     """
     tables = fmu_tables(pair, torque_range, torques)
     suffix = "" if runtime == "python" else f"-{runtime}-fmi{fmi_version}"
+    suffix += "-coupling" if ports == "coupling" else ""
     folder = cache_dir()
-    path = folder / f"{pair.name}{suffix}-{cache_key(tables, runtime, fmi_version)}.fmu"
+    path = folder / f"{pair.name}{suffix}-{cache_key(tables, runtime, fmi_version, ports)}.fmu"
     if path.is_file():
         return path
     try:
@@ -97,7 +114,9 @@ def cached_fmu(
             f"the FMU cache {folder} is not writable ({exc.strerror or exc}); set GEAR_FMU_CACHE to a writable folder"
         ) from None
     try:
-        build_fmu(pair, tmp, torque_range, torques, runtime=runtime, fmi_version=fmi_version, tables=tables)
+        build_fmu(
+            pair, tmp, torque_range, torques, runtime=runtime, fmi_version=fmi_version, tables=tables, ports=ports
+        )
         os.replace(tmp, path)  # atomic: parallel workers never see a half-written FMU
     finally:
         tmp.unlink(missing_ok=True)

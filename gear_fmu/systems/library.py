@@ -41,6 +41,8 @@ __all__ = [
     "two_stage_system",
     "system_by_name",
     "SYSTEM_NAMES",
+    "COUPLED",
+    "coupled_drivetrain",
 ]
 
 MOTOR = {"stall_torque": 200.0, "no_load_speed": 400.0}
@@ -235,6 +237,58 @@ def two_stage_system(paths: dict[str, Path], mesh1=None, mesh2=None, shaft=None,
             Connection("load", "speed", "mesh2", "gear_speed"),
         ),
     )
+
+
+# The coupled drivetrain: a constant drive torque on the pinion shaft, the gear shaft's load of the
+# drivetrain before its step; at steady speed r T_drive = c w_g + T_c, w_g = 100 rad/s through 2:1.
+# The step is the iterated coupling's (run_fmpy(iterate=True)); with the speeds held it takes 1e-6 s.
+COUPLED = {"drive_torque": 100.0, "load_torque": 150.0, "stop_time": 0.05, "step": 1e-5}
+
+
+def coupled_drivetrain(runtime: str = "python", pair="reducer-25-50", drive_torque: float = COUPLED["drive_torque"]):
+    """The mesh in the coupling layout between two shaft models: (System, tables).
+
+    Both shafts are load companions (J w' = T - c w - T_c): the pinion shaft with the pinion body
+    and the motor rotor (``ROTOR_INERTIA``), no viscous loss and T_c = -``drive_torque`` (a constant
+    drive), the gear shaft with the drivetrain's load (J = 0.05 kg.m2 with the gear body, c = 0.5
+    N.m.s, T_c = 150 N.m). The mesh FMU (``build_fmu(..., ports="coupling")``) takes both speeds,
+    returns both torques and reads its table at the drive torque. ``tables`` are the mesh FMU's
+    (``fmu_tables``), for a reference model of the same pair.
+    """
+    from gear_fmu.export.build import default_table, fmu_tables
+    from gear_fmu.export.cache import cached_fmu
+    from model import GearPair, load_pair
+
+    pair = pair if isinstance(pair, GearPair) else load_pair(pair)
+    table = default_table(pair, covering=_COVER * abs(drive_torque))
+    tables = fmu_tables(pair, table.torque_range, table.torques)
+    mesh = cached_fmu(pair, table.torque_range, table.torques, runtime=runtime, ports="coupling")
+    load = companion_fmu("load", runtime=runtime)
+    pinion_start = {
+        "inertia": tables["pinion_inertia"] + ROTOR_INERTIA,
+        "viscous": 0.0,
+        "load_torque": -drive_torque,
+        "load_step_time": 1e9,
+        "load_step_torque": -drive_torque,
+        "initial_speed": 0.0,
+    }
+    load_start = {**LOAD, "load_torque": COUPLED["load_torque"], "load_step_time": 1e9}
+    load_start["load_step_torque"] = load_start["load_torque"]
+    system = System(
+        name="coupled_drivetrain",
+        components=(
+            Component("pinion", load, pinion_start),
+            Component("load", load, load_start),
+            Component("mesh", mesh, {"load_torque": drive_torque, "pinion_speed": 0.0, "gear_speed": 0.0}),
+        ),
+        connections=(
+            Connection("pinion", "speed", "mesh", "pinion_speed"),
+            Connection("load", "speed", "mesh", "gear_speed"),
+            Connection("mesh", "pinion_torque", "pinion", "torque"),
+            Connection("mesh", "gear_torque", "load", "torque"),
+        ),
+    )
+    return system, tables
 
 
 def system_by_name(name: str, runtime: str = "python", pair=None, pair2=None) -> System:
