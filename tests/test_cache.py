@@ -49,3 +49,18 @@ def test_the_tests_build_into_a_cache_of_their_own(_own_fmu_cache):
 
     here = cache_dir().resolve()
     assert here != _own_fmu_cache.resolve() and _own_fmu_cache.resolve() not in here.parents
+
+
+def test_a_pair_with_tooth_faults_is_cached_by_its_knots_too(tmp_path, monkeypatch):
+    """A hunting-period FMU's tables hold their knots as arrays, which JSON cannot hold: the key
+    digests their bytes (this was an internal error of every command on a faulty pair). A change of
+    the knots alone (a larger run-out) is another FMU."""
+    monkeypatch.setenv("GEAR_FMU_CACHE", str(tmp_path))
+    faulty = load_pair("B-1.37", {"pinion.runout": 5e-6})
+    first = cached_fmu(faulty, (150.0, 190.0), 2, runtime="native")
+    stamp = first.stat().st_mtime_ns
+    assert cached_fmu(faulty, (150.0, 190.0), 2, runtime="native") == first
+    assert first.stat().st_mtime_ns == stamp
+    assert tables_from_fmu(first)["hunting"]["cycles"] == 50
+    other = cached_fmu(load_pair("B-1.37", {"pinion.runout": 6e-6}), (150.0, 190.0), 2, runtime="native")
+    assert other != first

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from gear_fmu.export.build import DEFAULT_TORQUE_RANGE, DEFAULT_TORQUES, build_fmu, fmu_tables
 from gear_fmu.export.launcher import launcher_digest
 from gear_fmu.export.paths import cache_dir
@@ -68,10 +70,15 @@ def runtime_sources_digest(runtime: str, ports: str = "torque") -> str:
 def cache_key(tables: dict, runtime: str, fmi_version: int, ports: str = "torque") -> str:
     """The digest a cached FMU is filed under (16 hex digits)."""
     from gear_fmu import __version__
+    from gear_fmu.export.table_format import json_tables
 
+    plain, knots = json_tables(tables)  # the knots as their bytes: they do not go into JSON
     key = json.dumps(
         {
-            "tables": tables,
+            "tables": plain,
+            "knots": hashlib.sha256(np.ascontiguousarray(knots, dtype="<f8").tobytes()).hexdigest()
+            if knots is not None
+            else None,
             "runtime": runtime,
             "fmi": fmi_version,
             "version": __version__,
