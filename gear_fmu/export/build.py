@@ -444,7 +444,7 @@ def _coupling_spec(
         )
     tables = dict(tables) if tables is not None else fmu_tables(pair, torque_range, torques)
     name = model_name(pair.name)
-    path, _ = build_coupling_fmu(tables, Path(output) if output else Path(f"{name}.fmu"), runtime, platforms)
+    path, _, launcher = build_coupling_fmu(tables, Path(output) if output else Path(f"{name}.fmu"), runtime, platforms)
     from gear_fmu.export.platforms import parse_platforms
 
     return FmuSpec(
@@ -454,7 +454,7 @@ def _coupling_spec(
         tables=dict(tables, model_name=name),
         runtime=runtime,
         platforms=parse_platforms(platforms, 2) if runtime == "native" else (),
-        launcher="gear-fmu" if runtime == "python" else "",
+        launcher=launcher,
     )
 
 

@@ -205,11 +205,13 @@ def _python_script(data: dict, model: str) -> str:
     return text.replace(class_line, f"class {model}(Fmi2Slave):")
 
 
-def build_coupling_fmu(tables: dict, output: str | Path, runtime: str = "python", platforms=None) -> tuple[Path, str]:
+def build_coupling_fmu(
+    tables: dict, output: str | Path, runtime: str = "python", platforms=None
+) -> tuple[Path, str, str]:
     """Write the coupling FMU of ``tables`` (``fmu_tables``) to ``output``: the PythonFMU slave
     (``runtime="python"``) or the native one (FMI 2.0 co-simulation and Model Exchange, binaries for
     ``platforms`` as in ``gear_fmu.export.platforms.parse_platforms``). Returns the path and the model
-    identifier."""
+    identifier, and for the Python runtime what its binaries/linux64 holds (the launcher's note)."""
     data = coupling_tables(tables)
     model = model_name(str(tables["pair"]))
     output = Path(output)
@@ -235,7 +237,7 @@ def build_coupling_fmu(tables: dict, output: str | Path, runtime: str = "python"
         binaries = compile_binaries(sources, _units(), parse_platforms(platforms, 2), 2, model)
         members.update({f"binaries/{f}": blob for f, blob in binaries.items()})
         _zip(members, output)
-        return output, model
+        return output, model, ""
     if runtime != "python":
         raise ValueError(f"--runtime must be python or native (got {runtime!r})")
     from gear_fmu.export.launcher import add_launcher
@@ -257,11 +259,11 @@ def build_coupling_fmu(tables: dict, output: str | Path, runtime: str = "python"
         sys.path.insert(0, tmp)  # the builder imports the script, which imports the guard
         try:
             built = builder.build_FMU(script, dest=Path(tmp) / "out", project_files=[module, described])
-            add_launcher(Path(built))
+            launcher = add_launcher(Path(built)).note
         finally:
             sys.path.remove(tmp)
             sys.modules.pop(EXIT_GUARD, None)
             sys.modules.pop(model, None)
         output.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(built, output)
-    return output, model
+    return output, model, launcher
