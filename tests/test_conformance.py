@@ -279,7 +279,7 @@ def test_the_python_fmus_outputs_are_calculated_initial_unknowns(tmp_path):
     path = build_fmu(load_pair("B-1.37"), tmp_path / "py.fmu", torque_range=(150.0, 190.0), torques=3).path
     md = read_model_description(str(path))
     outputs = [v for v in md.modelVariables if v.causality == "output"]
-    assert len(outputs) == 16 and all(v.initial == "calculated" and v.start is None for v in outputs)
+    assert len(outputs) == 18 and all(v.initial == "calculated" and v.start is None for v in outputs)
     assert {u.variable.name for u in md.initialUnknowns} == {v.name for v in outputs}
     assert validate_fmu(str(path)) == []
     native = read_model_description(str(build_fmu(load_pair("B-1.37"), tmp_path / "n.fmu", torque_range=(150.0, 190.0),

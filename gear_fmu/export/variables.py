@@ -56,6 +56,8 @@ DEPENDENCIES: dict[str, tuple[str, ...]] = {
     "mesh_damping": ("pinion_torque",),
     "unloaded_transmission_error": ("mesh_phase", "pinion_torque"),
     "static_transmission_error": ("mesh_phase", "pinion_torque"),
+    "mesh_phase": ("mesh_phase",),
+    "gear_angle": ("mesh_phase",),
     "der(velocity_state)": _MESH_KNOWNS,
     "der(mesh_phase)": ("gear_speed",),
     "der(mesh_dissipated_energy)": ("velocity_state", "mesh_phase", "pinion_torque", "gear_speed"),
@@ -542,6 +544,25 @@ def variables(tables: dict) -> tuple[Variable, ...]:
             "Eq. 3.7, which neglects it",
             start=True,
         ),
+        V(
+            "mesh_phase",
+            38,
+            "Real",
+            "output",
+            "continuous",
+            "Mesh phase x = initial_mesh_phase + z_g theta_g of the excitation tables (2 pi per mesh cycle), "
+            "reduced to its period in co-simulation; a continuous state of Model Exchange (native)",
+            unit="rad",
+        ),
+        V(
+            "gear_angle",
+            47,
+            "Real",
+            "output",
+            "continuous",
+            "Gear shaft angle theta_g turned since t = 0, int gear_speed dt (with mesh_phase: order tracking)",
+            unit="rad",
+        ),
     )
 
 
@@ -556,15 +577,6 @@ def model_exchange_variables(tables: dict) -> tuple[Variable, ...]:
     V = Variable
     state = "a continuous state of Model Exchange"
     return (
-        V(
-            "mesh_phase",
-            38,
-            "Real",
-            "local",
-            "continuous",
-            f"Mesh phase x = z_g theta_g of the excitation tables, {state}; in co-simulation reduced to one period",
-            unit="rad",
-        ),
         V(
             "velocity_state",
             39,
@@ -634,8 +646,10 @@ def native_variables(tables: dict) -> tuple[Variable, ...]:
 
 def slave_rows(tables: dict) -> tuple[tuple, ...]:
     """``variables(tables)`` as plain tuples ``(name, type, causality, variability, unit, description,
-    min, max)``, in XML order: what the PythonFMU slave registers (``runtime/slave_variables.py``).
-    The build writes them into each FMU as a literal, so the FMU needs no gear_fmu package."""
+    min, max, value reference)``, in XML order: what the PythonFMU slave registers
+    (``runtime/slave_variables.py``). The build writes them into each FMU as a literal, so the FMU
+    needs no gear_fmu package."""
     return tuple(
-        (v.name, v.type, v.causality, v.variability, v.unit, v.description, v.min, v.max) for v in variables(tables)
+        (v.name, v.type, v.causality, v.variability, v.unit, v.description, v.min, v.max, v.value_reference)
+        for v in variables(tables)
     )

@@ -170,6 +170,8 @@ void gm_initialize_state(gm_data *d) {
     d->clamp = gm_load_coefficients(d, d->pinion_torque);
     for (j = 0; j < GM_STATE_SIZE; ++j) s[j] = 0.0;
     s[GM_PHASE] = python_mod(d->initial_mesh_phase, d->params[GM_PERIOD]);
+    d->gear_angle = 0.0;
+    d->phase_offset = -s[GM_PHASE];
     rate = GM_TEETH_GEAR * d->gear_speed;
     d->params[GM_PHASE_RATE] = rate;
     mesh_at(d->coef, n, d->params, gm_knots_of(d), s[GM_PHASE], &k, &e, &de);

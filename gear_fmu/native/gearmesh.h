@@ -90,6 +90,9 @@ typedef struct {
     double speed_accel;            /* d2 w_g / dt2 over the next step only [rad/s^3] */
     double output_torque;          /* co-simulation: the pinion_torque and gear_speed set when the outputs */
     double output_speed;           /* were last computed [N m], [rad/s]; a new value brings them up to date */
+    double gear_angle;             /* co-simulation: theta_g since t = 0, the accepted steps' int w_g dt [rad] */
+    double phase_offset;           /* Model Exchange: the whole periods wrapped off the phase state, less its
+                                      initial value, so that theta_g = (x + phase_offset) / z_g [rad] */
 } gm_data;
 
 struct gm_model {
@@ -100,8 +103,9 @@ struct gm_model {
 
 /* The serialised state's format (gm_state.c) and the check of deserialised data (gearmesh.c). */
 #define GM_SERIAL_MAGIC "GEARFMU"
-#define GM_SERIAL_VERSION 7u /* 3: the unloaded transmission error; 4: the hunting-period knots; 5: Model Exchange,
-                                 input derivatives; 6: second-order input derivatives; 7: the inputs of the outputs */
+#define GM_SERIAL_VERSION 8u /* 3: the unloaded transmission error; 4: the hunting-period knots; 5: Model Exchange,
+                                 input derivatives; 6: second-order input derivatives; 7: the inputs of the outputs;
+                                 8: the gear angle */
 GM_HIDDEN_BEGIN
 int gm_data_problem(const gm_data *d, char *message, size_t size);
 GM_HIDDEN_END

@@ -251,7 +251,9 @@ gm_status gm_update_discrete_states(gm_model *m, int *values_changed, double *ne
     if (status != GM_OK) return status;
     wrap = me_wrap_phase(d);
     if (fabs(d->state[GM_PHASE]) >= wrap) { /* whole periods off the phase: the excitation is unchanged */
-        d->state[GM_PHASE] = d->state[GM_PHASE] - wrap * floor(d->state[GM_PHASE] / wrap);
+        double turns = wrap * floor(d->state[GM_PHASE] / wrap);
+        d->state[GM_PHASE] = d->state[GM_PHASE] - turns;
+        d->phase_offset = d->phase_offset + turns; /* theta_g goes on (gm_variables.c) */
         *values_changed = 1;
     }
     status = me_sync(m);
@@ -446,6 +448,7 @@ static double unknown_tangent(unsigned int vr, const double *seed, const double 
     case VR_MESH_DAMPING: return tangent[MQ_DAMPING];
     case VR_UNLOADED_TRANSMISSION_ERROR: return tangent[MQ_UTE];
     case VR_STATIC_TRANSMISSION_ERROR: return tangent[MQ_STE];
+    case VR_GEAR_ANGLE: return seed[GM_ME_PHASE] / GM_TEETH_GEAR;
     case VR_DRIVE_FLANK_OVERLAP: return tangent[MQ_DRIVE_OVERLAP];
     case VR_BACK_FLANK_OVERLAP: return tangent[MQ_BACK_OVERLAP];
     case VR_MESH_FREQUENCY: return GM_TEETH_GEAR * seed[KN_SPEED] / GM_TWO_PI;

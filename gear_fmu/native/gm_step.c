@@ -197,12 +197,14 @@ static void ramp_limits(const gm_data *d, double step_size, double *rate, double
 static gm_status ramp_step(gm_model *m, double current_time, double step_size, double *last_time, gm_status status) {
     gm_data *d = &m->d;
     gm_status end = GM_OK;
+    double turned = ramp_angle(d, step_size); /* int w_g dt over the step, before the inputs move on */
     d->state[GM_TIME] = current_time;
     if (advance_ramp(m, step_size, &end) < 0) {
         d->state[GM_TIME] = *last_time;
         gm_log(m, GM_DISCARD, "the integration diverged in the step at t = %g s; step refused, state kept", current_time);
         return GM_DISCARD;
     }
+    d->gear_angle = d->gear_angle + turned;
     d->torque_rate = 0.0; /* FMI 2.0: the derivatives hold for one step */
     d->speed_rate = 0.0;
     d->torque_accel = 0.0;
@@ -256,6 +258,7 @@ gm_status gm_do_step(gm_model *m, double current_time, double step_size, double 
             gm_log(m, GM_DISCARD, "the integration diverged in the step at t = %g s; step refused, state kept", current_time);
             return GM_DISCARD;
         }
+        d->gear_angle = d->gear_angle + step_size * d->gear_speed; /* slave_stepping.py's _gear_angle */
     }
     d->output_torque = d->pinion_torque;
     d->output_speed = d->gear_speed;

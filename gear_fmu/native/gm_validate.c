@@ -79,6 +79,11 @@ static int fields_problem(const gm_data *d, char *message, size_t size) {
                  d->torque_rate, d->speed_rate, d->torque_accel, d->speed_accel);
         return 1;
     }
+    if (!(isfinite(d->gear_angle) && isfinite(d->phase_offset))) {
+        snprintf(message, size, "the gear angle and the phase offset must be finite (got %g, %g)", d->gear_angle,
+                 d->phase_offset);
+        return 1;
+    }
     if (!(isfinite(d->output_torque) && isfinite(d->output_speed))) {
         snprintf(message, size, "the inputs of the outputs must be finite (got %g N.m, %g rad/s)", d->output_torque,
                  d->output_speed);

@@ -65,6 +65,7 @@ static gm_status get_real(gm_model *m, unsigned int vr, double *value) {
     case VR_MESH_DAMPING:
     case VR_UNLOADED_TRANSMISSION_ERROR:
     case VR_STATIC_TRANSMISSION_ERROR:
+    case VR_GEAR_ANGLE:
     case VR_MESH_PHASE:
     case VR_VELOCITY_STATE:
     case VR_DER_VELOCITY_STATE:
@@ -94,6 +95,9 @@ static gm_status get_real(gm_model *m, unsigned int vr, double *value) {
         }
         switch (vr) {
         case VR_MESH_PHASE: *value = d->state[GM_PHASE]; return status;
+        case VR_GEAR_ANGLE: /* in Model Exchange from the phase state, which the host integrates */
+            *value = d->model_exchange ? (d->state[GM_PHASE] + d->phase_offset) / GM_TEETH_GEAR : d->gear_angle;
+            return status;
         case VR_VELOCITY_STATE: *value = gm_velocity_state(d); return status;
         case VR_DER_VELOCITY_STATE: *value = point[MQ_VELOCITY_RATE]; return status;
         case VR_DER_MESH_PHASE: *value = point[MQ_PHASE_RATE]; return status;
@@ -211,6 +215,7 @@ gm_status gm_set_real(gm_model *m, unsigned int vr, double value) {
     case VR_BACK_FLANK_OVERLAP: return not_settable(m, "back_flank_overlap", "an event indicator");
     case VR_UNLOADED_TRANSMISSION_ERROR: return not_settable(m, "unloaded_transmission_error", "an output");
     case VR_STATIC_TRANSMISSION_ERROR: return not_settable(m, "static_transmission_error", "an output");
+    case VR_GEAR_ANGLE: return not_settable(m, "gear_angle", "an output");
     case VR_PINION_INERTIA: return not_settable(m, "pinion_inertia", "a constant");
     case VR_GEAR_INERTIA: return not_settable(m, "gear_inertia", "a constant");
     case VR_GEAR_TORQUE: return not_settable(m, "gear_torque", "an output");

@@ -212,6 +212,7 @@ class GearMeshSlave(VariablesMixin, FmuStateMixin, SteppingMixin, Fmi2Slave):
         self._fast = (math.nan, math.nan, math.nan)  # (step size, torque, speed) of the last accepted step
         self._output_inputs = (0.0, 0.0)  # (torque, speed) the outputs were computed with, once stepping
         self._step = None  # advance(duration) on this instance's arrays, bound at initialization
+        self._gear_angle = 0.0  # theta_g [rad] since t = 0: the accepted steps' h w_g (gm_step.c's gear_angle)
         self._coef_buffer = np.zeros(4 * self._hmax + 2)
         self._coef = np.zeros(2 * self.harmonics + 1)
         self._initialize_state()
@@ -243,6 +244,8 @@ class GearMeshSlave(VariablesMixin, FmuStateMixin, SteppingMixin, Fmi2Slave):
             "mesh_damping": lambda: self._params[kernel.DAMPING],
             "unloaded_transmission_error": functools.partial(item, kernel.UTE),
             "static_transmission_error": functools.partial(item, kernel.STE),
+            "mesh_phase": functools.partial(item, kernel.PHASE),
+            "gear_angle": lambda: self._gear_angle,
         }
 
     # ---------------------------------------------------------------- helpers
@@ -445,6 +448,7 @@ class GearMeshSlave(VariablesMixin, FmuStateMixin, SteppingMixin, Fmi2Slave):
             self.log(f"{self._refusal}; the instance stays in initialization mode", Fmi2Status.error)
             return
         self._state[kernel.TIME] = getattr(self, "_start_time", 0.0)
+        self._gear_angle = 0.0
         self._harmonics = int(self.harmonics)
         self._bind_kernel()
         self.steps_per_cycle = int(self.steps_per_cycle)

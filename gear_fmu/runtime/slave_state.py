@@ -34,6 +34,7 @@ class FmuStateMixin:
             "guid": str(self.guid),
             "inputs": [self.pinion_torque, self.gear_speed],
             "output_inputs": list(self._output_inputs),
+            "gear_angle": float(self._gear_angle),
             "parameters": [
                 self.damping_ratio,
                 self.half_backlash,
@@ -126,6 +127,9 @@ class FmuStateMixin:
                 return problem
         if "output_inputs" in state and numbers("output_inputs", 2):
             return numbers("output_inputs", 2)
+        angle = state.get("gear_angle", 0.0)  # a state saved before it: 0
+        if not (number(angle) and math.isfinite(angle)):
+            return f"gear_angle must be a finite number (got {angle!r})"
         parameters = state.get("parameters")
         kinds = {
             "real": number,
@@ -214,6 +218,7 @@ class FmuStateMixin:
         """Put a state (checked by _layout_problem) into this instance."""
         self.pinion_torque, self.gear_speed = state["inputs"]
         self._output_inputs = tuple(state.get("output_inputs", state["inputs"]))  # a state saved before it
+        self._gear_angle = float(state.get("gear_angle", 0.0))
         (
             self.damping_ratio,
             self.half_backlash,

@@ -45,6 +45,7 @@ class SteppingMixin:
     _base_g: float
     _teeth_g: int
     _pinion_model: bool
+    _gear_angle: float
     _clamp: int
     _warned_reverse: bool
     _last_torque: float
@@ -91,6 +92,7 @@ class SteppingMixin:
                 if time_before != current_time:  # a host that steps on contiguously needs no write
                     state[0] = current_time
                 if self._step(step_size) >= 0:
+                    self._gear_angle = self._gear_angle + step_size * fast[2]
                     return True
                 state[0] = time_before
                 self._fast = (math.nan, math.nan, math.nan)
@@ -118,6 +120,7 @@ class SteppingMixin:
                 f"the integration diverged in the step at t = {current_time:g} s; step refused, state kept",
                 Fmi2Status.discard,
             )
+        self._gear_angle = self._gear_angle + step_size * self.gear_speed
         self._fast = (step_size, self.pinion_torque, self.gear_speed)
         self._output_inputs = (self.pinion_torque, self.gear_speed)
         return True
@@ -260,6 +263,7 @@ class SteppingMixin:
             < 0
         ):
             raise RuntimeError(f"the integration diverged in the sweep point from t = {current_time:g} s")
+        self._gear_angle = self._gear_angle + (self._state[kernel.TIME] - current_time) * self.gear_speed
         self._output_inputs = (self.pinion_torque, self.gear_speed)
         return float(self._state[kernel.TIME])
 

@@ -60,7 +60,7 @@ class VariablesMixin:
             "fixed": Fmi2Variability.fixed,
             "constant": Fmi2Variability.constant,
         }
-        for name, type_name, causality, variability, unit, description, _, _ in slave_rows(self._data):
+        for name, type_name, causality, variability, unit, description, _, _, reference in slave_rows(self._data):
             options = {
                 "causality": causalities[causality],
                 "variability": variabilities[variability],
@@ -69,9 +69,14 @@ class VariablesMixin:
             if causality == "output":
                 options.update(initial=Fmi2Initial.exact, getter=getters[name])
             if type_name == "Real":
-                self.register_variable(UnitReal(name, unit=unit, **options))
+                var = UnitReal(name, unit=unit, **options)
             else:
-                self.register_variable({"Integer": Integer, "Boolean": Boolean}[type_name](name, **options))
+                var = {"Integer": Integer, "Boolean": Boolean}[type_name](name, **options)
+            if reference == len(self.vars):
+                self.register_variable(var)
+            else:  # past a gap (the native runtime's FMI 3.0 time and Model Exchange variables): an output
+                var.value_reference = reference  # with its getter, which is all register_variable adds
+                self.vars[reference] = var
         self._fixed_refs = frozenset(vr for vr, v in self.vars.items() if v.causality == Fmi2Causality.parameter)
         # The inputs a master sets every step: always settable, so setReal skips the checks for them.
         self._real_inputs = frozenset(
