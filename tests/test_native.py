@@ -261,7 +261,7 @@ def test_native_declares_the_python_runtimes_variables(native, fmus):
     c = _variables_fmi2(_xml(native[("B-1.37", 2)].path))
     extra = [v.name for v in model_exchange_variables({})]
     assert list(python) + extra == list(c)
-    assert all(c[name]["causality"] == "local" and c[name]["vr"] > max(p["vr"] for p in python.values())
+    assert all(c[name]["causality"] == "local" and c[name]["vr"] not in {p["vr"] for p in python.values()}
                for name in extra)
     for name, p in python.items():
         n = c[name]
@@ -317,20 +317,23 @@ def test_model_description_is_complete(native, version):
     assert by_name["harmonics"].get("max") == "8" and by_name["steps_per_cycle"].get("min") == "8"
     assert float(by_name["damping_ratio"].get("max")) < 1.0
     structure = root.find("ModelStructure")
-    # the initial unknowns: the outputs, and Model Exchange's states and derivatives (38..44)
+    # the initial unknowns: the outputs, and Model Exchange's states and derivatives (38..44), each once
+    # (mesh_phase is both an output and a state)
     if version == 2:
         outputs = [u.get("index") for u in structure.find("Outputs")]
         me = [str(i + 1) for i, v in enumerate(variables) if v.get("name") in ("mesh_phase", "velocity_state")
               or v.get("name").startswith("der(")]
-        assert [u.get("index") for u in structure.find("InitialUnknowns")] == sorted(outputs + me, key=int)
+        assert [u.get("index") for u in structure.find("InitialUnknowns")] == sorted(set(outputs + me), key=int)
         files = [f.get("name") for f in cosim.find("SourceFiles")]
     else:
         outputs = [u.get("valueReference") for u in structure.findall("Output")]
         me = [str(vr) for vr in range(38, 45)]
-        assert [u.get("valueReference") for u in structure.findall("InitialUnknown")] == sorted(outputs + me, key=int)
+        order = [v.get("valueReference") for v in variables]  # FMI 3.0: in the order of ModelVariables
+        expected = [vr for vr in order if vr in set(outputs + me)]
+        assert [u.get("valueReference") for u in structure.findall("InitialUnknown")] == expected
         build = ElementTree.fromstring(zipfile.ZipFile(spec.path).read("sources/buildDescription.xml"))
         files = [f.get("name") for f in build.iter("SourceFile")]
-    assert len(outputs) == 16
+    assert len(outputs) == 18
     names = zipfile.ZipFile(spec.path).namelist()
     assert all(f"sources/{f}" in names for f in files) and "sources/config.h" in names and "sources/tables.h" in names
     assert not any(n.endswith(".py") for n in names)  # no Python anywhere in a native FMU
