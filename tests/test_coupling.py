@@ -252,6 +252,9 @@ def test_bad_parameters_and_inputs_are_errors_naming_them(couplings, runtime):
             MeshFMU(couplings[runtime], parameters={name: value})
     with MeshFMU(couplings[runtime]) as fmu:
         fmu.set("gear_speed", math.nan)
+        with pytest.raises(Exception, match="fmi2GetReal"):  # an output never comes back NaN with OK
+            fmu.get_reals(["mesh_force"])
+        assert any(status == 3 and "mesh_force is not finite" in m for status, m in fmu.messages)
         with pytest.raises(Exception, match="fmi2DoStep"):
             fmu.step(1e-5)
         assert any(status == 3 and "input gear_speed must be finite" in m for status, m in fmu.messages)

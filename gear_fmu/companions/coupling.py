@@ -129,6 +129,19 @@ class GearCoupling(Fmi2Slave):  # @coupling-class
                 SubElement(initial, "Unknown", index=str(position))
         return root
 
+    def get_real(self, vrs):
+        """PythonFMU's get_real, with an Error logged for an output that is not finite (it reads an input
+        that is not): gear-fmu's launcher returns fmi2Error for it, as companion.c does."""
+        values = super().get_real(vrs)
+        for vr, value in zip(vrs, values):
+            if not math.isfinite(value):
+                name = self.vars[vr].name
+                self.log(
+                    f"{name} is not finite (got {value}): an input it reads is not finite; set finite inputs",
+                    Fmi2Status.error,
+                )
+        return values
+
     def _blend(self, torque):
         """K0, K_n cos, K_n sin, e_0, e_n cos, e_n sin at |T| (coupling.c's blend)."""
         grid, rows = self._grid, self._rows

@@ -182,6 +182,12 @@ gm_status gm_get_real(gm_model *m, unsigned int vr, double *value) {
     } else {
         *value = CAUSALITY[vr] == CP_OUTPUT ? cp_output(&m->d, vr) : m->d.value[vr];
     }
+    if (CAUSALITY[vr] != CP_INPUT && CAUSALITY[vr] != CP_PARAMETER && !isfinite(*value)) {
+        /* an output that reads a non-finite input: an Error, never a NaN returned with OK */
+        gm_log(m, GM_ERROR, "%s is not finite (got %g): an input it reads is not finite; set finite inputs", NAMES[vr],
+               *value);
+        return GM_ERROR;
+    }
     return GM_OK;
 }
 
