@@ -70,15 +70,18 @@ def _drive(path, name, history, parameters):
     return np.array(rows)
 
 
-@pytest.mark.parametrize("name, parameters", [
-    ("motor", {}),
-    ("load", {"load_step_time": 0.05, "load_step_torque": 140.0, "initial_speed": 3.0}),
-    ("load", {"viscous": 0.0}),
-    ("shaft", {"inertia": 0.0077, "initial_twist": 1e-3}),
-])
+@pytest.mark.parametrize(
+    "name, parameters",
+    [
+        ("motor", {}),
+        ("load", {"load_step_time": 0.05, "load_step_torque": 140.0, "initial_speed": 3.0}),
+        ("load", {"viscous": 0.0}),
+        ("shaft", {"inertia": 0.0077, "initial_twist": 1e-3}),
+    ],
+)
 def test_native_companions_give_the_python_companions_bits(pairs_of_fmus, name, parameters):
     t = np.arange(1000) * 1e-4
-    history = np.column_stack([120.0 + 80.0 * np.sin(2 * math.pi * 30 * t), 50.0 * t / t[-1]])[:, :len(INPUTS[name])]
+    history = np.column_stack([120.0 + 80.0 * np.sin(2 * math.pi * 30 * t), 50.0 * t / t[-1]])[:, : len(INPUTS[name])]
     python = _drive(pairs_of_fmus[name]["python"], name, history, parameters)
     native = _drive(pairs_of_fmus[name]["native"], name, history, parameters)
     assert np.all(np.isfinite(python)) and np.ptp(python, axis=0).max() > 0
@@ -88,10 +91,20 @@ def test_native_companions_give_the_python_companions_bits(pairs_of_fmus, name, 
 def test_the_load_step_against_an_independent_integration(pairs_of_fmus):
     """J w' = T - c w - T_c with T held: the exact step against solve_ivp at rtol 1e-10."""
     j, c, tc, torque, w0 = 0.05, 0.5, 100.0, 160.0, 3.0
-    rows = _drive(pairs_of_fmus["load"]["native"], "load", np.full((200, 1), torque),
-                  {"inertia": j, "viscous": c, "load_torque": tc, "initial_speed": w0})
-    sol = solve_ivp(lambda t, y: [(torque - c * y[0] - tc) / j, torque * y[0], c * y[0] ** 2 + tc * y[0]],
-                    (0, 0.02), [w0, 0.0, 0.0], rtol=1e-12, atol=1e-12, dense_output=True)
+    rows = _drive(
+        pairs_of_fmus["load"]["native"],
+        "load",
+        np.full((200, 1), torque),
+        {"inertia": j, "viscous": c, "load_torque": tc, "initial_speed": w0},
+    )
+    sol = solve_ivp(
+        lambda t, y: [(torque - c * y[0] - tc) / j, torque * y[0], c * y[0] ** 2 + tc * y[0]],
+        (0, 0.02),
+        [w0, 0.0, 0.0],
+        rtol=1e-12,
+        atol=1e-12,
+        dense_output=True,
+    )
     speed, work, input_work = rows[-1, 0], rows[-1, 1], rows[-1, 2]  # speed, work, input_work in XML order
     expect = sol.sol(0.02)
     assert speed == pytest.approx(expect[0], rel=1e-10)
@@ -109,7 +122,14 @@ def test_the_load_follows_input_derivatives_to_the_closed_form(pairs_of_fmus, ac
     b = (t1 - 2 * j * cc) / c
     a = (t0 - tc - j * b) / c
     exact = a + b * h + cc * h * h + (w0 - a) * math.exp(-h * c / j)
-    parameters = {"inertia": j, "viscous": c, "load_torque": tc, "load_step_torque": tc, "initial_speed": w0, "torque": t0}
+    parameters = {
+        "inertia": j,
+        "viscous": c,
+        "load_torque": tc,
+        "load_step_torque": tc,
+        "initial_speed": w0,
+        "torque": t0,
+    }
     path = pairs_of_fmus["load"]["native"]
     assert input_derivative_order(path) == 2 and input_derivative_order(pairs_of_fmus["load"]["python"]) == 0
     with MeshFMU(path, "ramp", parameters=parameters) as fmu, MeshFMU(path, "held", parameters=parameters) as held:
@@ -188,12 +208,32 @@ def test_companion_sources_compile_cleanly_on_their_own(tmp_path):
         with zipfile.ZipFile(path) as z:
             z.extractall(folder)
         units = [f"sources/{u}" for u in ("companion.c", "gm_state.c", f"{name}.c", "fmi2Functions.c")]
-        done = subprocess.run([cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror", "-fPIC", "-shared",
-                               "-Isources", "-o", "x.so", *units, "-lm"], cwd=folder, capture_output=True, text=True)
+        done = subprocess.run(
+            [
+                cc,
+                "-std=c99",
+                "-O2",
+                "-Wall",
+                "-Wextra",
+                "-pedantic",
+                "-Werror",
+                "-fPIC",
+                "-shared",
+                "-Isources",
+                "-o",
+                "x.so",
+                *units,
+                "-lm",
+            ],
+            cwd=folder,
+            capture_output=True,
+            text=True,
+        )
         assert done.returncode == 0, done.stderr
 
 
 # ---------------------------------------------------------------- systems without Python
+
 
 @pytest.fixture(scope="module")
 def drivetrains():
@@ -218,8 +258,13 @@ def _python_inside(archive) -> list[str]:
             with zipfile.ZipFile(ssp.open(member)) as fmu:
                 for name in fmu.namelist():
                     data = fmu.read(name)
-                    if name.endswith(".py") or "pythonfmu" in name.lower() or b"libpython" in data \
-                            or b"Py_Initialize" in data or b"_Py_NoneStruct" in data:
+                    if (
+                        name.endswith(".py")
+                        or "pythonfmu" in name.lower()
+                        or b"libpython" in data
+                        or b"Py_Initialize" in data
+                        or b"_Py_NoneStruct" in data
+                    ):
                         found.append(f"{member}:{name}")
     return found
 
@@ -240,10 +285,16 @@ def test_native_ssp_archives_hold_no_python_and_run_like_the_python_ones(tmp_pat
                 with zipfile.ZipFile(ssp.open(member)) as fmu:
                     lib = next(n for n in fmu.namelist() if n.startswith("binaries/linux64/"))
                     (tmp_path / "lib.so").write_bytes(fmu.read(lib))
-                needed = subprocess.run(["readelf", "-d", str(tmp_path / "lib.so")], capture_output=True,
-                                        text=True).stdout
-                libraries = sorted(w.strip("[]") for line in needed.splitlines() if "(NEEDED)" in line
-                                   for w in line.split() if w.startswith("["))
+                needed = subprocess.run(
+                    ["readelf", "-d", str(tmp_path / "lib.so")], capture_output=True, text=True
+                ).stdout
+                libraries = sorted(
+                    w.strip("[]")
+                    for line in needed.splitlines()
+                    if "(NEEDED)" in line
+                    for w in line.split()
+                    if w.startswith("[")
+                )
                 assert set(libraries) <= {"libc.so.6", "libm.so.6"}, (member, libraries)
     if not libcosim_available():
         pytest.skip("libcosimpy is not installed")
@@ -252,3 +303,19 @@ def test_native_ssp_archives_hold_no_python_and_run_like_the_python_ones(tmp_pat
     runs = {rt: run_libcosim(None, 300 * step, step, record, ssp=path) for rt, path in archives.items()}
     assert np.nanmax(runs["native"]["load.speed"]) > 0
     assert np.array_equal(runs["native"]["load.speed"], runs["python"]["load.speed"], equal_nan=True)
+
+
+@pytest.mark.parametrize("runtime", ["python", "native"])
+@pytest.mark.parametrize(
+    ("name", "source", "output"), [("motor", "speed", "torque"), ("shaft", "output_speed", "shaft_torque")]
+)
+def test_an_output_of_a_non_finite_input_is_an_error_not_a_nan(pairs_of_fmus, runtime, name, source, output):
+    """The motor's torque follows its speed input and the shaft's torque its output speed: with a
+    NaN there, reading the output is an Error naming it (both runtimes), never a NaN with OK."""
+    with MeshFMU(pairs_of_fmus[name][runtime], instance_name=name) as fmu:
+        fmu.set(source, math.nan)
+        with pytest.raises(Exception, match="fmi2GetReal"):
+            fmu.get_reals([output])
+        assert any(status == 3 and f"{output} is not finite" in m for status, m in fmu.messages)
+        fmu.set(source, 10.0)
+        assert math.isfinite(fmu.get_reals([output])[0])

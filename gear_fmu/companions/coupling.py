@@ -35,6 +35,7 @@ The damping acts while the teeth are apart too (the mesh FMU's ``damping_when_ap
 
 import math
 
+from companion_outputs import FiniteOutputs  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu.enums import Fmi2Status
 from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
@@ -47,7 +48,7 @@ _PARAMETERS = ("damping_ratio", "half_backlash", "harmonics", "initial_mesh_phas
 _INPUTS = ("pinion_speed", "gear_speed", "load_torque")
 
 
-class GearCoupling(Fmi2Slave):  # @coupling-class
+class GearCoupling(FiniteOutputs, Fmi2Slave):  # @coupling-class
     description = "Gear mesh as a compliant coupling: both shaft speeds in, both mesh torques out"
 
     def __init__(self, **kwargs):
@@ -128,19 +129,6 @@ class GearCoupling(Fmi2Slave):  # @coupling-class
                 sv[0].attrib.pop("start", None)
                 SubElement(initial, "Unknown", index=str(position))
         return root
-
-    def get_real(self, vrs):
-        """PythonFMU's get_real, with an Error logged for an output that is not finite (it reads an input
-        that is not): gear-fmu's launcher returns fmi2Error for it, as companion.c does."""
-        values = super().get_real(vrs)
-        for vr, value in zip(vrs, values):
-            if not math.isfinite(value):
-                name = self.vars[vr].name
-                self.log(
-                    f"{name} is not finite (got {value}): an input it reads is not finite; set finite inputs",
-                    Fmi2Status.error,
-                )
-        return values
 
     def _blend(self, torque):
         """K0, K_n cos, K_n sin, e_0, e_n cos, e_n sin at |T| (coupling.c's blend)."""

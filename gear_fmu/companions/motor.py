@@ -3,11 +3,12 @@
 gear_fmu/native/motor.c is this file in C.
 """
 
+from companion_outputs import FiniteOutputs  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
 
 
-class Motor(Fmi2Slave):
+class Motor(FiniteOutputs, Fmi2Slave):
     description = "Motor with a linear torque-speed curve; torque [N.m] from shaft speed [rad/s]"
 
     def __init__(self, **kwargs):

@@ -9,6 +9,7 @@ gear_fmu/native/shaft.c is this file in C, operation for operation.
 
 import math
 
+from companion_outputs import FiniteOutputs  # copied into the FMU next to this file
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu.enums import Fmi2Status
 from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU next to this file
@@ -16,7 +17,7 @@ from pythonfmu_exit_guard import hold_library_until_exit  # copied into the FMU 
 SUBSTEPS = 16
 
 
-class Shaft(Fmi2Slave):
+class Shaft(FiniteOutputs, Fmi2Slave):
     description = (
         "Torsional shaft with a gear inertia at its input end; speed and shaft torque from torque and output speed"
     )

@@ -39,6 +39,7 @@ def runtime_sources_digest(runtime: str, ports: str = "torque") -> str:
         h = hashlib.sha256()
         for package, name in (
             ("gear_fmu.companions", "coupling.py"),
+            ("gear_fmu.companions", "finite_outputs.py"),
             ("gear_fmu.export", "coupling_export.py"),
             ("gear_fmu.export", "companion_export.py"),
             ("gear_fmu.runtime", "exit_guard.py"),

@@ -32,6 +32,8 @@ from gear_fmu.export.variables import UNITS
 __all__ = ["coupling_variables", "coupling_tables", "build_coupling_fmu", "COUPLING_STATES", "model_name"]
 
 COUPLING_STATES = ("dte", "gear_angle")
+# The module name of gear_fmu/companions/finite_outputs.py inside a Python companion FMU.
+COMPANION_OUTPUTS = "companion_outputs"
 _INPUTS = ("pinion_speed", "gear_speed", "load_torque")
 # The inputs each output reads directly (FMI ModelStructure dependencies): the damping term reads
 # both speeds, the tables the load torque; dte and gear_angle are states.
@@ -198,11 +200,11 @@ def _described_tables(tables: dict, runtime: str) -> bytes:
 def _python_script(data: dict, model: str) -> str:
     template = resources.files("gear_fmu").joinpath("companions", "coupling.py").read_text(encoding="utf-8")
     table_line = "TABLES: dict = {}  # @coupling-tables: the pair's, written by gear_fmu.export.coupling_export"
-    class_line = "class GearCoupling(Fmi2Slave):  # @coupling-class"
+    class_line = "class GearCoupling(FiniteOutputs, Fmi2Slave):  # @coupling-class"
     if table_line not in template or class_line not in template:
         raise RuntimeError("gear_fmu/companions/coupling.py has lost its @coupling markers")
     text = template.replace(table_line, "TABLES: dict = " + json.dumps(data, separators=(",", ":")))
-    return text.replace(class_line, f"class {model}(Fmi2Slave):")
+    return text.replace(class_line, f"class {model}(FiniteOutputs, Fmi2Slave):")
 
 
 def build_coupling_fmu(
@@ -254,15 +256,18 @@ def build_coupling_fmu(
         script, module = Path(tmp) / f"{model}.py", Path(tmp) / f"{EXIT_GUARD}.py"
         script.write_text(_python_script(data, model), encoding="utf-8")
         module.write_bytes(guard)
+        outputs = Path(tmp) / f"{COMPANION_OUTPUTS}.py"
+        outputs.write_bytes(resources.files("gear_fmu").joinpath("companions", "finite_outputs.py").read_bytes())
         described = Path(tmp) / f"{model}_tables.json"  # what gear-fmu info reads; the slave has its literal
         described.write_bytes(_described_tables(tables, "python"))
         sys.path.insert(0, tmp)  # the builder imports the script, which imports the guard
         try:
-            built = builder.build_FMU(script, dest=Path(tmp) / "out", project_files=[module, described])
+            built = builder.build_FMU(script, dest=Path(tmp) / "out", project_files=[module, outputs, described])
             launcher = add_launcher(Path(built)).note
         finally:
             sys.path.remove(tmp)
             sys.modules.pop(EXIT_GUARD, None)
+            sys.modules.pop(COMPANION_OUTPUTS, None)
             sys.modules.pop(model, None)
         output.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(built, output)
