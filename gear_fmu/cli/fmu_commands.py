@@ -57,11 +57,8 @@ def cmd_build(args) -> int:
 
     output = _output_file(args.output, "-o")
     pair = load_pair(_pair_source(args.pair, "build"), parse_overrides(args.set))
-    if args.ports == "coupling" and (args.fmi != 2 or args.source_only or args.no_kernel_library):
-        raise UsageError(
-            "--ports coupling builds FMI 2.0 FMUs with binaries and no kernel library: leave out "
-            "--fmi 3, --source-only and --no-kernel-library"
-        )
+    if args.ports == "coupling" and args.no_kernel_library:  # (build_fmu refuses --fmi 3 and --source-only)
+        raise UsageError("--ports coupling runs no integrator kernel: leave out --no-kernel-library")
     if args.no_kernel_library and args.runtime != "python":
         raise UsageError("--no-kernel-library applies to the python runtime only")
     if args.platforms is not None:

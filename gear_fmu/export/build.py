@@ -433,7 +433,7 @@ def _coupling_spec(
     platforms,
 ) -> FmuSpec:
     """Build the coupling FMU of a pair (``gear_fmu.export.coupling_export``) and describe it."""
-    from gear_fmu.export.coupling_export import build_coupling_fmu, model_name
+    from gear_fmu.export.coupling_export import build_coupling_fmu
 
     if fmi_version != 2 or source_only:
         raise ValueError("--ports coupling builds FMI 2.0 FMUs with binaries: leave out --fmi 3 and --source-only")
@@ -443,8 +443,10 @@ def _coupling_spec(
             "cracks needs the torque layout (the default), whose tables cover the hunting period"
         )
     tables = dict(tables) if tables is not None else fmu_tables(pair, torque_range, torques)
-    name = model_name(pair.name)
-    path, _, launcher = build_coupling_fmu(tables, Path(output) if output else Path(f"{name}.fmu"), runtime, platforms)
+    name = f"GearCoupling_{_slug(pair.name)}"
+    path, launcher = build_coupling_fmu(
+        tables, name, Path(output) if output else Path(f"{name}.fmu"), runtime, platforms
+    )
     from gear_fmu.export.platforms import parse_platforms
 
     return FmuSpec(

@@ -34,20 +34,9 @@ def runtime_sources_digest(runtime: str, ports: str = "torque") -> str:
     """SHA-256 of the source files that make a runtime (slave, kernel and exit guard, or the C sources),
     with the variable table both are generated from; for the coupling layout, its own files."""
     if ports == "coupling":
-        from gear_fmu.export.companion_export import COMMON_SOURCES
+        from gear_fmu.export.coupling_export import source_digest
 
-        h = hashlib.sha256()
-        for package, name in (
-            ("gear_fmu.companions", "coupling.py"),
-            ("gear_fmu.companions", "finite_outputs.py"),
-            ("gear_fmu.export", "coupling_export.py"),
-            ("gear_fmu.export", "companion_export.py"),
-            ("gear_fmu.runtime", "exit_guard.py"),
-            *(("gear_fmu.native", f) for f in (*COMMON_SOURCES, "coupling.c")),
-        ):
-            h.update(name.encode() + b"\0" + resources.files(package).joinpath(name).read_bytes())
-        h.update(runtime.encode() + launcher_digest().encode())
-        return h.hexdigest()
+        return hashlib.sha256((runtime + source_digest()).encode()).hexdigest()
     if runtime == "native":
         from gear_fmu.export.native_export import runtime_digest
 

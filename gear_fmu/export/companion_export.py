@@ -27,7 +27,15 @@ from gear_fmu.export.native_description import (
 )
 from gear_fmu.export.native_export import _zip, compile_binaries, standard_header
 
-__all__ = ["CompanionVariable", "COMPANIONS", "STATES", "companion_variables", "build_native_companion"]
+__all__ = [
+    "CompanionVariable",
+    "COMPANIONS",
+    "STATES",
+    "companion_variables",
+    "build_native_companion",
+    "build_python_companion",
+    "python_support_digest",
+]
 
 COMMON_SOURCES = ("companion.c", "gm_state.c", "companion.h", "gm_model.h", "gm_names.h", "fmi2Functions.c")
 
@@ -278,3 +286,77 @@ def build_native_companion(name: str, output: Path | str, platforms=None) -> Pat
     members.update({f"binaries/{f}": data for f, data in binaries.items()})
     _zip(members, Path(output))
     return Path(output)
+
+
+# The module name of gear_fmu/companions/finite_outputs.py inside a Python companion FMU.
+COMPANION_OUTPUTS = "companion_outputs"
+
+
+def _python_support() -> dict[str, bytes]:
+    """The modules every Python companion FMU carries next to its own, by their in-FMU names: the
+    exit guard and the output checks."""
+    from gear_fmu.export.python_export import EXIT_GUARD
+
+    files = resources.files("gear_fmu")
+    return {
+        EXIT_GUARD: files.joinpath("runtime", "exit_guard.py").read_bytes(),
+        COMPANION_OUTPUTS: files.joinpath("companions", "finite_outputs.py").read_bytes(),
+    }
+
+
+def python_support_digest() -> str:
+    """SHA-256 of what a Python companion FMU carries besides its module: the support modules and
+    the launcher put in front of PythonFMU's library."""
+    from gear_fmu.export.launcher import launcher_digest
+
+    h = hashlib.sha256()
+    for name, text in sorted(_python_support().items()):
+        h.update(name.encode() + b"\0" + text)
+    h.update(launcher_digest().encode())
+    return h.hexdigest()
+
+
+def build_python_companion(
+    module: str, text: str | bytes, output: Path, resources_files: dict[str, bytes] | None = None
+) -> str:
+    """Build the PythonFMU companion whose module ``module`` has the source ``text`` into ``output``
+    (the class in it names the FMU), with the support modules and ``resources_files``
+    ({file name: bytes}) in its resources and gear-fmu's launcher in front; returns the launcher's note.
+    Raises RuntimeError where PythonFMU's builder is not the installed one (an FMU's copy was
+    imported first), as the mesh FMU's build does."""
+    import shutil
+    import sys
+    import tempfile
+
+    from gear_fmu.export.launcher import add_launcher
+    from gear_fmu.export.python_export import installed_builder
+
+    builder = installed_builder()
+    if builder is None:
+        raise RuntimeError(
+            "PythonFMU's builder is not the installed one (an FMU's copy was imported first): build the companion "
+            "FMU in a fresh process"
+        )
+    support = _python_support()
+    with tempfile.TemporaryDirectory(prefix="gear_fmu_companion_") as tmp:
+        folder = Path(tmp)
+        script = folder / f"{module}.py"
+        script.write_bytes(text.encode("utf-8") if isinstance(text, str) else text)
+        extra = []
+        for name, blob in support.items():
+            (folder / f"{name}.py").write_bytes(blob)
+            extra.append(folder / f"{name}.py")
+        for name, blob in (resources_files or {}).items():
+            (folder / name).write_bytes(blob)
+            extra.append(folder / name)
+        sys.path.insert(0, tmp)  # the builder imports the script, which imports the support modules
+        try:
+            built = builder.build_FMU(script, dest=folder / "out", project_files=extra)
+            note = add_launcher(Path(built)).note
+        finally:
+            sys.path.remove(tmp)
+            for loaded in (*support, module):
+                sys.modules.pop(loaded, None)
+        output.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(built, output)
+    return note

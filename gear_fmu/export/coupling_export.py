@@ -13,10 +13,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import re
-import shutil
-import sys
-import tempfile
 import uuid
 from importlib import resources
 from pathlib import Path
@@ -24,16 +20,16 @@ from pathlib import Path
 from gear_fmu.export.companion_export import (
     COMMON_SOURCES,
     CompanionVariable,
+    build_python_companion,
     config_header,
     model_description,
+    python_support_digest,
 )
 from gear_fmu.export.variables import UNITS
 
-__all__ = ["coupling_variables", "coupling_tables", "build_coupling_fmu", "COUPLING_STATES", "model_name"]
+__all__ = ["coupling_variables", "coupling_tables", "build_coupling_fmu", "source_digest", "COUPLING_STATES"]
 
 COUPLING_STATES = ("dte", "gear_angle")
-# The module name of gear_fmu/companions/finite_outputs.py inside a Python companion FMU.
-COMPANION_OUTPUTS = "companion_outputs"
 _INPUTS = ("pinion_speed", "gear_speed", "load_torque")
 # The inputs each output reads directly (FMI ModelStructure dependencies): the damping term reads
 # both speeds, the tables the load torque; dte and gear_angle are states.
@@ -43,12 +39,6 @@ FEEDTHROUGH: dict[str, tuple[str, ...]] = {
     "mesh_stiffness": ("load_torque",),
     "unloaded_transmission_error": ("load_torque",),
 }
-
-
-def model_name(pair_name: str) -> str:
-    """The model identifier of a pair's coupling FMU, GearCoupling_<pair>."""
-    slug = re.sub(r"[^0-9A-Za-z]+", "_", pair_name).strip("_") or "pair"
-    return f"GearCoupling_{slug}"
 
 
 def coupling_variables(tables: dict) -> tuple[CompanionVariable, ...]:
@@ -135,9 +125,7 @@ def coupling_tables(tables: dict) -> dict:
         "teeth_gear": int(tables["teeth_gear"]),
         "equivalent_mass": float(tables["equivalent_mass"]),
         "backlash_max": 0.1 * float(tables["module"]),
-        "variables": [
-            [v.name, v.causality, f"{v.description} [{v.unit}]", float(v.start)] for v in coupling_variables(tables)
-        ],
+        "variables": [[v.name, v.causality, f"{v.description} [{v.unit}]", float(v.start)] for v in variables],
         "units": {u: {k: str(e) for k, e in UNITS[u].items()} for u in sorted({v.unit for v in variables} - {""})},
         "dependencies": {k: list(v) for k, v in FEEDTHROUGH.items()},
     }
@@ -163,6 +151,23 @@ def _tables_header(data: dict) -> str:
             "",
         ]
     )
+
+
+def source_digest() -> str:
+    """SHA-256 of what a coupling FMU is made of besides its tables: the slave template, this
+    exporter, the companions' exporter and instance, coupling.c, and what every Python companion
+    carries (``python_support_digest``)."""
+    h = hashlib.sha256()
+    files = [
+        ("gear_fmu.companions", "coupling.py"),
+        ("gear_fmu.export", "coupling_export.py"),
+        ("gear_fmu.export", "companion_export.py"),
+    ]
+    files += [("gear_fmu.native", f) for f in sorted((*COMMON_SOURCES, "coupling.c"))]
+    for package, name in files:
+        h.update(name.encode() + b"\0" + resources.files(package).joinpath(name).read_bytes())
+    h.update(python_support_digest().encode())
+    return h.hexdigest()
 
 
 def _units() -> tuple[str, ...]:
@@ -208,24 +213,20 @@ def _python_script(data: dict, model: str) -> str:
 
 
 def build_coupling_fmu(
-    tables: dict, output: str | Path, runtime: str = "python", platforms=None
-) -> tuple[Path, str, str]:
+    tables: dict, model: str, output: str | Path, runtime: str = "python", platforms=None
+) -> tuple[Path, str]:
     """Write the coupling FMU of ``tables`` (``fmu_tables``) to ``output``: the PythonFMU slave
     (``runtime="python"``) or the native one (FMI 2.0 co-simulation and Model Exchange, binaries for
-    ``platforms`` as in ``gear_fmu.export.platforms.parse_platforms``). Returns the path and the model
-    identifier, and for the Python runtime what its binaries/linux64 holds (the launcher's note)."""
+    ``platforms`` as in ``gear_fmu.export.platforms.parse_platforms``), its model identifier ``model``.
+    Returns the path and, for the Python runtime, what its binaries/linux64 holds (the launcher's note)."""
     data = coupling_tables(tables)
-    model = model_name(str(tables["pair"]))
     output = Path(output)
     if runtime == "native":
         from gear_fmu.export.native_export import _zip, compile_binaries
         from gear_fmu.export.platforms import parse_platforms
 
-        digest = hashlib.sha256(json.dumps(data, sort_keys=True).encode())
-        native = resources.files("gear_fmu.native")
-        for f in sorted((*COMMON_SOURCES, "coupling.c")):
-            digest.update(f.encode() + b"\0" + native.joinpath(f).read_bytes())
-        token = str(uuid.uuid5(uuid.NAMESPACE_URL, f"gear-fmu:coupling:{digest.hexdigest()}"))
+        digest = hashlib.sha256(json.dumps(data, sort_keys=True).encode() + source_digest().encode()).hexdigest()
+        token = str(uuid.uuid5(uuid.NAMESPACE_URL, f"gear-fmu:coupling:{digest}"))
         sources = _native_sources(data, model, token)
         variables = coupling_variables_from(data)
         description = f"gear-fmu mesh of pair {tables['pair']} in the coupling layout (native runtime)"
@@ -239,36 +240,10 @@ def build_coupling_fmu(
         binaries = compile_binaries(sources, _units(), parse_platforms(platforms, 2), 2, model)
         members.update({f"binaries/{f}": blob for f, blob in binaries.items()})
         _zip(members, output)
-        return output, model, ""
+        return output, ""
     if runtime != "python":
         raise ValueError(f"--runtime must be python or native (got {runtime!r})")
-    from gear_fmu.export.launcher import add_launcher
-    from gear_fmu.export.python_export import EXIT_GUARD, installed_builder
-
-    builder = installed_builder()
-    if builder is None:  # as the mesh FMU's build says it (gear_fmu.export.python_export)
-        raise RuntimeError(
-            "PythonFMU's builder is not the installed one (an FMU's copy was imported first): build the coupling "
-            "FMU in a fresh process"
-        )
-    guard = resources.files("gear_fmu").joinpath("runtime", "exit_guard.py").read_bytes()
-    with tempfile.TemporaryDirectory(prefix="gear_fmu_coupling_") as tmp:
-        script, module = Path(tmp) / f"{model}.py", Path(tmp) / f"{EXIT_GUARD}.py"
-        script.write_text(_python_script(data, model), encoding="utf-8")
-        module.write_bytes(guard)
-        outputs = Path(tmp) / f"{COMPANION_OUTPUTS}.py"
-        outputs.write_bytes(resources.files("gear_fmu").joinpath("companions", "finite_outputs.py").read_bytes())
-        described = Path(tmp) / f"{model}_tables.json"  # what gear-fmu info reads; the slave has its literal
-        described.write_bytes(_described_tables(tables, "python"))
-        sys.path.insert(0, tmp)  # the builder imports the script, which imports the guard
-        try:
-            built = builder.build_FMU(script, dest=Path(tmp) / "out", project_files=[module, outputs, described])
-            launcher = add_launcher(Path(built)).note
-        finally:
-            sys.path.remove(tmp)
-            sys.modules.pop(EXIT_GUARD, None)
-            sys.modules.pop(COMPANION_OUTPUTS, None)
-            sys.modules.pop(model, None)
-        output.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(built, output)
-    return output, model, launcher
+    # gear-fmu info reads the tables file; the slave has its literal
+    described = {f"{model}_tables.json": _described_tables(tables, "python")}
+    launcher = build_python_companion(model, _python_script(data, model), output, described)
+    return output, launcher

@@ -19,9 +19,6 @@ Both run every mesh in the pinion mass model: each mesh FMU holds its pinion, th
 from __future__ import annotations
 
 import hashlib
-import shutil
-import sys
-import tempfile
 from importlib import resources
 from pathlib import Path
 
@@ -80,35 +77,17 @@ def companion_fmu(name: str, folder: Path | None = None, runtime: str = "python"
         return target
     if runtime != "python":
         raise ValueError(f"runtime must be python or native (got {runtime!r})")
-    from pythonfmu.builder import FmuBuilder
-
-    from gear_fmu.export.coupling_export import COMPANION_OUTPUTS
-    from gear_fmu.export.launcher import add_launcher, launcher_digest
-    from gear_fmu.export.python_export import EXIT_GUARD
+    from gear_fmu.export.companion_export import build_python_companion, python_support_digest
 
     text = resources.files("gear_fmu").joinpath("companions", f"{name}.py").read_bytes()
-    guard = resources.files("gear_fmu").joinpath("runtime", "exit_guard.py").read_bytes()
-    checks = resources.files("gear_fmu").joinpath("companions", "finite_outputs.py").read_bytes()
     folder = Path(folder) if folder is not None else cache_dir() / "companions"
     folder.mkdir(parents=True, exist_ok=True)
-    digest = hashlib.sha256(text + guard + checks + launcher_digest().encode()).hexdigest()
+    digest = hashlib.sha256(text + python_support_digest().encode()).hexdigest()
     target = folder / f"{name}-{digest[:12]}.fmu"
     if not target.is_file():
-        with tempfile.TemporaryDirectory(prefix="gear_fmu_companion_") as tmp:
-            script, module = Path(tmp) / f"{name}.py", Path(tmp) / f"{EXIT_GUARD}.py"
-            outputs = Path(tmp) / f"{COMPANION_OUTPUTS}.py"
-            script.write_bytes(text)
-            module.write_bytes(guard)
-            outputs.write_bytes(checks)
-            sys.path.insert(0, tmp)  # the builder imports the script, which imports the guard and the checks
-            try:
-                built = FmuBuilder.build_FMU(script, dest=Path(tmp) / "out", project_files=[module, outputs])
-                add_launcher(Path(built))
-            finally:
-                sys.path.remove(tmp)
-                for loaded in (EXIT_GUARD, COMPANION_OUTPUTS, name):
-                    sys.modules.pop(loaded, None)
-            shutil.copyfile(built, target)
+        partial = target.with_name(target.name + ".part")
+        build_python_companion(name, text, partial)
+        partial.replace(target)
     return target
 
 
